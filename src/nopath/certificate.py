@@ -1,0 +1,435 @@
+"""The certificate: seeds, tracing, crossing parity, culprits and the verdict (DESIGN §4-§5).
+
+``certify_function`` is the whole pipeline for any ``fn(Q) -> values | (values, ids)`` on a box;
+``nopath.certify`` (in :mod:`nopath.scenario`) wraps it for robot scenarios.
+
+Verdicts:
+
+* ``"infeasible"`` — some traced boundary component is crossed an odd number of times by the
+  start→goal segment (paper Lemma 1): start and goal lie on different sides of it, so no
+  collision-free path exists *at this resolution*. ``culprits`` names the obstacles recorded on the
+  separating component(s).
+* ``"not_separated"`` — tracing finished and every component has even parity: at this resolution
+  the traced boundary does not separate start from goal. This is not a proof that a path exists.
+* ``"unknown"`` — a budget ran out (``incomplete`` says which) or the query is unreliable at this
+  resolution (e.g. the start lies within one lattice cell of an obstacle).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nopath.errors import InputError
+from nopath.lattice import Lattice
+from nopath.seeds import (
+    evaluate,
+    inside_midpoints,
+    pl_segment_walk,
+    ray_seeds,
+    segment_crossings,
+)
+from nopath.trace import TraceConfig, TraceProgress, TraceResult, trace_components
+
+VERDICTS = ("infeasible", "not_separated", "unknown")
+PARITY_MODES = ("pl", "sampled")
+
+
+@dataclass(frozen=True)
+class CertifyConfig:
+    """Options of :func:`certify_function` beyond the main keyword arguments."""
+
+    line_samples: int = 1000
+    """Minimum number of samples on the start→goal segment (paper: 1000). More are taken when
+    needed so that consecutive samples are closer than half the resolution."""
+    parity: str = "pl"
+    """Parity query: ``"pl"`` counts sign changes of the piecewise-linear interpolant along the
+    segment (robust: every change is attributed to exactly one traced component); ``"sampled"``
+    counts the regula-falsi crossings of the sampled segment (the paper's query)."""
+    max_edges: int = 50_000_000
+    """Tracing budget in crossing edges; when exceeded the verdict is ``"unknown"``."""
+    max_seconds: float = math.inf
+    """Tracing budget in seconds; when exceeded the verdict is ``"unknown"``."""
+    refine: bool = False
+    """Refine traced crossing points by regula falsi on ``fn`` (costs evaluations)."""
+    stream: bool = False
+    """Keep every traced crossing edge and point in ``Certificate.trace`` (for plots/export)."""
+    progress: Callable[[TraceProgress], None] | None = None
+    """Called once per traced layer with the edges so far and the frontier size."""
+    domain_margin: bool = True
+    """Trace in the box grown by one simplex diameter so that every simplex meeting the box is
+    complete (parity crossings next to a joint limit are then always attributed). Separation in
+    the larger box implies separation in the joint-limit box."""
+
+    def __post_init__(self) -> None:
+        if int(self.line_samples) < 2:
+            raise InputError(f"line_samples must be >= 2, got {self.line_samples}")
+        if self.parity not in PARITY_MODES:
+            raise InputError(f"parity must be one of {PARITY_MODES}, got {self.parity!r}")
+        if int(self.max_edges) < 1:
+            raise InputError(f"max_edges must be >= 1, got {self.max_edges}")
+        if not self.max_seconds > 0:
+            raise InputError(f"max_seconds must be > 0, got {self.max_seconds}")
+
+
+@dataclass(frozen=True)
+class Component:
+    """One traced boundary component of C_obs."""
+
+    id: int
+    """Index of the component in the certificate."""
+    crossings: int
+    """How many times the start→goal segment crosses it (parity query)."""
+    separating: bool
+    """True iff ``crossings`` is odd: start and goal lie on different sides."""
+    obstacles: list[str]
+    """Names of the obstacles recorded at its crossing points, most frequent first."""
+    edges: int
+    """Crossing edges traced on this component."""
+    reaches_boundary: bool = False
+    """True if the component was cut by the (margin-grown) joint-limit box."""
+
+    def to_dict(self) -> dict:
+        return {
+            "id": self.id,
+            "crossings": self.crossings,
+            "separating": self.separating,
+            "obstacles": list(self.obstacles),
+            "edges": self.edges,
+            "reaches_boundary": self.reaches_boundary,
+        }
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """The answer of :func:`certify_function` / :func:`nopath.certify`."""
+
+    verdict: str
+    """``"infeasible"``, ``"not_separated"`` or ``"unknown"`` (see the module docstring)."""
+    culprits: list[str]
+    """Obstacle names on the separating component(s); empty unless infeasible."""
+    components: list[Component]
+    """Every traced component, in a deterministic order."""
+    timings: dict[str, float]
+    """Wall seconds: ``seed`` (segment, parity walk, rays), ``trace`` and ``total``."""
+    resolution: float
+    """Lattice resolution λ."""
+    circumradius: float
+    """Circumradius of a lattice simplex at this resolution (features thinner can be missed)."""
+    lambda_max: float | None
+    """Heuristic largest safe resolution ρ_min / (c σ_max) (None for plain functions)."""
+    edges: int
+    """Crossing edges traced."""
+    fn_evals: int
+    """Configurations evaluated in total (seeds and tracing)."""
+    incomplete: str | None
+    """None, or why the answer is ``"unknown"``."""
+    seed: int
+    """Random seed of the lattice offset and the ray directions."""
+    segment_crossings: int
+    """Sign changes of ``fn`` found on the sampled start→goal segment."""
+    parity_crossings: int
+    """Crossings used by the parity query (equal to the above in ``"sampled"`` mode)."""
+    parity: str
+    """Parity mode used (``"pl"`` or ``"sampled"``)."""
+    rays: int
+    """Rays cast per inside midpoint."""
+    seeds: int
+    """Seed points given to the tracer (parity seeds plus ray seeds)."""
+    notes: list[str] = field(default_factory=list)
+    """Human-readable remarks on the answer (resolution warnings, unattributed crossings...)."""
+    dim: int = 0
+    """Dimension of the configuration space."""
+    start: list[float] = field(default_factory=list)
+    """Start configuration."""
+    goal: list[float] = field(default_factory=list)
+    """Goal configuration."""
+    trace: TraceResult | None = field(default=None, repr=False, compare=False)
+    """The raw tracing result (streamed edges when ``CertifyConfig.stream``); not serialised."""
+    lattice: Lattice | None = field(default=None, repr=False, compare=False)
+    """The lattice used (offset included); not serialised."""
+
+    def to_dict(self) -> dict:
+        """JSON-serialisable form (everything but ``trace`` and ``lattice``)."""
+        return {
+            "verdict": self.verdict,
+            "culprits": list(self.culprits),
+            "components": [c.to_dict() for c in self.components],
+            "timings": {k: float(v) for k, v in self.timings.items()},
+            "resolution": float(self.resolution),
+            "circumradius": float(self.circumradius),
+            "lambda_max": None if self.lambda_max is None else float(self.lambda_max),
+            "edges": int(self.edges),
+            "fn_evals": int(self.fn_evals),
+            "incomplete": self.incomplete,
+            "seed": int(self.seed),
+            "segment_crossings": int(self.segment_crossings),
+            "parity_crossings": int(self.parity_crossings),
+            "parity": self.parity,
+            "rays": int(self.rays),
+            "seeds": int(self.seeds),
+            "notes": list(self.notes),
+            "dim": int(self.dim),
+            "start": [float(x) for x in self.start],
+            "goal": [float(x) for x in self.goal],
+        }
+
+
+def _as_vector(name: str, value, d: int | None) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be a sequence of numbers, got {value!r}") from exc
+    if arr.ndim != 1:
+        raise InputError(f"{name} must be a 1-D sequence of numbers, got shape {arr.shape}")
+    if d is not None and arr.shape[0] != d:
+        raise InputError(f"{name} must have {d} entries (one per joint), got {arr.shape[0]}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} must be finite, got {arr.tolist()}")
+    return arr
+
+
+def _name_of(obstacle_names: Sequence[str] | None, oid: int) -> str:
+    if oid < 0:
+        return "unknown obstacle"
+    if obstacle_names is not None and oid < len(obstacle_names):
+        return str(obstacle_names[oid])
+    return f"obstacle {oid}"
+
+
+def _validate(fn, lower, upper, start, goal, resolution, rays, seed):
+    lower = _as_vector("lower", lower, None)
+    d = lower.shape[0]
+    if not 2 <= d <= 6:
+        raise InputError(f"the configuration space must have 2 to 6 dimensions, got {d}")
+    upper = _as_vector("upper", upper, d)
+    bad = np.nonzero(~(lower < upper))[0]
+    if len(bad):
+        i = int(bad[0])
+        raise InputError(
+            f"lower must be < upper in every joint; joint {i}: lower={lower[i]} upper={upper[i]}"
+        )
+    start = _as_vector("start", start, d)
+    goal = _as_vector("goal", goal, d)
+    for name, q in (("start", start), ("goal", goal)):
+        out = np.nonzero((q < lower) | (q > upper))[0]
+        if len(out):
+            i = int(out[0])
+            raise InputError(
+                f"{name} is outside the joint limits: joint {i} = {q[i]} not in "
+                f"[{lower[i]}, {upper[i]}]"
+            )
+    try:
+        resolution = float(resolution)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"resolution must be a number, got {resolution!r}") from exc
+    if not (math.isfinite(resolution) and resolution > 0):
+        raise InputError(f"resolution must be a finite number > 0, got {resolution}")
+    if isinstance(rays, bool) or not isinstance(rays, int | np.integer) or rays < 0:
+        raise InputError(f"rays must be an integer >= 0, got {rays!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise InputError(f"seed must be an integer, got {seed!r}")
+    if not callable(fn):
+        raise InputError("fn must be callable: fn(Q (N, d)) -> values (N,) or (values, ids)")
+    return lower, upper, start, goal, resolution, int(rays), int(seed)
+
+
+def certify_function(
+    fn: Callable[[np.ndarray], object],
+    lower,
+    upper,
+    start,
+    goal,
+    resolution: float = 0.1,
+    rays: int = 100,
+    seed: int = 0,
+    obstacle_names: Sequence[str] | None = None,
+    config: CertifyConfig | None = None,
+    *,
+    lambda_max: float | None = None,
+) -> Certificate:
+    """Certify whether ``goal`` is separated from ``start`` by the zero set of ``fn``.
+
+    Args:
+        fn: ``fn(Q)`` with ``Q`` a float64 array (N, d) returns values (N,) or ``(values (N,),
+            obstacle_ids (N,) int)``. ``fn <= 0`` is the obstacle region (sign rule, DESIGN §2).
+        lower, upper: (d,) joint-limit box, 2 <= d <= 6.
+        start, goal: (d,) configurations inside the box with ``fn > 0``.
+        resolution: lattice resolution λ (> 0).
+        rays: rays cast per inside midpoint (Alg. 1); 0 disables ray seeds.
+        seed: random seed of the lattice offset and the ray directions.
+        obstacle_names: name per obstacle id; default ``"obstacle <id>"``.
+        config: further options (:class:`CertifyConfig`).
+        lambda_max: heuristic largest safe resolution, reported (and warned about) when given.
+
+    Returns:
+        A :class:`Certificate`. Raises :class:`nopath.InputError` for invalid input, including a
+        start or goal in collision.
+    """
+    t_total = time.perf_counter()
+    config = config or CertifyConfig()
+    lower, upper, start, goal, resolution, rays, seed = _validate(
+        fn, lower, upper, start, goal, resolution, rays, seed
+    )
+    d = lower.shape[0]
+    ends_f, ends_id = evaluate(fn, np.stack([start, goal]))
+    for name, fval, oid in (("start", ends_f[0], ends_id[0]), ("goal", ends_f[1], ends_id[1])):
+        if not np.isfinite(fval):
+            raise InputError(f"fn({name}) is not finite ({fval})")
+        if fval <= 0:
+            raise InputError(
+                f"{name} is in collision: fn({name}) = {fval:.6g} <= 0 "
+                f"(nearest obstacle: {_name_of(obstacle_names, int(oid))})"
+            )
+
+    lattice = Lattice.create(d, resolution, seed=seed)
+    notes: list[str] = []
+    if lambda_max is not None and resolution > lambda_max:
+        notes.append(
+            f"resolution {resolution:g} exceeds the heuristic lambda_max {lambda_max:.3g}: "
+            "thin obstacles may be missed"
+        )
+    fn_evals = 2
+
+    # --- seeds (Alg. 1) ---------------------------------------------------------------
+    t_seed = time.perf_counter()
+    length = float(np.linalg.norm(goal - start))
+    samples = max(int(config.line_samples), math.ceil(2.0 * length / resolution) + 1)
+    seg = segment_crossings(fn, start, goal, samples)
+    fn_evals += seg.fn_evals
+
+    def _done(verdict, comps, trace, edges, incomplete, parity_crossings, n_seeds, t_seed_end):
+        t_end = time.perf_counter()
+        return Certificate(
+            verdict=verdict,
+            culprits=culprits if verdict == "infeasible" else [],
+            components=comps,
+            timings={
+                "seed": t_seed_end - t_seed,
+                "trace": (t_end - t_seed_end) if trace is not None else 0.0,
+                "total": t_end - t_total,
+            },
+            resolution=resolution,
+            circumradius=lattice.circumradius,
+            lambda_max=lambda_max,
+            edges=edges,
+            fn_evals=fn_evals,
+            incomplete=incomplete,
+            seed=seed,
+            segment_crossings=len(seg.t),
+            parity_crossings=parity_crossings,
+            parity=config.parity,
+            rays=rays,
+            seeds=n_seeds,
+            notes=notes,
+            dim=d,
+            start=start.tolist(),
+            goal=goal.tolist(),
+            trace=trace,
+            lattice=lattice,
+        )
+
+    culprits: list[str] = []
+    if len(seg.t) == 0:
+        notes.append(
+            f"the straight segment start→goal has no sign change of fn at {samples} samples: "
+            "start and goal are not separated"
+        )
+        return _done("not_separated", [], None, 0, None, 0, 0, time.perf_counter())
+
+    if config.parity == "pl":
+        walk = pl_segment_walk(fn, lattice, start, goal)
+        fn_evals += walk.fn_evals
+        parity_seeds = walk.seeds
+        if walk.start_inside or walk.goal_inside:
+            which = " and ".join(
+                n for n, flag in (("start", walk.start_inside), ("goal", walk.goal_inside)) if flag
+            )
+            notes.append(
+                f"the {which} lies within one lattice cell of C_obs (the interpolated boundary "
+                "passes on the wrong side of it): refine the resolution"
+            )
+    else:
+        parity_seeds = seg.points
+    mids = inside_midpoints(seg, start, goal)
+    rng = np.random.default_rng(seed)
+    rseeds, n = ray_seeds(fn, mids, rays, lower, upper, 0.5 * resolution, rng)
+    fn_evals += n
+    seeds = np.concatenate([parity_seeds, rseeds]) if len(rseeds) else parity_seeds
+    t_seed_end = time.perf_counter()
+
+    # --- tracing (Alg. 2-3) -------------------------------------------------------------
+    if config.domain_margin:
+        # Longest edge of a simplex (m = floor((d+1)/2)) bounds the distance from any point of
+        # the box to the vertices of its simplex.
+        m = (d + 1) // 2
+        margin = resolution * math.sqrt(2.0 * m * (d + 1 - m) / (d + 1)) * 1.0001
+    else:
+        margin = 0.0
+    trace = trace_components(
+        fn,
+        lattice,
+        lower - margin,
+        upper + margin,
+        seeds,
+        TraceConfig(
+            max_edges=int(config.max_edges),
+            max_seconds=float(config.max_seconds),
+            refine=bool(config.refine),
+            stream=bool(config.stream),
+            progress=config.progress,
+        ),
+    )
+    fn_evals += int(trace.fn_evals)
+
+    n_par = len(parity_seeds)
+    par_comp = np.asarray(trace.seed_component[:n_par], dtype=np.int64)
+    counts = np.bincount(par_comp[par_comp >= 0], minlength=len(trace.components))
+    unattributed = int(np.sum(par_comp < 0))
+    comps: list[Component] = []
+    culprit_weight: dict[str, int] = {}
+    for tc in trace.components:
+        order = np.lexsort((np.asarray(tc.obstacle_ids), -np.asarray(tc.obstacle_counts)))
+        names = []
+        for j in order:
+            nm = _name_of(obstacle_names, int(tc.obstacle_ids[j]))
+            if nm not in names:
+                names.append(nm)
+        crossings = int(counts[tc.id]) if tc.id < len(counts) else 0
+        sep = crossings % 2 == 1
+        comps.append(
+            Component(
+                id=int(tc.id),
+                crossings=crossings,
+                separating=sep,
+                obstacles=names,
+                edges=int(tc.edges),
+                reaches_boundary=bool(tc.reaches_boundary),
+            )
+        )
+        if sep:
+            for j in range(len(tc.obstacle_ids)):
+                nm = _name_of(obstacle_names, int(tc.obstacle_ids[j]))
+                culprit_weight[nm] = culprit_weight.get(nm, 0) + int(tc.obstacle_counts[j])
+    culprits = sorted(culprit_weight, key=lambda k: (-culprit_weight[k], k))
+
+    incomplete = trace.incomplete
+    if unattributed:
+        notes.append(
+            f"{unattributed} segment crossing(s) fell in simplices without a traced crossing edge"
+        )
+    if incomplete is None and unattributed:
+        incomplete = "unattributed_crossings"
+    if incomplete is None and config.parity == "pl" and (walk.start_inside or walk.goal_inside):
+        incomplete = "endpoint_within_one_cell"
+    if incomplete is not None:
+        verdict = "unknown"
+    elif any(c.separating for c in comps):
+        verdict = "infeasible"
+    else:
+        verdict = "not_separated"
+    return _done(verdict, comps, trace, int(trace.edges), incomplete, n_par, len(seeds), t_seed_end)
