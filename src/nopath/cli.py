@@ -6,7 +6,9 @@ Every user mistake becomes one line on stderr and exit status 2 (never a traceba
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+import time
 
 from nopath import __version__
 from nopath.errors import InputError
@@ -21,8 +23,116 @@ def _build_parser() -> argparse.ArgumentParser:
         ),
     )
     parser.add_argument("--version", action="version", version=f"nopath {__version__}")
-    parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser(
+        "certify",
+        help="decide whether the goal is reachable; if not, name the culprit obstacles",
+        description=(
+            "Trace the C-space obstacle boundary from the start-goal segment and decide "
+            "separation by crossing parity. SCENARIO is a built-in name or a scenario file."
+        ),
+    )
+    p.add_argument("scenario", metavar="SCENARIO")
+    p.add_argument(
+        "--resolution",
+        type=float,
+        default=None,
+        help="lattice resolution (default: the scenario's)",
+    )
+    p.add_argument(
+        "--rays", type=int, default=None, help="rays per inside midpoint (default: the scenario's)"
+    )
+    p.add_argument(
+        "--seed", type=int, default=0, help="random seed (lattice offset, rays); default 0"
+    )
+    p.add_argument("--max-edges", type=int, default=50_000_000, help="edge budget (default 5e7)")
+    p.add_argument(
+        "--max-seconds", type=float, default=float("inf"), help="time budget for tracing"
+    )
+    p.add_argument("--json", action="store_true", help="print the certificate as JSON")
+    p.add_argument("--plot", metavar="FILE", help="write the C-space picture (2-DOF) to FILE (PNG)")
+    p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
+    p.set_defaults(handler=_cmd_certify)
+
+    p = sub.add_parser("scenarios", help="list the built-in scenarios")
+    p.set_defaults(handler=_cmd_scenarios)
     return parser
+
+
+class _Progress:
+    """A progress line on stderr for long traces (rate-limited; silent for short runs)."""
+
+    def __init__(self) -> None:
+        self.t0 = time.perf_counter()
+        self.last = 0.0
+        self.tty = sys.stderr.isatty()
+        self.shown = False
+
+    def __call__(self, prog) -> None:
+        now = time.perf_counter() - self.t0
+        if now < 1.0 or now - self.last < (0.5 if self.tty else 5.0):
+            return
+        self.last = now
+        msg = (
+            f"tracing: layer {prog.layer}, {prog.edges:,} edges, frontier {prog.frontier:,}, "
+            f"{prog.fn_evals:,} evaluations, {now:.1f} s"
+        )
+        end = "\r" if self.tty else "\n"
+        print(msg.ljust(100) if self.tty else msg, end=end, file=sys.stderr, flush=True)
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown and self.tty:
+            print(" " * 100, end="\r", file=sys.stderr, flush=True)
+
+
+def _cmd_certify(args) -> int:
+    from nopath.certificate import CertifyConfig
+    from nopath.report import format_certificate
+    from nopath.scenario import certify, load_scenario
+
+    if args.max_edges < 1:
+        raise InputError(f"--max-edges must be >= 1, got {args.max_edges}")
+    if not args.max_seconds > 0:
+        raise InputError(f"--max-seconds must be > 0, got {args.max_seconds}")
+    sc = load_scenario(args.scenario)
+    if args.plot and sc.dof != 2:
+        raise InputError(f"--plot draws the C-space of 2-DOF scenarios; {sc.name} has {sc.dof} DOF")
+    if args.plot:
+        from nopath.plots import require_matplotlib
+
+        require_matplotlib()
+    progress = None if (args.json or args.quiet) else _Progress()
+    config = CertifyConfig(
+        max_edges=args.max_edges,
+        max_seconds=args.max_seconds,
+        stream=bool(args.plot),
+        progress=progress,
+    )
+    cert = certify(sc, resolution=args.resolution, rays=args.rays, seed=args.seed, config=config)
+    if progress is not None:
+        progress.close()
+    if args.plot:
+        from nopath.plots import plot_cspace_2d
+
+        plot_cspace_2d(sc, cert, args.plot)
+    if args.json:
+        print(json.dumps(cert.to_dict(), indent=2))
+    else:
+        print(format_certificate(cert, title=sc.name))
+        if args.plot:
+            print(f"\nC-space picture written to {args.plot}")
+    return 0
+
+
+def _cmd_scenarios(args) -> int:
+    from nopath.scenario import builtin_names, load_scenario
+
+    for name in builtin_names():
+        sc = load_scenario(name)
+        print(f"{name:<16s} {sc.dof} DOF  {sc.description[:90]}")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:

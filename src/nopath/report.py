@@ -1,0 +1,77 @@
+"""Human-readable rendering of certificates: verdict first, culprits by name, then the evidence."""
+
+from __future__ import annotations
+
+from nopath.certificate import Certificate
+
+_HEADLINE = {
+    "infeasible": "INFEASIBLE: no collision-free path from start to goal (at this resolution)",
+    "not_separated": "NOT SEPARATED: the traced obstacle boundary does not separate start and goal",
+    "unknown": "UNKNOWN: no answer within the limits of this run",
+    "feasible": "FEASIBLE: a collision-free path exists",
+}
+
+_GUARANTEE = {
+    "infeasible": (
+        "The separation is resolution-dependent: a passage narrower than the lattice (about "
+        "one circumradius in C-space) can be invisible to it. Removing the culprits (or any one "
+        "of them, for a pair like a gate) changes the topology the certificate relies on."
+    ),
+    "not_separated": (
+        "This is not a proof that a path exists: it only says that no traced boundary "
+        "component separates start and goal at this resolution. A planner can find the path."
+    ),
+    "unknown": "Raise the budget or coarsen the resolution and run again.",
+    "feasible": "The path was re-checked densely with nopath's own signed distance.",
+}
+
+
+def _fmt_s(x: float) -> str:
+    return f"{x:.3f} s" if x < 10 else f"{x:.1f} s"
+
+
+def format_certificate(cert: Certificate, title: str | None = None) -> str:
+    """Multi-line text for a terminal: verdict, culprits, evidence, guarantee."""
+    lines = []
+    head = _HEADLINE.get(cert.verdict, cert.verdict.upper())
+    lines.append(f"{title}: {head}" if title else head)
+    if cert.verdict == "infeasible":
+        lines.append(f"Culprits: {', '.join(cert.culprits)}")
+    if cert.incomplete:
+        lines.append(f"Reason: {cert.incomplete.replace('_', ' ')}")
+    lines.append("")
+    lines.append("Evidence")
+    lam = f"{cert.resolution:g}"
+    extra = f"circumradius {cert.circumradius:.3g}"
+    if cert.lambda_max is not None:
+        extra += f", heuristic lambda_max {cert.lambda_max:.3g}"
+        if cert.resolution > cert.lambda_max:
+            extra += " -- WARNING: resolution above lambda_max, thin obstacles may be missed"
+    lines.append(f"  resolution      {lam}  ({extra})")
+    lines.append(
+        f"  segment         {cert.segment_crossings} crossing(s) of the sampled start-goal "
+        f"segment; parity query '{cert.parity}' counted {cert.parity_crossings}"
+    )
+    if cert.components:
+        lines.append(f"  components      {len(cert.components)} traced")
+        for c in cert.components:
+            tag = "separating" if c.separating else "not separating"
+            parity = "odd" if c.crossings % 2 else "even"
+            obst = ", ".join(c.obstacles) if c.obstacles else "-"
+            bnd = ", cut by the joint limits" if c.reaches_boundary else ""
+            lines.append(
+                f"    #{c.id:<3d} {tag:<15s} crossings {c.crossings} ({parity}), "
+                f"{c.edges:,} edges{bnd}; obstacles: {obst}"
+            )
+    lines.append(
+        f"  work            {cert.edges:,} crossing edges traced, {cert.fn_evals:,} "
+        f"configurations evaluated, {cert.seeds} seeds (rays per midpoint: {cert.rays})"
+    )
+    t = cert.timings
+    seed_s, trace_s, total_s = (_fmt_s(t.get(k, 0.0)) for k in ("seed", "trace", "total"))
+    lines.append(f"  timings         seed {seed_s}, trace {trace_s}, total {total_s}")
+    for note in cert.notes:
+        lines.append(f"  note            {note}")
+    lines.append("")
+    lines.append(_GUARANTEE.get(cert.verdict, ""))
+    return "\n".join(lines)

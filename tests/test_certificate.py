@@ -1,0 +1,241 @@
+"""End-to-end certificates on analytic obstacle regions whose answer is known by construction.
+
+Each region is built from closed-form pieces (shells, slabs, balls) whose connectivity we know
+without running any of our code: a closed shell separates its inside from its outside, a slab
+across the whole box separates its two sides, a hole or a window much wider than the resolution
+reconnects them. The expected verdicts are therefore independent of the tracer.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import nopath
+from nopath.certificate import CertifyConfig, certify_function
+
+# Resolution per dimension: fine enough that every feature (thickness >= 0.2) is several
+# circumradii wide, coarse enough to keep the suite fast.
+RES = {2: 0.05, 3: 0.08, 4: 0.12, 5: 0.2}
+DIMS = sorted(RES)
+
+
+def _union(*parts):
+    """fn = min over parts with the argmin as obstacle id (parts are callables X -> (N,))."""
+
+    def fn(X):
+        vals = np.stack([p(X) for p in parts])
+        return vals.min(axis=0), vals.argmin(axis=0)
+
+    return fn
+
+
+def shell(center, radius, half_thickness):
+    c = np.asarray(center, dtype=float)
+    return lambda X: np.abs(np.linalg.norm(X - c, axis=1) - radius) - half_thickness
+
+
+def ball(center, radius):
+    c = np.asarray(center, dtype=float)
+    return lambda X: np.linalg.norm(X - c, axis=1) - radius
+
+
+def slab(axis, half_thickness):
+    return lambda X: np.abs(X[:, axis]) - half_thickness
+
+
+def minus(a, b):
+    """Region a with region b carved out: max(f_a, -f_b)."""
+    return lambda X: np.maximum(a(X), -b(X))
+
+
+def box(d):
+    return -np.ones(d), np.ones(d)
+
+
+def point(d, x0):
+    q = np.zeros(d)
+    q[0] = x0
+    return q
+
+
+def _certify(fn, d, start, goal, names, **kw):
+    lo, hi = box(d)
+    return certify_function(
+        fn,
+        lo,
+        hi,
+        start,
+        goal,
+        resolution=RES[d],
+        rays=kw.pop("rays", 4),
+        seed=kw.pop("seed", 1),
+        obstacle_names=names,
+        **kw,
+    )
+
+
+@pytest.mark.parametrize("d", DIMS)
+def test_closed_shell_around_start_is_infeasible(d):
+    fn = _union(shell(point(d, -0.3), 0.45, 0.1))
+    cert = _certify(fn, d, point(d, -0.3), point(d, 0.7), ["shell"])
+    assert cert.verdict == "infeasible", cert.to_dict()
+    assert cert.culprits == ["shell"]
+    sep = [c for c in cert.components if c.separating]
+    assert sep and all(c.crossings % 2 == 1 for c in sep)
+
+
+@pytest.mark.parametrize("d", DIMS)
+def test_shell_with_wide_hole_is_not_infeasible(d):
+    c = point(d, -0.3)
+    hole_center = c.copy()
+    hole_center[1] += 0.45  # on the shell, off the segment
+    fn = _union(minus(shell(c, 0.45, 0.1), ball(hole_center, 0.3)))
+    cert = _certify(fn, d, c, point(d, 0.7), ["shell"])
+    assert cert.verdict == "not_separated", cert.to_dict()
+    assert cert.culprits == []
+
+
+@pytest.mark.parametrize("d", DIMS)
+def test_wall_across_the_box_is_infeasible(d):
+    fn = _union(slab(0, 0.1))
+    cert = _certify(fn, d, point(d, -0.5), point(d, 0.5), ["wall"])
+    assert cert.verdict == "infeasible", cert.to_dict()
+    assert cert.culprits == ["wall"]
+    assert any(c.reaches_boundary for c in cert.components if c.separating)
+
+
+@pytest.mark.parametrize("d", DIMS)
+def test_wall_with_wide_window_is_not_infeasible(d):
+    window = np.zeros(d)
+    window[1] = 0.5
+    fn = _union(minus(slab(0, 0.1), ball(window, 0.35)))
+    cert = _certify(fn, d, point(d, -0.5), point(d, 0.5), ["wall"])
+    assert cert.verdict == "not_separated", cert.to_dict()
+
+
+@pytest.mark.parametrize("d", DIMS)
+def test_blob_entered_and_left_is_not_infeasible(d):
+    fn = _union(ball(np.zeros(d), 0.3))
+    cert = _certify(fn, d, point(d, -0.7), point(d, 0.7), ["blob"])
+    assert cert.verdict == "not_separated", cert.to_dict()
+    crossed = [c for c in cert.components if c.crossings]
+    assert crossed and all(c.crossings == 2 for c in crossed)
+
+
+@pytest.mark.parametrize("d", DIMS)
+def test_nested_shells_blame_only_the_separating_one(d):
+    c = point(d, -0.2)
+    outer = shell(c, 0.7, 0.08)
+    inner_center = point(d, 0.15)
+    inner = shell(inner_center, 0.2, 0.06)  # the segment passes through it: even parity
+    fn = _union(outer, inner)
+    cert = _certify(fn, d, c, point(d, 0.9), ["outer", "inner"])
+    assert cert.verdict == "infeasible", cert.to_dict()
+    assert cert.culprits == ["outer"]
+    inner_comps = [x for x in cert.components if "inner" in x.obstacles]
+    assert inner_comps and all(not x.separating for x in inner_comps)
+
+
+def test_segment_without_crossing_is_not_separated_at_once():
+    fn = _union(ball([0.0, 0.8], 0.1))
+    cert = certify_function(fn, [-1, -1], [1, 1], [-0.5, 0], [0.5, 0], resolution=0.1)
+    assert cert.verdict == "not_separated"
+    assert cert.edges == 0 and cert.segment_crossings == 0
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_parity_modes_agree(d):
+    fn = _union(shell(point(d, -0.3), 0.45, 0.1), ball(point(d, 0.4), 0.1))
+    a = _certify(fn, d, point(d, -0.3), point(d, 0.8), ["shell", "ball"])
+    b = _certify(
+        fn,
+        d,
+        point(d, -0.3),
+        point(d, 0.8),
+        ["shell", "ball"],
+        config=CertifyConfig(parity="sampled"),
+    )
+    assert a.verdict == b.verdict == "infeasible"
+    assert a.culprits == b.culprits
+    assert [c.crossings for c in a.components] == [c.crossings for c in b.components]
+
+
+def test_default_obstacle_names_and_plain_values():
+    f = shell([-0.3, 0.0], 0.45, 0.1)
+    cert = certify_function(f, [-1, -1], [1, 1], [-0.3, 0], [0.7, 0], resolution=0.05, rays=0)
+    assert cert.verdict == "infeasible"
+    # fn returned values only: the obstacle id is unknown
+    assert cert.culprits == ["unknown obstacle"]
+    fn = _union(f)
+    cert = certify_function(fn, [-1, -1], [1, 1], [-0.3, 0], [0.7, 0], resolution=0.05)
+    assert cert.culprits == ["obstacle 0"]
+
+
+def test_json_round_trip_and_determinism():
+    fn = _union(shell([-0.3, 0.0, 0.0], 0.45, 0.1))
+    args = (fn, [-1] * 3, [1] * 3, [-0.3, 0, 0], [0.7, 0, 0])
+    a = certify_function(*args, resolution=0.08, rays=8, seed=3).to_dict()
+    b = certify_function(*args, resolution=0.08, rays=8, seed=3).to_dict()
+    for x in (a, b):
+        x.pop("timings")
+    assert a == b
+    assert json.loads(json.dumps(a)) == a
+    for key in (
+        "verdict",
+        "culprits",
+        "components",
+        "resolution",
+        "circumradius",
+        "lambda_max",
+        "edges",
+        "fn_evals",
+        "incomplete",
+    ):
+        assert key in a
+    assert a["lambda_max"] is None
+    assert set(a["components"][0]) >= {"crossings", "separating", "obstacles", "edges"}
+
+
+def test_edge_budget_gives_unknown():
+    fn = _union(shell([-0.3, 0.0, 0.0], 0.45, 0.1))
+    cert = certify_function(
+        fn,
+        [-1] * 3,
+        [1] * 3,
+        [-0.3, 0, 0],
+        [0.7, 0, 0],
+        resolution=0.05,
+        config=CertifyConfig(max_edges=100),
+    )
+    assert cert.verdict == "unknown"
+    assert cert.incomplete == "max_edges"
+    assert cert.culprits == []
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        (dict(start=[0.15, 0.0]), "start is in collision"),
+        (dict(goal=[-0.3, 0.45]), "goal is in collision"),
+        (dict(start=[-2.0, 0.0]), "outside the joint limits"),
+        (dict(goal=[0.7, 0.0, 0.0]), "must have 2 entries"),
+        (dict(start=[np.nan, 0.0]), "finite"),
+        (dict(lower=[1.0, -1.0]), "lower must be < upper"),
+        (dict(resolution=0.0), "resolution"),
+        (dict(resolution=-1.0), "resolution"),
+        (dict(rays=-1), "rays"),
+        (dict(lower=[-1.0], upper=[1.0], start=[0.0], goal=[0.5]), "2 to 6 dimensions"),
+        (dict(lower=[-1.0] * 7, upper=[1.0] * 7, start=[0.0] * 7, goal=[0.5] * 7), "2 to 6"),
+    ],
+)
+def test_input_errors(kwargs, message):
+    fn = _union(shell([-0.3, 0.0], 0.45, 0.1))
+    args = dict(lower=[-1.0, -1.0], upper=[1.0, 1.0], start=[-0.3, 0.0], goal=[0.7, 0.0])
+    args.update(kwargs)
+    opts = {k: args.pop(k) for k in ("resolution", "rays") if k in args}
+    with pytest.raises(nopath.InputError, match=message):
+        certify_function(fn, args["lower"], args["upper"], args["start"], args["goal"], **opts)
+    assert issubclass(nopath.InputError, ValueError)
