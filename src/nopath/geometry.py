@@ -1,0 +1,780 @@
+"""Signed separation of two convex primitives (robot link geometry against obstacles).
+
+The configuration-space function ``sdf(q)`` is a minimum of the pair values computed here, and a
+certificate of infeasibility is only as true as their **sign** (DESIGN.md §6). Every pair function
+therefore returns a continuous value that is ``> 0`` iff the solids are apart, ``0`` at contact and
+``< 0`` iff they interpenetrate; where it can only bound the truth it errs toward "apart".
+
+Primitives (``kind`` code, ``params`` float64 (4,), in the primitive's local frame):
+
+* ``SPHERE``    ``[r, 0, 0, 0]``
+* ``CAPSULE``   ``[r, half_length, 0, 0]``  -- segment along local z, -half_length..+half_length
+* ``BOX``       ``[hx, hy, hz, 0]``         -- HALF extents
+* ``CYLINDER``  ``[r, half_height, 0, 0]``  -- axis local z
+* ``HALFSPACE`` ``[0, 0, 0, 0]``            -- solid ``{local z <= 0}``, outward normal local +z
+
+A pose is a rotation ``R`` (3, 3) whose columns are the local axes in world coordinates, and a
+translation ``t`` (3,).
+
+Method per pair (argument order does not matter; the pair is put in kind order first):
+
+* exact Euclidean distance (exact signed distance where noted) in closed form:
+  sphere-{sphere, capsule, box, cylinder, halfspace} (point-to-solid signed distance minus r),
+  capsule-capsule (segment-segment distance), capsule-box (minimum over the segment of the
+  point-box signed distance, a convex 1-D function minimised by exact enumeration of its
+  pieces), and every pair with a halfspace (support function of the solid along the normal,
+  which is also the exact penetration depth);
+* box-box: separating-axis test on the 15 axes (value = the largest gap, a lower bound of the
+  distance when apart; minus the penetration along the best axis when overlapping). Sign exact.
+* capsule-cylinder, box-cylinder, cylinder-cylinder: GJK on exact support functions (see
+  :func:`_gjk_separation` for the guarantee).
+
+All functions are ``@njit(cache=True)`` and allocate at most a few tiny fixed-size arrays; they are
+meant to be called from a ``prange`` loop of another kernel.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from nopath.tolerances import GJK_MAX_ITERS, GJK_TOL
+
+SPHERE, CAPSULE, BOX, CYLINDER, HALFSPACE = 0, 1, 2, 3, 4
+
+KIND_NAMES = ("sphere", "capsule", "box", "cylinder", "halfspace")
+
+# --- tolerance constants local to this module (to be moved to nopath.tolerances) -------------
+#: GJK also stops when the duality gap is below this fraction of the current separation: far
+#: from contact only the value (not the sign) is at stake, and 1e-9 relative is plenty for the
+#: tracer's interpolation. Near contact the absolute GJK_TOL governs.
+GJK_REL_TOL = 1e-9
+#: A 2x2 / 3x3 barycentric system whose determinant is below this fraction of the product of the
+#: edge lengths squared is treated as degenerate (the simplex is reduced via its faces instead).
+SIMPLEX_DEGENERATE_REL = 1e-14
+#: Cross-product SAT axes with squared length below this are skipped (edges parallel to machine
+#: precision; the face axes are then complete).
+SAT_AXIS_MIN_SQ = 1e-200
+
+
+# ----------------------------------------------------------------------------------------------
+# small scalar helpers
+# ----------------------------------------------------------------------------------------------
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def _to_local(R, t, px, py, pz):
+    """R^T (p - t): world point to the local frame of pose (R, t)."""
+    dx = px - t[0]
+    dy = py - t[1]
+    dz = pz - t[2]
+    return (
+        R[0, 0] * dx + R[1, 0] * dy + R[2, 0] * dz,
+        R[0, 1] * dx + R[1, 1] * dy + R[2, 1] * dz,
+        R[0, 2] * dx + R[1, 2] * dy + R[2, 2] * dz,
+    )
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def _clamp(x, lo, hi):
+    return min(max(x, lo), hi)
+
+
+@njit(cache=True, fastmath=False)
+def _sd_point_box(x, y, z, hx, hy, hz):
+    """Exact signed distance from a local point to the box [-h, h]^3."""
+    qx = abs(x) - hx
+    qy = abs(y) - hy
+    qz = abs(z) - hz
+    ox = max(qx, 0.0)
+    oy = max(qy, 0.0)
+    oz = max(qz, 0.0)
+    return math.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, max(qy, qz)), 0.0)
+
+
+@njit(cache=True, fastmath=False)
+def _sd_point_cylinder(x, y, z, r, h):
+    """Exact signed distance from a local point to the cylinder {x^2+y^2 <= r^2, |z| <= h}."""
+    qr = math.sqrt(x * x + y * y) - r
+    qz = abs(z) - h
+    o1 = max(qr, 0.0)
+    o2 = max(qz, 0.0)
+    return math.sqrt(o1 * o1 + o2 * o2) + min(max(qr, qz), 0.0)
+
+
+@njit(cache=True, fastmath=False)
+def _dist_point_segment(px, py, pz, cx, cy, cz, ax, ay, az, h):
+    """Distance from point p to the segment c + s a, |s| <= h (a unit)."""
+    wx = px - cx
+    wy = py - cy
+    wz = pz - cz
+    aa = ax * ax + ay * ay + az * az
+    s = 0.0
+    if aa > 0.0:
+        s = _clamp((wx * ax + wy * ay + wz * az) / aa, -h, h)
+    ex = wx - s * ax
+    ey = wy - s * ay
+    ez = wz - s * az
+    return math.sqrt(ex * ex + ey * ey + ez * ez)
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def _seg_seg_d2(wx, wy, wz, ax, ay, az, bx, by, bz, s, t):
+    ex = wx + s * ax - t * bx
+    ey = wy + s * ay - t * by
+    ez = wz + s * az - t * bz
+    return ex * ex + ey * ey + ez * ez
+
+
+@njit(cache=True, fastmath=False)
+def _dist_segment_segment(c1x, c1y, c1z, a1x, a1y, a1z, h1, c2x, c2y, c2z, a2x, a2y, a2z, h2):
+    """Distance between segments c1 + s a1 (|s| <= h1) and c2 + t a2 (|t| <= h2).
+
+    |w + s a1 - t a2|^2 is a convex quadratic on the rectangle [-h1, h1] x [-h2, h2]; its minimum
+    is the interior stationary point (if the segments are not parallel and it lies inside) or on
+    one of the four edges, where the 1-D minimum is the clamped vertex. Evaluating all five
+    candidates and taking the least is exact and needs no parallel special case.
+    """
+    wx = c1x - c2x
+    wy = c1y - c2y
+    wz = c1z - c2z
+    aa = a1x * a1x + a1y * a1y + a1z * a1z
+    cc = a2x * a2x + a2y * a2y + a2z * a2z
+    b = a1x * a2x + a1y * a2y + a1z * a2z
+    d = a1x * wx + a1y * wy + a1z * wz
+    e = a2x * wx + a2y * wy + a2z * wz
+    best = np.inf
+    det = aa * cc - b * b
+    if det > SIMPLEX_DEGENERATE_REL * aa * cc and det > 0.0:
+        s = (b * e - cc * d) / det
+        t = (aa * e - b * d) / det
+        if abs(s) <= h1 and abs(t) <= h2:
+            best = _seg_seg_d2(wx, wy, wz, a1x, a1y, a1z, a2x, a2y, a2z, s, t)
+    for k in range(2):
+        s = h1 if k == 0 else -h1
+        t = _clamp((b * s + e) / cc, -h2, h2) if cc > 0.0 else 0.0
+        best = min(best, _seg_seg_d2(wx, wy, wz, a1x, a1y, a1z, a2x, a2y, a2z, s, t))
+        t = h2 if k == 0 else -h2
+        s = _clamp((b * t - d) / aa, -h1, h1) if aa > 0.0 else 0.0
+        best = min(best, _seg_seg_d2(wx, wy, wz, a1x, a1y, a1z, a2x, a2y, a2z, s, t))
+    return math.sqrt(best)
+
+
+@njit(cache=True, fastmath=False)
+def _min_sd_segment_box(px, py, pz, dx, dy, dz, h, hx, hy, hz):
+    """min over |s| <= h of the signed distance from p + s d to the box [-h, h]^3 (box frame).
+
+    g(s) = sd(p + s d) is convex. Where g > 0 its square is a sum of per-axis clamped-excess
+    squares, a quadratic on each piece between the breakpoints p_i + s d_i = +-h_i; the piece
+    minimum is the clamped stationary point. Where g < 0 it equals max_j l_j(s) over the six
+    linear functions +-(p_i + s d_i) - h_i, whose minimum on an interval is at an end point or at
+    a crossing of two of them. Every candidate is evaluated with the exact sd, so the result is
+    the exact minimum (never below it).
+    """
+    P = (px, py, pz)
+    D = (dx, dy, dz)
+    H = (hx, hy, hz)
+    best = min(
+        _sd_point_box(px - h * dx, py - h * dy, pz - h * dz, hx, hy, hz),
+        _sd_point_box(px + h * dx, py + h * dy, pz + h * dz, hx, hy, hz),
+    )
+    bp = np.empty(8)
+    bp[0] = -h
+    bp[1] = h
+    nb = 2
+    for i in range(3):
+        if D[i] != 0.0:
+            for sg in (-1.0, 1.0):
+                s = (sg * H[i] - P[i]) / D[i]
+                if -h < s < h:
+                    bp[nb] = s
+                    nb += 1
+    # insertion sort of the breakpoints
+    for i in range(1, nb):
+        x = bp[i]
+        j = i - 1
+        while j >= 0 and bp[j] > x:
+            bp[j + 1] = bp[j]
+            j -= 1
+        bp[j + 1] = x
+    for k in range(nb - 1):
+        lo = bp[k]
+        hi = bp[k + 1]
+        s = lo
+        best = min(best, _sd_point_box(px + s * dx, py + s * dy, pz + s * dz, hx, hy, hz))
+        if hi <= lo:
+            continue
+        m = 0.5 * (lo + hi)
+        num = 0.0
+        den = 0.0
+        for i in range(3):
+            xi = P[i] + m * D[i]
+            if xi > H[i]:
+                num += D[i] * (P[i] - H[i])
+                den += D[i] * D[i]
+            elif xi < -H[i]:
+                num += D[i] * (P[i] + H[i])
+                den += D[i] * D[i]
+        if den > 0.0:
+            s = _clamp(-num / den, lo, hi)
+            best = min(best, _sd_point_box(px + s * dx, py + s * dy, pz + s * dz, hx, hy, hz))
+    # interior part: crossings of the six linear functions sg*(P_i + s D_i) - H_i
+    for j in range(6):
+        ij = j // 2
+        sj = 1.0 if j % 2 == 0 else -1.0
+        slope_j = sj * D[ij]
+        icpt_j = sj * P[ij] - H[ij]
+        for k in range(j + 1, 6):
+            ik = k // 2
+            sk = 1.0 if k % 2 == 0 else -1.0
+            slope_k = sk * D[ik]
+            icpt_k = sk * P[ik] - H[ik]
+            ds = slope_j - slope_k
+            if ds != 0.0:
+                s = (icpt_k - icpt_j) / ds
+                if -h < s < h:
+                    best = min(
+                        best, _sd_point_box(px + s * dx, py + s * dy, pz + s * dz, hx, hy, hz)
+                    )
+    return best
+
+
+# ----------------------------------------------------------------------------------------------
+# closed-form pair functions (arguments already in kind order)
+# ----------------------------------------------------------------------------------------------
+
+
+@njit(cache=True, fastmath=False)
+def _sphere_vs(pa, ta, kb, pb, Rb, tb):
+    """Sphere (pa, centre ta) against a primitive kb: signed distance of the centre minus r."""
+    r = pa[0]
+    if kb == SPHERE:
+        dx = ta[0] - tb[0]
+        dy = ta[1] - tb[1]
+        dz = ta[2] - tb[2]
+        return math.sqrt(dx * dx + dy * dy + dz * dz) - r - pb[0]
+    if kb == CAPSULE:
+        d = _dist_point_segment(
+            ta[0], ta[1], ta[2], tb[0], tb[1], tb[2], Rb[0, 2], Rb[1, 2], Rb[2, 2], pb[1]
+        )
+        return d - r - pb[0]
+    x, y, z = _to_local(Rb, tb, ta[0], ta[1], ta[2])
+    if kb == BOX:
+        return _sd_point_box(x, y, z, pb[0], pb[1], pb[2]) - r
+    if kb == CYLINDER:
+        return _sd_point_cylinder(x, y, z, pb[0], pb[1]) - r
+    return z - r  # HALFSPACE
+
+
+@njit(cache=True, fastmath=False)
+def _halfspace_gap(ka, pa, Ra, ta, Rh, th):
+    """Signed separation of a bounded primitive from the halfspace (Rh, th): the height of the
+    primitive's lowest point above the plane (support function along -n), exact both signs."""
+    nx = Rh[0, 2]
+    ny = Rh[1, 2]
+    nz = Rh[2, 2]
+    zc = (ta[0] - th[0]) * nx + (ta[1] - th[1]) * ny + (ta[2] - th[2]) * nz
+    if ka == SPHERE:
+        return zc - pa[0]
+    # components of n in the primitive's local frame
+    l0 = Ra[0, 0] * nx + Ra[1, 0] * ny + Ra[2, 0] * nz
+    l1 = Ra[0, 1] * nx + Ra[1, 1] * ny + Ra[2, 1] * nz
+    l2 = Ra[0, 2] * nx + Ra[1, 2] * ny + Ra[2, 2] * nz
+    if ka == CAPSULE:
+        return zc - pa[1] * abs(l2) - pa[0]
+    if ka == BOX:
+        return zc - pa[0] * abs(l0) - pa[1] * abs(l1) - pa[2] * abs(l2)
+    if ka == CYLINDER:
+        # radial part |n - (n.a) a| = sqrt(l0^2 + l1^2), free of the cancellation in 1 - l2^2
+        return zc - pa[1] * abs(l2) - pa[0] * math.sqrt(l0 * l0 + l1 * l1)
+    # HALFSPACE-HALFSPACE: apart only when exactly antiparallel with a gap between the planes.
+    dot = l2
+    if dot <= -1.0 + 1e-15:
+        return -zc
+    return -np.inf
+
+
+@njit(cache=True, fastmath=False)
+def _capsule_capsule(pa, Ra, ta, pb, Rb, tb):
+    d = _dist_segment_segment(
+        ta[0],
+        ta[1],
+        ta[2],
+        Ra[0, 2],
+        Ra[1, 2],
+        Ra[2, 2],
+        pa[1],
+        tb[0],
+        tb[1],
+        tb[2],
+        Rb[0, 2],
+        Rb[1, 2],
+        Rb[2, 2],
+        pb[1],
+    )
+    return d - pa[0] - pb[0]
+
+
+@njit(cache=True, fastmath=False)
+def _capsule_box(pa, Ra, ta, pb, Rb, tb):
+    px, py, pz = _to_local(Rb, tb, ta[0], ta[1], ta[2])
+    ax = Ra[0, 2]
+    ay = Ra[1, 2]
+    az = Ra[2, 2]
+    dx = Rb[0, 0] * ax + Rb[1, 0] * ay + Rb[2, 0] * az
+    dy = Rb[0, 1] * ax + Rb[1, 1] * ay + Rb[2, 1] * az
+    dz = Rb[0, 2] * ax + Rb[1, 2] * ay + Rb[2, 2] * az
+    g = _min_sd_segment_box(px, py, pz, dx, dy, dz, pa[1], pb[0], pb[1], pb[2])
+    return g - pa[0]
+
+
+@njit(cache=True, fastmath=False)
+def _box_box(pa, Ra, ta, pb, Rb, tb):
+    """15-axis separating-axis test, in A's frame.
+
+    For a unit axis u the gap |T.u| - h_A(u) - h_B(u) is a lower bound of the distance, and the
+    boxes are disjoint iff some axis of the 15 has a positive gap. Cross-product axes are used
+    unnormalised: a positive gap is scaled by |u| <= 1 (still a lower bound), a negative one is
+    divided by |u| (still a penetration along u, and -> -inf as the edges become parallel), so the
+    maximum is continuous through (near-)parallel edges, where the face axes are complete.
+    """
+    # C = Ra^T Rb, T = Ra^T (tb - ta)
+    C = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            C[i, j] = Ra[0, i] * Rb[0, j] + Ra[1, i] * Rb[1, j] + Ra[2, i] * Rb[2, j]
+    T0, T1, T2 = _to_local(Ra, ta, tb[0], tb[1], tb[2])
+    a0 = pa[0]
+    a1 = pa[1]
+    a2 = pa[2]
+    b0 = pb[0]
+    b1 = pb[1]
+    b2 = pb[2]
+    best = -np.inf
+    # face axes of A
+    for i in range(3):
+        ti = T0 if i == 0 else (T1 if i == 1 else T2)
+        ai = a0 if i == 0 else (a1 if i == 1 else a2)
+        g = abs(ti) - ai - (b0 * abs(C[i, 0]) + b1 * abs(C[i, 1]) + b2 * abs(C[i, 2]))
+        best = max(best, g)
+    # face axes of B
+    for j in range(3):
+        bj = b0 if j == 0 else (b1 if j == 1 else b2)
+        tj = T0 * C[0, j] + T1 * C[1, j] + T2 * C[2, j]
+        g = abs(tj) - bj - (a0 * abs(C[0, j]) + a1 * abs(C[1, j]) + a2 * abs(C[2, j]))
+        best = max(best, g)
+    # edge-edge axes e_i x c_j (A frame)
+    for i in range(3):
+        for j in range(3):
+            cx = C[0, j]
+            cy = C[1, j]
+            cz = C[2, j]
+            if i == 0:
+                ux, uy, uz = 0.0, -cz, cy
+            elif i == 1:
+                ux, uy, uz = cz, 0.0, -cx
+            else:
+                ux, uy, uz = -cy, cx, 0.0
+            uu = ux * ux + uy * uy + uz * uz
+            if uu <= SAT_AXIS_MIN_SQ:
+                continue
+            ra = a0 * abs(ux) + a1 * abs(uy) + a2 * abs(uz)
+            rb = 0.0
+            for k in range(3):
+                if k == j:
+                    continue  # u is orthogonal to c_j
+                rb += (b0 if k == 0 else (b1 if k == 1 else b2)) * abs(
+                    ux * C[0, k] + uy * C[1, k] + uz * C[2, k]
+                )
+            s = abs(T0 * ux + T1 * uy + T2 * uz) - ra - rb
+            g = s if s > 0.0 else s / uu
+            best = max(best, g)
+    return best
+
+
+# ----------------------------------------------------------------------------------------------
+# GJK on support functions
+# ----------------------------------------------------------------------------------------------
+
+
+@njit(cache=True, fastmath=False)
+def _support(kind, p, R, t, dx, dy, dz):
+    """World support point of the *core* of a primitive in world direction d.
+
+    Cores: sphere -> its centre, capsule -> its segment, box and cylinder -> themselves. The
+    swept radius (sphere, capsule) is handled by the caller. Ties (d orthogonal to a face) pick
+    the face centre, which attains the maximum, so the support *value* is exact to rounding.
+    """
+    lx = R[0, 0] * dx + R[1, 0] * dy + R[2, 0] * dz
+    ly = R[0, 1] * dx + R[1, 1] * dy + R[2, 1] * dz
+    lz = R[0, 2] * dx + R[1, 2] * dy + R[2, 2] * dz
+    sx = 0.0
+    sy = 0.0
+    sz = 0.0
+    if kind == CAPSULE:
+        sz = p[1] * np.sign(lz)
+    elif kind == BOX:
+        sx = p[0] * np.sign(lx)
+        sy = p[1] * np.sign(ly)
+        sz = p[2] * np.sign(lz)
+    elif kind == CYLINDER:
+        rho = math.sqrt(lx * lx + ly * ly)
+        if rho > 0.0:
+            sx = p[0] * lx / rho
+            sy = p[0] * ly / rho
+        sz = p[1] * np.sign(lz)
+    return (
+        t[0] + R[0, 0] * sx + R[0, 1] * sy + R[0, 2] * sz,
+        t[1] + R[1, 0] * sx + R[1, 1] * sy + R[1, 2] * sz,
+        t[2] + R[2, 0] * sx + R[2, 1] * sy + R[2, 2] * sz,
+    )
+
+
+@njit(cache=True, fastmath=False)
+def _closest_segment(W, i, j):
+    """Closest point to the origin on segment W[i]W[j]; returns (x, y, z, keep_i, keep_j)."""
+    ax = W[i, 0]
+    ay = W[i, 1]
+    az = W[i, 2]
+    ex = W[j, 0] - ax
+    ey = W[j, 1] - ay
+    ez = W[j, 2] - az
+    ee = ex * ex + ey * ey + ez * ez
+    if ee <= 0.0:
+        return ax, ay, az, True, False
+    u = -(ax * ex + ay * ey + az * ez) / ee
+    if u <= 0.0:
+        return ax, ay, az, True, False
+    if u >= 1.0:
+        return W[j, 0], W[j, 1], W[j, 2], False, True
+    return ax + u * ex, ay + u * ey, az + u * ez, True, True
+
+
+@njit(cache=True, fastmath=False)
+def _closest_triangle(W, i, j, k):
+    """Closest point to the origin on triangle W[i]W[j]W[k]; returns (x, y, z, mask) with the
+    mask bits 1, 2, 4 for the kept vertices i, j, k."""
+    ax = W[i, 0]
+    ay = W[i, 1]
+    az = W[i, 2]
+    e1x = W[j, 0] - ax
+    e1y = W[j, 1] - ay
+    e1z = W[j, 2] - az
+    e2x = W[k, 0] - ax
+    e2y = W[k, 1] - ay
+    e2z = W[k, 2] - az
+    m11 = e1x * e1x + e1y * e1y + e1z * e1z
+    m22 = e2x * e2x + e2y * e2y + e2z * e2z
+    m12 = e1x * e2x + e1y * e2y + e1z * e2z
+    det = m11 * m22 - m12 * m12
+    if det > SIMPLEX_DEGENERATE_REL * m11 * m22 and det > 0.0:
+        r1 = -(ax * e1x + ay * e1y + az * e1z)
+        r2 = -(ax * e2x + ay * e2y + az * e2z)
+        u = (m22 * r1 - m12 * r2) / det
+        w = (m11 * r2 - m12 * r1) / det
+        if u > 0.0 and w > 0.0 and u + w < 1.0:
+            return ax + u * e1x + w * e2x, ay + u * e1y + w * e2y, az + u * e1z + w * e2z, 7
+    # projection outside (or degenerate triangle): the closest point lies on an edge
+    bx, by, bz, ki, kj = _closest_segment(W, i, j)
+    best = bx * bx + by * by + bz * bz
+    mask = (1 if ki else 0) | (2 if kj else 0)
+    x, y, z, ki, kj = _closest_segment(W, j, k)
+    d2 = x * x + y * y + z * z
+    if d2 < best:
+        best = d2
+        bx, by, bz = x, y, z
+        mask = (2 if ki else 0) | (4 if kj else 0)
+    x, y, z, ki, kj = _closest_segment(W, k, i)
+    d2 = x * x + y * y + z * z
+    if d2 < best:
+        bx, by, bz = x, y, z
+        mask = (4 if ki else 0) | (1 if kj else 0)
+    return bx, by, bz, mask
+
+
+@njit(cache=True, fastmath=False)
+def _det3(ax, ay, az, bx, by, bz, cx, cy, cz):
+    return ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx)
+
+
+@njit(cache=True, fastmath=False)
+def _closest_tetrahedron(W):
+    """Closest point to the origin on tetrahedron W[0..3]; (x, y, z, mask, inside)."""
+    ax = W[0, 0]
+    ay = W[0, 1]
+    az = W[0, 2]
+    e1x = W[1, 0] - ax
+    e1y = W[1, 1] - ay
+    e1z = W[1, 2] - az
+    e2x = W[2, 0] - ax
+    e2y = W[2, 1] - ay
+    e2z = W[2, 2] - az
+    e3x = W[3, 0] - ax
+    e3y = W[3, 1] - ay
+    e3z = W[3, 2] - az
+    det = _det3(e1x, e1y, e1z, e2x, e2y, e2z, e3x, e3y, e3z)
+    n1 = math.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
+    n2 = math.sqrt(e2x * e2x + e2y * e2y + e2z * e2z)
+    n3 = math.sqrt(e3x * e3x + e3y * e3y + e3z * e3z)
+    if abs(det) > SIMPLEX_DEGENERATE_REL * n1 * n2 * n3:
+        # origin = a + x e1 + y e2 + z e3  (Cramer)
+        x = _det3(-ax, -ay, -az, e2x, e2y, e2z, e3x, e3y, e3z) / det
+        y = _det3(e1x, e1y, e1z, -ax, -ay, -az, e3x, e3y, e3z) / det
+        z = _det3(e1x, e1y, e1z, e2x, e2y, e2z, -ax, -ay, -az) / det
+        if x >= 0.0 and y >= 0.0 and z >= 0.0 and x + y + z <= 1.0:
+            return 0.0, 0.0, 0.0, 15, True
+    best = np.inf
+    bx = 0.0
+    by = 0.0
+    bz = 0.0
+    mask = 0
+    for f in range(4):
+        # faces opposite vertex f
+        if f == 0:
+            i, j, k = 1, 2, 3
+        elif f == 1:
+            i, j, k = 0, 2, 3
+        elif f == 2:
+            i, j, k = 0, 1, 3
+        else:
+            i, j, k = 0, 1, 2
+        x, y, z, m = _closest_triangle(W, i, j, k)
+        d2 = x * x + y * y + z * z
+        if d2 < best:
+            best = d2
+            bx, by, bz = x, y, z
+            mask = ((1 << i) if m & 1 else 0) | ((1 << j) if m & 2 else 0)
+            mask |= (1 << k) if m & 4 else 0
+    return bx, by, bz, mask, False
+
+
+@njit(cache=True, fastmath=False)
+def _compact(W, n, mask):
+    """Keep the rows of W[0:n] whose bit is set in mask, in order; return the new count."""
+    m = 0
+    for i in range(n):
+        if mask & (1 << i):
+            if m != i:
+                W[m, 0] = W[i, 0]
+                W[m, 1] = W[i, 1]
+                W[m, 2] = W[i, 2]
+            m += 1
+    return m
+
+
+@njit(cache=True, fastmath=False)
+def _inscribed_radius_tetrahedron(W):
+    """Distance from the origin (inside the tetrahedron W) to its nearest face plane, >= 0."""
+    rho = np.inf
+    for f in range(4):
+        if f == 0:
+            i, j, k = 1, 2, 3
+        elif f == 1:
+            i, j, k = 0, 2, 3
+        elif f == 2:
+            i, j, k = 0, 1, 3
+        else:
+            i, j, k = 0, 1, 2
+        e1x = W[j, 0] - W[i, 0]
+        e1y = W[j, 1] - W[i, 1]
+        e1z = W[j, 2] - W[i, 2]
+        e2x = W[k, 0] - W[i, 0]
+        e2y = W[k, 1] - W[i, 1]
+        e2z = W[k, 2] - W[i, 2]
+        nx = e1y * e2z - e1z * e2y
+        ny = e1z * e2x - e1x * e2z
+        nz = e1x * e2y - e1y * e2x
+        nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+        if nn <= 0.0:
+            return 0.0
+        # signed distances of the origin and of the opposite vertex f from the face plane
+        so = -(nx * W[i, 0] + ny * W[i, 1] + nz * W[i, 2])
+        sf = nx * (W[f, 0] - W[i, 0]) + ny * (W[f, 1] - W[i, 1]) + nz * (W[f, 2] - W[i, 2])
+        d = so / nn if sf > 0.0 else -so / nn
+        rho = min(rho, d)
+    return max(rho, 0.0)
+
+
+@njit(cache=True, fastmath=False)
+def _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, rs):
+    """Signed separation of (core A ⊕ ball rs_a) and (core B ⊕ ball rs_b), rs = rs_a + rs_b, by
+    GJK on the Minkowski difference D = core A - core B with exact support functions.
+
+    Every simplex vertex is a point of D, so |v| (v the closest point of the simplex hull) is an
+    upper bound U of the core distance d; every support query gives the lower bound
+    L = max v.w/|v| (a separating plane). The loop stops when
+    U - L <= GJK_TOL + GJK_REL_TOL * |U - rs|,
+    or when a tetrahedron of D-points strictly contains the origin, or after GJK_MAX_ITERS.
+
+    Guarantee (up to floating-point rounding of the support points, ~1e-16 x the pose scale):
+
+    * a value > 0 is returned only as L - rs > 0: the solids are *proven* apart, and the value is
+      a lower bound of their distance within the final duality gap;
+    * a value < 0 is returned only when the solids are *proven* to interpenetrate: either
+      U - rs < 0 (a point of D closer than rs) or the origin lies strictly inside a tetrahedron
+      of D-points (value = -(rs + rho), rho the tetrahedron's inscribed distance from the origin,
+      a conservative, i.e. too shallow, penetration measure);
+    * otherwise (|d - rs| <= U - L, the band) the value is U - rs >= 0: inside the band the
+      function errs toward "apart" / "touching", never toward "interpenetrating".
+
+    So the sign is exact outside a band of width U - L (<= GJK_TOL + GJK_REL_TOL*|value| when GJK
+    converged, which it does in a few dozen iterations for these primitives), and within the band
+    a pair is never reported as interpenetrating unless it is.
+    """
+    W = np.empty((4, 3))
+    dx = ta[0] - tb[0]
+    dy = ta[1] - tb[1]
+    dz = ta[2] - tb[2]
+    if dx == 0.0 and dy == 0.0 and dz == 0.0:
+        dx = 1.0
+    # start from the support point of D in direction -(ta - tb) (points roughly at the origin)
+    ax_, ay_, az_ = _support(ka, pa, Ra, ta, -dx, -dy, -dz)
+    bx_, by_, bz_ = _support(kb, pb, Rb, tb, dx, dy, dz)
+    vx = ax_ - bx_
+    vy = ay_ - by_
+    vz = az_ - bz_
+    W[0, 0] = vx
+    W[0, 1] = vy
+    W[0, 2] = vz
+    n = 1
+    lower = -np.inf
+    inside = False
+    for _ in range(GJK_MAX_ITERS):
+        vv = vx * vx + vy * vy + vz * vz
+        if vv <= 0.0:
+            inside = True
+            break
+        vn = math.sqrt(vv)
+        ax_, ay_, az_ = _support(ka, pa, Ra, ta, -vx, -vy, -vz)
+        bx_, by_, bz_ = _support(kb, pb, Rb, tb, vx, vy, vz)
+        wx = ax_ - bx_
+        wy = ay_ - by_
+        wz = az_ - bz_
+        lb = (vx * wx + vy * wy + vz * wz) / vn
+        if lb > lower:
+            lower = lb
+        if vn - lower <= GJK_TOL + GJK_REL_TOL * abs(vn - rs):
+            break
+        W[n, 0] = wx
+        W[n, 1] = wy
+        W[n, 2] = wz
+        n += 1
+        if n == 2:
+            x, y, z, ki, kj = _closest_segment(W, 0, 1)
+            mask = (1 if ki else 0) | (2 if kj else 0)
+        elif n == 3:
+            x, y, z, mask = _closest_triangle(W, 0, 1, 2)
+        else:
+            x, y, z, mask, inside = _closest_tetrahedron(W)
+            if inside:
+                break
+        n = _compact(W, n, mask)
+        nv = x * x + y * y + z * z
+        if nv >= vv:
+            # no progress (rounding): v stays the best upper bound found
+            break
+        vx = x
+        vy = y
+        vz = z
+    if inside:
+        rho = _inscribed_radius_tetrahedron(W) if n == 4 else 0.0
+        return -(rs + rho)
+    upper = math.sqrt(vx * vx + vy * vy + vz * vz)
+    if lower - rs > 0.0:
+        return lower - rs
+    return upper - rs
+
+
+# ----------------------------------------------------------------------------------------------
+# public kernels
+# ----------------------------------------------------------------------------------------------
+
+
+@njit(cache=True, fastmath=False)
+def pair_separation(ka, pa, Ra, ta, kb, pb, Rb, tb):
+    """Signed separation of two primitives: > 0 iff apart, 0 at contact, < 0 iff interpenetrating.
+
+    ka, kb: kind codes; pa, pb: float64 (4,) params; Ra, Rb: (3, 3) rotations (columns = local
+    axes in world); ta, tb: (3,) translations. Symmetric in the argument order (the pair is put in
+    kind order first). Never NaN for finite inputs. See the module docstring for the method and
+    guarantee of each pair.
+    """
+    if ka > kb:
+        # re-dispatch rather than swap locals: the two poses may have different array layouts
+        return _pair_ordered(kb, pb, Rb, tb, ka, pa, Ra, ta)
+    return _pair_ordered(ka, pa, Ra, ta, kb, pb, Rb, tb)
+
+
+@njit(cache=True, fastmath=False)
+def _pair_ordered(ka, pa, Ra, ta, kb, pb, Rb, tb):
+    """pair_separation for ka <= kb."""
+    if ka == SPHERE:
+        return _sphere_vs(pa, ta, kb, pb, Rb, tb)
+    if kb == HALFSPACE:
+        return _halfspace_gap(ka, pa, Ra, ta, Rb, tb)
+    if ka == CAPSULE:
+        if kb == CAPSULE:
+            return _capsule_capsule(pa, Ra, ta, pb, Rb, tb)
+        if kb == BOX:
+            return _capsule_box(pa, Ra, ta, pb, Rb, tb)
+        return _gjk_separation(CAPSULE, pa, Ra, ta, kb, pb, Rb, tb, pa[0])
+    if ka == BOX and kb == BOX:
+        return _box_box(pa, Ra, ta, pb, Rb, tb)
+    # box-cylinder, cylinder-cylinder
+    return _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, 0.0)
+
+
+@njit(cache=True, fastmath=False)
+def bounding_radius(kind, params):
+    """Radius of a sphere about the primitive's origin that contains it (inf for HALFSPACE)."""
+    if kind == SPHERE:
+        return params[0]
+    if kind == CAPSULE:
+        return params[0] + params[1]
+    if kind == BOX:
+        return math.sqrt(params[0] ** 2 + params[1] ** 2 + params[2] ** 2)
+    if kind == CYLINDER:
+        return math.sqrt(params[0] ** 2 + params[1] ** 2)
+    return np.inf
+
+
+@njit(cache=True, fastmath=False)
+def _separation_batch(ka, pa, Ra, ta, kb, pb, Rb, tb, out):
+    n = out.shape[0]
+    ia = Ra.shape[0] > 1
+    ib = Rb.shape[0] > 1
+    ja = ta.shape[0] > 1
+    jb = tb.shape[0] > 1
+    for i in range(n):
+        out[i] = pair_separation(
+            ka,
+            pa,
+            Ra[i if ia else 0],
+            ta[i if ja else 0],
+            kb,
+            pb,
+            Rb[i if ib else 0],
+            tb[i if jb else 0],
+        )
+
+
+def separation(ka, pa, Ra, ta, kb, pb, Rb, tb) -> np.ndarray:
+    """Batched :func:`pair_separation` for NumPy callers (tests, benchmarks).
+
+    Ra, Rb: (N, 3, 3) or (3, 3); ta, tb: (N, 3) or (3,); params (4,). Returns (N,) float64.
+    """
+    pa = np.ascontiguousarray(pa, dtype=np.float64).reshape(4)
+    pb = np.ascontiguousarray(pb, dtype=np.float64).reshape(4)
+    Ra = np.ascontiguousarray(Ra, dtype=np.float64).reshape(-1, 3, 3)
+    Rb = np.ascontiguousarray(Rb, dtype=np.float64).reshape(-1, 3, 3)
+    ta = np.ascontiguousarray(ta, dtype=np.float64).reshape(-1, 3)
+    tb = np.ascontiguousarray(tb, dtype=np.float64).reshape(-1, 3)
+    sizes = {a.shape[0] for a in (Ra, Rb, ta, tb)} - {1}
+    if len(sizes) > 1:
+        raise ValueError(f"inconsistent batch sizes {sorted(sizes)}")
+    n = sizes.pop() if sizes else 1
+    out = np.empty(n, dtype=np.float64)
+    _separation_batch(int(ka), pa, Ra, ta, int(kb), pb, Rb, tb, out)
+    return out
