@@ -1,0 +1,329 @@
+"""Private Numba kernels of the frontier tracer (structure-of-arrays, no Python objects).
+
+Two open-addressing hash tables (linear probing, Fibonacci hashing, capacity ``2^(64−shift)``,
+empty slot = key ``-1``; all keys are non-negative packed lattice keys):
+
+* vertex cache: ``vkeys, vval, vobs, vstamp`` — vertex key -> f value, obstacle id, last layer
+  the entry was used (entries older than a window are dropped on rebuild);
+* visited edges: ``ekeys, elayer, elabel`` — edge key -> BFS layer, component label (a seed
+  index). With the reduced visited set only layers ``k−1, k, k+1`` count as visited.
+
+Edge keys are ``(vertex_key << d) | S``; packed coordinates make "add an offset vector" one
+integer addition (``w_dk``, ``near_dk``, ``far_dk``, ``mask_dk`` are precomputed deltas).
+
+Box membership of a vertex repeats :meth:`nopath.lattice.Lattice.to_cartesian` operation by
+operation (no fastmath, so no contraction or reassociation) so the floats agree bit for bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+_FIB = np.uint64(0x9E3779B97F4A7C15)
+
+
+@njit(cache=True, inline="always")
+def _home(key, shift):
+    return np.int64((np.uint64(key) * _FIB) >> np.uint64(shift))
+
+
+@njit(cache=True, inline="always")
+def _find(keys, key, shift):
+    """Index of ``key`` in the table, or -1."""
+    m = keys.shape[0] - 1
+    i = _home(key, shift)
+    while True:
+        k = keys[i]
+        if k == key:
+            return i
+        if k == -1:
+            return -1
+        i = (i + 1) & m
+
+
+@njit(cache=True, inline="always")
+def _probe(keys, key, shift):
+    """Index where ``key`` is, or the empty slot where it would go."""
+    m = keys.shape[0] - 1
+    i = _home(key, shift)
+    while True:
+        k = keys[i]
+        if k == key or k == -1:
+            return i
+        i = (i + 1) & m
+
+
+@njit(cache=True, inline="always")
+def _root(parent, x):
+    while parent[x] != x:
+        parent[x] = parent[parent[x]]
+        x = parent[x]
+    return x
+
+
+@njit(cache=True, inline="always")
+def _union(parent, a, b):
+    """Union by smallest index, so every root is the smallest seed index of its set."""
+    ra = _root(parent, a)
+    rb = _root(parent, b)
+    if ra < rb:
+        parent[rb] = ra
+    elif rb < ra:
+        parent[ra] = rb
+
+
+@njit(cache=True)
+def roots(parent):
+    """(K,) root of every element (compresses paths)."""
+    out = np.empty(parent.shape[0], np.int64)
+    for i in range(parent.shape[0]):
+        out[i] = _root(parent, i)
+    return out
+
+
+@njit(cache=True, inline="always")
+def _decode(vk, shifts, fmask, origin, out):
+    for j in range(out.shape[0]):
+        out[j] = ((vk >> shifts[j]) & fmask[j]) + origin[j]
+
+
+@njit(cache=True, inline="always")
+def _in_box(y, mat, lam, off, lo, hi):
+    d = y.shape[0]
+    for r in range(d):
+        acc = 0.0
+        for j in range(d):
+            acc = acc + mat[r, j] * np.float64(y[j])
+        x = acc * lam + off[r]
+        if not (x >= lo[r] and x <= hi[r]):
+            return False
+    return True
+
+
+@njit(cache=True, parallel=True)
+def lookup_third_vertices(
+    fkeys, slot_off, d, shifts, fmask, origin, mat, lam, off, lo, hi,
+    start, w_off, w_dk, vkeys, vstamp, vshift, layer, wslot, wkey,
+):  # fmt: skip
+    """Pass A: third vertex of every triangle of every frontier edge.
+
+    ``wslot[s]`` becomes the vertex-cache index, ``-1`` (vertex outside the box) or ``-2``
+    (not cached yet, key in ``wkey[s]``). Returns the number of ``-2`` slots.
+    """
+    n = fkeys.shape[0]
+    smask = (np.int64(1) << d) - 1
+    n_miss = 0
+    for i in prange(n):
+        key = fkeys[i]
+        s = key & smask
+        vk = key >> d
+        u = np.empty(d, np.int64)
+        w = np.empty(d, np.int64)
+        _decode(vk, shifts, fmask, origin, u)
+        t0 = start[s]
+        base = slot_off[i] - t0
+        for t in range(t0, start[s + 1]):
+            sl = base + t
+            for j in range(d):
+                w[j] = u[j] + w_off[t, j]
+            if not _in_box(w, mat, lam, off, lo, hi):
+                wslot[sl] = -1
+                continue
+            wk = vk + w_dk[t]
+            wkey[sl] = wk
+            idx = _find(vkeys, wk, vshift)
+            if idx >= 0:
+                vstamp[idx] = layer
+                wslot[sl] = idx
+            else:
+                wslot[sl] = -2
+                n_miss += 1
+    return n_miss
+
+
+@njit(cache=True)
+def insert_missing(wslot, wkey, vkeys, vstamp, vshift, layer, new_idx):
+    """Insert the ``-2`` slots' vertices into the cache (deduplicated); returns how many are new.
+
+    Their indices go to ``new_idx[:n]``; their values must be filled in by the caller.
+    """
+    n_new = 0
+    for sl in range(wslot.shape[0]):
+        if wslot[sl] == -2:
+            k = wkey[sl]
+            i = _probe(vkeys, k, vshift)
+            if vkeys[i] != k:
+                vkeys[i] = k
+                new_idx[n_new] = i
+                n_new += 1
+            vstamp[i] = layer
+            wslot[sl] = i
+    return n_new
+
+
+@njit(cache=True, parallel=True)
+def vertex_points(vk, d, shifts, fmask, origin, mat, lam, off):
+    """(N,) vertex keys -> (N, d) Cartesian points, in ``Lattice.to_cartesian``'s order."""
+    n = vk.shape[0]
+    out = np.empty((n, d), np.float64)
+    for i in prange(n):
+        y = np.empty(d, np.int64)
+        _decode(vk[i], shifts, fmask, origin, y)
+        for r in range(d):
+            acc = 0.0
+            for j in range(d):
+                acc = acc + mat[r, j] * np.float64(y[j])
+            out[i, r] = acc * lam + off[r]
+    return out
+
+
+@njit(cache=True, parallel=True)
+def expand_candidates(
+    fkeys, flabel, fin_u, slot_off, d, start, near_dk, far_dk, wslot, vval,
+    ekeys, elayer, elabel, eshift, layer, full, cand, hitlab, boundary,
+):  # fmt: skip
+    """Pass B: per triangle, the other crossing edge, tested against the visited set.
+
+    Exactly one of the triangle's two other edges crosses (sign rule): the one through ``u``
+    when ``w`` and ``u`` differ, else the one through ``u + 1_S``. ``cand[s]`` is that edge's
+    key if it is new, else ``-1``; ``hitlab[s]`` is the label it was found under when that
+    differs from the source edge's (a union to make), else ``-1``. A third vertex outside the
+    box sets ``boundary[i]`` (one of the triangle's other edges crosses and leaves the box).
+    """
+    n = fkeys.shape[0]
+    smask = (np.int64(1) << d) - 1
+    for i in prange(n):
+        key = fkeys[i]
+        s = key & smask
+        lab = flabel[i]
+        in_u = fin_u[i]
+        t0 = start[s]
+        base = slot_off[i] - t0
+        for t in range(t0, start[s + 1]):
+            sl = base + t
+            idx = wslot[sl]
+            if idx < 0:
+                cand[sl] = -1
+                hitlab[sl] = -1
+                boundary[i] = True
+                continue
+            in_w = vval[idx] <= 0.0
+            if in_w != in_u:
+                nk = key + near_dk[t]
+            else:
+                nk = key + far_dk[t]
+            j = _find(ekeys, nk, eshift)
+            if j >= 0 and (full or elayer[j] >= layer - 1):
+                cand[sl] = -1
+                other = elabel[j]
+                hitlab[sl] = other if other != lab else -1
+            else:
+                cand[sl] = nk
+                hitlab[sl] = -1
+
+
+@njit(cache=True)
+def insert_candidates(
+    cand, hitlab, slot_off, flabel, parent, ekeys, elayer, elabel, eshift, new_layer, full,
+    out_keys, out_labels,
+):  # fmt: skip
+    """Pass C (serial, deterministic): dedup candidates into layer ``new_layer``, union labels.
+
+    Returns the number of new edges, written to ``out_keys/out_labels[:n]`` in slot order.
+    """
+    n_out = 0
+    for i in range(flabel.shape[0]):
+        lab = flabel[i]
+        for sl in range(slot_off[i], slot_off[i + 1]):
+            h = hitlab[sl]
+            if h >= 0:
+                _union(parent, lab, h)
+            k = cand[sl]
+            if k < 0:
+                continue
+            j = _probe(ekeys, k, eshift)
+            if ekeys[j] == k and (full or elayer[j] >= new_layer - 2):
+                if elabel[j] != lab:
+                    _union(parent, lab, elabel[j])
+            else:
+                ekeys[j] = k
+                elayer[j] = new_layer
+                elabel[j] = lab
+                out_keys[n_out] = k
+                out_labels[n_out] = lab
+                n_out += 1
+    return n_out
+
+
+@njit(cache=True, parallel=True)
+def endpoint_values(keys, d, mask_dk, vkeys, vval, vobs, vstamp, vshift, layer, fa, fb, oa, ob):
+    """Cached f values and obstacle ids of both endpoints of each edge; returns misses (a bug)."""
+    n = keys.shape[0]
+    smask = (np.int64(1) << d) - 1
+    missing = 0
+    for i in prange(n):
+        key = keys[i]
+        vk = key >> d
+        ia = _find(vkeys, vk, vshift)
+        ib = _find(vkeys, vk + mask_dk[key & smask], vshift)
+        if ia < 0 or ib < 0:
+            missing += 1
+            continue
+        vstamp[ia] = layer
+        vstamp[ib] = layer
+        fa[i] = vval[ia]
+        fb[i] = vval[ib]
+        oa[i] = vobs[ia]
+        ob[i] = vobs[ib]
+    return missing
+
+
+@njit(cache=True)
+def rebuild_vertex_cache(vkeys, vval, vobs, vstamp, min_stamp, shift):
+    """New cache of capacity ``2^(64−shift)`` keeping entries with ``stamp >= min_stamp``."""
+    cap = np.int64(1) << (64 - shift)
+    nk = np.full(cap, -1, np.int64)
+    nv = np.empty(cap, np.float64)
+    no = np.empty(cap, np.int64)
+    ns = np.empty(cap, np.int64)
+    count = 0
+    for i in range(vkeys.shape[0]):
+        k = vkeys[i]
+        if k >= 0 and vstamp[i] >= min_stamp:
+            j = _probe(nk, k, shift)
+            nk[j] = k
+            nv[j] = vval[i]
+            no[j] = vobs[i]
+            ns[j] = vstamp[i]
+            count += 1
+    return nk, nv, no, ns, count
+
+
+@njit(cache=True)
+def rebuild_edge_table(ekeys, elayer, elabel, min_layer, shift):
+    """New visited table of capacity ``2^(64−shift)`` keeping layers ``>= min_layer``."""
+    cap = np.int64(1) << (64 - shift)
+    nk = np.full(cap, -1, np.int64)
+    nl = np.empty(cap, np.int64)
+    nb = np.empty(cap, np.int64)
+    count = 0
+    for i in range(ekeys.shape[0]):
+        k = ekeys[i]
+        if k >= 0 and elayer[i] >= min_layer:
+            j = _probe(nk, k, shift)
+            nk[j] = k
+            nl[j] = elayer[i]
+            nb[j] = elabel[i]
+            count += 1
+    return nk, nl, nb, count
+
+
+@njit(cache=True)
+def count_live(stamps, keys, min_stamp):
+    """Entries with ``key >= 0`` and ``stamp >= min_stamp``."""
+    c = 0
+    for i in range(keys.shape[0]):
+        if keys[i] >= 0 and stamps[i] >= min_stamp:
+            c += 1
+    return c

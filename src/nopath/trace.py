@@ -1,0 +1,530 @@
+"""Frontier tracing of the zero set of ``fn`` over the Coxeter triangulation (paper, Alg. 2–3).
+
+Multi-source breadth-first search over *crossing edges* (DESIGN.md §3): two crossing edges are
+adjacent iff they share a triangle. Each seed locates its simplex; that simplex's crossing edges
+form layer 0 under the seed's label. Layer ``k+1`` is every crossing edge adjacent to layer
+``k`` that is not in layers ``k−1`` or ``k`` (the reduced visited set: in a BFS, neighbours of
+layer ``k`` lie in layers ``k−1..k+1``), so memory follows the frontier, not the manifold.
+When two searches meet on an edge (or an edge finds a visited neighbour under another label)
+their labels are united (union-find over seed indices).
+
+Domain rule: a vertex is in the box iff its Cartesian point lies in the closed box
+``[lower, upper]``; an edge is traced iff both endpoints are in the box. ``fn`` is never
+evaluated outside the box. A triangle of a traced edge whose third vertex lies outside the box
+always has a crossing edge leaving the box (sign rule), so that is what sets
+``reaches_boundary``.
+
+Everything per layer is batched: one pass finds every triangle's third vertex and its cache
+slot, ``fn`` runs on the uncached vertices in chunks, a second pass picks each triangle's other
+crossing edge and tests it against the visited set, and a serial pass deduplicates and unites
+in slot order (deterministic).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from nopath import _trace_kernels as _k
+from nopath.errors import InputError
+from nopath.lattice import Lattice, LatticeBox, crosses, simplex_edges, triangle_table
+
+#: Vertex-cache entries unused for more than this many layers may be dropped (only when the
+#: table is rebuilt); larger keeps more values and saves re-evaluations, at some memory.
+_CACHE_WINDOW_LAYERS = 3
+_MIN_SHIFT_CAP = 10  # smallest hash table: 2^10 slots
+
+
+@dataclass(frozen=True)
+class TraceProgress:
+    """Snapshot passed to ``TraceConfig.progress`` after each layer."""
+
+    layer: int
+    """Index of the layer just produced (0 = the seeds' edges)."""
+    edges: int
+    """Crossing edges traced so far (all layers)."""
+    frontier: int
+    """Edges in the layer just produced (to be expanded next)."""
+    elapsed: float
+    """Seconds since the trace started."""
+    fn_evals: int
+    """Configurations passed to ``fn`` so far."""
+
+
+@dataclass(frozen=True)
+class TraceConfig:
+    """Budgets and options of :func:`trace_components`."""
+
+    max_edges: int = 50_000_000
+    """Stop when this many edges are traced and mark the result incomplete ("max_edges").
+    Checked between layers, so the count can exceed it by at most one layer."""
+    max_seconds: float = math.inf
+    """Stop after this wall time and mark the result incomplete ("max_seconds"); checked
+    between layers."""
+    refine: bool = False
+    """Refine each crossing point by regula falsi on ``fn`` (``refine_iters`` extra evaluations
+    per edge, counted in ``fn_evals``); the obstacle id is then ``fn``'s at the refined point."""
+    refine_iters: int = 6
+    """Regula-falsi iterations when ``refine``."""
+    stream: bool = False
+    """Keep every crossing edge (key, crossing point, obstacle id, component) in the result.
+    Off by default: memory then stays bounded by the frontier."""
+    chunk_size: int = 1 << 16
+    """Most configurations per ``fn`` call."""
+    progress: Callable[[TraceProgress], None] | None = None
+    """Called once per layer with a :class:`TraceProgress`."""
+    full_visited: bool = False
+    """Keep every traced edge in the visited set instead of the last two layers (a check of
+    the reduced visited set; results are identical, memory grows with the manifold)."""
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.max_edges, int | np.integer) and self.max_edges >= 0):
+            raise InputError(f"max_edges must be an integer >= 0, got {self.max_edges!r}")
+        if not (self.max_seconds > 0):
+            raise InputError(f"max_seconds must be > 0, got {self.max_seconds!r}")
+        if not (isinstance(self.refine_iters, int | np.integer) and self.refine_iters >= 1):
+            raise InputError(f"refine_iters must be an integer >= 1, got {self.refine_iters!r}")
+        if not (isinstance(self.chunk_size, int | np.integer) and self.chunk_size >= 1):
+            raise InputError(f"chunk_size must be an integer >= 1, got {self.chunk_size!r}")
+
+
+@dataclass(frozen=True, eq=False)
+class TracedComponent:
+    """One traced boundary component (a union of seeds' searches)."""
+
+    id: int
+    """Index into ``TraceResult.components``."""
+    edges: int
+    """Crossing edges in this component."""
+    obstacle_ids: np.ndarray
+    """(k,) int64 sorted unique obstacle ids seen at its crossings (empty if fn gives no ids;
+    negative ids are taken to mean "no obstacle" and not recorded)."""
+    obstacle_counts: np.ndarray
+    """(k,) int64 crossings per obstacle id, aligned with ``obstacle_ids``."""
+    seeds: np.ndarray
+    """(s,) int64 indices of the input seeds absorbed by this component, increasing."""
+    reaches_boundary: bool
+    """Some crossing edge adjacent to the component leaves the box (not traced)."""
+
+
+@dataclass(frozen=True, eq=False)
+class TraceResult:
+    """What :func:`trace_components` found."""
+
+    components: tuple[TracedComponent, ...]
+    """Components, ordered by their smallest seed index."""
+    seed_component: np.ndarray
+    """(K,) int64 component index per seed; -1 if the seed is outside the box or its simplex
+    has no crossing edge inside the box."""
+    edges: int
+    """Total crossing edges traced (each counted once)."""
+    fn_evals: int
+    """Configurations passed to ``fn`` (each vertex once while cached; refinement included)."""
+    layers: int
+    """BFS layers produced (0 if no seed had a crossing edge)."""
+    peak_frontier: int
+    """Largest layer."""
+    incomplete: str | None
+    """None, or the budget that stopped the trace ("max_edges", "max_seconds")."""
+    elapsed: float
+    """Wall seconds."""
+    edge_keys: np.ndarray | None = None
+    """With ``stream``: (E,) int64 edge keys (see ``LatticeBox``), in BFS order; else None."""
+    points: np.ndarray | None = None
+    """With ``stream``: (E, d) float64 crossing points."""
+    point_obstacle: np.ndarray | None = None
+    """With ``stream``: (E,) int64 obstacle id at each crossing (-1 when fn gives none)."""
+    edge_component: np.ndarray | None = None
+    """With ``stream``: (E,) int64 final component index of each edge."""
+
+
+class _Evaluator:
+    """Calls ``fn`` in chunks, checks its output, counts evaluations."""
+
+    def __init__(self, fn, chunk_size: int):
+        self.fn = fn
+        self.chunk = int(chunk_size)
+        self.evals = 0
+        self.has_ids = False
+
+    def __call__(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        n = X.shape[0]
+        vals = np.empty(n, dtype=np.float64)
+        ids = np.full(n, -1, dtype=np.int64)
+        for a in range(0, n, self.chunk):
+            b = min(n, a + self.chunk)
+            out = self.fn(X[a:b])
+            if isinstance(out, tuple):
+                if len(out) != 2:
+                    raise InputError("fn must return values or a (values, obstacle_ids) pair")
+                v, o = out
+                o = np.asarray(o)
+                if o.shape != (b - a,):
+                    raise InputError(f"fn's obstacle ids must have shape ({b - a},), got {o.shape}")
+                ids[a:b] = o
+                self.has_ids = True
+            else:
+                v = out
+            v = np.asarray(v, dtype=np.float64)
+            if v.shape != (b - a,):
+                raise InputError(f"fn's values must have shape ({b - a},), got {v.shape}")
+            if np.isnan(v).any():
+                raise InputError("fn returned NaN; the sign rule needs a value at every point")
+            vals[a:b] = v
+        self.evals += n
+        return vals, ids
+
+
+def _shift_for(n_items: int) -> int:
+    """Hash shift for a table of at least 4·n_items slots (load <= 1/4 after a rebuild)."""
+    bits = max(_MIN_SHIFT_CAP, int(max(1, 4 * n_items) - 1).bit_length())
+    return 64 - bits
+
+
+class _Tracer:
+    def __init__(self, fn, lattice: Lattice, box: LatticeBox, config: TraceConfig):
+        self.lat = lattice
+        self.box = box
+        self.cfg = config
+        self.ev = _Evaluator(fn, config.chunk_size)
+        d = lattice.dim
+        self.d = d
+        tab = triangle_table(d)
+        self.start = np.ascontiguousarray(tab.start)
+        self.ntri = np.diff(self.start)  # per mask (index 0 = empty mask)
+        self.w_off = np.ascontiguousarray(tab.w_offset)
+        weights = np.int64(1) << box.shifts
+
+        def vdelta(off):
+            return off @ weights if off.size else np.zeros(0, np.int64)
+
+        masks_near = tab.near_mask
+        masks_far = tab.far_mask
+        own_mask = np.repeat(np.arange(len(self.ntri), dtype=np.int64), self.ntri)
+        self.w_dk = vdelta(tab.w_offset)
+        self.near_dk = (vdelta(tab.near_offset) << d) + masks_near - own_mask
+        self.far_dk = (vdelta(tab.far_offset) << d) + masks_far - own_mask
+        bitvec = (np.arange(1 << d, dtype=np.int64)[:, None] >> np.arange(d)) & 1
+        self.mask_dk = bitvec @ weights
+        self.shifts = np.ascontiguousarray(box.shifts)
+        self.fmask = (np.int64(1) << box.bits) - 1
+        self.origin = np.ascontiguousarray(box.origin)
+        self.mat = np.ascontiguousarray(lattice.matrix)
+        self.lam = float(lattice.resolution)
+        self.off = np.ascontiguousarray(lattice.offset)
+        self.lo = np.ascontiguousarray(box.lower)
+        self.hi = np.ascontiguousarray(box.upper)
+        self._new_vcache(_shift_for(256))
+        self._new_etable(_shift_for(256))
+
+    # -- tables --------------------------------------------------------------------------
+    def _new_vcache(self, shift: int) -> None:
+        cap = 1 << (64 - shift)
+        self.vshift = shift
+        self.vkeys = np.full(cap, -1, np.int64)
+        self.vval = np.empty(cap, np.float64)
+        self.vobs = np.empty(cap, np.int64)
+        self.vstamp = np.empty(cap, np.int64)
+        self.vcount = 0
+
+    def _new_etable(self, shift: int) -> None:
+        cap = 1 << (64 - shift)
+        self.eshift = shift
+        self.ekeys = np.full(cap, -1, np.int64)
+        self.elayer = np.empty(cap, np.int64)
+        self.elabel = np.empty(cap, np.int64)
+        self.ecount = 0
+
+    def _reserve_vcache(self, extra: int, layer: int) -> bool:
+        """Make room for ``extra`` inserts; returns True when the table was rebuilt."""
+        if 2 * (self.vcount + extra) <= self.vkeys.shape[0]:
+            return False
+        min_stamp = layer - _CACHE_WINDOW_LAYERS
+        live = _k.count_live(self.vstamp, self.vkeys, min_stamp)
+        shift = min(self.vshift, _shift_for(live + extra))
+        self.vkeys, self.vval, self.vobs, self.vstamp, self.vcount = _k.rebuild_vertex_cache(
+            self.vkeys, self.vval, self.vobs, self.vstamp, min_stamp, shift
+        )
+        self.vshift = shift
+        return True
+
+    def _reserve_etable(self, extra: int, layer: int) -> None:
+        if 2 * (self.ecount + extra) <= self.ekeys.shape[0]:
+            return
+        min_layer = -1 if self.cfg.full_visited else layer - 1
+        live = _k.count_live(self.elayer, self.ekeys, min_layer)
+        shift = min(self.eshift, _shift_for(live + extra))
+        self.ekeys, self.elayer, self.elabel, self.ecount = _k.rebuild_edge_table(
+            self.ekeys, self.elayer, self.elabel, min_layer, shift
+        )
+        self.eshift = shift
+
+    def _insert_vertices(self, wslot, wkey, layer: int) -> None:
+        """Insert the ``-2`` slots' vertices, evaluate fn on the new ones."""
+        n_miss = int(np.count_nonzero(wslot == -2))
+        new_idx = np.empty(n_miss, np.int64)
+        n_new = _k.insert_missing(wslot, wkey, self.vkeys, self.vstamp, self.vshift, layer, new_idx)
+        self.vcount += n_new
+        if n_new:
+            idx = new_idx[:n_new]
+            X = _k.vertex_points(
+                self.vkeys[idx], self.d, self.shifts, self.fmask, self.origin, self.mat,
+                self.lam, self.off,
+            )  # fmt: skip
+            vals, ids = self.ev(X)
+            self.vval[idx] = vals
+            self.vobs[idx] = ids
+
+    def _insert_edges(self, cand, hitlab, slot_off, flabel, new_layer: int):
+        n_cand = int(np.count_nonzero(cand >= 0))
+        self._reserve_etable(n_cand, new_layer - 1)
+        keys = np.empty(n_cand, np.int64)
+        labels = np.empty(n_cand, np.int64)
+        n = _k.insert_candidates(
+            cand, hitlab, slot_off, flabel, self.parent, self.ekeys, self.elayer, self.elabel,
+            self.eshift, new_layer, self.cfg.full_visited, keys, labels,
+        )  # fmt: skip
+        self.ecount += n
+        return keys[:n], labels[:n]
+
+    def _endpoint_values(self, keys, layer: int):
+        n = keys.shape[0]
+        fa = np.empty(n, np.float64)
+        fb = np.empty(n, np.float64)
+        oa = np.empty(n, np.int64)
+        ob = np.empty(n, np.int64)
+        missing = _k.endpoint_values(
+            keys, self.d, self.mask_dk, self.vkeys, self.vval, self.vobs, self.vstamp,
+            self.vshift, layer, fa, fb, oa, ob,
+        )  # fmt: skip
+        if missing:  # pragma: no cover - an internal invariant
+            raise RuntimeError(f"tracer bug: {missing} edge endpoints missing from the cache")
+        return fa, fb, oa, ob
+
+    # -- layers --------------------------------------------------------------------------
+    def seed_layer(self, seeds: np.ndarray):
+        """Layer 0: the crossing edges (inside the box) of every seed's simplex."""
+        d, K = self.d, seeds.shape[0]
+        lat, box = self.lat, self.box
+        seed_in = np.all((seeds >= box.lower) & (seeds <= box.upper), axis=1)
+        base, order = lat.locate(seeds)
+        V = lat.simplex_vertices(base, order)  # (K, d+1, d)
+        vin = box.contains(V.reshape(-1, d)).reshape(K, d + 1) & seed_in[:, None]
+        vals = np.zeros((K, d + 1), np.float64)
+        if vin.any():
+            vkeys = box.pack_vertices(V[vin])
+            wslot = np.full(vkeys.shape[0], -2, np.int64)
+            self._reserve_vcache(vkeys.shape[0], 0)
+            self._insert_vertices(wslot, vkeys, 0)
+            vals[vin] = self.vval[wslot]
+        first, masks = simplex_edges(order)
+        pairs = [(i, j) for i in range(d + 1) for j in range(i + 1, d + 1)]
+        second = np.array([j for _, j in pairs], dtype=np.int64)
+        ok = vin[:, first] & vin[:, second] & crosses(vals[:, first], vals[:, second])
+        rows, cols = np.nonzero(ok)  # row-major: by seed, then pair
+        keys = box.pack_edges(V[rows, first[cols]], masks[rows, cols])
+        self.seed_has_edge = np.zeros(K, bool)
+        self.seed_has_edge[rows] = True
+        self.parent = np.arange(K, dtype=np.int64)
+        slot_off = np.arange(keys.shape[0] + 1, dtype=np.int64)
+        hitlab = np.full(keys.shape[0], -1, np.int64)
+        return self._insert_edges(keys, hitlab, slot_off, rows.astype(np.int64), 0)
+
+    def expand(self, fkeys, flabel, fin_u, layer: int):
+        """Layer ``layer + 1`` from layer ``layer`` (``fkeys``, ``flabel``)."""
+        d = self.d
+        n = fkeys.shape[0]
+        counts = self.ntri[fkeys & ((1 << d) - 1)]
+        slot_off = np.zeros(n + 1, np.int64)
+        np.cumsum(counts, out=slot_off[1:])
+        n_slots = int(slot_off[-1])
+        wslot = np.empty(n_slots, np.int64)
+        wkey = np.empty(n_slots, np.int64)
+        while True:
+            n_miss = _k.lookup_third_vertices(
+                fkeys, slot_off, d, self.shifts, self.fmask, self.origin, self.mat, self.lam,
+                self.off, self.lo, self.hi, self.start, self.w_off, self.w_dk, self.vkeys,
+                self.vstamp, self.vshift, layer, wslot, wkey,
+            )  # fmt: skip
+            # A rebuild moves entries, so the slots found above must be looked up again.
+            if not (n_miss and self._reserve_vcache(n_miss, layer)):
+                break
+        if n_miss:
+            self._insert_vertices(wslot, wkey, layer)
+        cand = np.empty(n_slots, np.int64)
+        hitlab = np.empty(n_slots, np.int64)
+        boundary = np.zeros(n, np.bool_)
+        _k.expand_candidates(
+            fkeys, flabel, fin_u, slot_off, d, self.start, self.near_dk, self.far_dk, wslot,
+            self.vval, self.ekeys, self.elayer, self.elabel, self.eshift, layer,
+            self.cfg.full_visited, cand, hitlab, boundary,
+        )  # fmt: skip
+        self.label_boundary[flabel[boundary]] = True
+        return self._insert_edges(cand, hitlab, slot_off, flabel, layer + 1)
+
+    def crossing_points(self, keys, fa, fb):
+        """Linear-interpolation crossing points of edges (E, d)."""
+        a, b = self.box.edge_endpoints(keys)
+        xa = self.lat.to_cartesian(a)
+        xb = self.lat.to_cartesian(b)
+        t = (fa / (fa - fb))[:, None]
+        return xa + t * (xb - xa), xa, xb
+
+    def refine(self, xa, xb, fa, fb):
+        """Regula falsi on fn inside each edge; returns the last iterate and fn's ids there."""
+        fa = fa.copy()
+        fb = fb.copy()
+        in_a = fa <= 0
+        xm = xa
+        om = np.full(fa.shape[0], -1, np.int64)
+        for _ in range(self.cfg.refine_iters):
+            t = np.clip(fa / (fa - fb), 0.0, 1.0)[:, None]
+            xm = xa + t * (xb - xa)
+            fm, om = self.ev(xm)
+            same = (fm <= 0) == in_a
+            xa = np.where(same[:, None], xm, xa)
+            fa = np.where(same, fm, fa)
+            xb = np.where(same[:, None], xb, xm)
+            fb = np.where(same, fb, fm)
+        return xm, om
+
+
+def trace_components(
+    fn, lattice: Lattice, lower, upper, seeds, config: TraceConfig | None = None
+) -> TraceResult:
+    """Trace the zero-set components of ``fn`` reached from ``seeds`` inside ``[lower, upper]``.
+
+    ``fn(Q)`` takes (N, d) float64 configurations and returns (N,) float64 values, or a pair
+    (values (N,), obstacle_ids (N,) int). A vertex is inside iff ``f <= 0``. ``seeds`` is
+    (K, d), typically points on or near the zero set. Same inputs give an identical result.
+    """
+    t0 = time.perf_counter()
+    cfg = config if config is not None else TraceConfig()
+    if not isinstance(lattice, Lattice):
+        raise InputError(f"lattice must be a nopath.lattice.Lattice, got {type(lattice)!r}")
+    box = LatticeBox.create(lattice, lower, upper)
+    d = lattice.dim
+    seeds = np.asarray(seeds, dtype=np.float64)
+    if seeds.ndim != 2 or seeds.shape[1] != d:
+        raise InputError(f"seeds must have shape (K, {d}), got {seeds.shape}")
+    if not np.all(np.isfinite(seeds)):
+        raise InputError("seeds must be finite")
+    K = seeds.shape[0]
+    tr = _Tracer(fn, lattice, box, cfg)
+    tr.label_boundary = np.zeros(K, bool)
+    label_edges = np.zeros(K, np.int64)
+    obs_index: dict[int, int] = {}
+    obs_counts = np.zeros((K, 0), np.int64)
+    streamed: list[tuple[np.ndarray, ...]] = []
+
+    def record(keys, labels, fa, fb, oa, ob) -> None:
+        nonlocal obs_counts
+        label_edges[:] += np.bincount(labels, minlength=K)
+        want_points = cfg.stream or cfg.refine
+        if want_points:
+            pts, xa, xb = tr.crossing_points(keys, fa, fb)
+        if cfg.refine:
+            pts, obst = tr.refine(xa, xb, fa, fb)
+        else:
+            obst = np.where(np.abs(fa) <= np.abs(fb), oa, ob)
+        if tr.ev.has_ids:
+            keep = obst >= 0
+            uniq, inv = np.unique(obst[keep], return_inverse=True)
+            for u in uniq.tolist():
+                obs_index.setdefault(int(u), len(obs_index))
+            if len(obs_index) > obs_counts.shape[1]:
+                grown = np.zeros((K, len(obs_index)), np.int64)
+                grown[:, : obs_counts.shape[1]] = obs_counts
+                obs_counts = grown
+            dense = np.array([obs_index[int(u)] for u in uniq.tolist()], np.int64)[inv]
+            flat = labels[keep] * obs_counts.shape[1] + dense
+            cells, cnt = np.unique(flat, return_counts=True)
+            obs_counts.flat[cells] += cnt
+        if cfg.stream:
+            streamed.append((keys, labels, pts, obst))
+
+    layer = 0
+    edges = 0
+    peak = 0
+    incomplete: str | None = None
+    keys, labels = tr.seed_layer(seeds)
+    n_layers = 0
+    while keys.shape[0]:
+        fa, fb, oa, ob = tr._endpoint_values(keys, layer)
+        record(keys, labels, fa, fb, oa, ob)
+        edges += keys.shape[0]
+        peak = max(peak, keys.shape[0])
+        n_layers = layer + 1
+        elapsed = time.perf_counter() - t0
+        if cfg.progress is not None:
+            cfg.progress(TraceProgress(layer, edges, keys.shape[0], elapsed, tr.ev.evals))
+        keys, labels = tr.expand(keys, labels, fa <= 0, layer)
+        layer += 1
+        # A budget makes the result incomplete only if there is more to trace.
+        if keys.shape[0] and edges >= cfg.max_edges:
+            incomplete = "max_edges"
+            break
+        if keys.shape[0] and time.perf_counter() - t0 > cfg.max_seconds:
+            incomplete = "max_seconds"
+            break
+
+    # -- components: roots are the smallest seed index of each set ------------------------
+    root = _k.roots(tr.parent)
+    comp_roots = np.unique(root[tr.seed_has_edge])
+    comp_of_root = np.full(K, -1, np.int64)
+    comp_of_root[comp_roots] = np.arange(comp_roots.shape[0])
+    seed_component = np.where(tr.seed_has_edge, comp_of_root[root], -1)
+    label_comp = comp_of_root[root]
+    n_comp = comp_roots.shape[0]
+    has = label_edges > 0
+    comp_edges = np.bincount(label_comp[has], weights=label_edges[has], minlength=n_comp)
+    comp_bnd = np.zeros(n_comp, bool)
+    comp_bnd[label_comp[tr.label_boundary & (label_comp >= 0)]] = True
+    obs_ids_sorted = np.array(sorted(obs_index), dtype=np.int64)
+    cols = np.array([obs_index[i] for i in obs_ids_sorted.tolist()], dtype=np.int64)
+    components = []
+    for c in range(n_comp):
+        members = label_comp == c
+        counts = obs_counts[members][:, cols].sum(axis=0) if cols.size else np.zeros(0, np.int64)
+        nz = counts > 0
+        components.append(
+            TracedComponent(
+                id=c,
+                edges=int(comp_edges[c]),
+                obstacle_ids=obs_ids_sorted[nz].copy(),
+                obstacle_counts=counts[nz].astype(np.int64),
+                seeds=np.flatnonzero(seed_component == c).astype(np.int64),
+                reaches_boundary=bool(comp_bnd[c]),
+            )
+        )
+    stream_fields: dict[str, np.ndarray | None] = {}
+    if cfg.stream:
+        if streamed:
+            cols_ = zip(*streamed, strict=True)
+            s_keys, s_labels, s_pts, s_obst = (np.concatenate(x) for x in cols_)
+        else:
+            s_keys = np.zeros(0, np.int64)
+            s_labels = np.zeros(0, np.int64)
+            s_pts = np.zeros((0, d), np.float64)
+            s_obst = np.zeros(0, np.int64)
+        stream_fields = {
+            "edge_keys": s_keys,
+            "points": s_pts,
+            "point_obstacle": s_obst.astype(np.int64),
+            "edge_component": label_comp[s_labels] if s_labels.size else s_labels,
+        }
+    return TraceResult(
+        components=tuple(components),
+        seed_component=seed_component.astype(np.int64),
+        edges=int(edges),
+        fn_evals=int(tr.ev.evals),
+        layers=int(n_layers),
+        peak_frontier=int(peak),
+        incomplete=incomplete,
+        elapsed=time.perf_counter() - t0,
+        **stream_fields,
+    )
