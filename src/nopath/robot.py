@@ -1,0 +1,701 @@
+"""Robot kinematics and primitive geometry read from a URDF file.
+
+The URDF is read with the standard library's ``xml.etree.ElementTree``. We looked for a URDF
+parser to depend on instead; the maintained ones (urdfpy's successors, yourdfpy, pinocchio's
+reader) pull in mesh, scene-graph or C++ stacks for features we do not use, while nopath needs
+only joints, links and primitive shapes. Parsing those ~200 lines ourselves keeps the dependency
+list short and lets every error name the file and the element at fault. Pinocchio is used in the
+tests as an independent forward-kinematics oracle.
+
+Conventions (the paper's, see ``reference/paper_scenes/NOTES.md``):
+
+* Joints: ``revolute``, ``continuous`` (revolute with limits [-pi, pi] unless a ``<limit>`` gives
+  both bounds), ``prismatic`` and ``fixed``; the links form a kinematic tree (branching allowed)
+  whose root is the one link that is never a child.
+* The configuration lists the moving joints in **file order**.
+* Geometry comes from every ``<collision>`` element of a link (default) or, with
+  ``geometry="visual"``, from each link's **first** ``<visual>`` only (the paper's convention).
+  Primitives: box (full extents in the file, half extents stored), cylinder and capsule (axis
+  local z; capsule ``length`` is the cylinder part), sphere. Zero sizes are accepted (the paper's
+  files use zero-size boxes and spheres as placeholders on dummy links); they are kept as
+  degenerate solids (points, segments), which is the literal reading of those files.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+from numba import njit, prange
+
+from nopath.errors import InputError
+from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE, bounding_radius
+from nopath.tolerances import ROTATION_ORTHONORMAL_TOL
+from nopath.transforms import pose_from_xyz_rpy
+
+#: Joint type codes used in the kinematic tables.
+JOINT_FIXED, JOINT_REVOLUTE, JOINT_PRISMATIC = 0, 1, 2
+
+_JOINT_CODES = {
+    "fixed": JOINT_FIXED,
+    "revolute": JOINT_REVOLUTE,
+    "continuous": JOINT_REVOLUTE,
+    "prismatic": JOINT_PRISMATIC,
+}
+_UNSUPPORTED_JOINTS = ("floating", "planar")
+_KIND_NAMES = {SPHERE: "sphere", CAPSULE: "capsule", BOX: "box", CYLINDER: "cylinder"}
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One URDF joint: the rigid transform from its parent link to its child link."""
+
+    name: str
+    """Joint name from the file."""
+    type: str
+    """``"revolute"``, ``"continuous"``, ``"prismatic"`` or ``"fixed"``."""
+    parent: int
+    """Index of the parent link in :attr:`Robot.link_names`."""
+    child: int
+    """Index of the child link in :attr:`Robot.link_names`."""
+    origin: np.ndarray
+    """Pose (4, 4) of the joint frame in the parent link frame (URDF ``<origin>``)."""
+    axis: np.ndarray
+    """Unit motion axis (3,) in the joint frame (URDF ``<axis>``, default x)."""
+    lower: float
+    """Lower joint limit (rad or m); 0 for fixed joints."""
+    upper: float
+    """Upper joint limit (rad or m); 0 for fixed joints."""
+    q_index: int
+    """Position of this joint in the configuration vector, or -1 for a fixed joint."""
+
+    def __post_init__(self) -> None:
+        if self.type not in _JOINT_CODES:
+            raise InputError(f"joint {self.name}: unknown type {self.type!r}")
+        origin = np.asarray(self.origin, dtype=np.float64)
+        axis = np.asarray(self.axis, dtype=np.float64)
+        if origin.shape != (4, 4) or not np.all(np.isfinite(origin)):
+            raise InputError(f"joint {self.name}: origin must be a finite (4, 4) pose")
+        if axis.shape != (3,) or abs(np.linalg.norm(axis) - 1.0) > 1e-9:
+            raise InputError(f"joint {self.name}: axis must be a unit 3-vector, got {axis}")
+        if not (math.isfinite(self.lower) and math.isfinite(self.upper)) or self.lower > self.upper:
+            raise InputError(
+                f"joint {self.name}: limits must be finite with lower <= upper, "
+                f"got [{self.lower}, {self.upper}]"
+            )
+        origin.setflags(write=False)
+        axis.setflags(write=False)
+        object.__setattr__(self, "origin", origin)
+        object.__setattr__(self, "axis", axis)
+
+    @property
+    def moving(self) -> bool:
+        """True for revolute, continuous and prismatic joints."""
+        return self.type != "fixed"
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """One primitive solid attached to a robot link."""
+
+    link: int
+    """Index of the link (in :attr:`Robot.link_names`) that carries the solid."""
+    kind: int
+    """Primitive kind code from :mod:`nopath.geometry` (SPHERE, CAPSULE, BOX, CYLINDER)."""
+    params: np.ndarray
+    """Shape parameters (4,) in the :mod:`nopath.geometry` convention (box: half extents)."""
+    pose: np.ndarray
+    """Pose (4, 4) of the solid in its link frame (URDF element ``<origin>``)."""
+
+    def __post_init__(self) -> None:
+        if self.kind not in _KIND_NAMES:
+            raise InputError(f"primitive on link {self.link}: unsupported kind {self.kind}")
+        params = np.asarray(self.params, dtype=np.float64)
+        pose = np.asarray(self.pose, dtype=np.float64)
+        if params.shape != (4,) or not np.all(np.isfinite(params)) or np.any(params < 0):
+            raise InputError(f"primitive on link {self.link}: bad params {params}")
+        if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
+            raise InputError(f"primitive on link {self.link}: pose must be a finite (4, 4)")
+        params.setflags(write=False)
+        pose.setflags(write=False)
+        object.__setattr__(self, "params", params)
+        object.__setattr__(self, "pose", pose)
+
+    @property
+    def kind_name(self) -> str:
+        """Readable kind (``"box"``, ``"sphere"``, ...)."""
+        return _KIND_NAMES[self.kind]
+
+    @property
+    def bounding_radius(self) -> float:
+        """Radius of a ball about the solid's local origin that contains it."""
+        return float(bounding_radius(self.kind, self.params))
+
+
+class _Tables:
+    """Structure-of-arrays kinematic tables for the compiled kernels (links in tree order)."""
+
+    def __init__(self, robot: Robot) -> None:
+        L = len(robot.link_names)
+        self.order = np.asarray(robot._tree_order, dtype=np.int64)
+        self.parent = np.full(L, -1, dtype=np.int64)
+        self.jtype = np.zeros(L, dtype=np.int64)
+        self.qidx = np.full(L, -1, dtype=np.int64)
+        self.origin_R = np.zeros((L, 3, 3))
+        self.origin_t = np.zeros((L, 3))
+        self.axis = np.zeros((L, 3))
+        root = robot.root_link
+        self.origin_R[root] = robot.base_pose[:3, :3]
+        self.origin_t[root] = robot.base_pose[:3, 3]
+        for j in robot.joints:
+            c = j.child
+            self.parent[c] = j.parent
+            self.jtype[c] = _JOINT_CODES[j.type]
+            self.qidx[c] = j.q_index
+            self.origin_R[c] = j.origin[:3, :3]
+            self.origin_t[c] = j.origin[:3, 3]
+            self.axis[c] = j.axis
+        P = len(robot.primitives)
+        self.prim_link = np.array([p.link for p in robot.primitives], dtype=np.int64).reshape(P)
+        self.prim_kind = np.array([p.kind for p in robot.primitives], dtype=np.int64).reshape(P)
+        self.prim_params = np.array([p.params for p in robot.primitives]).reshape(P, 4)
+        self.prim_R = np.array([p.pose[:3, :3] for p in robot.primitives]).reshape(P, 3, 3)
+        self.prim_t = np.array([p.pose[:3, 3] for p in robot.primitives]).reshape(P, 3)
+        self.prim_radius = np.array([p.bounding_radius for p in robot.primitives]).reshape(P)
+        moving = robot.link_moves
+        self.prim_moving = np.array([moving[p.link] for p in robot.primitives], dtype=np.bool_)
+        self.prim_moving = self.prim_moving.reshape(P)
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A kinematic tree of links with primitive solids; build it with :meth:`from_urdf`."""
+
+    name: str
+    """Robot name from the URDF ``<robot name>``."""
+    source: str
+    """Where the robot came from (file path), for messages."""
+    link_names: tuple[str, ...]
+    """Link names in file order; link indices refer to this tuple."""
+    joints: tuple[Joint, ...]
+    """All joints (moving and fixed) in file order."""
+    primitives: tuple[Primitive, ...]
+    """Primitive solids of all links, in link file order then element order."""
+    base_pose: np.ndarray = field(default_factory=lambda: np.eye(4))
+    """Pose (4, 4) of the root link in the world frame."""
+
+    def __post_init__(self) -> None:
+        base = np.asarray(self.base_pose, dtype=np.float64)
+        if base.shape != (4, 4) or not np.all(np.isfinite(base)):
+            raise InputError(f"{self.source}: base_pose must be a finite (4, 4) matrix")
+        R = base[:3, :3]
+        if np.max(np.abs(R.T @ R - np.eye(3))) > ROTATION_ORTHONORMAL_TOL or np.linalg.det(R) < 0:
+            raise InputError(f"{self.source}: base_pose rotation is not a proper rotation")
+        if np.any(base[3] != (0.0, 0.0, 0.0, 1.0)):
+            raise InputError(f"{self.source}: base_pose last row must be [0, 0, 0, 1]")
+        base.setflags(write=False)
+        object.__setattr__(self, "base_pose", base)
+        L = len(self.link_names)
+        if len(set(self.link_names)) != L:
+            raise InputError(f"{self.source}: duplicate link names")
+        children = [j.child for j in self.joints]
+        if len(set(children)) != len(children):
+            raise InputError(f"{self.source}: a link is the child of several joints")
+        for j in self.joints:
+            if not (0 <= j.parent < L and 0 <= j.child < L):
+                raise InputError(f"{self.source}: joint {j.name} refers to an unknown link")
+        q_idx = [j.q_index for j in self.joints if j.moving]
+        if q_idx != list(range(len(q_idx))):
+            raise InputError(f"{self.source}: moving joints must be numbered 0.. in file order")
+        for p in self.primitives:
+            if not 0 <= p.link < L:
+                raise InputError(f"{self.source}: primitive refers to unknown link {p.link}")
+        _ = self._tree_order  # validates the tree (one root, no cycles)
+
+    # ------------------------------------------------------------------ construction
+
+    @classmethod
+    def from_urdf(
+        cls,
+        path: str | Path,
+        geometry: str = "collision",
+        base_pose=None,
+    ) -> Robot:
+        """Read a robot from a URDF file.
+
+        Args:
+            path: URDF file.
+            geometry: ``"collision"`` (every ``<collision>`` of each link) or ``"visual"`` (the
+                first ``<visual>`` of each link, the paper's convention).
+            base_pose: pose of the root link in the world: ``None`` (identity), a (4, 4)
+                matrix, or a pair ``(xyz (3,), rpy (3,))``.
+
+        Raises:
+            InputError: unreadable file, XML error, unsupported or malformed element; the
+                message names the file and the joint, link or element.
+        """
+        return _parse_urdf(Path(path), geometry, _base_pose_arg(base_pose))
+
+    # ------------------------------------------------------------------ properties
+
+    @property
+    def dof(self) -> int:
+        """Number of moving joints (length of a configuration vector)."""
+        return sum(1 for j in self.joints if j.moving)
+
+    @property
+    def moving_joints(self) -> tuple[Joint, ...]:
+        """Moving joints in configuration order (= file order)."""
+        return tuple(j for j in self.joints if j.moving)
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Names of the moving joints in configuration order."""
+        return tuple(j.name for j in self.moving_joints)
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower joint limits (dof,)."""
+        return np.array([j.lower for j in self.moving_joints], dtype=np.float64)
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper joint limits (dof,)."""
+        return np.array([j.upper for j in self.moving_joints], dtype=np.float64)
+
+    @property
+    def root_link(self) -> int:
+        """Index of the root link (the one that is never a child)."""
+        return self._tree_order[0]
+
+    @cached_property
+    def _parent_joint(self) -> tuple[int, ...]:
+        """Per link, the index in :attr:`joints` of the joint whose child it is (-1 for root)."""
+        pj = [-1] * len(self.link_names)
+        for k, j in enumerate(self.joints):
+            pj[j.child] = k
+        return tuple(pj)
+
+    @cached_property
+    def _tree_order(self) -> tuple[int, ...]:
+        """Link indices with every parent before its children (root first)."""
+        L = len(self.link_names)
+        is_child = [False] * L
+        kids: list[list[int]] = [[] for _ in range(L)]
+        for j in self.joints:
+            is_child[j.child] = True
+            kids[j.parent].append(j.child)
+        roots = [i for i in range(L) if not is_child[i]]
+        if len(roots) == 0:
+            raise InputError(f"{self.source}: the joints form a cycle (no root link)")
+        if len(roots) > 1:
+            names = ", ".join(self.link_names[i] for i in roots)
+            raise InputError(f"{self.source}: several root links (never a child): {names}")
+        order = [roots[0]]
+        k = 0
+        while k < len(order):
+            order.extend(kids[order[k]])
+            k += 1
+        if len(order) != L:
+            cyc = sorted(set(range(L)) - set(order))
+            names = ", ".join(self.link_names[i] for i in cyc)
+            raise InputError(f"{self.source}: the joints form a cycle through links {names}")
+        return tuple(order)
+
+    @cached_property
+    def link_moves(self) -> tuple[bool, ...]:
+        """Per link: True when some moving joint lies on its path from the root."""
+        moves = [False] * len(self.link_names)
+        for i in self._tree_order:
+            k = self._parent_joint[i]
+            if k >= 0:
+                j = self.joints[k]
+                moves[i] = moves[j.parent] or j.moving
+        return tuple(moves)
+
+    @cached_property
+    def _tables(self) -> _Tables:
+        return _Tables(self)
+
+    # ------------------------------------------------------------------ kinematics
+
+    def fk(self, Q) -> np.ndarray:
+        """World poses of all links for a batch of configurations.
+
+        Args:
+            Q: configurations (N, dof) (a single (dof,) vector is accepted too).
+
+        Returns:
+            Link poses (N, L, 4, 4) in :attr:`link_names` order ((L, 4, 4) for a single vector).
+        """
+        Q_arr = np.asarray(Q, dtype=np.float64)
+        single = Q_arr.ndim == 1
+        if single:
+            Q_arr = Q_arr[None, :]
+        if Q_arr.ndim != 2 or Q_arr.shape[1] != self.dof:
+            raise InputError(f"fk: Q must have shape (N, {self.dof}), got {np.shape(Q)}")
+        if not np.all(np.isfinite(Q_arr)):
+            raise InputError("fk: Q contains non-finite values")
+        t = self._tables
+        out = np.empty((Q_arr.shape[0], len(self.link_names), 4, 4))
+        _fk_batch(
+            np.ascontiguousarray(Q_arr),
+            t.order,
+            t.parent,
+            t.jtype,
+            t.qidx,
+            t.origin_R,
+            t.origin_t,
+            t.axis,
+            out,
+        )
+        return out[0] if single else out
+
+    def primitive_poses(self, Q) -> np.ndarray:
+        """World poses (N, P, 4, 4) of all primitives for configurations Q (N, dof)."""
+        T = self.fk(np.atleast_2d(np.asarray(Q, dtype=np.float64)))
+        links = np.array([p.link for p in self.primitives], dtype=np.int64)
+        local = np.array([p.pose for p in self.primitives]).reshape(-1, 4, 4)
+        return np.einsum("nkij,kjl->nkil", T[:, links], local)
+
+    def sigma_max(self, lower=None, upper=None) -> float:
+        """Upper bound on the speed of any robot geometry point per unit joint motion.
+
+        Returns ``B >= max ||J_p(q)||_2`` over every point ``p`` of every primitive and every ``q``
+        in the box ``[lower, upper]`` (default: the joint limits), where ``J_p`` (3, dof) is the
+        position Jacobian of ``p``.
+
+        The bound: for a point ``p`` on a link, column ``j`` of ``J_p`` is ``a_j x (p - o_j)``
+        for a revolute ancestor joint ``j`` (unit axis ``a_j`` through the joint origin ``o_j``),
+        ``a_j`` for a prismatic ancestor, and 0 otherwise. Hence ``||J_p||_2 <= ||J_p||_F =
+        sqrt(sum_j |col_j|^2) <= sqrt(sum_j r_j^2)`` with ``r_j = 1`` for prismatic joints and,
+        for revolute joints, ``r_j`` an upper bound on ``|p - o_j|`` that holds for every
+        configuration: the sum, over the joints after ``j`` on the path to the primitive's link,
+        of ``|origin translation|`` plus the largest prismatic travel ``max(|lower|, |upper|)``,
+        plus the primitive's centre offset ``|t_prim|`` and its bounding radius (triangle
+        inequality; rotations preserve length). The maximum over primitives is returned; 0 for a
+        robot whose geometry does not move.
+        """
+        lo = self.lower if lower is None else np.asarray(lower, dtype=np.float64)
+        hi = self.upper if upper is None else np.asarray(upper, dtype=np.float64)
+        if lo.shape != (self.dof,) or hi.shape != (self.dof,):
+            raise InputError(f"sigma_max: lower/upper must have shape ({self.dof},)")
+        best = 0.0
+        for prim in self.primitives:
+            # Walk from the primitive's link up to the root, accumulating the distance bound.
+            reach = float(np.linalg.norm(prim.pose[:3, 3])) + prim.bounding_radius
+            total = 0.0
+            link = prim.link
+            while (k := self._parent_joint[link]) >= 0:
+                j = self.joints[k]
+                if j.type == "prismatic":
+                    total += 1.0
+                    reach += max(abs(lo[j.q_index]), abs(hi[j.q_index]))
+                elif j.moving:
+                    total += reach * reach
+                # The joint frame sits at its origin translation in the parent frame.
+                reach += float(np.linalg.norm(j.origin[:3, 3]))
+                link = j.parent
+            best = max(best, math.sqrt(total))
+        return best
+
+
+# ---------------------------------------------------------------------- compiled FK
+
+
+@njit(cache=True, inline="always")
+def _fk_into(q, order, parent, jtype, qidx, origin_R, origin_t, axis, R, t):
+    """World rotations R (L, 3, 3) and translations t (L, 3) of all links for one config q."""
+    for n in range(order.shape[0]):
+        k = order[n]
+        p = parent[k]
+        if p < 0:
+            for a in range(3):
+                t[k, a] = origin_t[k, a]
+                for b in range(3):
+                    R[k, a, b] = origin_R[k, a, b]
+            continue
+        # Joint frame: parent @ origin.
+        for a in range(3):
+            s = t[p, a]
+            for c in range(3):
+                s += R[p, a, c] * origin_t[k, c]
+            t[k, a] = s
+            for b in range(3):
+                s = 0.0
+                for c in range(3):
+                    s += R[p, a, c] * origin_R[k, c, b]
+                R[k, a, b] = s
+        jt = jtype[k]
+        if jt == 1:
+            th = q[qidx[k]]
+            co = math.cos(th)
+            si = math.sin(th)
+            ux = axis[k, 0]
+            uy = axis[k, 1]
+            uz = axis[k, 2]
+            omc = 1.0 - co
+            m00 = co + ux * ux * omc
+            m01 = ux * uy * omc - uz * si
+            m02 = ux * uz * omc + uy * si
+            m10 = uy * ux * omc + uz * si
+            m11 = co + uy * uy * omc
+            m12 = uy * uz * omc - ux * si
+            m20 = uz * ux * omc - uy * si
+            m21 = uz * uy * omc + ux * si
+            m22 = co + uz * uz * omc
+            for a in range(3):
+                r0 = R[k, a, 0]
+                r1 = R[k, a, 1]
+                r2 = R[k, a, 2]
+                R[k, a, 0] = r0 * m00 + r1 * m10 + r2 * m20
+                R[k, a, 1] = r0 * m01 + r1 * m11 + r2 * m21
+                R[k, a, 2] = r0 * m02 + r1 * m12 + r2 * m22
+        elif jt == 2:
+            d = q[qidx[k]]
+            for a in range(3):
+                t[k, a] += d * (
+                    R[k, a, 0] * axis[k, 0] + R[k, a, 1] * axis[k, 1] + R[k, a, 2] * axis[k, 2]
+                )
+
+
+@njit(cache=True, parallel=True)
+def _fk_batch(Q, order, parent, jtype, qidx, origin_R, origin_t, axis, out):
+    """Link poses out (N, L, 4, 4) for configurations Q (N, dof)."""
+    N = Q.shape[0]
+    L = order.shape[0]
+    for i in prange(N):
+        R = np.empty((L, 3, 3))
+        t = np.empty((L, 3))
+        _fk_into(Q[i], order, parent, jtype, qidx, origin_R, origin_t, axis, R, t)
+        for k in range(L):
+            for a in range(3):
+                for b in range(3):
+                    out[i, k, a, b] = R[k, a, b]
+                out[i, k, a, 3] = t[k, a]
+                out[i, k, 3, a] = 0.0
+            out[i, k, 3, 3] = 1.0
+
+
+# ---------------------------------------------------------------------- URDF parsing
+
+
+def _base_pose_arg(base_pose) -> np.ndarray:
+    if base_pose is None:
+        return np.eye(4)
+    if isinstance(base_pose, tuple | list) and len(base_pose) == 2:
+        xyz = np.asarray(base_pose[0], dtype=np.float64)
+        rpy = np.asarray(base_pose[1], dtype=np.float64)
+        if xyz.shape != (3,) or rpy.shape != (3,):
+            raise InputError("base_pose: (xyz, rpy) must be two 3-vectors")
+        if not (np.all(np.isfinite(xyz)) and np.all(np.isfinite(rpy))):
+            raise InputError("base_pose: non-finite value")
+        return pose_from_xyz_rpy(xyz, rpy)
+    T = np.asarray(base_pose, dtype=np.float64)
+    if T.shape != (4, 4):
+        raise InputError(f"base_pose: must be a (4, 4) matrix or (xyz, rpy), got shape {T.shape}")
+    return T
+
+
+class _Ctx:
+    """Error-message context: the file being read."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+
+    def error(self, where: str, msg: str) -> InputError:
+        return InputError(f"{self.path}: {where}: {msg}")
+
+
+def _floats(ctx: _Ctx, where: str, text: str | None, n: int, default=None) -> np.ndarray:
+    if text is None:
+        if default is None:
+            raise ctx.error(where, "missing")
+        return np.asarray(default, dtype=np.float64)
+    parts = text.split()
+    what = "a number" if n == 1 else f"{n} numbers"
+    try:
+        vals = np.array([float(p) for p in parts], dtype=np.float64)
+    except ValueError:
+        raise ctx.error(where, f"must be {what}, got {text!r}") from None
+    if vals.shape != (n,):
+        raise ctx.error(where, f"must be {what}, got {text!r}")
+    if not np.all(np.isfinite(vals)):
+        raise ctx.error(where, f"must be finite, got {text!r}")
+    return vals
+
+
+def _origin(ctx: _Ctx, where: str, elem) -> np.ndarray:
+    o = elem.find("origin")
+    if o is None:
+        return np.eye(4)
+    xyz = _floats(ctx, f"{where} origin xyz", o.get("xyz"), 3, (0.0, 0.0, 0.0))
+    rpy = _floats(ctx, f"{where} origin rpy", o.get("rpy"), 3, (0.0, 0.0, 0.0))
+    return pose_from_xyz_rpy(xyz, rpy)
+
+
+def _size(ctx: _Ctx, where: str, elem, attr: str) -> float:
+    v = _floats(ctx, f"{where} {attr}", elem.get(attr), 1)[0]
+    if v < 0:
+        raise ctx.error(f"{where} {attr}", f"must be >= 0, got {v}")
+    return float(v)
+
+
+def _primitive(ctx: _Ctx, link_name: str, link_index: int, elem, tag: str) -> Primitive:
+    where = f"link {link_name} <{tag}>"
+    geom = elem.find("geometry")
+    if geom is None or len(geom) == 0:
+        raise ctx.error(where, "missing <geometry> shape")
+    if len(geom) > 1:
+        raise ctx.error(where, "<geometry> must hold exactly one shape")
+    shape = geom[0]
+    params = np.zeros(4)
+    if shape.tag == "box":
+        size = _floats(ctx, f"{where} box size", shape.get("size"), 3)
+        if np.any(size < 0):
+            raise ctx.error(f"{where} box size", f"must be >= 0, got {shape.get('size')!r}")
+        kind = BOX
+        params[:3] = 0.5 * size
+    elif shape.tag == "sphere":
+        kind = SPHERE
+        params[0] = _size(ctx, f"{where} sphere", shape, "radius")
+    elif shape.tag == "cylinder":
+        kind = CYLINDER
+        params[0] = _size(ctx, f"{where} cylinder", shape, "radius")
+        params[1] = 0.5 * _size(ctx, f"{where} cylinder", shape, "length")
+    elif shape.tag == "capsule":
+        kind = CAPSULE
+        params[0] = _size(ctx, f"{where} capsule", shape, "radius")
+        params[1] = 0.5 * _size(ctx, f"{where} capsule", shape, "length")
+    elif shape.tag == "mesh":
+        raise InputError(f"{ctx.path}: mesh geometry is not supported yet: link {link_name}")
+    else:
+        raise ctx.error(where, f"unknown geometry <{shape.tag}>")
+    return Primitive(link_index, kind, params, _origin(ctx, where, elem))
+
+
+def _parse_urdf(path: Path, geometry: str, base_pose: np.ndarray) -> Robot:
+    if geometry not in ("collision", "visual"):
+        raise InputError(f"geometry must be 'collision' or 'visual', got {geometry!r}")
+    ctx = _Ctx(path)
+    try:
+        text = path.read_bytes()
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read URDF file ({exc.strerror or exc})") from None
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise InputError(f"{path}: XML syntax error: {exc}") from None
+    if root.tag != "robot":
+        raise ctx.error("root element", f"must be <robot>, got <{root.tag}>")
+
+    link_names: list[str] = []
+    link_elems = []
+    for le in root.findall("link"):
+        name = le.get("name")
+        if not name:
+            raise ctx.error(f"<link> #{len(link_names)}", "missing name")
+        if name in link_names:
+            raise ctx.error(f"link {name}", "duplicate link name")
+        link_names.append(name)
+        link_elems.append(le)
+    if not link_names:
+        raise ctx.error("<robot>", "no <link> elements")
+    index = {n: i for i, n in enumerate(link_names)}
+
+    joints: list[Joint] = []
+    seen_joints: set[str] = set()
+    q_index = 0
+    for je in root.findall("joint"):
+        name = je.get("name")
+        if not name:
+            raise ctx.error(f"<joint> #{len(joints)}", "missing name")
+        where = f"joint {name}"
+        if name in seen_joints:
+            raise ctx.error(where, "duplicate joint name")
+        seen_joints.add(name)
+        jtype = je.get("type")
+        if jtype in _UNSUPPORTED_JOINTS:
+            raise ctx.error(where, f"joint type {jtype!r} is not supported")
+        if jtype not in _JOINT_CODES:
+            raise ctx.error(
+                where,
+                f"unknown joint type {jtype!r} (expected revolute, continuous, prismatic, fixed)",
+            )
+        if je.find("mimic") is not None:
+            raise ctx.error(where, "<mimic> joints are not supported")
+        ends = []
+        for tag in ("parent", "child"):
+            e = je.find(tag)
+            lname = None if e is None else e.get("link")
+            if lname is None:
+                raise ctx.error(where, f"missing <{tag} link=...>")
+            if lname not in index:
+                raise ctx.error(where, f"unknown {tag} link {lname!r}")
+            ends.append(index[lname])
+        if ends[0] == ends[1]:
+            raise ctx.error(where, f"parent and child are the same link {link_names[ends[0]]!r}")
+        origin = _origin(ctx, where, je)
+        ax_e = je.find("axis")
+        axis = _floats(
+            ctx, f"{where} axis xyz", None if ax_e is None else ax_e.get("xyz"), 3, (1.0, 0.0, 0.0)
+        )
+        lower = upper = 0.0
+        qi = -1
+        if jtype != "fixed":
+            nrm = float(np.linalg.norm(axis))
+            if nrm == 0.0:
+                raise ctx.error(f"{where} axis xyz", "must be nonzero")
+            axis = axis / nrm
+            lim = je.find("limit")
+            has_bounds = (
+                lim is not None and lim.get("lower") is not None and lim.get("upper") is not None
+            )
+            if jtype == "continuous" and not has_bounds:
+                lower, upper = -math.pi, math.pi
+            else:
+                if lim is None:
+                    raise ctx.error(where, f"missing <limit> (required for {jtype} joints)")
+                lower = float(_floats(ctx, f"{where} limit lower", lim.get("lower"), 1)[0])
+                upper = float(_floats(ctx, f"{where} limit upper", lim.get("upper"), 1)[0])
+                if lower > upper:
+                    raise ctx.error(where, f"limit lower {lower} > upper {upper}")
+            qi = q_index
+            q_index += 1
+        else:
+            nrm = float(np.linalg.norm(axis))
+            axis = axis / nrm if nrm > 0 else np.array([1.0, 0.0, 0.0])
+        joints.append(Joint(name, jtype, ends[0], ends[1], origin, axis, lower, upper, qi))
+
+    # Tree checks with messages naming the file (Robot re-checks without the element names).
+    child_of: dict[int, str] = {}
+    for j in joints:
+        if j.child in child_of:
+            raise ctx.error(
+                f"joint {j.name}",
+                f"link {link_names[j.child]!r} is already the child of joint {child_of[j.child]}",
+            )
+        child_of[j.child] = j.name
+
+    prims: list[Primitive] = []
+    for i, le in enumerate(link_elems):
+        if geometry == "visual":
+            v = le.find("visual")
+            elems = [] if v is None else [v]
+        else:
+            elems = le.findall("collision")
+        for e in elems:
+            prims.append(_primitive(ctx, link_names[i], i, e, geometry))
+
+    return Robot(
+        name=root.get("name", path.stem),
+        source=str(path),
+        link_names=tuple(link_names),
+        joints=tuple(joints),
+        primitives=tuple(prims),
+        base_pose=base_pose,
+    )

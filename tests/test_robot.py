@@ -1,0 +1,465 @@
+"""Robot kinematics from URDF: closed-form and pinocchio oracles, sigma_max bound, error cases."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nopath.errors import InputError
+from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE
+from nopath.robot import Robot
+from nopath.transforms import pose_from_xyz_rpy
+
+DATA = Path(__file__).resolve().parent / "data"
+PAPER = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_scenes"
+PAPER_ROBOTS = PAPER / "robots"
+needs_paper = pytest.mark.skipif(not PAPER_ROBOTS.is_dir(), reason="paper_scenes not available")
+
+#: DOF and joint limits of the newest paper robot files, copied from paper_scenes/NOTES.md.
+PAPER_TABLE = {
+    "4DOFBoxRoboticArm.urdf": [(-1.57, 1.57), (0, 1.57), (-1.57, 1.57), (-1.57, 1.57)],
+    "ShoulderJointdummy.urdf": [(0, 1.57), (0, 1.57), (-0.785, 0.785), (0, 1.57)],
+    "SCARA_like_1.urdf": [(-1.8326, 1.8326), (-2.7489, 2.7489), (-3, 3), (-0.06, 0.1)],
+    "Universaldummy.urdf": [(-1.57, 1.57), (-1.57, 1.57), (0, 1.57), (-3, 3), (-3, 3)],
+    "PackBotdummy.urdf": [(-3, 3)] * 4 + [(-1, 1)],
+    "PackBot.urdf": [(-1.57, 1.57), (-1.27, 1.27), (-2.57, 2.57), (-2.57, 2.57), (-0.1, 0.1)],
+}
+
+
+def _write(tmp_path: Path, body: str, name: str = "r.urdf") -> Path:
+    p = tmp_path / name
+    p.write_text(f'<?xml version="1.0"?>\n<robot name="t">\n{body}\n</robot>\n')
+    return p
+
+
+# ---------------------------------------------------------------------- closed-form FK
+
+
+def test_planar3_fk_matches_closed_form():
+    robot = Robot.from_urdf(DATA / "planar3.urdf")
+    assert robot.dof == 3
+    assert robot.joint_names == ("j1", "j2", "j3")
+    assert robot.link_names == ("base", "l1", "l2", "l3")
+    rng = np.random.default_rng(0)
+    Q = rng.uniform(robot.lower, robot.upper, size=(200, 3))
+    T = robot.fk(Q)
+    assert T.shape == (200, 4, 4, 4)
+    a1 = Q[:, 0]
+    a2 = a1 + Q[:, 1]
+    a3 = a2 + Q[:, 2]
+    origins = [
+        np.zeros((200, 2)),
+        np.zeros((200, 2)),
+        np.column_stack([0.5 * np.cos(a1), 0.5 * np.sin(a1)]),
+        np.column_stack([0.5 * np.cos(a1) + 0.4 * np.cos(a2), 0.5 * np.sin(a1) + 0.4 * np.sin(a2)]),
+    ]
+    angles = [np.zeros(200), a1, a2, a3]
+    for k in range(4):
+        np.testing.assert_allclose(T[:, k, :2, 3], origins[k], atol=1e-12, err_msg=f"link {k}")
+        np.testing.assert_allclose(T[:, k, 2, 3], 0.0, atol=1e-12)
+        np.testing.assert_allclose(T[:, k, 0, 0], np.cos(angles[k]), atol=1e-12)
+        np.testing.assert_allclose(T[:, k, 1, 0], np.sin(angles[k]), atol=1e-12)
+        np.testing.assert_allclose(T[:, k, 3], np.tile([0, 0, 0, 1.0], (200, 1)))
+    # Tip sphere (second collision of l3) sits 0.3 along l3's x axis.
+    P = robot.primitive_poses(Q)
+    tip = P[:, 3, :3, 3]
+    expect = origins[3] + 0.3 * np.column_stack([np.cos(a3), np.sin(a3)])
+    np.testing.assert_allclose(tip[:, :2], expect, atol=1e-12)
+
+
+def test_planar3_primitives_and_single_config():
+    robot = Robot.from_urdf(DATA / "planar3.urdf")
+    kinds = [p.kind for p in robot.primitives]
+    assert kinds == [BOX, CAPSULE, CYLINDER, SPHERE]
+    np.testing.assert_allclose(robot.primitives[0].params[:3], [0.25, 0.025, 0.025])
+    np.testing.assert_allclose(robot.primitives[1].params[:2], [0.02, 0.18])
+    np.testing.assert_allclose(robot.primitives[2].params[:2], [0.02, 0.15])
+    assert [p.link for p in robot.primitives] == [1, 2, 3, 3]
+    single = robot.fk(np.array([0.1, 0.2, 0.3]))
+    batch = robot.fk(np.array([[0.1, 0.2, 0.3]]))
+    assert single.shape == (4, 4, 4)
+    np.testing.assert_array_equal(single, batch[0])
+
+
+def test_base_pose_forms_agree():
+    xyz, rpy = [0.3, -0.2, 0.1], [0.1, -0.4, 0.9]
+    T0 = pose_from_xyz_rpy(xyz, rpy)
+    a = Robot.from_urdf(DATA / "planar3.urdf", base_pose=(xyz, rpy))
+    b = Robot.from_urdf(DATA / "planar3.urdf", base_pose=T0)
+    c = Robot.from_urdf(DATA / "planar3.urdf")
+    Q = np.random.default_rng(1).uniform(c.lower, c.upper, (20, 3))
+    np.testing.assert_allclose(a.fk(Q), b.fk(Q), atol=1e-14)
+    np.testing.assert_allclose(a.fk(Q), np.einsum("ij,nkjl->nkil", T0, c.fk(Q)), atol=1e-12)
+
+
+def test_rpy_convention_is_urdf(tmp_path):
+    # URDF rpy = Rz(yaw) Ry(pitch) Rx(roll): rpy (pi/2, 0, pi/2) maps x->y, y->z, z->x.
+    body = """
+    <link name="a"/><link name="b"/>
+    <joint name="f" type="fixed"><parent link="a"/><child link="b"/>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 1.5707963267948966"/></joint>"""
+    robot = Robot.from_urdf(_write(tmp_path, body))
+    R = robot.fk(np.zeros((1, 0)))[0, 1, :3, :3]
+    np.testing.assert_allclose(R, [[0, 0, 1], [1, 0, 0], [0, 1, 0]], atol=1e-12)
+
+
+def test_continuous_default_limits_and_axis_normalised(tmp_path):
+    body = """
+    <link name="a"/><link name="b"/><link name="c"/>
+    <joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 2"/></joint>
+    <joint name="k" type="continuous"><parent link="b"/><child link="c"/><axis xyz="0 3 0"/>
+      <limit lower="-1" upper="2" effort="1" velocity="1"/></joint>"""
+    robot = Robot.from_urdf(_write(tmp_path, body))
+    np.testing.assert_allclose(robot.lower, [-math.pi, -1])
+    np.testing.assert_allclose(robot.upper, [math.pi, 2])
+    np.testing.assert_allclose(robot.joints[0].axis, [0, 0, 1])
+    np.testing.assert_allclose(robot.joints[1].axis, [0, 1, 0])
+
+
+def test_geometry_visual_takes_first_visual_only(tmp_path):
+    body = """
+    <link name="a">
+      <visual><geometry><box size="1 2 3"/></geometry></visual>
+      <visual><geometry><sphere radius="0.5"/></geometry></visual>
+      <collision><geometry><sphere radius="0.1"/></geometry></collision>
+      <collision><origin xyz="1 0 0"/><geometry><cylinder radius="0.1" length="2"/></geometry>
+      </collision>
+    </link>"""
+    path = _write(tmp_path, body)
+    vis = Robot.from_urdf(path, geometry="visual")
+    col = Robot.from_urdf(path)
+    assert [p.kind for p in vis.primitives] == [BOX]
+    np.testing.assert_allclose(vis.primitives[0].params[:3], [0.5, 1.0, 1.5])
+    assert [p.kind for p in col.primitives] == [SPHERE, CYLINDER]
+    np.testing.assert_allclose(col.primitives[1].pose[:3, 3], [1, 0, 0])
+    with pytest.raises(InputError, match="geometry must be"):
+        Robot.from_urdf(path, geometry="both")
+
+
+def test_robot_is_frozen():
+    robot = Robot.from_urdf(DATA / "planar3.urdf")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        robot.name = "x"  # type: ignore[misc]
+    with pytest.raises(ValueError):
+        robot.base_pose[0, 0] = 2.0
+
+
+def test_fk_validates_shape():
+    robot = Robot.from_urdf(DATA / "planar3.urdf")
+    for bad in (np.zeros((3, 2)), np.zeros((2, 2, 3)), np.zeros(4)):
+        with pytest.raises(InputError, match=r"shape \(N, 3\)"):
+            robot.fk(bad)
+    with pytest.raises(InputError, match="non-finite"):
+        robot.fk(np.array([[0.0, np.nan, 0.0]]))
+
+
+# ---------------------------------------------------------------------- pinocchio oracle
+
+
+def _pin_fk(path: Path, robot: Robot, Q: np.ndarray) -> np.ndarray:
+    """Link poses (N, L, 4, 4) from pinocchio, for our configuration ordering."""
+    pin = pytest.importorskip("pinocchio")
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    frame_ids = [model.getFrameId(name, pin.BODY) for name in robot.link_names]
+    out = np.empty((Q.shape[0], len(robot.link_names), 4, 4))
+    for n, q in enumerate(Q):
+        qp = pin.neutral(model)
+        for j, name in enumerate(robot.joint_names):
+            jm = model.joints[model.getJointId(name)]
+            if jm.nq == 2:  # unbounded revolute: (cos, sin)
+                qp[jm.idx_q : jm.idx_q + 2] = math.cos(q[j]), math.sin(q[j])
+            else:
+                qp[jm.idx_q] = q[j]
+        pin.framesForwardKinematics(model, data, qp)
+        for k, fid in enumerate(frame_ids):
+            out[n, k] = data.oMf[fid].homogeneous
+    return out
+
+
+def test_tree_fk_matches_pinocchio():
+    path = DATA / "tree.urdf"
+    base = pose_from_xyz_rpy([0.1, 0.2, -0.3], [0.2, -0.1, 0.5])
+    robot = Robot.from_urdf(path, base_pose=base)
+    assert robot.joint_names == (
+        "left_elbow",
+        "lift_joint",
+        "left_shoulder",
+        "right_shoulder",
+        "right_slide",
+    ), "configuration = moving joints in file order"
+    np.testing.assert_allclose(robot.lower, [-math.pi, -0.1, -1.5, -1.0, 0.0])
+    rng = np.random.default_rng(2)
+    Q = rng.uniform(robot.lower, robot.upper, (50, robot.dof))
+    ours = robot.fk(Q)
+    ref = np.einsum("ij,nkjl->nkil", base, _pin_fk(path, robot, Q))
+    np.testing.assert_allclose(ours, ref, atol=1e-12, err_msg="tree FK vs pinocchio")
+
+
+@needs_paper
+@pytest.mark.parametrize("name", sorted(PAPER_TABLE))
+def test_paper_robot_fk_matches_pinocchio(name):
+    path = PAPER_ROBOTS / name
+    robot = Robot.from_urdf(path, geometry="visual")
+    rng = np.random.default_rng(3)
+    Q = rng.uniform(robot.lower, robot.upper, (30, robot.dof))
+    np.testing.assert_allclose(robot.fk(Q), _pin_fk(path, robot, Q), atol=1e-12, err_msg=name)
+
+
+@needs_paper
+@pytest.mark.parametrize("name", sorted(PAPER_TABLE))
+def test_paper_robot_dof_and_limits_match_notes(name):
+    robot = Robot.from_urdf(PAPER_ROBOTS / name, geometry="visual")
+    expect = np.array(PAPER_TABLE[name], dtype=float)
+    assert robot.dof == len(expect), name
+    np.testing.assert_allclose(robot.lower, expect[:, 0], err_msg=name)
+    np.testing.assert_allclose(robot.upper, expect[:, 1], err_msg=name)
+    assert len(robot.primitives) == len(robot.link_names), "one visual per link"
+
+
+@needs_paper
+def test_every_current_paper_urdf_loads_with_visual_geometry():
+    # Files with a __<commit> suffix are older versions; some are malformed (empty limit).
+    # Universal.urdf repeats the joint name "joint3", which URDF forbids.
+    for path in sorted(PAPER_ROBOTS.glob("*.urdf")):
+        if "__" in path.name or path.name == "Universal.urdf":
+            continue
+        robot = Robot.from_urdf(path, geometry="visual")
+        assert robot.dof >= 3, path.name
+    with pytest.raises(InputError, match="joint3: duplicate joint name"):
+        Robot.from_urdf(PAPER_ROBOTS / "Universal.urdf", geometry="visual")
+
+
+# ---------------------------------------------------------------------- sigma_max
+
+
+def _sample_points(prim, rng, n: int) -> np.ndarray:
+    """Points (n, 3) in the primitive's local frame, including its extreme points."""
+    p = prim.params
+    if prim.kind == BOX:
+        pts = rng.uniform(-1, 1, (n, 3)) * p[:3]
+        corners = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T * p[:3]
+        return np.vstack([pts, corners])
+    u = rng.normal(size=(n, 3))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    if prim.kind == SPHERE:
+        return u * p[0]
+    if prim.kind == CAPSULE:
+        return u * p[0] + np.outer(rng.choice([-1, 1], n), [0, 0, p[1]])
+    ang = rng.uniform(0, 2 * np.pi, n)
+    return np.column_stack([p[0] * np.cos(ang), p[0] * np.sin(ang), rng.choice([-1, 1], n) * p[1]])
+
+
+def _max_fd_jacobian_norm(robot: Robot, n_cfg: int, seed: int) -> float:
+    rng = np.random.default_rng(seed)
+    h = 1e-6
+    worst = 0.0
+    for _ in range(n_cfg):
+        q = rng.uniform(robot.lower, robot.upper)
+        # Central differences of all link poses at once.
+        Qp = q + h * np.eye(robot.dof)
+        Qm = q - h * np.eye(robot.dof)
+        Tp, Tm = robot.fk(Qp), robot.fk(Qm)
+        for prim in robot.primitives:
+            pts = _sample_points(prim, rng, 8)
+            local = (prim.pose[:3, :3] @ pts.T).T + prim.pose[:3, 3]
+            k = prim.link
+            xp = np.einsum("jab,pb->jpa", Tp[:, k, :3, :3], local) + Tp[:, k, None, :3, 3]
+            xm = np.einsum("jab,pb->jpa", Tm[:, k, :3, :3], local) + Tm[:, k, None, :3, 3]
+            J = (xp - xm) / (2 * h)  # (dof, points, 3)
+            for i in range(J.shape[1]):
+                worst = max(worst, np.linalg.norm(J[:, i, :].T, 2))
+    return worst
+
+
+def test_sigma_max_bounds_jacobian_planar3():
+    robot = Robot.from_urdf(DATA / "planar3.urdf")
+    sigma = robot.sigma_max()
+    fd = _max_fd_jacobian_norm(robot, 40, 4)
+    assert sigma >= fd * (1 + 1e-6), f"sigma_max {sigma} below measured {fd}"
+    # Straight arm, tip sphere's far point at 1.23 m: the bound is not absurdly loose.
+    assert sigma < 3.0 * 1.23
+
+
+def test_sigma_max_bounds_jacobian_tree():
+    robot = Robot.from_urdf(DATA / "tree.urdf", base_pose=([1, 2, 3], [0.3, 0.2, 0.1]))
+    sigma = robot.sigma_max()
+    fd = _max_fd_jacobian_norm(robot, 40, 5)
+    assert sigma >= fd * (1 + 1e-6), f"sigma_max {sigma} below measured {fd}"
+    sub = robot.sigma_max(lower=np.zeros(5), upper=np.full(5, 0.01))
+    assert sub <= sigma, "a smaller box has a smaller prismatic travel"
+
+
+@needs_paper
+@pytest.mark.parametrize("name", sorted(PAPER_TABLE))
+def test_sigma_max_bounds_jacobian_paper(name):
+    robot = Robot.from_urdf(PAPER_ROBOTS / name, geometry="visual")
+    sigma = robot.sigma_max()
+    fd = _max_fd_jacobian_norm(robot, 15, 6)
+    assert sigma >= fd * (1 + 1e-6), f"{name}: sigma_max {sigma} below measured {fd}"
+
+
+def test_sigma_max_validates_shape():
+    robot = Robot.from_urdf(DATA / "planar3.urdf")
+    with pytest.raises(InputError, match="shape"):
+        robot.sigma_max(lower=np.zeros(2))
+
+
+# ---------------------------------------------------------------------- URDF errors
+
+_LINKS = '<link name="a"/><link name="b"/>'
+_REV = """<joint name="j" type="revolute"><parent link="a"/><child link="b"/>
+  <axis xyz="0 0 1"/>{limit}</joint>"""
+_LIM = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
+
+URDF_ERRORS = {
+    "unknown_type": (
+        _LINKS + '<joint name="j" type="hinge"><parent link="a"/><child link="b"/></joint>',
+        r"joint j: unknown joint type 'hinge'",
+    ),
+    "floating": (
+        _LINKS + '<joint name="j" type="floating"><parent link="a"/><child link="b"/></joint>',
+        r"joint j: joint type 'floating' is not supported",
+    ),
+    "missing_limits": (_LINKS + _REV.format(limit=""), r"joint j: missing <limit>"),
+    "missing_upper": (
+        _LINKS + _REV.format(limit='<limit lower="-1" effort="1" velocity="1"/>'),
+        r"joint j limit upper: missing",
+    ),
+    "prismatic_missing_limits": (
+        _LINKS + '<joint name="j" type="prismatic"><parent link="a"/><child link="b"/></joint>',
+        r"joint j: missing <limit>",
+    ),
+    "lower_gt_upper": (
+        _LINKS + _REV.format(limit='<limit lower="1" upper="-1" effort="1" velocity="1"/>'),
+        r"joint j: limit lower 1.0 > upper -1.0",
+    ),
+    "nan_limit": (
+        _LINKS + _REV.format(limit='<limit lower="nan" upper="1" effort="1" velocity="1"/>'),
+        r"joint j limit lower: must be finite",
+    ),
+    "inf_origin": (
+        _LINKS
+        + '<joint name="j" type="fixed"><parent link="a"/><child link="b"/>'
+        + '<origin xyz="0 inf 0"/></joint>',
+        r"joint j origin xyz: must be finite",
+    ),
+    "bad_number": (
+        _LINKS
+        + '<joint name="j" type="fixed"><parent link="a"/><child link="b"/>'
+        + '<origin xyz="0 x 0"/></joint>',
+        r"joint j origin xyz: must be 3 numbers, got '0 x 0'",
+    ),
+    "unknown_parent": (
+        _LINKS + '<joint name="j" type="fixed"><parent link="zz"/><child link="b"/></joint>',
+        r"joint j: unknown parent link 'zz'",
+    ),
+    "unknown_child": (
+        _LINKS + '<joint name="j" type="fixed"><parent link="a"/><child link="zz"/></joint>',
+        r"joint j: unknown child link 'zz'",
+    ),
+    "cycle": (
+        '<link name="r"/>'
+        + _LINKS
+        + '<joint name="j0" type="fixed"><parent link="r"/><child link="c"/></joint>'
+        + '<link name="c"/>'
+        + '<joint name="j1" type="fixed"><parent link="a"/><child link="b"/></joint>'
+        + '<joint name="j2" type="fixed"><parent link="b"/><child link="a"/></joint>',
+        r"cycle through links a, b",
+    ),
+    "cycle_no_root": (
+        _LINKS
+        + '<joint name="j1" type="fixed"><parent link="a"/><child link="b"/></joint>'
+        + '<joint name="j2" type="fixed"><parent link="b"/><child link="a"/></joint>',
+        r"cycle \(no root link\)",
+    ),
+    "self_loop": (
+        _LINKS + '<joint name="j" type="fixed"><parent link="a"/><child link="a"/></joint>',
+        r"joint j: parent and child are the same link 'a'",
+    ),
+    "several_roots": (
+        _LINKS + '<link name="c"/>'
+        '<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>',
+        r"several root links \(never a child\): a, c",
+    ),
+    "two_parents": (
+        _LINKS + '<link name="c"/>'
+        '<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>'
+        '<joint name="k" type="fixed"><parent link="c"/><child link="b"/></joint>',
+        r"joint k: link 'b' is already the child of joint j",
+    ),
+    "mesh": (
+        '<link name="a"><collision><geometry><mesh filename="x.stl"/></geometry></collision>'
+        "</link>",
+        r"mesh geometry is not supported yet: link a",
+    ),
+    "unknown_shape": (
+        '<link name="a"><collision><geometry><cone radius="1"/></geometry></collision></link>',
+        r"link a <collision>: unknown geometry <cone>",
+    ),
+    "negative_radius": (
+        '<link name="a"><collision><geometry><sphere radius="-1"/></geometry></collision></link>',
+        r"link a <collision> sphere radius: must be >= 0",
+    ),
+    "box_size_count": (
+        '<link name="a"><collision><geometry><box size="1 2"/></geometry></collision></link>',
+        r"link a <collision> box size: must be 3 numbers",
+    ),
+    "no_geometry": (
+        '<link name="a"><collision><origin xyz="0 0 0"/></collision></link>',
+        r"link a <collision>: missing <geometry> shape",
+    ),
+    "duplicate_link": ('<link name="a"/><link name="a"/>', r"link a: duplicate link name"),
+    "zero_axis": (
+        _LINKS
+        + '<joint name="j" type="revolute"><parent link="a"/><child link="b"/>'
+        + '<axis xyz="0 0 0"/>'
+        + _LIM
+        + "</joint>",
+        r"joint j axis xyz: must be nonzero",
+    ),
+    "mimic": (
+        _LINKS
+        + '<joint name="j" type="revolute"><parent link="a"/><child link="b"/>'
+        + _LIM
+        + '<mimic joint="x"/></joint>',
+        r"joint j: <mimic> joints are not supported",
+    ),
+    "no_links": ("", r"no <link> elements"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(URDF_ERRORS))
+def test_urdf_errors_name_file_and_element(tmp_path, case):
+    body, pattern = URDF_ERRORS[case]
+    path = _write(tmp_path, body, name=f"{case}.urdf")
+    with pytest.raises(InputError, match=pattern) as info:
+        Robot.from_urdf(path)
+    assert str(path) in str(info.value), f"{case}: message must name the file"
+
+
+def test_missing_file_and_xml_syntax(tmp_path):
+    missing = tmp_path / "nope.urdf"
+    with pytest.raises(InputError, match=r"nope.urdf: cannot read URDF file"):
+        Robot.from_urdf(missing)
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot><link name='a'></robot>")
+    with pytest.raises(InputError, match=r"bad.urdf: XML syntax error: mismatched tag"):
+        Robot.from_urdf(bad)
+    wrong_root = tmp_path / "root.urdf"
+    wrong_root.write_text("<sdf/>")
+    with pytest.raises(InputError, match=r"root element: must be <robot>, got <sdf>"):
+        Robot.from_urdf(wrong_root)
+
+
+def test_bad_base_pose():
+    with pytest.raises(InputError, match="base_pose"):
+        Robot.from_urdf(DATA / "planar3.urdf", base_pose=np.eye(3))
+    with pytest.raises(InputError, match="not a proper rotation"):
+        Robot.from_urdf(DATA / "planar3.urdf", base_pose=np.diag([1.0, 1.0, -1.0, 1.0]))
+    with pytest.raises(InputError, match="base_pose"):
+        Robot.from_urdf(DATA / "planar3.urdf", base_pose=([0, 0], [0, 0, 0]))
