@@ -375,21 +375,30 @@ class _Tracer:
         return xa + t * (xb - xa), xa, xb
 
     def refine(self, xa, xb, fa, fb):
-        """Regula falsi on fn inside each edge; returns the last iterate and fn's ids there."""
+        """Regula falsi (Illinois variant) on fn inside each edge.
+
+        Returns the last iterate and fn's obstacle ids there. The Illinois step halves the
+        value kept at an end that survived twice in a row, which avoids plain regula falsi's
+        one-sided stagnation on curved zero sets. The bracket keeps the sign rule.
+        """
         fa = fa.copy()
         fb = fb.copy()
         in_a = fa <= 0
         xm = xa
         om = np.full(fa.shape[0], -1, np.int64)
+        last = np.zeros(fa.shape[0], np.int8)  # +1: a was replaced last, -1: b was
         for _ in range(self.cfg.refine_iters):
             t = np.clip(fa / (fa - fb), 0.0, 1.0)[:, None]
             xm = xa + t * (xb - xa)
             fm, om = self.ev(xm)
             same = (fm <= 0) == in_a
+            fb = np.where(same & (last == 1), 0.5 * fb, fb)
+            fa = np.where(~same & (last == -1), 0.5 * fa, fa)
             xa = np.where(same[:, None], xm, xa)
             fa = np.where(same, fm, fa)
             xb = np.where(same[:, None], xb, xm)
             fb = np.where(same, fb, fm)
+            last = np.where(same, 1, -1).astype(np.int8)
         return xm, om
 
 

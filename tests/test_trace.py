@@ -1,0 +1,482 @@
+"""Tests of nopath.trace against independent oracles.
+
+The main oracle enumerates *every* lattice vertex of a small box by brute force, builds all
+triangles as 2-faces of the Freudenthal–Kuhn simplices of every cube (permutation chains
+``u, u + e_p1, u + e_p1 + e_p2, …`` — not the tracer's offset tables), links crossing edges
+that share a triangle and takes connected components with scipy. The traced edge set from a
+seed must equal that seed's component exactly. Plus GUDHI's golden count (1118 edges).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scipy.sparse.csgraph import connected_components
+
+from nopath.errors import InputError
+from nopath.lattice import Lattice, LatticeBox
+from nopath.trace import TraceConfig, TraceProgress, trace_components
+
+
+# --------------------------------------------------------------------------------------------
+# brute-force oracle
+# --------------------------------------------------------------------------------------------
+class Oracle:
+    """All crossing edges of a box, their triangle-adjacency components, by enumeration."""
+
+    def __init__(self, fn, lat: Lattice, lower, upper):
+        d = lat.dim
+        lower = np.asarray(lower, float)
+        upper = np.asarray(upper, float)
+        corners = np.array(list(itertools.product(*zip(lower, upper, strict=True))))
+        yc = lat.to_lattice(corners)
+        a = np.floor(yc.min(axis=0)).astype(int) - 2
+        b = np.ceil(yc.max(axis=0)).astype(int) + 2
+        shape = tuple(b - a + 1)
+        grid = np.stack(np.meshgrid(*[np.arange(lo, hi + 1) for lo, hi in zip(a, b, strict=True)],
+                                    indexing="ij"), axis=-1).reshape(-1, d)  # fmt: skip
+        X = lat.to_cartesian(grid)
+        inbox = np.all((X >= lower) & (X <= upper), axis=1)
+        out = fn(X)
+        vals, ids = out if isinstance(out, tuple) else (out, np.full(len(X), -1))
+        inside = np.asarray(vals) <= 0  # sign rule
+        nv = len(grid)
+        strides = np.array([int(np.prod(shape[i + 1 :])) for i in range(d)])
+        cube = np.all(grid < b, axis=1)  # cubes whose far corner is in the grid
+        cube_ids = np.flatnonzero(cube)
+        adj_a, adj_b, bnd_edges = [], [], []
+        for perm in itertools.permutations(range(d)):
+            chain = [cube_ids]
+            for axis in perm:
+                chain.append(chain[-1] + strides[axis])
+            for i, j, k in itertools.combinations(range(d + 1), 3):
+                A, B, C = chain[i], chain[j], chain[k]
+                eAB, eAC, eBC = A * nv + B, A * nv + C, B * nv + C
+                cAB = inside[A] != inside[B]
+                cAC = inside[A] != inside[C]
+                cBC = inside[B] != inside[C]
+                full = inbox[A] & inbox[B] & inbox[C]
+                # exactly two of the three edges cross in a crossing triangle
+                for e1, e2, c1, c2 in ((eAB, eAC, cAB, cAC), (eAB, eBC, cAB, cBC),
+                                       (eAC, eBC, cAC, cBC)):  # fmt: skip
+                    both = c1 & c2
+                    adj_a.append(e1[both & full])
+                    adj_b.append(e2[both & full])
+                # in-box crossing edge sharing a triangle with a crossing edge leaving the box
+                for e_in, _e_out, c_in, c_out, p, q, r in (
+                    (eAB, eAC, cAB, cAC, A, B, C), (eAB, eBC, cAB, cBC, A, B, C),
+                    (eAC, eAB, cAC, cAB, A, C, B), (eAC, eBC, cAC, cBC, A, C, B),
+                    (eBC, eAB, cBC, cAB, B, C, A), (eBC, eAC, cBC, cAC, B, C, A),
+                ):  # fmt: skip
+                    sel = c_in & c_out & inbox[p] & inbox[q] & ~inbox[r]
+                    bnd_edges.append(e_in[sel])
+        adj_a = np.concatenate(adj_a)
+        adj_b = np.concatenate(adj_b)
+        # every in-box crossing edge (including ones in no in-box triangle), from the cubes
+        allc = []
+        for perm in itertools.permutations(range(d)):
+            chain = [cube_ids]
+            for axis in perm:
+                chain.append(chain[-1] + strides[axis])
+            for i, j in itertools.combinations(range(d + 1), 2):
+                P, Q = chain[i], chain[j]
+                ok = inbox[P] & inbox[Q] & (inside[P] != inside[Q])
+                allc.append(P[ok] * nv + Q[ok])
+        self.edge_ids = np.unique(np.concatenate(allc))
+        n = len(self.edge_ids)
+        ia = np.searchsorted(self.edge_ids, adj_a)
+        ib = np.searchsorted(self.edge_ids, adj_b)
+        g = sp.coo_matrix((np.ones(len(ia)), (ia, ib)), shape=(n, n))
+        self.n_comp, self.label = connected_components(g, directed=False)
+        bnd = np.unique(np.concatenate(bnd_edges))
+        self.comp_boundary = np.zeros(self.n_comp, bool)
+        self.comp_boundary[self.label[np.searchsorted(self.edge_ids, bnd)]] = True
+        # edge keys in the tracer's packing, for comparison
+        self.box = LatticeBox.create(lat, lower, upper)
+        P, Q = self.edge_ids // nv, self.edge_ids % nv
+        masks = ((grid[Q] - grid[P]) << np.arange(d)).sum(axis=1)
+        self.keys = self.box.pack_edges(grid[P], masks)
+        # obstacle id at each crossing: the endpoint with the smaller |f|
+        v = np.asarray(vals, float)
+        self.obst = np.where(np.abs(v[P]) <= np.abs(v[Q]), ids[P], ids[Q])
+        self.lat, self.grid, self.nv = lat, grid, nv
+        self.index = {tuple(p): i for i, p in enumerate(grid.tolist())}
+
+    def seed_components(self, seed) -> set[int]:
+        """Oracle components of the crossing edges (in the box) of the seed's simplex."""
+        base, order = self.lat.locate(np.asarray(seed, float).reshape(1, -1))
+        V = self.lat.simplex_vertices(base, order)[0]
+        ids = [self.index[tuple(v)] for v in V.tolist()]
+        comps = set()
+        for p, q in itertools.combinations(ids, 2):
+            e = min(p, q) * self.nv + max(p, q)
+            k = np.searchsorted(self.edge_ids, e)
+            if k < len(self.edge_ids) and self.edge_ids[k] == e:
+                comps.add(int(self.label[k]))
+        return comps
+
+    def component_keys(self, comps) -> np.ndarray:
+        return np.sort(self.keys[np.isin(self.label, list(comps))])
+
+
+def check_against_oracle(fn, lat, lower, upper, seeds, **cfg):
+    """Trace from ``seeds`` and compare everything with the oracle; returns the result."""
+    res = trace_components(fn, lat, lower, upper, seeds, TraceConfig(stream=True, **cfg))
+    orc = Oracle(fn, lat, lower, upper)
+    keys = res.edge_keys
+    assert len(np.unique(keys)) == len(keys), "an edge was emitted twice"
+    assert res.edges == len(keys)
+    seed_comps = [orc.seed_components(s) for s in seeds]
+    want_all = set().union(*seed_comps)
+    assert np.array_equal(np.sort(keys), orc.component_keys(want_all)), (
+        f"traced set differs from oracle: traced {len(keys)}, oracle "
+        f"{len(orc.component_keys(want_all))}"
+    )
+    for k, comps in enumerate(seed_comps):
+        if not comps:
+            assert res.seed_component[k] == -1, f"seed {k} has no crossing edge"
+            continue
+        c = res.components[res.seed_component[k]]
+        mine = np.sort(keys[res.edge_component == c.id])
+        assert np.array_equal(mine, orc.component_keys(comps)), f"component of seed {k}"
+        assert c.edges == len(mine)
+        assert c.reaches_boundary == bool(orc.comp_boundary[list(comps)].any()), f"boundary {k}"
+        assert k in c.seeds.tolist()
+        # obstacle ids at crossings, counted exactly
+        sel = np.isin(orc.label, list(comps))
+        o = orc.obst[sel]
+        o = o[o >= 0]
+        u, cnt = np.unique(o, return_counts=True)
+        assert np.array_equal(c.obstacle_ids, u) and np.array_equal(c.obstacle_counts, cnt)
+    # a seed simplex's crossing edges are connected, so each seed has one oracle component
+    assert all(len(c) <= 1 for c in seed_comps)
+    distinct = {next(iter(c)) for c in seed_comps if c}
+    assert len(res.components) == len(distinct), "tracer and oracle component counts"
+    return res, orc
+
+
+# --------------------------------------------------------------------------------------------
+# analytic test functions
+# --------------------------------------------------------------------------------------------
+def sphere(centre, r):
+    c = np.asarray(centre, float)
+    return lambda X: np.sum((X - c) ** 2, axis=1) - r * r
+
+
+def torus(R, r):
+    def f(X):
+        rho = np.sqrt(X[:, 0] ** 2 + X[:, 1] ** 2)
+        return (rho - R) ** 2 + np.sum(X[:, 2:] ** 2, axis=1) - r * r
+
+    return f
+
+
+def blobs(centres, radii):
+    C = np.asarray(centres, float)
+    Rr = np.asarray(radii, float)
+
+    def f(X):
+        v = np.sqrt(np.sum((X[:, None, :] - C[None]) ** 2, axis=2)) - Rr
+        return v.min(axis=1), v.argmin(axis=1) + 10
+
+    return f
+
+
+def slab(c, w):
+    return lambda X: np.abs(X[:, 0] - c) - w
+
+
+BOXES = {2: (0.1, 1.3), 3: (0.22, 1.2), 4: (0.45, 1.5)}
+
+
+def _lat_box(d, seed=0):
+    lam, h = BOXES[d]
+    return Lattice.create(d, lam, seed=seed), -np.full(d, h), np.full(d, h)
+
+
+def _on_sphere(d, c, r, n, rng):
+    v = rng.normal(size=(n, d))
+    return np.asarray(c) + r * v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+@pytest.mark.parametrize("d", [2, 3, 4])
+def test_sphere_matches_oracle(d):
+    lat, lo, hi = _lat_box(d)
+    res, orc = check_against_oracle(sphere(np.full(d, 0.05), 0.8), lat, lo, hi,
+                                    _on_sphere(d, np.full(d, 0.05), 0.8, 1,
+                                               np.random.default_rng(1)))  # fmt: skip
+    assert len(res.components) == 1 and not res.components[0].reaches_boundary
+    assert orc.n_comp == 1, "a sphere at this resolution is one component"
+
+
+@pytest.mark.parametrize("d", [2, 3, 4])
+def test_torus_matches_oracle(d):
+    lat, lo, hi = _lat_box(d)
+    R, r = 0.7, 0.3 if d > 2 else 0.2
+    seed = np.zeros((1, d))
+    seed[0, 0] = R + r
+    check_against_oracle(torus(R, r), lat, lo, hi, seed)
+
+
+@pytest.mark.parametrize("d", [2, 3, 4])
+def test_blobs_with_ids_match_oracle(d):
+    lat, lo, hi = _lat_box(d)
+    rng = np.random.default_rng(d)
+    C = rng.uniform(-0.6, 0.6, size=(4, d))
+    Rr = rng.uniform(0.2, 0.45, size=4)
+    seeds = np.array([C[i] + Rr[i] * np.eye(d)[0] for i in range(4)])
+    res, _ = check_against_oracle(blobs(C, Rr), lat, lo, hi, seeds)
+    assert all(c.obstacle_ids.size for c in res.components), "blob ids recorded"
+
+
+@pytest.mark.parametrize("d", [2, 3, 4])
+def test_slab_cut_by_box(d):
+    lat, lo, hi = _lat_box(d)
+    seeds = np.zeros((2, d))
+    seeds[0, 0], seeds[1, 0] = 0.1 - 0.3, 0.1 + 0.3
+    res, _ = check_against_oracle(slab(0.1, 0.3), lat, lo, hi, seeds)
+    assert len(res.components) == 2, "two planes, two components"
+    assert all(c.reaches_boundary for c in res.components), "planes reach the box boundary"
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_exact_zeros_at_vertices(d):
+    """fn vanishes exactly on a set of vertices (sign rule: inside)."""
+    lat = Lattice.create(d, BOXES[d][0], seed=None)
+    lo, hi = -np.full(d, BOXES[d][1]), np.full(d, BOXES[d][1])
+    x0 = lat.to_cartesian(np.array([[2] + [1] * (d - 1)]))[0]
+    fn = lambda X: X[:, 0] - x0[0]  # noqa: E731 - exact zero at vertices with that coordinate
+    res, _ = check_against_oracle(fn, lat, lo, hi, x0[None, :])
+    assert res.edges > 0
+
+
+def test_gudhi_golden_1118():
+    lat = Lattice.create(3, 1.0, seed=None)
+    r = 5.1111
+    res = trace_components(sphere(np.zeros(3), r), lat, -np.full(3, 8.0), np.full(3, 8.0),
+                           [[r, 0.0, 0.0]])  # fmt: skip
+    assert res.edges == 1118, f"GUDHI's test value is 1118, traced {res.edges}"
+    assert res.incomplete is None and len(res.components) == 1
+
+
+def test_reduced_visited_equals_full():
+    for d, lam in [(3, 0.1), (4, 0.25), (5, 0.45), (6, 0.7)]:
+        lat = Lattice.create(d, lam, seed=d)
+        f = blobs(np.array([np.full(d, -0.3), np.full(d, 0.35)]), [0.5, 0.45])
+        seeds = np.array([np.full(d, -0.3) + 0.5 * np.eye(d)[0]])
+        a = trace_components(f, lat, -np.ones(d), np.ones(d), seeds, TraceConfig(stream=True))
+        b = trace_components(f, lat, -np.ones(d), np.ones(d), seeds,
+                             TraceConfig(stream=True, full_visited=True))  # fmt: skip
+        assert np.array_equal(a.edge_keys, b.edge_keys), f"d={d}: reduced != full visited"
+        assert len(np.unique(a.edge_keys)) == a.edges, "no edge emitted twice"
+        assert a.edges == b.edges and a.layers == b.layers
+
+
+def test_two_seeds_one_sphere_one_component():
+    lat, lo, hi = _lat_box(3)
+    seeds = _on_sphere(3, [0, 0, 0], 0.8, 2, np.random.default_rng(5))
+    res = trace_components(sphere([0, 0, 0], 0.8), lat, lo, hi, seeds)
+    assert len(res.components) == 1
+    assert res.components[0].seeds.tolist() == [0, 1]
+    assert res.seed_component.tolist() == [0, 0]
+    single = trace_components(sphere([0, 0, 0], 0.8), lat, lo, hi, seeds[:1])
+    assert single.edges == res.edges, "the meeting fronts trace the same sphere once"
+
+
+def test_two_disjoint_spheres_two_components():
+    lat, lo, hi = _lat_box(3)
+    f = blobs([[-0.5, 0, 0], [0.5, 0, 0]], [0.35, 0.35])
+    seeds = np.array([[0.85, 0, 0], [-0.15, 0, 0], [-0.85, 0, 0]])
+    res = trace_components(f, lat, lo, hi, seeds)
+    assert len(res.components) == 2
+    assert res.seed_component.tolist() == [0, 1, 1], "order by smallest seed index"
+    assert res.components[0].seeds.tolist() == [0]
+    assert res.components[1].seeds.tolist() == [1, 2]
+    assert res.components[0].obstacle_ids.tolist() == [11]
+    assert res.components[1].obstacle_ids.tolist() == [10]
+    assert sum(c.edges for c in res.components) == res.edges
+
+
+def test_seed_outside_box_or_off_surface():
+    lat, lo, hi = _lat_box(2)
+    seeds = np.array([[5.0, 5.0], [0.0, 0.0], [0.8, 0.0]])
+    res = trace_components(sphere([0, 0], 0.8), lat, lo, hi, seeds)
+    assert res.seed_component.tolist() == [-1, -1, 0]
+    assert len(res.components) == 1
+
+
+def test_no_seeds_and_bad_inputs():
+    lat, lo, hi = _lat_box(2)
+    res = trace_components(sphere([0, 0], 0.5), lat, lo, hi, np.zeros((0, 2)))
+    assert res.edges == 0 and res.components == () and res.layers == 0
+    with pytest.raises(InputError):
+        trace_components(sphere([0, 0], 0.5), lat, lo, hi, np.zeros((1, 3)))
+    with pytest.raises(InputError):
+        trace_components(lambda X: np.full(len(X), np.nan), lat, lo, hi, [[0.5, 0]])
+    with pytest.raises(InputError):
+        trace_components(lambda X: np.zeros(len(X) + 1), lat, lo, hi, [[0.5, 0]])
+    with pytest.raises(InputError):
+        TraceConfig(chunk_size=0)
+
+
+def test_budgets_and_progress():
+    lat, lo, hi = _lat_box(3)
+    seen: list[TraceProgress] = []
+    full = trace_components(sphere([0, 0, 0], 0.8), lat, lo, hi, [[0.8, 0, 0]],
+                            TraceConfig(progress=seen.append))  # fmt: skip
+    assert full.incomplete is None
+    assert len(seen) == full.layers and [p.layer for p in seen] == list(range(full.layers))
+    assert seen[-1].edges == full.edges
+    assert all(b.edges > a.edges for a, b in itertools.pairwise(seen))
+    assert max(p.frontier for p in seen) == full.peak_frontier
+    cut = trace_components(sphere([0, 0, 0], 0.8), lat, lo, hi, [[0.8, 0, 0]],
+                           TraceConfig(max_edges=50))  # fmt: skip
+    assert cut.incomplete == "max_edges" and 50 <= cut.edges < full.edges
+    timed = trace_components(sphere([0, 0, 0], 0.8), lat, lo, hi, [[0.8, 0, 0]],
+                             TraceConfig(max_seconds=1e-9))  # fmt: skip
+    assert timed.incomplete == "max_seconds"
+    exact = trace_components(sphere([0, 0, 0], 0.8), lat, lo, hi, [[0.8, 0, 0]],
+                             TraceConfig(max_edges=full.edges))  # fmt: skip
+    assert exact.incomplete is None, "a budget met exactly with nothing left is complete"
+
+
+def test_chunking_and_eval_counts():
+    lat, lo, hi = _lat_box(3)
+    calls = []
+
+    def f(X):
+        calls.append(len(X))
+        return np.sum(X * X, axis=1) - 0.64
+
+    res = trace_components(f, lat, lo, hi, [[0.8, 0, 0]], TraceConfig(chunk_size=7))
+    assert max(calls) <= 7 and sum(calls) == res.fn_evals
+    assert res.fn_evals <= 3 * res.edges, "vertex cache: at most 3 evaluations per edge"
+
+
+def test_stream_off_by_default_and_deterministic():
+    lat, lo, hi = _lat_box(3)
+    f = blobs([[-0.5, 0, 0], [0.5, 0, 0]], [0.35, 0.35])
+    seeds = np.array([[0.85, 0, 0], [-0.15, 0, 0]])
+    a = trace_components(f, lat, lo, hi, seeds)
+    assert a.edge_keys is None and a.points is None and a.edge_component is None
+    b = trace_components(f, lat, lo, hi, seeds, TraceConfig(stream=True))
+    c = trace_components(f, lat, lo, hi, seeds, TraceConfig(stream=True))
+    for field in ("edge_keys", "points", "point_obstacle", "edge_component", "seed_component"):
+        assert np.array_equal(getattr(b, field), getattr(c, field)), field
+    assert a.edges == b.edges and a.fn_evals == b.fn_evals
+
+
+def test_crossing_points_and_refinement():
+    lat, lo, hi = _lat_box(3)
+    f = blobs([[-0.5, 0, 0], [0.5, 0, 0]], [0.35, 0.35])
+    seeds = np.array([[0.85, 0, 0]])
+    lin = trace_components(f, lat, lo, hi, seeds, TraceConfig(stream=True))
+    cfg = TraceConfig(stream=True, refine=True, refine_iters=10)
+    ref = trace_components(f, lat, lo, hi, seeds, cfg)
+    assert np.array_equal(lin.edge_keys, ref.edge_keys)
+    box = LatticeBox.create(lat, lo, hi)
+    a, b = box.edge_endpoints(lin.edge_keys)
+    xa, xb = lat.to_cartesian(a), lat.to_cartesian(b)
+    # points lie on their edges
+    t = np.sum((lin.points - xa) * (xb - xa), axis=1) / np.sum((xb - xa) ** 2, axis=1)
+    np.testing.assert_allclose(lin.points, xa + t[:, None] * (xb - xa), atol=1e-12)
+    assert np.all((t >= 0) & (t <= 1))
+    err_lin = np.abs(f(lin.points)[0]).max()
+    err_ref = np.abs(f(ref.points)[0]).max()
+    assert err_ref < 1e-9 and err_lin > 1e-3, f"refinement: {err_lin} -> {err_ref}"
+    assert ref.fn_evals == lin.fn_evals + 10 * lin.edges
+    assert np.all(ref.point_obstacle == 11)
+
+
+# --------------------------------------------------------------------------------------------
+# property tests
+# --------------------------------------------------------------------------------------------
+@st.composite
+def small_cases(draw):
+    d = draw(st.integers(2, 3))
+    lam = draw(st.floats(0.12, 0.35)) if d == 2 else draw(st.floats(0.25, 0.5))
+    off_seed = draw(st.integers(0, 2**20))
+    lat = Lattice.create(d, lam, seed=off_seed)
+    c = np.array(draw(st.lists(st.floats(-0.3, 0.3), min_size=d, max_size=d)))
+    r = draw(st.floats(0.3, 0.9))
+    kind = draw(st.sampled_from(["sphere", "vertex_plane", "vertex_sphere"]))
+    if kind == "sphere":
+        fn = sphere(c, r)
+        seed = c + r * np.eye(d)[0]
+    else:
+        # exact zeros: the zero set passes through lattice vertices (bit-identical floats)
+        v = lat.to_cartesian(lat.locate(c[None])[0])[0]
+        fn = (
+            (lambda X: X[:, 0] - v[0])
+            if kind == "vertex_plane"
+            else sphere(v + r * np.eye(d)[0], r)
+        )
+        seed = v
+    # seeds on / next to lattice hyperplanes: a vertex, an edge midpoint, nudged by an ulp
+    where = draw(st.sampled_from(["as_is", "vertex", "midpoint", "nudged"]))
+    if where != "as_is":
+        base, order = lat.locate(seed[None])
+        V = lat.to_cartesian(lat.simplex_vertices(base, order)[0])
+        seed = V[0] if where == "vertex" else 0.5 * (V[0] + V[1])
+        if where == "nudged":
+            seed = np.nextafter(seed, np.inf)
+    return fn, lat, -np.ones(d), np.ones(d), seed[None]
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(small_cases())
+def test_property_matches_oracle(case):
+    fn, lat, lo, hi, seeds = case
+    check_against_oracle(fn, lat, lo, hi, seeds)
+
+
+@st.composite
+def high_dim_cases(draw):
+    d = draw(st.integers(2, 6))
+    lam = draw(st.floats(0.2, 0.6)) * (1 + 0.25 * (d - 2))
+    lat = Lattice.create(d, lam, seed=draw(st.integers(0, 2**20)))
+    r = draw(st.floats(0.4, 0.9))
+    exact = draw(st.booleans())
+    c = np.zeros(d)
+    if exact:
+        c = lat.to_cartesian(np.zeros((1, d), np.int64))[0] - r * np.eye(d)[0]
+    seed = c + r * np.eye(d)[0]
+    return sphere(c, r), lat, -np.ones(d), np.ones(d), seed[None]
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(high_dim_cases())
+def test_property_closed_under_adjacency(case):
+    """d = 2..6: every traced edge crosses and lies in the box; the set is closed under
+    triangle adjacency (every crossing neighbour is traced); reduced == full visited set."""
+    fn, lat, lo, hi, seeds = case
+    res = trace_components(fn, lat, lo, hi, seeds, TraceConfig(stream=True))
+    full = trace_components(fn, lat, lo, hi, seeds, TraceConfig(stream=True, full_visited=True))
+    assert np.array_equal(res.edge_keys, full.edge_keys)
+    keys = res.edge_keys
+    assert len(np.unique(keys)) == len(keys)
+    box = LatticeBox.create(lat, lo, hi)
+    a, b = box.edge_endpoints(keys)
+    assert box.contains(a).all() and box.contains(b).all()
+    fa, fb = fn(lat.to_cartesian(a)), fn(lat.to_cartesian(b))
+    assert np.all((fa <= 0) != (fb <= 0)), "every traced edge crosses"
+    _, nb = box.neighbour_edges(keys)
+    n_end = np.concatenate(box.edge_endpoints(nb.reshape(-1)))
+    vals = fn(lat.to_cartesian(n_end)).reshape(2, -1)
+    crossing_nb = nb.reshape(-1)[(vals[0] <= 0) != (vals[1] <= 0)]
+    assert np.isin(crossing_nb, keys).all(), "a crossing neighbour was not traced"
+    assert math.isfinite(res.elapsed)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("d", [5])
+def test_sphere_matches_oracle_d5(d):
+    lat = Lattice.create(d, 0.55, seed=0)
+    check_against_oracle(sphere(np.zeros(d), 0.7), lat, -np.ones(d), np.ones(d),
+                         [[0.7, 0, 0, 0, 0]])  # fmt: skip
