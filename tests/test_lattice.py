@@ -96,9 +96,10 @@ def test_cartesian_roundtrip_and_kernel_bitwise(d):
     # the tracer's kernel must produce the very same floats (box membership, fn arguments)
     box = LatticeBox.create(lat, X.min(axis=0) - 1, X.max(axis=0) + 1)
     keys = box.pack_vertices(Y)
-    Xk = _trace_kernels.vertex_points(
+    Xk = np.empty_like(X)
+    _trace_kernels.vertex_points(
         keys, d, box.shifts, (np.int64(1) << box.bits) - 1, box.origin, lat.matrix,
-        lat.resolution, lat.offset,
+        lat.resolution, lat.offset, Xk,
     )  # fmt: skip
     assert np.array_equal(Xk, X), "kernel and to_cartesian differ bitwise"
 

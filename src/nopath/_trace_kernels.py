@@ -101,15 +101,16 @@ def _in_box(y, mat, lam, off, lo, hi):
     return True
 
 
-@njit(cache=True, parallel=True)
-def lookup_third_vertices(
-    fkeys, slot_off, d, shifts, fmask, origin, mat, lam, off, lo, hi,
+def _lookup_third_vertices(
+    fkeys, slot_off, d, shifts, fmask, origin, mat, lam, off, lo, hi, inner_lo, inner_hi,
     start, w_off, w_dk, vkeys, vstamp, vshift, layer, wslot, wkey,
 ):  # fmt: skip
     """Pass A: third vertex of every triangle of every frontier edge.
 
     ``wslot[s]`` becomes the vertex-cache index, ``-1`` (vertex outside the box) or ``-2``
-    (not cached yet, key in ``wkey[s]``). Returns the number of ``-2`` slots.
+    (not cached yet, key in ``wkey[s]``). Returns the number of ``-2`` slots. An edge whose
+    base lies in ``[inner_lo, inner_hi]`` (the box shrunk by the triangles' reach plus a
+    rounding margin) has every third vertex in the box, so the exact test is skipped.
     """
     n = fkeys.shape[0]
     smask = (np.int64(1) << d) - 1
@@ -121,15 +122,17 @@ def lookup_third_vertices(
         u = np.empty(d, np.int64)
         w = np.empty(d, np.int64)
         _decode(vk, shifts, fmask, origin, u)
+        interior = _in_box(u, mat, lam, off, inner_lo, inner_hi)
         t0 = start[s]
         base = slot_off[i] - t0
         for t in range(t0, start[s + 1]):
             sl = base + t
-            for j in range(d):
-                w[j] = u[j] + w_off[t, j]
-            if not _in_box(w, mat, lam, off, lo, hi):
-                wslot[sl] = -1
-                continue
+            if not interior:
+                for j in range(d):
+                    w[j] = u[j] + w_off[t, j]
+                if not _in_box(w, mat, lam, off, lo, hi):
+                    wslot[sl] = -1
+                    continue
             wk = vk + w_dk[t]
             wkey[sl] = wk
             idx = _find(vkeys, wk, vshift)
@@ -162,11 +165,9 @@ def insert_missing(wslot, wkey, vkeys, vstamp, vshift, layer, new_idx):
     return n_new
 
 
-@njit(cache=True, parallel=True)
-def vertex_points(vk, d, shifts, fmask, origin, mat, lam, off):
-    """(N,) vertex keys -> (N, d) Cartesian points, in ``Lattice.to_cartesian``'s order."""
+def _vertex_points(vk, d, shifts, fmask, origin, mat, lam, off, out):
+    """(N,) vertex keys -> ``out`` (N, d) Cartesian points, in ``Lattice.to_cartesian``'s order."""
     n = vk.shape[0]
-    out = np.empty((n, d), np.float64)
     for i in prange(n):
         y = np.empty(d, np.int64)
         _decode(vk[i], shifts, fmask, origin, y)
@@ -175,11 +176,9 @@ def vertex_points(vk, d, shifts, fmask, origin, mat, lam, off):
             for j in range(d):
                 acc = acc + mat[r, j] * np.float64(y[j])
             out[i, r] = acc * lam + off[r]
-    return out
 
 
-@njit(cache=True, parallel=True)
-def expand_candidates(
+def _expand_candidates(
     fkeys, flabel, fin_u, slot_off, d, start, near_dk, far_dk, wslot, vval,
     ekeys, elayer, elabel, eshift, layer, full, cand, hitlab, boundary,
 ):  # fmt: skip
@@ -256,8 +255,7 @@ def insert_candidates(
     return n_out
 
 
-@njit(cache=True, parallel=True)
-def endpoint_values(keys, d, mask_dk, vkeys, vval, vobs, vstamp, vshift, layer, fa, fb, oa, ob):
+def _endpoint_values(keys, d, mask_dk, vkeys, vval, vobs, vstamp, vshift, layer, fa, fb, oa, ob):
     """Cached f values and obstacle ids of both endpoints of each edge; returns misses (a bug)."""
     n = keys.shape[0]
     smask = (np.int64(1) << d) - 1
@@ -280,13 +278,10 @@ def endpoint_values(keys, d, mask_dk, vkeys, vval, vobs, vstamp, vshift, layer, 
 
 
 @njit(cache=True)
-def rebuild_vertex_cache(vkeys, vval, vobs, vstamp, min_stamp, shift):
-    """New cache of capacity ``2^(64−shift)`` keeping entries with ``stamp >= min_stamp``."""
-    cap = np.int64(1) << (64 - shift)
-    nk = np.full(cap, -1, np.int64)
-    nv = np.empty(cap, np.float64)
-    no = np.empty(cap, np.int64)
-    ns = np.empty(cap, np.int64)
+def rebuild_vertex_cache(vkeys, vval, vobs, vstamp, min_stamp, nk, nv, no, ns, shift):
+    """Fill the empty table ``nk, nv, no, ns`` (``nk`` all -1, capacity ``2^(64−shift)``) with
+    the entries of stamp ``>= min_stamp``; returns how many. (Tables are allocated by the
+    caller so that tracemalloc sees them.)"""
     count = 0
     for i in range(vkeys.shape[0]):
         k = vkeys[i]
@@ -297,16 +292,12 @@ def rebuild_vertex_cache(vkeys, vval, vobs, vstamp, min_stamp, shift):
             no[j] = vobs[i]
             ns[j] = vstamp[i]
             count += 1
-    return nk, nv, no, ns, count
+    return count
 
 
 @njit(cache=True)
-def rebuild_edge_table(ekeys, elayer, elabel, min_layer, shift):
-    """New visited table of capacity ``2^(64−shift)`` keeping layers ``>= min_layer``."""
-    cap = np.int64(1) << (64 - shift)
-    nk = np.full(cap, -1, np.int64)
-    nl = np.empty(cap, np.int64)
-    nb = np.empty(cap, np.int64)
+def rebuild_edge_table(ekeys, elayer, elabel, min_layer, nk, nl, nb, shift):
+    """Fill the empty visited table ``nk, nl, nb`` with the layers ``>= min_layer``."""
     count = 0
     for i in range(ekeys.shape[0]):
         k = ekeys[i]
@@ -316,7 +307,7 @@ def rebuild_edge_table(ekeys, elayer, elabel, min_layer, shift):
             nl[j] = elayer[i]
             nb[j] = elabel[i]
             count += 1
-    return nk, nl, nb, count
+    return count
 
 
 @njit(cache=True)
@@ -327,3 +318,15 @@ def count_live(stamps, keys, min_stamp):
         if keys[i] >= 0 and stamps[i] >= min_stamp:
             c += 1
     return c
+
+
+# Each batched kernel is compiled twice: threaded for large batches, serial for small ones
+# (a small BFS layer costs less than waking the thread pool, notably on a loaded machine).
+lookup_third_vertices = njit(cache=True, parallel=True)(_lookup_third_vertices)
+lookup_third_vertices_serial = njit(cache=True)(_lookup_third_vertices)
+vertex_points = njit(cache=True, parallel=True)(_vertex_points)
+vertex_points_serial = njit(cache=True)(_vertex_points)
+expand_candidates = njit(cache=True, parallel=True)(_expand_candidates)
+expand_candidates_serial = njit(cache=True)(_expand_candidates)
+endpoint_values = njit(cache=True, parallel=True)(_endpoint_values)
+endpoint_values_serial = njit(cache=True)(_endpoint_values)

@@ -37,6 +37,8 @@ from nopath.lattice import Lattice, LatticeBox, crosses, simplex_edges, triangle
 #: table is rebuilt); larger keeps more values and saves re-evaluations, at some memory.
 _CACHE_WINDOW_LAYERS = 3
 _MIN_SHIFT_CAP = 10  # smallest hash table: 2^10 slots
+#: Batches smaller than this run the serial build of a kernel (thread start-up dominates).
+_PARALLEL_MIN = 16_384
 
 
 @dataclass(frozen=True)
@@ -218,25 +220,40 @@ class _Tracer:
         self.off = np.ascontiguousarray(lattice.offset)
         self.lo = np.ascontiguousarray(box.lower)
         self.hi = np.ascontiguousarray(box.upper)
+        # Interior fast path of pass A: an edge base this far inside the box has all its
+        # triangles' third vertices inside. The margin covers the rounding of to_cartesian
+        # (a few ulps of the largest term) many times over.
+        reach = np.zeros(d)
+        if len(self.w_off):
+            reach = np.abs(self.w_off @ self.mat.T).max(axis=0) * self.lam
+        ymax = np.maximum(np.abs(box.origin), np.abs(box.origin + box.extent)).max()
+        scale = self.lam * np.abs(self.mat).sum(axis=1).max() * ymax + np.abs(self.off).max()
+        margin = 1e-9 * (1.0 + scale + np.abs(self.lo).max() + np.abs(self.hi).max())
+        self.inner_lo = self.lo + reach + margin
+        self.inner_hi = self.hi - reach - margin
         self._new_vcache(_shift_for(256))
         self._new_etable(_shift_for(256))
 
     # -- tables --------------------------------------------------------------------------
-    def _new_vcache(self, shift: int) -> None:
+    @staticmethod
+    def _vcache_arrays(shift: int):
         cap = 1 << (64 - shift)
+        keys = np.full(cap, -1, np.int64)
+        return keys, np.empty(cap, np.float64), np.empty(cap, np.int64), np.empty(cap, np.int64)
+
+    @staticmethod
+    def _etable_arrays(shift: int):
+        cap = 1 << (64 - shift)
+        return np.full(cap, -1, np.int64), np.empty(cap, np.int64), np.empty(cap, np.int64)
+
+    def _new_vcache(self, shift: int) -> None:
         self.vshift = shift
-        self.vkeys = np.full(cap, -1, np.int64)
-        self.vval = np.empty(cap, np.float64)
-        self.vobs = np.empty(cap, np.int64)
-        self.vstamp = np.empty(cap, np.int64)
+        self.vkeys, self.vval, self.vobs, self.vstamp = self._vcache_arrays(shift)
         self.vcount = 0
 
     def _new_etable(self, shift: int) -> None:
-        cap = 1 << (64 - shift)
         self.eshift = shift
-        self.ekeys = np.full(cap, -1, np.int64)
-        self.elayer = np.empty(cap, np.int64)
-        self.elabel = np.empty(cap, np.int64)
+        self.ekeys, self.elayer, self.elabel = self._etable_arrays(shift)
         self.ecount = 0
 
     def _reserve_vcache(self, extra: int, layer: int) -> bool:
@@ -246,9 +263,11 @@ class _Tracer:
         min_stamp = layer - _CACHE_WINDOW_LAYERS
         live = _k.count_live(self.vstamp, self.vkeys, min_stamp)
         shift = min(self.vshift, _shift_for(live + extra))
-        self.vkeys, self.vval, self.vobs, self.vstamp, self.vcount = _k.rebuild_vertex_cache(
-            self.vkeys, self.vval, self.vobs, self.vstamp, min_stamp, shift
+        new = self._vcache_arrays(shift)
+        self.vcount = _k.rebuild_vertex_cache(
+            self.vkeys, self.vval, self.vobs, self.vstamp, min_stamp, *new, shift
         )
+        self.vkeys, self.vval, self.vobs, self.vstamp = new
         self.vshift = shift
         return True
 
@@ -258,9 +277,11 @@ class _Tracer:
         min_layer = -1 if self.cfg.full_visited else layer - 1
         live = _k.count_live(self.elayer, self.ekeys, min_layer)
         shift = min(self.eshift, _shift_for(live + extra))
-        self.ekeys, self.elayer, self.elabel, self.ecount = _k.rebuild_edge_table(
-            self.ekeys, self.elayer, self.elabel, min_layer, shift
+        new = self._etable_arrays(shift)
+        self.ecount = _k.rebuild_edge_table(
+            self.ekeys, self.elayer, self.elabel, min_layer, *new, shift
         )
+        self.ekeys, self.elayer, self.elabel = new
         self.eshift = shift
 
     def _insert_vertices(self, wslot, wkey, layer: int) -> None:
@@ -271,9 +292,10 @@ class _Tracer:
         self.vcount += n_new
         if n_new:
             idx = new_idx[:n_new]
-            X = _k.vertex_points(
+            X = np.empty((n_new, self.d), np.float64)
+            (_k.vertex_points if n_new >= _PARALLEL_MIN else _k.vertex_points_serial)(
                 self.vkeys[idx], self.d, self.shifts, self.fmask, self.origin, self.mat,
-                self.lam, self.off,
+                self.lam, self.off, X,
             )  # fmt: skip
             vals, ids = self.ev(X)
             self.vval[idx] = vals
@@ -297,7 +319,7 @@ class _Tracer:
         fb = np.empty(n, np.float64)
         oa = np.empty(n, np.int64)
         ob = np.empty(n, np.int64)
-        missing = _k.endpoint_values(
+        missing = (_k.endpoint_values if n >= _PARALLEL_MIN else _k.endpoint_values_serial)(
             keys, self.d, self.mask_dk, self.vkeys, self.vval, self.vobs, self.vstamp,
             self.vshift, layer, fa, fb, oa, ob,
         )  # fmt: skip
@@ -344,11 +366,14 @@ class _Tracer:
         n_slots = int(slot_off[-1])
         wslot = np.empty(n_slots, np.int64)
         wkey = np.empty(n_slots, np.int64)
+        big = n_slots >= _PARALLEL_MIN
+        lookup = _k.lookup_third_vertices if big else _k.lookup_third_vertices_serial
+        candidates = _k.expand_candidates if big else _k.expand_candidates_serial
         while True:
-            n_miss = _k.lookup_third_vertices(
+            n_miss = lookup(
                 fkeys, slot_off, d, self.shifts, self.fmask, self.origin, self.mat, self.lam,
-                self.off, self.lo, self.hi, self.start, self.w_off, self.w_dk, self.vkeys,
-                self.vstamp, self.vshift, layer, wslot, wkey,
+                self.off, self.lo, self.hi, self.inner_lo, self.inner_hi, self.start,
+                self.w_off, self.w_dk, self.vkeys, self.vstamp, self.vshift, layer, wslot, wkey,
             )  # fmt: skip
             # A rebuild moves entries, so the slots found above must be looked up again.
             if not (n_miss and self._reserve_vcache(n_miss, layer)):
@@ -358,7 +383,7 @@ class _Tracer:
         cand = np.empty(n_slots, np.int64)
         hitlab = np.empty(n_slots, np.int64)
         boundary = np.zeros(n, np.bool_)
-        _k.expand_candidates(
+        candidates(
             fkeys, flabel, fin_u, slot_off, d, self.start, self.near_dk, self.far_dk, wslot,
             self.vval, self.ekeys, self.elayer, self.elabel, self.eshift, layer,
             self.cfg.full_visited, cand, hitlab, boundary,
