@@ -1,0 +1,618 @@
+"""Witness planner: find a collision-free path with OMPL and prove it with our own ``sdf``.
+
+A certificate of infeasibility is resolution-dependent; a path is not. ``plan`` searches for one
+with an OMPL sampling-based planner (Python bindings 2.0.x) and reports it only after a *dense
+re-check* that makes the path a proof of feasibility under our geometry (DESIGN §5, verdict
+``feasible``):
+
+* ``sigma_max`` bounds how fast any robot point moves per unit joint motion (Robot.sigma_max),
+  so ``sdf`` is ``sigma_max``-Lipschitz in ``q`` (a lower bound of the distance changes no faster
+  than the distance). Hence every ``q'`` with ``||q' − q|| < sdf(q) / sigma_max`` is free when
+  ``sdf(q) > 0``: ``q`` certifies an open ball around itself.
+* Each straight path segment is walked adaptively (batched over segments): an interval
+  ``[p, q]`` is certified when both ends are free and ``||q − p|| < 0.9·max(sdf(p), sdf(q)) /
+  sigma_max`` — one end's ball then holds the whole interval; otherwise it is split into pieces
+  of about that length and the pieces are checked in turn. The path fails if any checked
+  configuration has ``sdf <= 0``, if an interval shorter than ``step_floor`` still needs
+  splitting (the path grazes C_obs: not validated), or if ``max_checks`` is exhausted.
+
+The same certified walk is OMPL's motion validator, so one Python call checks a whole motion
+with one batched ``sdf`` call per refinement level; states are checked one per call (OMPL's
+validity checker is per state). Only exact solutions count; approximate ones are failures.
+
+OMPL is an optional dependency (``pip install 'nopath[plan]'``), imported when ``plan`` runs.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gc
+import math
+import time as _time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nopath.errors import InputError
+
+#: Message of the InputError raised when OMPL is not installed.
+OMPL_MISSING = "the witness planner needs OMPL: pip install 'nopath[plan]'"
+
+#: Safety factor on the certified step ``sdf(q) / sigma_max`` (strictly below 1).
+STEP_FACTOR = 0.9
+
+#: Batches up to this size are evaluated with one Numba thread: waking a thread pool costs
+#: more than the work for a handful of configurations (OMPL checks states one at a time).
+_SERIAL_BATCH = 256
+
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    """One entry of :data:`PLANNERS`."""
+
+    description: str
+    """One line for humans (CLI help)."""
+    make: Callable[[object, object], object] = field(repr=False)
+    """``make(ompl.geometric, space_information) -> planner``."""
+    gaussian: bool = False
+    """Use the Gaussian valid-state sampler (narrow passages) instead of uniform sampling."""
+
+
+#: Planner registry: name -> :class:`PlannerSpec`.
+PLANNERS: dict[str, PlannerSpec] = {
+    "rrtconnect": PlannerSpec(
+        "bidirectional RRT (RRT-Connect), fast single-query", lambda og, si: og.RRTConnect(si)
+    ),
+    "rrt": PlannerSpec("single-tree RRT", lambda og, si: og.RRT(si)),
+    "prm": PlannerSpec(
+        "probabilistic roadmap with a Gaussian valid-state sampler",
+        lambda og, si: og.PRM(si),
+        gaussian=True,
+    ),
+}
+
+
+def planner_names() -> list[str]:
+    """Names accepted by ``plan(planner=...)``."""
+    return sorted(PLANNERS)
+
+
+@dataclass(frozen=True)
+class PlanConfig:
+    """Options of :func:`plan` / :func:`plan_function` beyond the main arguments."""
+
+    simplify_seconds: float | None = None
+    """Time for OMPL's path simplifier; ``None``: ``min(1, 0.1·time)``; 0 disables it."""
+    step_floor: float = 1e-9
+    """An interval shorter than this that still needs splitting fails the dense check."""
+    max_checks: int = 2_000_000
+    """Most configurations one dense check (one motion, or the final path) may evaluate."""
+    gaussian_sigma: float | None = None
+    """Standard deviation of the Gaussian sampler's offset; ``None``: 2 % of the box diagonal."""
+    sampler_batch: int = 512
+    """Candidate pairs the Gaussian sampler evaluates per batched ``sdf`` call."""
+
+    def __post_init__(self) -> None:
+        if self.simplify_seconds is not None and not self.simplify_seconds >= 0:
+            raise InputError(f"simplify_seconds must be >= 0, got {self.simplify_seconds!r}")
+        if not (self.step_floor > 0 and math.isfinite(self.step_floor)):
+            raise InputError(f"step_floor must be a finite number > 0, got {self.step_floor!r}")
+        if int(self.max_checks) < 2:
+            raise InputError(f"max_checks must be >= 2, got {self.max_checks!r}")
+        if self.gaussian_sigma is not None and not self.gaussian_sigma > 0:
+            raise InputError(f"gaussian_sigma must be > 0, got {self.gaussian_sigma!r}")
+        if int(self.sampler_batch) < 1:
+            raise InputError(f"sampler_batch must be >= 1, got {self.sampler_batch!r}")
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The answer of :func:`plan` / :func:`plan_function`."""
+
+    found: bool
+    """True iff a path was found *and* passed the dense re-check (it is then a proof)."""
+    path: np.ndarray | None
+    """(K, dof) float64 waypoints from start to goal, joined by straight segments; None
+    unless ``found``."""
+    time: float
+    """Wall seconds in total (planning, simplification, re-check)."""
+    planner: str
+    """Planner name (a key of :data:`PLANNERS`)."""
+    min_clearance: float | None
+    """Smallest ``sdf`` among the configurations of the dense re-check; None unless ``found``."""
+    checked: int
+    """Configurations evaluated by the dense re-check(s) of the reported (or rejected) path."""
+    reason: str | None = None
+    """None when found; otherwise why not (timeout, approximate solution, re-check failure)."""
+    seed: int = 0
+    """Seed of OMPL's RNG and of the Gaussian sampler."""
+    evaluations: int = 0
+    """``sdf`` configurations evaluated in total, planning included."""
+    plan_time: float = 0.0
+    """Wall seconds spent in OMPL's ``solve``."""
+
+    def to_dict(self) -> dict:
+        """JSON-serialisable form."""
+        return {
+            "found": bool(self.found),
+            "path": None if self.path is None else self.path.tolist(),
+            "time": float(self.time),
+            "planner": self.planner,
+            "min_clearance": None if self.min_clearance is None else float(self.min_clearance),
+            "checked": int(self.checked),
+            "reason": self.reason,
+            "seed": int(self.seed),
+            "evaluations": int(self.evaluations),
+            "plan_time": float(self.plan_time),
+        }
+
+
+@dataclass(frozen=True)
+class PathCheck:
+    """Result of :func:`check_path`."""
+
+    valid: bool
+    """True iff every segment was certified free."""
+    min_value: float
+    """Smallest ``sdf`` among the checked configurations (``inf`` if none)."""
+    checked: int
+    """Configurations evaluated."""
+    reason: str | None = None
+    """None when valid; otherwise what failed."""
+    witness: np.ndarray | None = None
+    """(dof,) the configuration that failed the check (in collision, or where steps vanished)."""
+
+
+# ---------------------------------------------------------------------- evaluation
+
+
+@contextlib.contextmanager
+def _numba_threads(n: int):
+    import numba
+
+    old = numba.get_num_threads()
+    if n >= old:
+        yield
+        return
+    numba.set_num_threads(n)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(old)
+
+
+class _Counter:
+    """``fn`` normalised to values only, with a count of evaluated configurations."""
+
+    def __init__(self, fn) -> None:
+        self.fn = fn
+        self.count = 0
+
+    def __call__(self, Q: np.ndarray) -> np.ndarray:
+        from nopath.seeds import evaluate
+
+        Q = np.ascontiguousarray(Q, dtype=np.float64)
+        self.count += Q.shape[0]
+        if Q.shape[0] <= _SERIAL_BATCH:
+            with _numba_threads(1):
+                values, _ = evaluate(self.fn, Q)
+        else:
+            values, _ = evaluate(self.fn, Q)
+        return values
+
+
+def _check_intervals(
+    values_fn: _Counter,
+    P: np.ndarray,
+    Q: np.ndarray,
+    fP: np.ndarray,
+    fQ: np.ndarray,
+    sigma_max: float,
+    step_floor: float,
+    max_checks: int,
+) -> PathCheck:
+    """Certified adaptive walk of the straight intervals ``P[i] -> Q[i]`` (see module doc)."""
+    start_count = values_fn.count
+    vmin = math.inf
+    if fP.size:
+        vmin = float(min(fP.min(), fQ.min()))
+    while P.shape[0]:
+        for pts, vals in ((P, fP), (Q, fQ)):
+            bad = np.flatnonzero(~(vals > 0))
+            if bad.size:
+                i = int(bad[0])
+                return PathCheck(
+                    False,
+                    vmin,
+                    values_fn.count - start_count,
+                    f"configuration in collision (sdf = {vals[i]:.3g})",
+                    pts[i].copy(),
+                )
+        length = np.linalg.norm(Q - P, axis=1)
+        if sigma_max > 0:
+            radius = STEP_FACTOR * np.maximum(fP, fQ) / sigma_max
+        else:
+            radius = np.full(length.shape, math.inf)
+        todo = ~(length < radius)
+        if not todo.any():
+            break
+        P, Q, fP, fQ, length, radius = (a[todo] for a in (P, Q, fP, fQ, length, radius))
+        tiny = np.flatnonzero(length < step_floor)
+        if tiny.size:
+            i = int(tiny[0])
+            return PathCheck(
+                False,
+                vmin,
+                values_fn.count - start_count,
+                f"the certified step fell below {step_floor:g} (the path grazes C_obs)",
+                P[i].copy(),
+            )
+        # Split each interval into pieces of about the certified length at its better end.
+        pieces = np.clip(np.ceil(length / np.maximum(radius, step_floor)), 2, 64).astype(np.int64)
+        new_points = int(np.sum(pieces - 1))
+        if values_fn.count - start_count + new_points > max_checks:
+            return PathCheck(
+                False,
+                vmin,
+                values_fn.count - start_count,
+                f"the dense check exceeded its budget of {max_checks} configurations",
+                None,
+            )
+        # Nodes of original interval i: P_i = node 0, node j = P_i + (j/n_i)(Q_i - P_i),
+        # Q_i = node n_i (ends copied exactly); its sub-intervals join consecutive nodes.
+        group = pieces + 1
+        gstart = np.cumsum(group) - group
+        rows = np.repeat(np.arange(P.shape[0]), group)
+        j = np.arange(int(group.sum())) - gstart[rows]
+        t = (j / pieces[rows])[:, None]
+        nodes = P[rows] + t * (Q[rows] - P[rows])
+        nodes[gstart] = P
+        nodes[gstart + pieces] = Q
+        fnodes = np.empty(nodes.shape[0])
+        fnodes[gstart] = fP
+        fnodes[gstart + pieces] = fQ
+        inner = (j > 0) & (j < pieces[rows])
+        fm = values_fn(nodes[inner])
+        fnodes[inner] = fm
+        vmin = min(vmin, float(np.min(fm)))
+        left = np.flatnonzero(j < pieces[rows])
+        P, fP = nodes[left], fnodes[left]
+        Q, fQ = nodes[left + 1], fnodes[left + 1]
+    return PathCheck(True, vmin, values_fn.count - start_count)
+
+
+def check_path(
+    fn,
+    path,
+    sigma_max: float,
+    step_floor: float = 1e-9,
+    max_checks: int = 2_000_000,
+) -> PathCheck:
+    """Densely re-check the piecewise-linear path ``path`` (K, d) against ``fn`` (see module doc).
+
+    ``sigma_max`` must be a Lipschitz bound of ``fn`` (Euclidean norm in ``q``). ``valid`` is a
+    proof that every configuration on the path has ``fn > 0``.
+    """
+    W = np.asarray(path, dtype=np.float64)
+    if W.ndim != 2 or W.shape[0] < 1:
+        raise InputError(f"path must have shape (K, d) with K >= 1, got {np.shape(path)}")
+    sigma_max = _check_sigma(sigma_max)
+    counter = _Counter(fn)
+    fW = counter(W)
+    if W.shape[0] == 1:
+        ok = bool(fW[0] > 0)
+        return PathCheck(ok, float(fW[0]), 1, None if ok else "configuration in collision", None)
+    res = _check_intervals(
+        counter, W[:-1], W[1:], fW[:-1], fW[1:], sigma_max, float(step_floor), int(max_checks)
+    )
+    return PathCheck(
+        res.valid, min(res.min_value, float(fW.min())), counter.count, res.reason, res.witness
+    )
+
+
+def _check_sigma(sigma_max) -> float:
+    try:
+        s = float(sigma_max)
+    except (TypeError, ValueError):
+        raise InputError(f"sigma_max must be a number >= 0, got {sigma_max!r}") from None
+    if not (math.isfinite(s) and s >= 0):
+        raise InputError(f"sigma_max must be a finite number >= 0, got {sigma_max!r}")
+    return s
+
+
+# ---------------------------------------------------------------------- OMPL glue
+
+
+def _import_ompl():
+    try:
+        from ompl import base as ob
+        from ompl import geometric as og
+        from ompl import util as ou
+    except ImportError:
+        raise InputError(OMPL_MISSING) from None
+    return ob, og, ou
+
+
+def _vector(name: str, value, d: int | None) -> np.ndarray:
+    arr = np.array(value, dtype=np.float64).reshape(-1)
+    if d is not None and arr.shape != (d,):
+        raise InputError(f"{name} must have {d} entries, got {np.shape(value)}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} must be finite, got {value!r}")
+    return arr
+
+
+def _make_motion_validator(ob, si, counter: _Counter, d: int, sigma: float, cfg: PlanConfig):
+    class _CertifiedMotionValidator(ob.MotionValidator):
+        """OMPL motion validator running the certified walk on one motion."""
+
+        def __init__(self, si_) -> None:
+            super().__init__(si_)
+
+        def checkMotion(self, s1, s2) -> bool:
+            a = np.array(s1[0:d], dtype=np.float64)
+            b = np.array(s2[0:d], dtype=np.float64)
+            ends = counter(np.stack([a, b]))
+            res = _check_intervals(
+                counter,
+                a[None, :],
+                b[None, :],
+                ends[:1],
+                ends[1:],
+                sigma,
+                cfg.step_floor,
+                int(cfg.max_checks),
+            )
+            return bool(res.valid)
+
+    return _CertifiedMotionValidator(si)
+
+
+def _make_gaussian_sampler(ob, si, counter, lower, upper, sigma, batch, rng):
+    d = lower.shape[0]
+
+    class _GaussianValidStateSampler(ob.ValidStateSampler):
+        """Gaussian sampling (Boor et al.): of a uniform q1 and q2 = q1 + N(0, σ²), keep the free
+        one when exactly one is free. Candidates are made and evaluated in batches; when a
+        batch yields none, free uniform samples are used instead (open space)."""
+
+        def __init__(self, si_) -> None:
+            super().__init__(si_)
+            self.queue: list[np.ndarray] = []
+
+        def _refill(self) -> None:
+            q1 = rng.uniform(lower, upper, size=(batch, d))
+            q2 = np.clip(q1 + rng.normal(0.0, sigma, size=(batch, d)), lower, upper)
+            v = counter(np.concatenate([q1, q2])) > 0
+            v1, v2 = v[:batch], v[batch:]
+            pick = np.where(v1[:, None], q1, q2)[v1 != v2]
+            if pick.shape[0] == 0:
+                pick = q1[v1]
+            self.queue.extend(pick[::-1])
+
+        def sample(self, state) -> bool:
+            for _ in range(8):
+                if self.queue:
+                    q = self.queue.pop()
+                    for i in range(d):
+                        state[i] = float(q[i])
+                    return True
+                self._refill()
+            return False
+
+        def sampleNear(self, state, near, distance) -> bool:
+            c = np.array(near[0:d], dtype=np.float64)
+            for _ in range(8):
+                cand = np.clip(c + rng.uniform(-distance, distance, size=(batch, d)), lower, upper)
+                ok = np.flatnonzero(counter(cand) > 0)
+                if ok.size:
+                    q = cand[ok[0]]
+                    for i in range(d):
+                        state[i] = float(q[i])
+                    return True
+            return False
+
+    return _GaussianValidStateSampler(si)
+
+
+def _states_to_array(path, d: int) -> np.ndarray:
+    return np.array([list(s[0:d]) for s in path.getStates()], dtype=np.float64).reshape(-1, d)
+
+
+def plan_function(
+    fn,
+    lower,
+    upper,
+    start,
+    goal,
+    sigma_max: float,
+    planner: str = "rrtconnect",
+    time: float = 10.0,
+    seed: int = 0,
+    *,
+    config: PlanConfig | None = None,
+) -> PlanResult:
+    """Search for a collision-free path of ``fn > 0`` from ``start`` to ``goal`` in a box.
+
+    Args:
+        fn: ``fn(Q)`` on (N, d) float64 returns values (N,) or ``(values, ids)``; ``fn <= 0`` is
+            the obstacle region. ``fn`` must be ``sigma_max``-Lipschitz (Euclidean norm).
+        lower, upper: (d,) box (joint limits); the planner's state space bounds.
+        start, goal: (d,) free configurations inside the box.
+        sigma_max: Lipschitz bound of ``fn``; it sets the certified step of the dense check.
+        planner: a name of :data:`PLANNERS`.
+        time: planning time budget in seconds (OMPL's ``solve``).
+        seed: seed of OMPL's RNG (``ompl.util.RNG.setSeed(seed + 1)``; OMPL seeds must be
+            positive) and of the Gaussian sampler. Single-threaded planners are then
+            reproducible; OMPL's PRM grows its roadmap in a second thread and is not.
+        config: further options (:class:`PlanConfig`).
+
+    Returns:
+        A :class:`PlanResult`; ``found`` only for an exact solution that passed the dense
+        re-check. Raises :class:`InputError` for invalid input (start or goal in collision,
+        unknown planner) and when OMPL is missing.
+    """
+    t0 = _time.perf_counter()
+    cfg = config or PlanConfig()
+    if not isinstance(planner, str) or planner not in PLANNERS:
+        raise InputError(
+            f"unknown planner {planner!r}; valid planners: {', '.join(planner_names())}"
+        )
+    if not (isinstance(time, int | float) and not isinstance(time, bool)) or not (
+        math.isfinite(time) and time > 0
+    ):
+        raise InputError(f"time must be a finite number of seconds > 0, got {time!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise InputError(f"seed must be an integer >= 0, got {seed!r}")
+    lower = _vector("lower", lower, None)
+    d = lower.shape[0]
+    upper = _vector("upper", upper, d)
+    if d < 1 or not np.all(lower < upper):
+        raise InputError(f"box needs lower < upper per axis, got {lower}, {upper}")
+    start = _vector("start", start, d)
+    goal = _vector("goal", goal, d)
+    for name, q in (("start", start), ("goal", goal)):
+        if np.any(q < lower) or np.any(q > upper):
+            raise InputError(f"{name} {q.tolist()} lies outside the box [{lower}, {upper}]")
+    sigma = _check_sigma(sigma_max)
+    spec = PLANNERS[planner]
+    ob, og, ou = _import_ompl()
+
+    counter = _Counter(fn)
+    ends = counter(np.stack([start, goal]))
+    for name, v in (("start", ends[0]), ("goal", ends[1])):
+        if not v > 0:
+            raise InputError(f"{name} is in collision: fn({name}) = {v:.6g} <= 0")
+
+    ou.setLogLevel(ou.LOG_NONE)
+    # OMPL 2.0.1 re-seeds its seed generator on every call (it logs a warning after the first,
+    # silenced above), so each run with the same seed replays the same samples.
+    ou.RNG.setSeed(int(seed) % (2**31 - 2) + 1)
+    rng = np.random.default_rng(seed)
+
+    space = ob.RealVectorStateSpace(d)
+    bounds = ob.RealVectorBounds(d)
+    for i in range(d):
+        bounds.setLow(i, float(lower[i]))
+        bounds.setHigh(i, float(upper[i]))
+    space.setBounds(bounds)
+    ss = og.SimpleSetup(space)
+    si = ss.getSpaceInformation()
+
+    def is_valid(state) -> bool:
+        return bool(counter(np.array([state[0:d]], dtype=np.float64))[0] > 0)
+
+    ss.setStateValidityChecker(is_valid)
+    keep = [_make_motion_validator(ob, si, counter, d, sigma, cfg)]
+    si.setMotionValidator(keep[0])
+    if spec.gaussian:
+        gsig = cfg.gaussian_sigma or 0.02 * float(np.linalg.norm(upper - lower))
+
+        def alloc(si_):
+            s = _make_gaussian_sampler(
+                ob, si_, counter, lower, upper, gsig, int(cfg.sampler_batch), rng
+            )
+            keep.append(s)
+            return s
+
+        si.setValidStateSamplerAllocator(alloc)
+
+    s_state = space.allocState()
+    g_state = space.allocState()
+    for i in range(d):
+        s_state[i] = float(start[i])
+        g_state[i] = float(goal[i])
+    ss.setStartAndGoalStates(s_state, g_state)
+    ss.setPlanner(spec.make(og, si))
+
+    t_plan = _time.perf_counter()
+    status = ss.solve(float(time))
+    plan_time = _time.perf_counter() - t_plan
+    exact = bool(ss.haveExactSolutionPath())
+    result_path = None
+    reason = None
+    check: PathCheck | None = None
+    if not exact:
+        reason = (
+            f"only an approximate solution within {time:g} s"
+            if ss.haveSolutionPath()
+            else f"no solution within {time:g} s ({status.asString()})"
+        )
+    else:
+        raw = _states_to_array(ss.getSolutionPath(), d)
+        candidates = []
+        simp = cfg.simplify_seconds if cfg.simplify_seconds is not None else min(1.0, 0.1 * time)
+        if simp > 0:
+            ss.simplifySolution(float(simp))
+            candidates.append(_states_to_array(ss.getSolutionPath(), d))
+        candidates.append(raw)
+        for cand in candidates:
+            cand = _pin_ends(cand, start, goal)
+            check = check_path(fn, cand, sigma, cfg.step_floor, int(cfg.max_checks))
+            counter.count += check.checked
+            if check.valid:
+                result_path = cand
+                break
+        if result_path is None:
+            reason = f"the dense re-check rejected OMPL's path: {check.reason}"
+    # Break the Python <-> C++ reference cycles (our validator and sampler subclasses) now, so
+    # nanobind does not report them as leaks at interpreter exit.
+    keep.clear()
+    del ss, si, space, s_state, g_state
+    gc.collect()
+    found = result_path is not None
+    return PlanResult(
+        found=found,
+        path=result_path,
+        time=_time.perf_counter() - t0,
+        planner=planner,
+        min_clearance=check.min_value if found else None,
+        checked=0 if check is None else check.checked,
+        reason=reason,
+        seed=int(seed),
+        evaluations=counter.count,
+        plan_time=plan_time,
+    )
+
+
+def _pin_ends(path: np.ndarray, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """The path with its ends set exactly to start and goal (OMPL copies them; be exact)."""
+    out = path.copy()
+    if out.shape[0] == 0:
+        return np.stack([start, goal])
+    if not np.array_equal(out[0], start):
+        out = np.concatenate([start[None, :], out])
+    if not np.array_equal(out[-1], goal):
+        out = np.concatenate([out, goal[None, :]])
+    return out
+
+
+def plan(
+    scenario,
+    planner: str = "rrtconnect",
+    time: float = 10.0,
+    seed: int = 0,
+    *,
+    config: PlanConfig | None = None,
+) -> PlanResult:
+    """Search for a witness path of a scenario (a :class:`Scenario`, a built-in name or a file).
+
+    The planner works in the joint-limit box with the scenario's ``sdf`` as validity checker;
+    the dense re-check uses ``robot.sigma_max()`` as Lipschitz bound. See :func:`plan_function`.
+    """
+    from nopath.scenario import load_scenario
+
+    sc = load_scenario(scenario)
+    return plan_function(
+        sc.sdf,
+        sc.lower,
+        sc.upper,
+        sc.start,
+        sc.goal,
+        sc.robot.sigma_max(),
+        planner=planner,
+        time=time,
+        seed=seed,
+        config=config,
+    )

@@ -1,0 +1,211 @@
+"""Witness planner (nopath.plan): OMPL finds paths, the dense re-check proves or rejects them.
+
+Oracles: scenarios whose feasibility is known by construction (planar-2dof is enclosed by two
+disks; removing one frees it), analytic walls with and without a window, and an independent
+fine sampling of every reported path.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import itertools
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from nopath.errors import InputError
+from nopath.plan import (
+    OMPL_MISSING,
+    PLANNERS,
+    PlanConfig,
+    PlanResult,
+    check_path,
+    plan,
+    plan_function,
+)
+from nopath.scenario import load_scenario
+
+requires_ompl = pytest.mark.skipif(
+    importlib.util.find_spec("ompl") is None, reason="OMPL is not installed (nopath[plan])"
+)
+
+DATA = Path(__file__).parent / "data"
+OPEN = DATA / "plan_planar_open.yaml"
+
+
+def _dense_free(fn, path, spacing=1e-3) -> float:
+    """Smallest fn over an independent fine sampling of the piecewise-linear path."""
+    path = np.asarray(path)
+    pts = []
+    for a, b in itertools.pairwise(path):
+        n = max(2, int(np.ceil(np.linalg.norm(b - a) / spacing)) + 1)
+        pts.append(a + np.linspace(0.0, 1.0, n)[:, None] * (b - a))
+    out = fn(np.concatenate(pts))
+    values = out[0] if isinstance(out, tuple) else out
+    return float(np.min(values))
+
+
+def _assert_valid_witness(res: PlanResult, fn, start, goal):
+    assert res.found, f"no path: {res.reason}"
+    assert res.reason is None
+    assert res.path.dtype == np.float64 and res.path.shape[1] == len(start)
+    np.testing.assert_array_equal(res.path[0], start, err_msg="path must start at the start")
+    np.testing.assert_array_equal(res.path[-1], goal, err_msg="path must end at the goal")
+    assert res.min_clearance > 0, "a validated path has positive clearance"
+    assert res.checked >= len(res.path), "every waypoint is checked"
+    assert _dense_free(fn, res.path) > 0, "independent fine sampling found a collision"
+
+
+# ---------------------------------------------------------------------- scenarios
+
+
+@requires_ompl
+@pytest.mark.parametrize("planner", sorted(PLANNERS))
+def test_open_scenario_has_a_validated_path(planner):
+    sc = load_scenario(OPEN)
+    res = plan(sc, planner=planner, time=5.0, seed=0)
+    assert res.planner == planner
+    _assert_valid_witness(res, sc.sdf, sc.start, sc.goal)
+
+
+@requires_ompl
+def test_detour_path_in_open_scenario():
+    """Straight segment blocked, detour exists: the path has intermediate waypoints."""
+    sc = load_scenario(OPEN)
+    start, goal = np.array([2.6, 0.8]), np.zeros(2)
+    assert not check_path(sc.sdf, [start, goal], sc.robot.sigma_max()).valid
+    res = plan_function(
+        sc.sdf, sc.lower, sc.upper, start, goal, sc.robot.sigma_max(), time=5.0, seed=0
+    )
+    _assert_valid_witness(res, sc.sdf, start, goal)
+    assert len(res.path) > 2
+
+
+@requires_ompl
+def test_enclosed_goal_has_no_path():
+    res = plan("planar-2dof", planner="rrtconnect", time=1.0, seed=0)
+    assert not res.found and res.path is None and res.min_clearance is None
+    assert "solution" in res.reason
+    assert res.time >= 1.0
+
+
+@requires_ompl
+def test_same_seed_same_path():
+    sc = load_scenario(OPEN)
+    start, goal = np.array([2.6, 0.8]), np.zeros(2)
+    runs = [
+        plan_function(
+            sc.sdf, sc.lower, sc.upper, start, goal, sc.robot.sigma_max(), time=5.0, seed=3
+        )
+        for _ in range(2)
+    ]
+    assert runs[0].found and runs[1].found
+    np.testing.assert_array_equal(runs[0].path, runs[1].path, err_msg="rrtconnect not replayed")
+
+
+# ---------------------------------------------------------------------- analytic
+
+
+def wall(half=0.1):
+    return lambda X: np.abs(X[:, 0]) - half
+
+
+def wall_with_window(half=0.1, window=0.25):
+    return lambda X: np.maximum(np.abs(X[:, 0]) - half, window - np.linalg.norm(X[:, 1:], axis=1))
+
+
+@requires_ompl
+@pytest.mark.parametrize("d", [2, 3, 4])
+def test_window_found_wall_not(d):
+    lo, hi = -np.ones(d), np.ones(d)
+    start = np.zeros(d)
+    start[0], start[1] = -0.5, 0.6
+    goal = start.copy()
+    goal[0] = 0.5
+    res = plan_function(wall_with_window(), lo, hi, start, goal, 1.0, time=5.0, seed=0)
+    _assert_valid_witness(res, wall_with_window(), start, goal)
+    res = plan_function(wall(), lo, hi, start, goal, 1.0, time=0.3, seed=0)
+    assert not res.found and res.path is None
+
+
+# ---------------------------------------------------------------------- dense re-check
+
+
+def test_recheck_rejects_a_path_that_clips_an_obstacle():
+    fn = wall_with_window()
+    # Both waypoints are free; the straight segment between them crosses the wall.
+    path = [[-0.5, 0.6], [0.5, 0.6]]
+    assert np.all(fn(np.array(path)) > 0)
+    res = check_path(fn, path, sigma_max=1.0)
+    assert not res.valid and "collision" in res.reason
+    assert fn(res.witness[None])[0] <= 0, "the witness must be in collision"
+
+
+def test_recheck_catches_an_obstacle_thinner_than_the_waypoint_spacing():
+    fn = lambda X: np.abs(X[:, 0] - 0.123) - 1e-4  # noqa: E731
+    res = check_path(fn, [[-1.0, 0.0], [1.0, 0.0]], sigma_max=1.0)
+    assert not res.valid
+
+
+def test_recheck_refuses_a_grazing_path():
+    disk = lambda X: np.linalg.norm(X, axis=1) - 0.5  # noqa: E731
+    # Tangent to the disk: sdf reaches 0 (or the certified step vanishes) — not validated.
+    res = check_path(disk, [[-1.0, 0.5], [1.0, 0.5]], sigma_max=1.0)
+    assert not res.valid
+    # A clearance of 1e-6 is still provable; it just takes more checks.
+    ok = check_path(disk, [[-1.0, 0.5 + 1e-6], [1.0, 0.5 + 1e-6]], sigma_max=1.0)
+    assert ok.valid and ok.min_value > 0
+    far = check_path(disk, [[-1.0, 0.6], [1.0, 0.6]], sigma_max=1.0)
+    assert far.valid and far.checked < ok.checked
+
+
+def test_recheck_budget_and_floor_fail_closed():
+    disk = lambda X: np.linalg.norm(X, axis=1) - 0.5  # noqa: E731
+    path = [[-1.0, 0.5 + 1e-6], [1.0, 0.5 + 1e-6]]
+    assert not check_path(disk, path, 1.0, max_checks=50).valid
+    assert not check_path(disk, path, 1.0, step_floor=1e-2).valid
+
+
+@requires_ompl
+def test_plan_result_path_of_the_planner_is_rechecked():
+    """Whatever OMPL returns, `found` implies the re-check passed on the returned path."""
+    sc = load_scenario(OPEN)
+    res = plan(sc, time=5.0, seed=1, config=PlanConfig(simplify_seconds=0.0))
+    assert res.found
+    again = check_path(sc.sdf, res.path, sc.robot.sigma_max())
+    assert again.valid and again.checked == res.checked
+
+
+# ---------------------------------------------------------------------- errors
+
+
+def test_unknown_planner_lists_valid_names():
+    with pytest.raises(InputError, match="valid planners: prm, rrt, rrtconnect"):
+        plan("planar-2dof", planner="astar")
+
+
+@requires_ompl
+def test_start_in_collision():
+    with pytest.raises(InputError, match="start is in collision"):
+        plan_function(wall(), [-1, -1], [1, 1], [0.0, 0.0], [0.5, 0.0], 1.0, time=0.1)
+
+
+def test_missing_ompl_gives_a_clear_message(monkeypatch):
+    for mod in [m for m in sys.modules if m == "ompl" or m.startswith("ompl.")]:
+        monkeypatch.delitem(sys.modules, mod)
+    monkeypatch.setitem(sys.modules, "ompl", None)
+    with pytest.raises(InputError) as exc:
+        plan("planar-2dof", time=0.1)
+    assert str(exc.value) == OMPL_MISSING
+    assert "pip install 'nopath[plan]'" in str(exc.value)
+
+
+def test_bad_arguments():
+    with pytest.raises(InputError, match="time"):
+        plan("planar-2dof", time=0)
+    with pytest.raises(InputError, match="sigma_max"):
+        plan_function(wall(), [-1, -1], [1, 1], [-0.5, 0], [0.5, 0], -1.0)
+    with pytest.raises(InputError, match="path"):
+        check_path(wall(), np.zeros((0, 2)), 1.0)
