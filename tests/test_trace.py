@@ -480,3 +480,12 @@ def test_sphere_matches_oracle_d5(d):
     lat = Lattice.create(d, 0.55, seed=0)
     check_against_oracle(sphere(np.zeros(d), 0.7), lat, -np.ones(d), np.ones(d),
                          [[0.7, 0, 0, 0, 0]])  # fmt: skip
+
+
+def test_one_dimensional_lattice_is_the_plain_grid():
+    """d = 1 has no triangles: every crossing edge is its own component."""
+    lat = Lattice.create(1, 0.1, seed=0)
+    seeds = [[0.5], [-0.5], [0.52]]
+    res = trace_components(lambda X: X[:, 0] ** 2 - 0.25, lat, [-1], [1], seeds)
+    assert res.edges == 2 and len(res.components) == 2
+    assert res.seed_component.tolist() == [0, 1, 0], "seeds in one grid cell share its edge"
