@@ -16,9 +16,11 @@ import pytest
 import nopath
 from nopath.certificate import CertifyConfig, certify_function
 
-# Resolution per dimension: fine enough that every feature (thickness >= 0.2) is several
-# circumradii wide, coarse enough to keep the suite fast.
-RES = {2: 0.05, 3: 0.08, 4: 0.12, 5: 0.2}
+# Resolution per dimension: every feature below is at least 0.3 thick, which is wider than the
+# longest lattice edge (lambda * sqrt(2m(d+1-m)/(d+1)): 0.058, 0.113, 0.155, 0.208), so the
+# expected answers hold at these resolutions; coarse enough to keep the suite fast.
+RES = {2: 0.05, 3: 0.08, 4: 0.1, 5: 0.12}
+H = 0.15  # half thickness of shells and walls
 DIMS = sorted(RES)
 
 
@@ -51,8 +53,8 @@ def minus(a, b):
     return lambda X: np.maximum(a(X), -b(X))
 
 
-def box(d):
-    return -np.ones(d), np.ones(d)
+def box(d, half=1.0):
+    return -half * np.ones(d), half * np.ones(d)
 
 
 def point(d, x0):
@@ -61,8 +63,8 @@ def point(d, x0):
     return q
 
 
-def _certify(fn, d, start, goal, names, **kw):
-    lo, hi = box(d)
+def _certify(fn, d, start, goal, names, half=1.0, **kw):
+    lo, hi = box(d, half)
     return certify_function(
         fn,
         lo,
@@ -79,7 +81,7 @@ def _certify(fn, d, start, goal, names, **kw):
 
 @pytest.mark.parametrize("d", DIMS)
 def test_closed_shell_around_start_is_infeasible(d):
-    fn = _union(shell(point(d, -0.3), 0.45, 0.1))
+    fn = _union(shell(point(d, -0.3), 0.5, H))
     cert = _certify(fn, d, point(d, -0.3), point(d, 0.7), ["shell"])
     assert cert.verdict == "infeasible", cert.to_dict()
     assert cert.culprits == ["shell"]
@@ -91,8 +93,8 @@ def test_closed_shell_around_start_is_infeasible(d):
 def test_shell_with_wide_hole_is_not_infeasible(d):
     c = point(d, -0.3)
     hole_center = c.copy()
-    hole_center[1] += 0.45  # on the shell, off the segment
-    fn = _union(minus(shell(c, 0.45, 0.1), ball(hole_center, 0.3)))
+    hole_center[1] += 0.5  # on the shell, off the segment
+    fn = _union(minus(shell(c, 0.5, H), ball(hole_center, 0.35)))
     cert = _certify(fn, d, c, point(d, 0.7), ["shell"])
     assert cert.verdict == "not_separated", cert.to_dict()
     assert cert.culprits == []
@@ -100,7 +102,7 @@ def test_shell_with_wide_hole_is_not_infeasible(d):
 
 @pytest.mark.parametrize("d", DIMS)
 def test_wall_across_the_box_is_infeasible(d):
-    fn = _union(slab(0, 0.1))
+    fn = _union(slab(0, H))
     cert = _certify(fn, d, point(d, -0.5), point(d, 0.5), ["wall"])
     assert cert.verdict == "infeasible", cert.to_dict()
     assert cert.culprits == ["wall"]
@@ -111,7 +113,7 @@ def test_wall_across_the_box_is_infeasible(d):
 def test_wall_with_wide_window_is_not_infeasible(d):
     window = np.zeros(d)
     window[1] = 0.5
-    fn = _union(minus(slab(0, 0.1), ball(window, 0.35)))
+    fn = _union(minus(slab(0, H), ball(window, 0.4)))
     cert = _certify(fn, d, point(d, -0.5), point(d, 0.5), ["wall"])
     assert cert.verdict == "not_separated", cert.to_dict()
 
@@ -119,7 +121,7 @@ def test_wall_with_wide_window_is_not_infeasible(d):
 @pytest.mark.parametrize("d", DIMS)
 def test_blob_entered_and_left_is_not_infeasible(d):
     fn = _union(ball(np.zeros(d), 0.3))
-    cert = _certify(fn, d, point(d, -0.7), point(d, 0.7), ["blob"])
+    cert = _certify(fn, d, point(d, -0.7), point(d, 0.7), ["blob"])  # blob radius 0.3
     assert cert.verdict == "not_separated", cert.to_dict()
     crossed = [c for c in cert.components if c.crossings]
     assert crossed and all(c.crossings == 2 for c in crossed)
@@ -127,12 +129,11 @@ def test_blob_entered_and_left_is_not_infeasible(d):
 
 @pytest.mark.parametrize("d", DIMS)
 def test_nested_shells_blame_only_the_separating_one(d):
-    c = point(d, -0.2)
-    outer = shell(c, 0.7, 0.08)
-    inner_center = point(d, 0.15)
-    inner = shell(inner_center, 0.2, 0.06)  # the segment passes through it: even parity
+    c = point(d, 0.0)
+    outer = shell(c, 0.95, H)  # encloses the start: odd parity
+    inner = shell(point(d, 0.25), 0.15, 0.06)  # the segment passes through it: even parity
     fn = _union(outer, inner)
-    cert = _certify(fn, d, c, point(d, 0.9), ["outer", "inner"])
+    cert = _certify(fn, d, c, point(d, 1.3), ["outer", "inner"], half=1.5)
     assert cert.verdict == "infeasible", cert.to_dict()
     assert cert.culprits == ["outer"]
     inner_comps = [x for x in cert.components if "inner" in x.obstacles]
@@ -148,7 +149,7 @@ def test_segment_without_crossing_is_not_separated_at_once():
 
 @pytest.mark.parametrize("d", [2, 3])
 def test_parity_modes_agree(d):
-    fn = _union(shell(point(d, -0.3), 0.45, 0.1), ball(point(d, 0.4), 0.1))
+    fn = _union(shell(point(d, -0.3), 0.5, H), ball(point(d, 0.5), 0.15))
     a = _certify(fn, d, point(d, -0.3), point(d, 0.8), ["shell", "ball"])
     b = _certify(
         fn,
@@ -167,8 +168,8 @@ def test_default_obstacle_names_and_plain_values():
     f = shell([-0.3, 0.0], 0.45, 0.1)
     cert = certify_function(f, [-1, -1], [1, 1], [-0.3, 0], [0.7, 0], resolution=0.05, rays=0)
     assert cert.verdict == "infeasible"
-    # fn returned values only: the obstacle id is unknown
-    assert cert.culprits == ["unknown obstacle"]
+    # fn returned values only: the whole region is one obstacle
+    assert cert.culprits == ["obstacle 0"]
     fn = _union(f)
     cert = certify_function(fn, [-1, -1], [1, 1], [-0.3, 0], [0.7, 0], resolution=0.05)
     assert cert.culprits == ["obstacle 0"]

@@ -276,6 +276,14 @@ def certify_function(
         fn, lower, upper, start, goal, resolution, rays, seed
     )
     d = lower.shape[0]
+    if not isinstance(fn(np.stack([start, goal])), tuple):
+        # A plain function describes one obstacle region: call it obstacle 0.
+        plain = fn
+
+        def fn(Q):
+            v = np.asarray(plain(Q), dtype=np.float64).reshape(-1)
+            return v, np.zeros(v.shape, dtype=np.int64)
+
     ends_f, ends_id = evaluate(fn, np.stack([start, goal]))
     for name, fval, oid in (("start", ends_f[0], ends_id[0]), ("goal", ends_f[1], ends_id[1])):
         if not np.isfinite(fval):

@@ -48,11 +48,11 @@ def plot_cspace_2d(scenario, cert, path: str | Path, grid: int = 300) -> Path:
 
     fig, ax = plt.subplots(figsize=(6.4, 5.6), dpi=110)
     vmax = float(np.max(np.abs(V))) or 1.0
-    im = ax.pcolormesh(A, B, V, cmap="RdBu", vmin=-vmax, vmax=vmax, shading="auto")
+    im = ax.pcolormesh(A, B, V, cmap="RdBu", vmin=-vmax, vmax=vmax, shading="auto", alpha=0.75)
     fig.colorbar(im, ax=ax, label="signed distance sdf(q) [m]")
     ax.contour(A, B, V, levels=[0.0], colors="k", linewidths=0.6)
     names = list(scenario.scene.names)
-    colors = plt.get_cmap("tab10")
+    colors = plt.get_cmap("Dark2")
     tr = cert.trace
     if tr is not None and tr.points is not None and len(tr.points):
         sep_ids = {c.id for c in cert.components if c.separating}
@@ -61,15 +61,15 @@ def plot_cspace_2d(scenario, cert, path: str | Path, grid: int = 300) -> Path:
             label = names[oid] if 0 <= oid < len(names) else f"obstacle {oid}"
             is_sep = np.isin(tr.edge_component[sel], list(sep_ids))
             pts = tr.points[sel]
-            col = colors(int(oid) % 10)
+            col = colors(int(oid) % 8)
             if np.any(is_sep):
-                ax.scatter(*pts[is_sep].T, s=4, color=col, label=f"{label} (separating)")
+                ax.scatter(*pts[is_sep].T, s=5, color=col, label=f"{label} (separating)")
             if np.any(~is_sep):
-                ax.scatter(*pts[~is_sep].T, s=1, color=col, alpha=0.5, label=label)
+                ax.scatter(*pts[~is_sep].T, s=1.5, color=col, alpha=0.6, label=label)
     s, g = scenario.start, scenario.goal
     ax.plot([s[0], g[0]], [s[1], g[1]], "k--", lw=1, label="start-goal segment")
-    ax.plot(*s, "o", color="limegreen", mec="k", ms=9, label="start")
-    ax.plot(*g, "*", color="red", mec="k", ms=13, label="goal")
+    ax.plot(*s, "o", color="limegreen", mec="k", ms=8, label="start")
+    ax.plot(*g, "*", color="gold", mec="k", ms=12, label="goal")
     jn = scenario.robot.joint_names
     ax.set_xlabel(f"{jn[0]} [rad]")
     ax.set_ylabel(f"{jn[1]} [rad]")
@@ -80,7 +80,7 @@ def plot_cspace_2d(scenario, cert, path: str | Path, grid: int = 300) -> Path:
     ax.set_title(
         f"{scenario.name}: {verdict}{culprits}\nresolution {cert.resolution:g}", fontsize=9
     )
-    ax.legend(loc="upper right", fontsize=7, markerscale=3, framealpha=0.8)
+    ax.legend(loc="upper right", fontsize=7, framealpha=0.85)
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path)
