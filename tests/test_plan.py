@@ -209,3 +209,21 @@ def test_bad_arguments():
         plan_function(wall(), [-1, -1], [1, 1], [-0.5, 0], [0.5, 0], -1.0)
     with pytest.raises(InputError, match="path"):
         check_path(wall(), np.zeros((0, 2)), 1.0)
+
+
+def test_open_scenario_mirrors_the_builtin():
+    """plan_planar_open.yaml must stay planar-2dof with disk_upper removed."""
+    import yaml
+
+    from nopath.scenario import SCENARIO_DIR
+
+    builtin = yaml.safe_load((SCENARIO_DIR / "planar-2dof.yaml").read_text())
+    mine = yaml.safe_load(OPEN.read_text())
+    for key in ("start", "goal", "resolution", "rays"):
+        assert mine[key] == builtin[key], f"{key} differs from planar-2dof"
+    assert mine["robot"]["geometry"] == builtin["robot"]["geometry"]
+    assert (OPEN.parent / mine["robot"]["urdf"]).resolve() == (
+        SCENARIO_DIR / builtin["robot"]["urdf"]
+    ).resolve()
+    expected = [o for o in builtin["scene"]["obstacles"] if o["name"] != "disk_upper"]
+    assert mine["scene"]["obstacles"] == expected

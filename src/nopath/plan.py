@@ -282,6 +282,69 @@ def _check_intervals(
     return PathCheck(True, vmin, values_fn.count - start_count)
 
 
+def check_segments(
+    fn,
+    A,
+    B,
+    sigma_max: float,
+    step_floor: float = 1e-9,
+    max_checks: int = 50_000_000,
+) -> tuple[np.ndarray, int]:
+    """Certify many straight segments ``A[i] -> B[i]`` at once (each as in :func:`check_path`).
+
+    Returns ``(valid (S,) bool, configurations evaluated)``. A segment is valid only when its
+    certified walk finished; segments still open when ``max_checks`` runs out are invalid.
+    """
+    A = np.ascontiguousarray(A, dtype=np.float64)
+    B = np.ascontiguousarray(B, dtype=np.float64)
+    if A.ndim != 2 or A.shape != B.shape:
+        raise InputError(f"A and B must have the same shape (S, d), got {A.shape}, {B.shape}")
+    sigma = _check_sigma(sigma_max)
+    counter = _Counter(fn)
+    S = A.shape[0]
+    ok = np.ones(S, dtype=bool)
+    if S == 0:
+        return ok, 0
+    f = counter(np.concatenate([A, B]))
+    P, Q, fP, fQ = A, B, f[:S], f[S:]
+    seg = np.arange(S)
+    while seg.size:
+        bad = ~(fP > 0) | ~(fQ > 0)
+        ok[seg[bad]] = False
+        length = np.linalg.norm(Q - P, axis=1)
+        radius = (
+            STEP_FACTOR * np.maximum(fP, fQ) / sigma
+            if sigma > 0
+            else np.full(length.shape, math.inf)
+        )
+        tiny = (length < step_floor) & ~(length < radius)
+        ok[seg[tiny]] = False
+        todo = ok[seg] & ~(length < radius)
+        if not todo.any():
+            break
+        P, Q, fP, fQ, length, radius, seg = (a[todo] for a in (P, Q, fP, fQ, length, radius, seg))
+        pieces = np.clip(np.ceil(length / np.maximum(radius, step_floor)), 2, 64).astype(np.int64)
+        if counter.count + int(np.sum(pieces - 1)) > max_checks:
+            ok[seg] = False
+            break
+        group = pieces + 1
+        gstart = np.cumsum(group) - group
+        rows = np.repeat(np.arange(P.shape[0]), group)
+        j = np.arange(int(group.sum())) - gstart[rows]
+        nodes = P[rows] + (j / pieces[rows])[:, None] * (Q[rows] - P[rows])
+        nodes[gstart] = P
+        nodes[gstart + pieces] = Q
+        fnodes = np.empty(nodes.shape[0])
+        fnodes[gstart] = fP
+        fnodes[gstart + pieces] = fQ
+        inner = (j > 0) & (j < pieces[rows])
+        fnodes[inner] = counter(nodes[inner])
+        left = np.flatnonzero(j < pieces[rows])
+        P, fP, Q, fQ = nodes[left], fnodes[left], nodes[left + 1], fnodes[left + 1]
+        seg = seg[rows[left]]
+    return ok, counter.count
+
+
 def check_path(
     fn,
     path,

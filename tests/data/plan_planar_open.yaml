@@ -7,9 +7,9 @@ robot:
   geometry: collision
 scene:
   obstacles:
-    - {name: disk_lower, type: sphere, center: [1.3, -0.55, 0.0], radius: 0.4}
+    - {name: disk_lower, type: sphere, center: [1.4, -0.6, 0.0], radius: 0.45}
     - {name: crate, type: box, center: [-1.1, 0.9, 0.0], size: [0.5, 0.4, 0.3], rpy: [0, 0, 0.3]}
-start: [2.0, 0.5]
+start: [1.8, -0.5]
 goal: [0.0, 0.0]
 resolution: 0.05
 rays: 20

@@ -1,0 +1,412 @@
+"""SVM-manifold infeasibility proof: a best-effort implementation of the Li & Dantam method.
+
+The baseline of the paper's Table I (column "SVM"): learn a surface that separates the start's
+free component from the goal's, build it with our Coxeter lattice, and accept it as a proof when
+it lies in C_obs. See ``docs/svm.md`` for the method, the choices made here and what the proof
+does and does not guarantee. In short, per iteration:
+
+1. **Samples.** Uniform samples of the box plus Gaussian (boundary) samples; the free ones
+   (``sdf > 0``) join a roadmap whose edges join k nearest neighbours and are *certified* free by
+   the dense check of :func:`nopath.plan.check_segments`. Free samples in the start's roadmap
+   component are labelled +1, every other free sample −1 (Li & Dantam's "reachable from the
+   start or not"). If the roadmap joins start and goal, a path exists and nothing is proved.
+2. **Classifier.** An RBF SVC (``gamma = 1``, ``C = 100`` as in their code) on the labelled
+   samples; its decision function ``g`` is positive on the start side.
+3. **Manifold.** The zero set of ``g`` is traced with our lattice (same λ and seed as
+   :func:`nopath.certify`) from the sign changes of ``g`` on the start→goal segment; a component
+   crossed an odd number of times separates start from goal.
+4. **Facet check.** The proof is accepted when some separating component is complete and every
+   one of its crossing points has ``sdf <= -facet_margin``. Otherwise its free crossing points
+   become new samples (labelled through the roadmap) and the loop repeats within ``time``.
+
+scikit-learn (and SciPy, which it requires) is optional: ``pip install 'nopath[svm]'``.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+
+from nopath.errors import InputError
+
+#: Message of the InputError raised when scikit-learn is not installed.
+SKLEARN_MISSING = "the SVM proof needs scikit-learn: pip install 'nopath[svm]'"
+
+
+@dataclass(frozen=True)
+class SVMConfig:
+    """Options of :func:`svm_proof` / :func:`svm_proof_function`."""
+
+    gamma: float = 1.0
+    """RBF kernel width of the SVC (Li & Dantam: 1)."""
+    C: float = 100.0
+    """Soft-margin penalty of the SVC (Li & Dantam: 100)."""
+    samples: int | None = None
+    """Initial uniform samples; ``None``: 400 per dimension. As many Gaussian pairs are drawn."""
+    gaussian_sigma: float | None = None
+    """Standard deviation of the Gaussian samples' offset; ``None``: 3 % of the box diagonal."""
+    neighbours: int = 10
+    """Roadmap edges per new sample (k nearest neighbours), each certified free."""
+    max_added: int = 400
+    """Most failing crossing points added as samples per iteration."""
+    facet_margin: float = 0.0
+    """Facet check threshold: crossing points must have ``sdf <= -facet_margin``. With
+    ``sigma_max`` times the lattice's longest edge it bounds whole facets (see docs/svm.md)."""
+    max_iterations: int = 1000
+    """Most train–trace–check rounds."""
+    max_edges: int = 5_000_000
+    """Tracing budget in crossing edges per round."""
+
+    def __post_init__(self) -> None:
+        for name in ("gamma", "C"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+                raise InputError(f"{name} must be a finite number > 0, got {v!r}")
+        if self.samples is not None and int(self.samples) < 1:
+            raise InputError(f"samples must be >= 1, got {self.samples!r}")
+        if self.gaussian_sigma is not None and not self.gaussian_sigma > 0:
+            raise InputError(f"gaussian_sigma must be > 0, got {self.gaussian_sigma!r}")
+        if int(self.neighbours) < 1:
+            raise InputError(f"neighbours must be >= 1, got {self.neighbours!r}")
+        if int(self.max_added) < 1:
+            raise InputError(f"max_added must be >= 1, got {self.max_added!r}")
+        if not (math.isfinite(self.facet_margin) and self.facet_margin >= 0):
+            raise InputError(f"facet_margin must be a finite number >= 0, got {self.facet_margin}")
+        if int(self.max_iterations) < 1:
+            raise InputError(f"max_iterations must be >= 1, got {self.max_iterations!r}")
+        if int(self.max_edges) < 1:
+            raise InputError(f"max_edges must be >= 1, got {self.max_edges!r}")
+
+
+@dataclass(frozen=True)
+class SVMResult:
+    """The answer of :func:`svm_proof`."""
+
+    proved: bool
+    """True iff a separating SVM surface passed the facet check (infeasible at this λ)."""
+    time: float
+    """Wall seconds in total."""
+    iterations: int
+    """Train–trace–check rounds run."""
+    reason: str
+    """Why the loop stopped (proof found, path found, time budget, ...)."""
+    samples: int
+    """Labelled free samples in the last training set."""
+    support_vectors: int
+    """Support vectors of the last classifier (0 if none was trained)."""
+    edges: int
+    """Crossing edges traced in the last round."""
+    failing: int
+    """Crossing points of the separating component(s) that failed the facet check, last round."""
+    path_found: bool
+    """True iff the roadmap joined start and goal (a certified path: feasible)."""
+    resolution: float
+    """Lattice resolution λ."""
+    seed: int
+    """Seed of the samples and of the lattice offset."""
+
+    def to_dict(self) -> dict:
+        """JSON-serialisable form."""
+        return {
+            "proved": bool(self.proved),
+            "time": float(self.time),
+            "iterations": int(self.iterations),
+            "reason": self.reason,
+            "samples": int(self.samples),
+            "support_vectors": int(self.support_vectors),
+            "edges": int(self.edges),
+            "failing": int(self.failing),
+            "path_found": bool(self.path_found),
+            "resolution": float(self.resolution),
+            "seed": int(self.seed),
+        }
+
+
+def _import_sklearn():
+    try:
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import connected_components
+        from scipy.spatial import cKDTree
+        from sklearn.svm import SVC
+    except ImportError:
+        raise InputError(SKLEARN_MISSING) from None
+    return SVC, cKDTree, coo_matrix, connected_components
+
+
+def _values(fn, Q: np.ndarray) -> np.ndarray:
+    from nopath.seeds import evaluate
+
+    if Q.shape[0] == 0:
+        return np.zeros(0)
+    return evaluate(fn, Q)[0]
+
+
+class _Roadmap:
+    """Free samples joined by certified straight edges; node 0 is the start, node 1 the goal."""
+
+    def __init__(self, fn, sigma: float, k: int, libs) -> None:
+        self.fn = fn
+        self.sigma = sigma
+        self.k = k
+        _, self.kdtree, self.coo, self.components = libs
+        self.X = np.zeros((0, 0))
+        self.rows: list[np.ndarray] = []
+        self.cols: list[np.ndarray] = []
+        self.checks = 0
+
+    def add(self, P: np.ndarray) -> None:
+        """Add free configurations ``P`` and certify edges to their nearest neighbours."""
+        from nopath.plan import check_segments
+
+        if P.shape[0] == 0:
+            return
+        first = self.X.shape[0]
+        self.X = P.copy() if first == 0 else np.concatenate([self.X, P])
+        n = self.X.shape[0]
+        k = min(self.k + 1, n)
+        _, nb = self.kdtree(self.X).query(self.X[first:], k=k)
+        nb = np.asarray(nb).reshape(P.shape[0], k)
+        i = np.repeat(np.arange(first, n), k)
+        j = nb.reshape(-1)
+        keep = i != j
+        i, j = np.minimum(i[keep], j[keep]), np.maximum(i[keep], j[keep])
+        pairs = np.unique(np.stack([i, j], axis=1), axis=0)
+        if pairs.shape[0] == 0:
+            return
+        ok, n_checks = check_segments(self.fn, self.X[pairs[:, 0]], self.X[pairs[:, 1]], self.sigma)
+        self.checks += n_checks
+        self.rows.append(pairs[ok, 0])
+        self.cols.append(pairs[ok, 1])
+
+    def labels(self) -> np.ndarray:
+        """Connected-component label per node."""
+        n = self.X.shape[0]
+        r = np.concatenate(self.rows) if self.rows else np.zeros(0, np.int64)
+        c = np.concatenate(self.cols) if self.cols else np.zeros(0, np.int64)
+        g = self.coo((np.ones(r.shape[0]), (r, c)), shape=(n, n)).tocsr()
+        return self.components(g, directed=False)[1]
+
+
+def _sample(fn, rng, lower, upper, n_uniform: int, n_gauss: int, sigma_g: float):
+    """Free uniform samples and Gaussian boundary samples (the free one of a mixed pair)."""
+    d = lower.shape[0]
+    U = rng.uniform(lower, upper, size=(n_uniform, d))
+    q1 = rng.uniform(lower, upper, size=(n_gauss, d))
+    q2 = np.clip(q1 + rng.normal(0.0, sigma_g, size=(n_gauss, d)), lower, upper)
+    v = _values(fn, np.concatenate([U, q1, q2])) > 0
+    vu, v1, v2 = v[:n_uniform], v[n_uniform : n_uniform + n_gauss], v[n_uniform + n_gauss :]
+    mixed = v1 != v2
+    G = np.where(v1[:, None], q1, q2)[mixed]
+    return np.concatenate([U[vu], G])
+
+
+def svm_proof_function(
+    fn,
+    lower,
+    upper,
+    start,
+    goal,
+    sigma_max: float,
+    resolution: float = 0.1,
+    time: float = 60.0,
+    seed: int = 0,
+    *,
+    config: SVMConfig | None = None,
+) -> SVMResult:
+    """Try to prove that ``goal`` is unreachable from ``start`` in ``{fn > 0}`` by an SVM surface.
+
+    Args:
+        fn: ``fn(Q)`` on (N, d) float64 returns values (N,) or ``(values, ids)``; ``fn <= 0`` is
+            the obstacle region; ``sigma_max``-Lipschitz (it certifies the roadmap's edges).
+        lower, upper: (d,) box, 2 <= d <= 6.
+        start, goal: (d,) free configurations in the box.
+        sigma_max: Lipschitz bound of ``fn``.
+        resolution: lattice resolution λ of the traced surface.
+        time: budget in seconds (checked between stages; a stage in progress finishes).
+        seed: seed of the samples and of the lattice offset.
+        config: further options (:class:`SVMConfig`).
+    """
+    from nopath.lattice import Lattice
+    from nopath.plan import _check_sigma, _vector
+    from nopath.seeds import segment_crossings
+    from nopath.trace import TraceConfig, trace_components
+
+    t0 = _time.perf_counter()
+    cfg = config or SVMConfig()
+    if not (isinstance(time, int | float) and not isinstance(time, bool)) or not (
+        math.isfinite(time) and time > 0
+    ):
+        raise InputError(f"time must be a finite number of seconds > 0, got {time!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise InputError(f"seed must be an integer >= 0, got {seed!r}")
+    lower = _vector("lower", lower, None)
+    d = lower.shape[0]
+    upper = _vector("upper", upper, d)
+    if not 2 <= d <= 6 or not np.all(lower < upper):
+        raise InputError(f"box needs 2 <= d <= 6 and lower < upper, got {lower}, {upper}")
+    start = _vector("start", start, d)
+    goal = _vector("goal", goal, d)
+    sigma = _check_sigma(sigma_max)
+    libs = _import_sklearn()
+    SVC = libs[0]
+    lattice = Lattice.create(d, resolution, seed=int(seed))
+    ends = _values(fn, np.stack([start, goal]))
+    for name, v in (("start", ends[0]), ("goal", ends[1])):
+        if not v > 0:
+            raise InputError(f"{name} is in collision: fn({name}) = {v:.6g} <= 0")
+
+    rng = np.random.default_rng(seed)
+    n0 = int(cfg.samples) if cfg.samples is not None else 400 * d
+    sigma_g = cfg.gaussian_sigma or 0.03 * float(np.linalg.norm(upper - lower))
+    roadmap = _Roadmap(fn, sigma, int(cfg.neighbours), libs)
+    roadmap.add(np.stack([start, goal]))
+    roadmap.add(_sample(fn, rng, lower, upper, n0, n0, sigma_g))
+    n_line = max(1000, math.ceil(2.0 * float(np.linalg.norm(goal - start)) / resolution) + 1)
+
+    def left() -> float:
+        return time - (_time.perf_counter() - t0)
+
+    def result(proved, reason, it, n_lab=0, n_sv=0, edges=0, failing=0, path=False):
+        return SVMResult(
+            proved=proved,
+            time=_time.perf_counter() - t0,
+            iterations=it,
+            reason=reason,
+            samples=n_lab,
+            support_vectors=n_sv,
+            edges=edges,
+            failing=failing,
+            path_found=path,
+            resolution=lattice.resolution,
+            seed=int(seed),
+        )
+
+    n_lab = n_sv = edges = failing = 0
+    it = 0
+    while it < int(cfg.max_iterations):
+        lab = roadmap.labels()
+        if lab[0] == lab[1]:
+            return result(
+                False,
+                "the roadmap joins start and goal with certified edges: a path exists",
+                it,
+                n_lab,
+                n_sv,
+                edges,
+                failing,
+                path=True,
+            )
+        if left() <= 0:
+            break
+        it += 1
+        # Start's component vs every other free sample (goal's and third components alike):
+        # the surface must keep all of them off itself, and a point left unlabelled could
+        # never move it.
+        y = np.where(lab == lab[0], 1, -1)
+        X = roadmap.X
+        n_lab = int(X.shape[0])
+        svc = SVC(kernel="rbf", gamma=float(cfg.gamma), C=float(cfg.C))
+        svc.fit(X, y)
+        n_sv = int(svc.support_vectors_.shape[0])
+        # decision_function > 0 for classes_[1] == +1, the start side.
+
+        def g(Q, svc=svc):
+            return svc.decision_function(Q)
+
+        new_points = np.zeros((0, d))
+        seg = segment_crossings(g, start, goal, n_line)
+        if left() <= 0:
+            break
+        if len(seg.t):
+            tr = trace_components(
+                g,
+                lattice,
+                lower,
+                upper,
+                seg.points,
+                TraceConfig(
+                    stream=True, max_seconds=max(left(), 1e-3), max_edges=int(cfg.max_edges)
+                ),
+            )
+            edges = int(tr.edges)
+            if tr.incomplete is not None:
+                if tr.incomplete == "max_seconds" and left() <= 0:
+                    break
+                return result(
+                    False,
+                    f"tracing the SVM surface ran out of budget ({tr.incomplete})",
+                    it,
+                    n_lab,
+                    n_sv,
+                    edges,
+                    failing,
+                )
+            par = np.asarray(tr.seed_component[: len(seg.t)], dtype=np.int64)
+            counts = np.bincount(par[par >= 0], minlength=len(tr.components))
+            odd = np.flatnonzero(counts % 2 == 1)
+            bad_pts = []
+            failing = 0
+            for c in odd:
+                pts = tr.points[tr.edge_component == c]
+                v = _values(fn, pts)
+                bad = v > -cfg.facet_margin
+                if not bad.any():
+                    return result(
+                        True,
+                        f"SVM surface component {int(c)} separates start from goal and all its "
+                        f"{pts.shape[0]} crossing points are in C_obs",
+                        it,
+                        n_lab,
+                        n_sv,
+                        edges,
+                        0,
+                    )
+                failing += int(bad.sum())
+                bad_pts.append(pts[bad & (v > 0)])  # free ones become samples
+            if bad_pts:
+                new_points = np.concatenate(bad_pts)
+        if new_points.shape[0] > cfg.max_added:
+            pick = rng.choice(new_points.shape[0], size=int(cfg.max_added), replace=False)
+            new_points = new_points[np.sort(pick)]
+        # Fresh samples every round too, so the loop makes progress when the failing points
+        # cannot be labelled (or start/goal were misclassified and nothing separates).
+        extra = _sample(fn, rng, lower, upper, n0 // 10 + 1, n0 // 10 + 1, sigma_g)
+        roadmap.add(np.concatenate([new_points, extra]))
+    reason = (
+        f"time budget of {time:g} s spent without a proof"
+        if left() <= 0
+        else f"{int(cfg.max_iterations)} iterations without a proof"
+    )
+    return result(False, reason, it, n_lab, n_sv, edges, failing)
+
+
+def svm_proof(
+    scenario,
+    resolution: float = 0.1,
+    time: float = 60.0,
+    seed: int = 0,
+    *,
+    config: SVMConfig | None = None,
+) -> SVMResult:
+    """SVM-manifold proof for a scenario (a :class:`Scenario`, a built-in name or a file).
+
+    Uses the scenario's ``sdf`` and ``robot.sigma_max()``; see :func:`svm_proof_function`.
+    """
+    from nopath.scenario import load_scenario
+
+    sc = load_scenario(scenario)
+    return svm_proof_function(
+        sc.sdf,
+        sc.lower,
+        sc.upper,
+        sc.start,
+        sc.goal,
+        sc.robot.sigma_max(),
+        resolution=resolution,
+        time=time,
+        seed=seed,
+        config=config,
+    )
