@@ -147,6 +147,12 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"nopath: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into `head` and the like
+        sys.stderr.close()
+        return 0
+    except KeyboardInterrupt:
+        print("nopath: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

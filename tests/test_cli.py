@@ -1,0 +1,107 @@
+"""The ``nopath`` command line: exit codes, JSON output, one-line errors, plots."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from nopath import __version__
+from nopath.cli import main
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert __version__ in capsys.readouterr().out
+
+
+def test_help_lists_commands(capsys):
+    assert main([]) == 0
+    out = capsys.readouterr().out
+    assert "certify" in out
+
+
+def test_certify_text_leads_with_verdict_and_culprits(capsys):
+    assert main(["certify", "planar-2dof", "--quiet"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("planar-2dof: INFEASIBLE")
+    assert out[1].startswith("Culprits: ")
+    assert set(out[1].removeprefix("Culprits: ").split(", ")) == {"disk_upper", "disk_lower"}
+    text = "\n".join(out)
+    for word in ("resolution", "circumradius", "lambda_max", "crossings", "timings"):
+        assert word in text
+
+
+def test_certify_json(capsys):
+    assert main(["certify", "planar-2dof", "--json", "--seed", "3"]) == 0
+    captured = capsys.readouterr()
+    d = json.loads(captured.out)
+    assert d["verdict"] == "infeasible"
+    assert set(d["culprits"]) == {"disk_upper", "disk_lower"}
+    assert d["lambda_max"] > 0 and d["seed"] == 3
+    assert captured.err == ""  # no progress line under --json
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["certify", "no-such-scenario"], "unknown scenario"),
+        (["certify", "planar-2dof", "--resolution", "0"], "resolution"),
+        (["certify", "planar-2dof", "--rays", "-2"], "rays"),
+        (["certify", "planar-2dof", "--max-edges", "0"], "max-edges"),
+    ],
+)
+def test_bad_input_exit_2_one_line(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err
+    assert len(err.strip().splitlines()) == 1, err
+    assert "Traceback" not in err
+
+
+def test_unknown_scenario_lists_builtins(capsys):
+    assert main(["certify", "nope"]) == 2
+    assert "planar-2dof" in capsys.readouterr().err
+
+
+def test_console_script_exit_code_and_no_traceback():
+    proc = subprocess.run(
+        [sys.executable, "-m", "nopath.cli", "certify", "missing.yaml"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+
+
+def test_plot_writes_png(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "cspace.png"
+    assert main(["certify", "planar-2dof", "--quiet", "--plot", str(out)]) == 0
+    data = out.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+
+
+def test_plot_without_matplotlib_names_the_extra(tmp_path, capsys, monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def fake_import(name, *args, **kwargs):
+        if name == "matplotlib" or name.startswith("matplotlib."):
+            raise ImportError("no matplotlib")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", fake_import)
+    assert main(["certify", "planar-2dof", "--plot", str(tmp_path / "x.png")]) == 2
+    assert "nopath[plot]" in capsys.readouterr().err
+
+
+def test_scenarios_lists_builtins(capsys):
+    assert main(["scenarios"]) == 0
+    assert "planar-2dof" in capsys.readouterr().out

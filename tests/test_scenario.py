@@ -1,0 +1,96 @@
+"""Scenario files: strict validation, the built-in registry and ``nopath.certify``."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+import nopath
+from nopath.scenario import SCENARIO_DIR, builtin_names, load_scenario
+
+URDF = str(SCENARIO_DIR / "planar_2dof.urdf")
+
+
+def _base() -> dict:
+    return {
+        "name": "t",
+        "robot": {"urdf": URDF},
+        "scene": {
+            "obstacles": [
+                {"name": "ball", "type": "sphere", "center": [1.4, 0.6, 0], "radius": 0.45}
+            ]
+        },
+        "start": [1.8, -0.5],
+        "goal": [0.0, 0.0],
+    }
+
+
+def _write(tmp_path, data, name="s.yaml"):
+    p = tmp_path / name
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+def test_builtin_registry():
+    assert "planar-2dof" in builtin_names()
+    sc = load_scenario("planar-2dof")
+    assert sc.dof == 2 and sc.name == "planar-2dof"
+    assert sc.scene.names == ("disk_upper", "disk_lower", "crate")
+    values, _ = sc.sdf(np.stack([sc.start, sc.goal]))
+    assert np.all(values > 0)
+
+
+def test_lambda_max_formula():
+    sc = load_scenario("planar-2dof")
+    c = math.sqrt(2 * 4 / (6 * 3))  # d = 2
+    assert sc.lambda_max() == pytest.approx(sc.scene.rho_min / (c * sc.robot.sigma_max()))
+
+
+def test_scenario_file_roundtrip(tmp_path):
+    sc = load_scenario(_write(tmp_path, _base()))
+    assert sc.dof == 2 and sc.scene.names == ("ball",)
+    assert sc.resolution == 0.1 and sc.rays == 100
+
+
+@pytest.mark.parametrize(
+    ("mutate", "message"),
+    [
+        (lambda d: d.pop("robot"), "robot: missing"),
+        (lambda d: d.pop("goal"), "goal: missing"),
+        (lambda d: d.update(colour="red"), "unknown field"),
+        (lambda d: d["robot"].update(geometry="mesh"), "robot.geometry"),
+        (lambda d: d["robot"].update(urdf="nowhere.urdf"), "robot.urdf: file not found"),
+        (lambda d: d["robot"].update(extra=1), "robot: unknown field"),
+        (lambda d: d.update(start=[0.0]), "start: must be 2 numbers"),
+        (lambda d: d.update(goal=[0.0, 9.0]), "goal\\[1\\]: 9.0 is outside the joint limits"),
+        (lambda d: d.update(resolution=-0.1), "resolution"),
+        (lambda d: d.update(rays=1.5), "rays"),
+        (lambda d: d["scene"]["obstacles"][0].update(radius=-1), "obstacles\\[0\\].radius"),
+        (lambda d: d.update(scene=3), "scene: must be"),
+    ],
+)
+def test_scenario_validation(tmp_path, mutate, message):
+    data = _base()
+    mutate(data)
+    path = _write(tmp_path, data)
+    with pytest.raises(nopath.InputError, match=message) as exc:
+        load_scenario(path)
+    assert "s.yaml" in str(exc.value)
+
+
+def test_unknown_name_lists_builtins():
+    with pytest.raises(nopath.InputError, match="planar-2dof"):
+        load_scenario("not-a-scenario")
+
+
+def test_certify_scenario_and_determinism():
+    a = nopath.certify("planar-2dof", seed=5).to_dict()
+    b = nopath.certify(load_scenario("planar-2dof"), seed=5).to_dict()
+    a.pop("timings")
+    b.pop("timings")
+    assert a == b
+    assert a["verdict"] == "infeasible"
+    assert a["lambda_max"] is not None
