@@ -606,7 +606,7 @@ def plan_function(
         raw = _states_to_array(ss.getSolutionPath(), d)
         candidates = []
         simp = cfg.simplify_seconds if cfg.simplify_seconds is not None else min(1.0, 0.1 * time)
-        if simp > 0:
+        if simp > 0 and raw.shape[0] > 2:
             ss.simplifySolution(float(simp))
             candidates.append(_states_to_array(ss.getSolutionPath(), d))
         candidates.append(raw)
