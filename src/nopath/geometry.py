@@ -57,6 +57,18 @@ SIMPLEX_DEGENERATE_REL = 1e-14
 #: Cross-product SAT axes with squared length below this are skipped (edges parallel to machine
 #: precision; the face axes are then complete).
 SAT_AXIS_MIN_SQ = 1e-200
+#: EPA stops when the support point along the nearest face's normal is within this (absolute,
+#: metres) plus EPA_REL_TOL x depth of the face: the depth is then known to that accuracy. Only
+#: the magnitude of a negative value depends on it, never the sign.
+EPA_TOL = 1e-9
+EPA_REL_TOL = 1e-6
+#: When GJK ends (without enclosing the origin) with an upper bound below this, EPA is asked
+#: whether the origin is in fact interior (metres).
+EPA_TRIGGER = 1e-9
+
+_EPA_MAX_V = 64
+_EPA_MAX_F = 2 * _EPA_MAX_V
+_EPA_MAX_ITERS = _EPA_MAX_V - 4
 
 
 # ----------------------------------------------------------------------------------------------
@@ -564,37 +576,223 @@ def _compact(W, n, mask):
     return m
 
 
+@njit(cache=True, fastmath=False, inline="always")
+def _support_diff(ka, pa, Ra, ta, kb, pb, Rb, tb, dx, dy, dz):
+    """Support point of D = core A - core B in direction d."""
+    ax_, ay_, az_ = _support(ka, pa, Ra, ta, dx, dy, dz)
+    bx_, by_, bz_ = _support(kb, pb, Rb, tb, -dx, -dy, -dz)
+    return ax_ - bx_, ay_ - by_, az_ - bz_
+
+
 @njit(cache=True, fastmath=False)
-def _inscribed_radius_tetrahedron(W):
-    """Distance from the origin (inside the tetrahedron W) to its nearest face plane, >= 0."""
-    rho = np.inf
-    for f in range(4):
-        if f == 0:
-            i, j, k = 1, 2, 3
-        elif f == 1:
-            i, j, k = 0, 2, 3
-        elif f == 2:
-            i, j, k = 0, 1, 3
+def _epa_face(V, i, j, k, cx, cy, cz, N, Dd, f):
+    """Unit outward normal (away from the interior point c) and origin distance of face f = ijk.
+    Returns (oriented i, j, k, ok); ok is False for a degenerate face."""
+    e1x = V[j, 0] - V[i, 0]
+    e1y = V[j, 1] - V[i, 1]
+    e1z = V[j, 2] - V[i, 2]
+    e2x = V[k, 0] - V[i, 0]
+    e2y = V[k, 1] - V[i, 1]
+    e2z = V[k, 2] - V[i, 2]
+    nx = e1y * e2z - e1z * e2y
+    ny = e1z * e2x - e1x * e2z
+    nz = e1x * e2y - e1y * e2x
+    nn = math.sqrt(nx * nx + ny * ny + nz * nz)
+    if nn <= 0.0:
+        return i, j, k, False
+    nx /= nn
+    ny /= nn
+    nz /= nn
+    if nx * (cx - V[i, 0]) + ny * (cy - V[i, 1]) + nz * (cz - V[i, 2]) > 0.0:
+        nx = -nx
+        ny = -ny
+        nz = -nz
+        j, k = k, j
+    N[f, 0] = nx
+    N[f, 1] = ny
+    N[f, 2] = nz
+    Dd[f] = nx * V[i, 0] + ny * V[i, 1] + nz * V[i, 2]
+    return i, j, k, True
+
+
+@njit(cache=True, fastmath=False)
+def _epa_depth(ka, pa, Ra, ta, kb, pb, Rb, tb, W, n):
+    """Expanding-polytope decision: (rho, sep) for the cores, with the origin in or near D.
+
+    Starts from the GJK simplex W[0:n] (points of D), completes it to a tetrahedron with support
+    points, then repeatedly pushes the face nearest the origin out to the support point along its
+    normal. Every vertex is a point of D, so the polytope P is inside D and the distance from the
+    origin to the boundary of P, rho = min over faces of the face-plane distance, is <= the true
+    depth; rho > 0 proves that the origin is interior to D, i.e. that the solids interpenetrate.
+    Every support query along a unit normal u also gives sep = -max_{x in D} u.x; sep > 0 proves
+    the cores apart by at least sep (a separating plane). Returns (max(rho, 0), best sep); both
+    are 0 / -inf when nothing could be proven (D flat, or the origin on its boundary).
+    """
+    sep = -np.inf
+    V = np.empty((_EPA_MAX_V, 3))
+    for i in range(n):
+        V[i, 0] = W[i, 0]
+        V[i, 1] = W[i, 1]
+        V[i, 2] = W[i, 2]
+    nv = n
+    # complete the simplex to a tetrahedron
+    while nv < 4:
+        if nv == 1:
+            best = 0.0
+            for k in range(6):
+                dx = 1.0 if k == 0 else (-1.0 if k == 1 else 0.0)
+                dy = 1.0 if k == 2 else (-1.0 if k == 3 else 0.0)
+                dz = 1.0 if k == 4 else (-1.0 if k == 5 else 0.0)
+                wx, wy, wz = _support_diff(ka, pa, Ra, ta, kb, pb, Rb, tb, dx, dy, dz)
+                sep = max(sep, -(dx * wx + dy * wy + dz * wz))
+                d2 = (wx - V[0, 0]) ** 2 + (wy - V[0, 1]) ** 2 + (wz - V[0, 2]) ** 2
+                if d2 > best:
+                    best = d2
+                    V[1, 0] = wx
+                    V[1, 1] = wy
+                    V[1, 2] = wz
+            if best <= 0.0:
+                return 0.0, sep
+            nv = 2
+            continue
+        if nv == 2:
+            ex = V[1, 0] - V[0, 0]
+            ey = V[1, 1] - V[0, 1]
+            ez = V[1, 2] - V[0, 2]
+            # cross with the coordinate axis least aligned with e
+            if abs(ex) <= abs(ey) and abs(ex) <= abs(ez):
+                dx, dy, dz = 0.0, ez, -ey
+            elif abs(ey) <= abs(ez):
+                dx, dy, dz = -ez, 0.0, ex
+            else:
+                dx, dy, dz = ey, -ex, 0.0
         else:
-            i, j, k = 0, 1, 2
-        e1x = W[j, 0] - W[i, 0]
-        e1y = W[j, 1] - W[i, 1]
-        e1z = W[j, 2] - W[i, 2]
-        e2x = W[k, 0] - W[i, 0]
-        e2y = W[k, 1] - W[i, 1]
-        e2z = W[k, 2] - W[i, 2]
-        nx = e1y * e2z - e1z * e2y
-        ny = e1z * e2x - e1x * e2z
-        nz = e1x * e2y - e1y * e2x
-        nn = math.sqrt(nx * nx + ny * ny + nz * nz)
-        if nn <= 0.0:
-            return 0.0
-        # signed distances of the origin and of the opposite vertex f from the face plane
-        so = -(nx * W[i, 0] + ny * W[i, 1] + nz * W[i, 2])
-        sf = nx * (W[f, 0] - W[i, 0]) + ny * (W[f, 1] - W[i, 1]) + nz * (W[f, 2] - W[i, 2])
-        d = so / nn if sf > 0.0 else -so / nn
-        rho = min(rho, d)
-    return max(rho, 0.0)
+            e1x = V[1, 0] - V[0, 0]
+            e1y = V[1, 1] - V[0, 1]
+            e1z = V[1, 2] - V[0, 2]
+            e2x = V[2, 0] - V[0, 0]
+            e2y = V[2, 1] - V[0, 1]
+            e2z = V[2, 2] - V[0, 2]
+            dx = e1y * e2z - e1z * e2y
+            dy = e1z * e2x - e1x * e2z
+            dz = e1x * e2y - e1y * e2x
+        best = 0.0
+        for sg in (1.0, -1.0):
+            wx, wy, wz = _support_diff(ka, pa, Ra, ta, kb, pb, Rb, tb, sg * dx, sg * dy, sg * dz)
+            dn = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if dn > 0.0:
+                sep = max(sep, -sg * (dx * wx + dy * wy + dz * wz) / dn)
+            h = abs((wx - V[0, 0]) * dx + (wy - V[0, 1]) * dy + (wz - V[0, 2]) * dz)
+            if h > best:
+                best = h
+                V[nv, 0] = wx
+                V[nv, 1] = wy
+                V[nv, 2] = wz
+        if best <= 0.0:
+            return 0.0, sep  # D is flat: the solids cannot interpenetrate
+        nv += 1
+    cx = 0.25 * (V[0, 0] + V[1, 0] + V[2, 0] + V[3, 0])
+    cy = 0.25 * (V[0, 1] + V[1, 1] + V[2, 1] + V[3, 1])
+    cz = 0.25 * (V[0, 2] + V[1, 2] + V[2, 2] + V[3, 2])
+    F = np.empty((_EPA_MAX_F, 3), dtype=np.int64)
+    N = np.empty((_EPA_MAX_F, 3))
+    Dd = np.empty(_EPA_MAX_F)
+    alive = np.zeros(_EPA_MAX_F, dtype=np.bool_)
+    nf = 0
+    for f in range(4):
+        i, j, k = (
+            (1, 2, 3) if f == 0 else ((0, 2, 3) if f == 1 else ((0, 1, 3) if f == 2 else (0, 1, 2)))
+        )
+        i, j, k, ok = _epa_face(V, i, j, k, cx, cy, cz, N, Dd, nf)
+        if not ok:
+            return 0.0, sep
+        F[nf, 0] = i
+        F[nf, 1] = j
+        F[nf, 2] = k
+        alive[nf] = True
+        nf += 1
+    E = np.empty((3 * _EPA_MAX_F, 2), dtype=np.int64)
+    NF = np.empty((3 * _EPA_MAX_F, 3), dtype=np.int64)
+    for _ in range(_EPA_MAX_ITERS):
+        fmin = -1
+        dmin = np.inf
+        for f in range(nf):
+            if alive[f] and Dd[f] < dmin:
+                dmin = Dd[f]
+                fmin = f
+        if fmin < 0:
+            return 0.0, sep
+        nx = N[fmin, 0]
+        ny = N[fmin, 1]
+        nz = N[fmin, 2]
+        wx, wy, wz = _support_diff(ka, pa, Ra, ta, kb, pb, Rb, tb, nx, ny, nz)
+        hw = nx * wx + ny * wy + nz * wz
+        sep = max(sep, -hw)
+        if hw - dmin <= EPA_TOL + EPA_REL_TOL * abs(dmin):
+            break
+        if nv >= _EPA_MAX_V:
+            break
+        # faces visible from w, and their boundary (horizon) edges
+        ne = 0
+        for f in range(nf):
+            if alive[f]:
+                a = F[f, 0]
+                vis = (
+                    N[f, 0] * (wx - V[a, 0]) + N[f, 1] * (wy - V[a, 1]) + N[f, 2] * (wz - V[a, 2])
+                    > 0.0
+                )
+                if vis:
+                    for e in range(3):
+                        E[ne, 0] = F[f, e]
+                        E[ne, 1] = F[f, (e + 1) % 3]
+                        ne += 1
+        nh = 0
+        for e in range(ne):
+            shared = False
+            for e2 in range(ne):
+                if E[e2, 0] == E[e, 1] and E[e2, 1] == E[e, 0]:
+                    shared = True
+                    break
+            if not shared:
+                NF[nh, 0] = E[e, 0]
+                NF[nh, 1] = E[e, 1]
+                nh += 1
+        if nf + nh > _EPA_MAX_F:
+            break
+        V[nv, 0] = wx
+        V[nv, 1] = wy
+        V[nv, 2] = wz
+        # build the new faces in scratch slots first; give up (keeping P) on a degenerate one
+        ok_all = True
+        for h in range(nh):
+            i, j, k, ok = _epa_face(V, NF[h, 0], NF[h, 1], nv, cx, cy, cz, N, Dd, nf + h)
+            if not ok:
+                ok_all = False
+                break
+            F[nf + h, 0] = i
+            F[nf + h, 1] = j
+            F[nf + h, 2] = k
+        if not ok_all:
+            break
+        for f in range(nf):
+            if alive[f]:
+                a = F[f, 0]
+                if (
+                    N[f, 0] * (wx - V[a, 0]) + N[f, 1] * (wy - V[a, 1]) + N[f, 2] * (wz - V[a, 2])
+                    > 0.0
+                ):
+                    alive[f] = False
+        for h in range(nh):
+            alive[nf + h] = True
+        nf += nh
+        nv += 1
+    rho = np.inf
+    for f in range(nf):
+        if alive[f] and Dd[f] < rho:
+            rho = Dd[f]
+    if not rho > 0.0:
+        return 0.0, sep
+    return rho, sep
 
 
 @njit(cache=True, fastmath=False)
@@ -613,15 +811,17 @@ def _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, rs):
     * a value > 0 is returned only as L - rs > 0: the solids are *proven* apart, and the value is
       a lower bound of their distance within the final duality gap;
     * a value < 0 is returned only when the solids are *proven* to interpenetrate: either
-      U - rs < 0 (a point of D closer than rs) or the origin lies strictly inside a tetrahedron
-      of D-points (value = -(rs + rho), rho the tetrahedron's inscribed distance from the origin,
-      a conservative, i.e. too shallow, penetration measure);
-    * otherwise (|d - rs| <= U - L, the band) the value is U - rs >= 0: inside the band the
-      function errs toward "apart" / "touching", never toward "interpenetrating".
+      U - rs < 0 (a point of D closer than rs), or the expanding polytope (:func:`_epa_depth`,
+      run when GJK encloses the origin or stalls undecided) holds the origin at depth rho > 0
+      (value -(rs + rho): rho <= the true core depth, a conservative, too-shallow measure);
+    * otherwise (undecided: |d - rs| <= U - max(L, EPA's separating-plane bound)) the value is
+      U - rs >= 0, or -rs when GJK enclosed the origin but EPA could prove no depth: inside the
+      band the function errs toward "apart" / "touching", never toward "interpenetrating".
 
     So the sign is exact outside a band of width U - L (<= GJK_TOL + GJK_REL_TOL*|value| when GJK
-    converged, which it does in a few dozen iterations for these primitives), and within the band
-    a pair is never reported as interpenetrating unless it is.
+    converges; a stall on a sliver simplex is resolved by EPA's proofs) and, within the band,
+    a pair is never reported as interpenetrating unless it is. The positive value is a lower
+    bound of the distance; after a stall it can be ~1 % low near contact (sign unaffected).
     """
     W = np.empty((4, 3))
     dx = ta[0] - tb[0]
@@ -678,12 +878,24 @@ def _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, rs):
         vx = x
         vy = y
         vz = z
-    if inside:
-        rho = _inscribed_radius_tetrahedron(W) if n == 4 else 0.0
-        return -(rs + rho)
     upper = math.sqrt(vx * vx + vy * vy + vz * vz)
-    if lower - rs > 0.0:
-        return lower - rs
+    if not inside:
+        if lower - rs > 0.0:
+            return lower - rs  # proven apart
+        if upper - rs < 0.0:
+            return upper - rs  # proven interpenetrating (a point of D closer than rs)
+        if upper - lower <= GJK_TOL + GJK_REL_TOL * abs(upper - rs):
+            return upper - rs  # converged inside the band: err toward "apart"
+    # GJK enclosed the origin, or stalled (rounding on sliver simplices next to the origin)
+    # with an undecided gap: the expanding polytope decides with a proof either way.
+    rho, sep = _epa_depth(ka, pa, Ra, ta, kb, pb, Rb, tb, W, n)
+    if rho > 0.0:
+        return -(rs + rho)
+    sep = max(sep, lower)
+    if sep - rs > 0.0:
+        return sep - rs
+    if inside:
+        return -rs
     return upper - rs
 
 

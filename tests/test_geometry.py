@@ -1,0 +1,826 @@
+"""Primitive-pair signed separation against an independent oracle (coal) and hand-worked cases.
+
+Oracle conventions (checked by hand in ``test_coal_conventions``): coal takes FULL sizes
+(``Box(2hx, 2hy, 2hz)``, ``Capsule(r, 2h)``, ``Cylinder(r, 2h)``), ``Halfspace(n, d)`` is
+``{x : n.x <= d}``, ``coal.distance`` returns the signed distance (negative = penetration, by EPA)
+and ``DistanceResult.normal`` points from object 1 to object 2. The sign oracle is
+``coal.collide``; where coal's own collide and distance disagree, or where coal's |distance| is
+inside the band, the pose is not counted (and the count of such poses is reported).
+
+Default run: ``N_RANDOM`` random poses plus ``N_NEAR`` constructed near-contact poses (separations
+of 1e-6..1e-3 m either side) per ordered pair; ``-m slow`` runs 100,000 of each.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import minimize
+
+from nopath import geometry as g
+
+coal = pytest.importorskip("coal")
+
+ROBOT_KINDS = (g.SPHERE, g.CAPSULE, g.BOX, g.CYLINDER)
+OBSTACLE_KINDS = (g.SPHERE, g.CAPSULE, g.BOX, g.CYLINDER, g.HALFSPACE)
+PAIRS = [(a, b) for a in ROBOT_KINDS for b in OBSTACLE_KINDS]
+NAMES = g.KIND_NAMES
+
+#: Sign agreement is required outside this band around zero (metres).
+BAND = 1e-9
+#: Closed-form pairs must match coal's distance to this (coal itself carries ~1e-10 bias).
+DIST_TOL = 1e-9
+#: GJK pairs: agreement of positive distances with coal, |ours - coal| <= ABS + REL * d (ours is a
+#: lower bound that may lag by ~1e-9 near contact when GJK_MAX_ITERS cuts a slow curved case).
+GJK_DIST_ABS = 1e-8
+#: KNOWN LIMITATION: on a fraction of near-contact box/cylinder poses GJK stalls and the value is
+#: the looser expanding-polytope bound (up to ~2 % low at 1e-4 m); the sign is unaffected.
+GJK_STALL_REL = 2e-2
+#: ...checked beyond this distance only: closer than that, a GJK stall on a sliver simplex ends in
+#: the expanding-polytope proof, whose separation value is a valid but looser lower bound.
+GJK_ACCURATE_BEYOND = 1e-4
+GJK_DIST_REL = 1e-7
+
+#: coal's GJK/EPA tolerance for the oracle. (At 1e-13 coal's GJK returns wrong distances for some
+#: cylinder pairs -- 0.16 for a true 0.8345 -- so we stay at 1e-11, far inside the band.)
+COAL_TOL = 1e-11
+
+N_RANDOM = 20_000
+N_NEAR = 20_000
+N_SLOW = 100_000
+
+#: per-pair agreement statistics of the coal runs (printed with -s by the last test)
+STATS: dict[str, dict] = {}
+
+#: Pairs whose positive value is the exact Euclidean distance.
+EXACT_PAIRS = {
+    (g.SPHERE, g.SPHERE),
+    (g.SPHERE, g.CAPSULE),
+    (g.SPHERE, g.BOX),
+    (g.SPHERE, g.CYLINDER),
+    (g.SPHERE, g.HALFSPACE),
+    (g.CAPSULE, g.CAPSULE),
+    (g.CAPSULE, g.BOX),
+    (g.CAPSULE, g.HALFSPACE),
+    (g.BOX, g.HALFSPACE),
+    (g.CYLINDER, g.HALFSPACE),
+}
+
+
+def _key(a, b):
+    return (min(a, b), max(a, b)) if b != g.HALFSPACE else (a, b)
+
+
+def pair_name(a, b):
+    return f"{NAMES[a]}-{NAMES[b]}"
+
+
+# ----------------------------------------------------------------------------------------------
+# generators and the coal oracle
+# ----------------------------------------------------------------------------------------------
+
+
+def random_rotations(n, rng):
+    q = rng.normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    w, x, y, z = q.T
+    R = np.empty((n, 3, 3))
+    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    R[:, 0, 1] = 2 * (x * y - w * z)
+    R[:, 0, 2] = 2 * (x * z + w * y)
+    R[:, 1, 0] = 2 * (x * y + w * z)
+    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    R[:, 1, 2] = 2 * (y * z - w * x)
+    R[:, 2, 0] = 2 * (x * z - w * y)
+    R[:, 2, 1] = 2 * (y * z + w * x)
+    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return R
+
+
+def random_params(kind, rng):
+    p = np.zeros(4)
+    if kind == g.SPHERE:
+        p[0] = rng.uniform(0.05, 0.6)
+    elif kind in (g.CAPSULE, g.CYLINDER):
+        p[0] = rng.uniform(0.05, 0.5)
+        p[1] = rng.uniform(0.0, 0.8) if kind == g.CAPSULE else rng.uniform(0.02, 0.8)
+    elif kind == g.BOX:
+        p[:3] = rng.uniform(0.02, 0.7, size=3)
+    return p
+
+
+def coal_geometry(kind, p):
+    if kind == g.SPHERE:
+        return coal.Sphere(p[0])
+    if kind == g.CAPSULE:
+        return coal.Capsule(p[0], 2 * p[1])
+    if kind == g.BOX:
+        return coal.Box(2 * p[0], 2 * p[1], 2 * p[2])
+    if kind == g.CYLINDER:
+        return coal.Cylinder(p[0], 2 * p[1])
+    return coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
+
+
+def _dist_request():
+    req = coal.DistanceRequest()
+    req.enable_signed_distance = True
+    req.gjk_tolerance = COAL_TOL
+    req.epa_tolerance = COAL_TOL
+    req.gjk_max_iterations = 2000
+    req.epa_max_iterations = 2000
+    return req
+
+
+def _col_request():
+    req = coal.CollisionRequest()
+    req.gjk_tolerance = COAL_TOL
+    req.epa_tolerance = COAL_TOL
+    req.gjk_max_iterations = 2000
+    req.epa_max_iterations = 2000
+    return req
+
+
+def coal_eval(ga, Ra, ta, gb, Rb, tb):
+    """coal signed distance, normal (1 -> 2) and collision flag for each pose."""
+    n = Ra.shape[0]
+    d = np.empty(n)
+    nrm = np.empty((n, 3))
+    hit = np.empty(n, dtype=bool)
+    dreq = _dist_request()
+    creq = _col_request()
+    for i in range(n):
+        T1 = coal.Transform3s(Ra[i], ta[i])
+        T2 = coal.Transform3s(Rb[i], tb[i])
+        dres = coal.DistanceResult()
+        d[i] = coal.distance(ga, T1, gb, T2, dreq, dres)
+        nrm[i] = dres.normal
+        cres = coal.CollisionResult()
+        coal.collide(ga, T1, gb, T2, creq, cres)
+        hit[i] = cres.isCollision()
+    return d, nrm, hit
+
+
+def random_poses(n, rng, spread=1.6):
+    Ra = random_rotations(n, rng)
+    Rb = random_rotations(n, rng)
+    ta = rng.uniform(-spread, spread, size=(n, 3))
+    tb = np.zeros((n, 3))
+    return Ra, ta, Rb, tb
+
+
+def near_contact_poses(ga, Ra, ta, gb, Rb, tb, rng):
+    """Translate B along coal's witness normal so that the separation becomes a target value
+    of magnitude 1e-6..1e-3 (either sign); returns the new tb and the targets."""
+    d, nrm, _ = coal_eval(ga, Ra, ta, gb, Rb, tb)
+    target = 10.0 ** rng.uniform(-6, -3, size=d.shape) * rng.choice([-1.0, 1.0], size=d.shape)
+    ok = np.abs(d) < 1e300  # coal returns -DBL_MAX when its GJK/EPA fails
+    tb2 = tb + np.where(ok, target - d, 0.0)[:, None] * nrm
+    return tb2, target
+
+
+# ----------------------------------------------------------------------------------------------
+# a second oracle for the poses where ours and coal disagree
+# ----------------------------------------------------------------------------------------------
+# Both certificates below are checked with exact closed-form point signed distances / support
+# functions written here: a point x with sd_A(x) < 0 and sd_B(x) < 0 proves interpenetration;
+# a unit u with max_A u.x < min_B u.x proves separation. Nelder-Mead only searches for them.
+
+
+def sd_np(kind, p, R, t, x):
+    l = R.T @ (np.asarray(x, float) - t)
+    if kind == g.SPHERE:
+        return np.linalg.norm(l) - p[0]
+    if kind == g.CAPSULE:
+        s = np.clip(l[2], -p[1], p[1])
+        return np.linalg.norm(l - np.array([0, 0, s])) - p[0]
+    if kind == g.BOX:
+        q = np.abs(l) - p[:3]
+        return np.linalg.norm(np.maximum(q, 0)) + min(q.max(), 0.0)
+    if kind == g.CYLINDER:
+        q = np.array([np.hypot(l[0], l[1]) - p[0], abs(l[2]) - p[1]])
+        return np.linalg.norm(np.maximum(q, 0)) + min(q.max(), 0.0)
+    return l[2]
+
+
+def h_np(kind, p, R, t, u):
+    """support value max_{x in solid} u.x (u unit)"""
+    l = R.T @ u
+    base = t @ u
+    if kind == g.SPHERE:
+        return base + p[0]
+    if kind == g.CAPSULE:
+        return base + p[1] * abs(l[2]) + p[0]
+    if kind == g.BOX:
+        return base + np.abs(l) @ p[:3]
+    if kind == g.CYLINDER:
+        return base + p[1] * abs(l[2]) + p[0] * np.hypot(l[0], l[1])
+    return np.inf if abs(l[2] - 1) > 0 else base
+
+
+def arbiter(ka, pa, Ra, ta, kb, pb, Rb, tb, x0s, u0s):
+    """(min_x max(sd_A, sd_B), max_u gap(u)) found from the given starts: < 0 first value proves
+    overlap, > 0 second value proves separation."""
+
+    def F(x):
+        return max(sd_np(ka, pa, Ra, ta, x), sd_np(kb, pb, Rb, tb, x))
+
+    best = np.inf
+    for x0 in x0s:
+        r = minimize(
+            F,
+            x0,
+            method="Nelder-Mead",
+            options=dict(
+                xatol=1e-13,
+                fatol=1e-15,
+                maxiter=4000,
+                initial_simplex=x0 + 1e-4 * np.vstack([np.zeros(3), np.eye(3)]),
+            ),
+        )
+        best = min(best, r.fun)
+
+    def G(u):
+        u = u / np.linalg.norm(u)
+        return -(-h_np(kb, pb, Rb, tb, -u) - h_np(ka, pa, Ra, ta, u))
+
+    gbest = -np.inf
+    for u0 in u0s:
+        r = minimize(
+            G,
+            u0,
+            method="Nelder-Mead",
+            options=dict(
+                xatol=1e-13,
+                fatol=1e-15,
+                maxiter=4000,
+                initial_simplex=u0 + 1e-3 * np.vstack([np.zeros(3), np.eye(3)]),
+            ),
+        )
+        gbest = max(gbest, -r.fun)
+    return best, gbest
+
+
+def arbitrate(ka, pa, kb, pb, Ra, ta, Rb, tb, idx):
+    """For each pose index: +1 proven apart, -1 proven interpenetrating, 0 undecided."""
+    ga, gb = coal_geometry(ka, pa), coal_geometry(kb, pb)
+    out = np.zeros(len(idx), dtype=int)
+    for m, i in enumerate(idx):
+        req = _dist_request()
+        res = coal.DistanceResult()
+        coal.distance(
+            ga, coal.Transform3s(Ra[i], ta[i]), gb, coal.Transform3s(Rb[i], tb[i]), req, res
+        )
+        x0 = 0.5 * (np.array(res.getNearestPoint1()) + np.array(res.getNearestPoint2()))
+        u0 = np.array(res.normal)
+        ov, sep = arbiter(
+            ka,
+            pa,
+            Ra[i],
+            ta[i],
+            kb,
+            pb,
+            Rb[i],
+            tb[i],
+            [x0, 0.5 * (ta[i] + tb[i])],
+            [u0, tb[i] - ta[i] + 1e-9],
+        )
+        out[m] = -1 if ov < 0 else (1 if sep > 0 else 0)
+    return out
+
+
+# ----------------------------------------------------------------------------------------------
+# oracle conventions
+# ----------------------------------------------------------------------------------------------
+
+
+def _coal_d(ga, ta, gb, tb, Ra=None, Rb=None):
+    Ra = np.eye(3) if Ra is None else Ra
+    Rb = np.eye(3) if Rb is None else Rb
+    d, _, hit = coal_eval(
+        ga, Ra[None], np.asarray(ta, float)[None], gb, Rb[None], np.asarray(tb, float)[None]
+    )
+    return d[0], hit[0]
+
+
+def test_coal_conventions():
+    s = coal.Sphere(1.0)
+    d, hit = _coal_d(s, [0, 0, 0], s, [3, 0, 0])
+    assert abs(d - 1.0) < 1e-9 and not hit, f"two unit spheres 3 m apart: coal says {d}"
+    d, hit = _coal_d(s, [0, 0, 0], s, [1.5, 0, 0])
+    assert abs(d + 0.5) < 1e-9 and hit, f"overlapping unit spheres: coal says {d}"
+    # full sizes: a 2x2x2 box (half extent 1) 3 m from another is 1 m away
+    b = coal.Box(2.0, 2.0, 2.0)
+    d, _ = _coal_d(b, [0, 0, 0], b, [3, 0, 0])
+    assert abs(d - 1.0) < 1e-9, f"Box takes full sizes: {d}"
+    # capsule full length: Capsule(0.5, 2) tip at z = 1.5
+    c = coal.Capsule(0.5, 2.0)
+    d, _ = _coal_d(c, [0, 0, 0], s, [0, 0, 3.5])
+    assert abs(d - 1.0) < 1e-9, f"Capsule takes the full segment length: {d}"
+    cy = coal.Cylinder(1.0, 2.0)
+    d, _ = _coal_d(cy, [0, 0, 0], s, [0, 0, 3.0])
+    assert abs(d - 1.0) < 1e-9, f"Cylinder takes the full height: {d}"
+    # halfspace {z <= 0}: a unit sphere at height 3 is 2 away; at height 0.5 it penetrates 0.5
+    h = coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
+    d, hit = _coal_d(s, [0, 0, 3.0], h, [0, 0, 0])
+    assert abs(d - 2.0) < 1e-9 and not hit, f"halfspace distance: {d}"
+    d, hit = _coal_d(s, [0, 0, 0.5], h, [0, 0, 0])
+    assert abs(d + 0.5) < 1e-9 and hit, f"halfspace penetration: {d}"
+
+
+# ----------------------------------------------------------------------------------------------
+# hand-derived closed-form values
+# ----------------------------------------------------------------------------------------------
+
+I3 = np.eye(3)
+
+
+def _rz(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _rx(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def _sep(ka, pa, ta, kb, pb, tb, Ra=I3, Rb=I3):
+    return g.pair_separation(
+        ka,
+        np.asarray(pa, float),
+        np.asarray(Ra, float),
+        np.asarray(ta, float),
+        kb,
+        np.asarray(pb, float),
+        np.asarray(Rb, float),
+        np.asarray(tb, float),
+    )
+
+
+S, C, B, Y, H = g.SPHERE, g.CAPSULE, g.BOX, g.CYLINDER, g.HALFSPACE
+SQ2 = math.sqrt(2.0)
+
+HAND_CASES = [
+    # (ka, pa, ta, Ra, kb, pb, tb, Rb, expected, why)
+    (S, [1, 0, 0, 0], [0, 0, 0], I3, S, [1, 0, 0, 0], [3, 0, 0], I3, 1.0, "spheres 3 apart"),
+    (S, [1, 0, 0, 0], [0, 0, 0], I3, S, [0.5, 0, 0, 0], [1, 0, 0], I3, -0.5, "spheres overlap"),
+    (S, [1, 0, 0, 0], [0, 0, 0], I3, S, [1, 0, 0, 0], [0, 0, 0], I3, -2.0, "coincident"),
+    (S, [0.5, 0, 0, 0], [3, 0, 5], I3, C, [0.5, 1, 0, 0], [0, 0, 0], I3, 4.0, "beyond tip"),
+    (S, [0.5, 0, 0, 0], [2, 0, 0.5], I3, C, [0.5, 1, 0, 0], [0, 0, 0], I3, 1.0, "beside seg"),
+    (
+        S,
+        [0.5, 0, 0, 0],
+        [2, 2, 2],
+        I3,
+        B,
+        [1, 1, 1, 0],
+        [0, 0, 0],
+        I3,
+        math.sqrt(3) - 0.5,
+        "sphere off box corner",
+    ),
+    (
+        S,
+        [0.1, 0, 0, 0],
+        [0.5, 0, 0],
+        I3,
+        B,
+        [1, 1, 1, 0],
+        [0, 0, 0],
+        I3,
+        -0.6,
+        "centre inside box: -(0.5 + 0.1)",
+    ),
+    (
+        S,
+        [0.5, 0, 0, 0],
+        [4, 0, 4],
+        I3,
+        Y,
+        [1, 2, 0, 0],
+        [0, 0, 0],
+        I3,
+        math.sqrt(13) - 0.5,
+        "sphere off cylinder rim",
+    ),
+    (
+        S,
+        [0.2, 0, 0, 0],
+        [0, 0, 1.5],
+        I3,
+        Y,
+        [1, 2, 0, 0],
+        [0, 0, 0],
+        I3,
+        -0.7,
+        "centre inside cylinder, nearest the cap",
+    ),
+    (S, [0.5, 0, 0, 0], [0, 0, 2], _rx(0.3), H, [0, 0, 0, 0], [0, 0, 0], I3, 1.5, "over plane"),
+    (
+        S,
+        [1, 0, 0, 0],
+        [0, 0, 0],
+        I3,
+        H,
+        [0, 0, 0, 0],
+        [0, 0, 1],
+        _rx(math.pi / 2),
+        -1.0,
+        "tilted plane y >= ... : sphere centre on its boundary",
+    ),
+    (C, [0.5, 1, 0, 0], [0, 0, 0], I3, C, [0.5, 1, 0, 0], [3, 0, 0], I3, 2.0, "parallel caps"),
+    (
+        C,
+        [0.5, 1, 0, 0],
+        [0, 0, 0],
+        I3,
+        C,
+        [0.5, 1, 0, 0],
+        [0, 0, 3],
+        I3,
+        0.0,
+        "collinear capsules touching tip to tip",
+    ),
+    (
+        C,
+        [0.1, 1, 0, 0],
+        [0, 0, 0],
+        I3,
+        C,
+        [0.1, 1, 0, 0],
+        [0, 2, 0.5],
+        _rx(math.pi / 2),
+        0.8,
+        "crossed capsules: segment distance 1 (end of B segment)",
+    ),
+    (C, [0.25, 1, 0, 0], [0, 0, 3], I3, B, [1, 1, 1, 0], [0, 0, 0], I3, 0.75, "capsule over box"),
+    (
+        C,
+        [0.25, 1, 0, 0],
+        [2, 0, 0],
+        _rx(math.pi / 2),
+        B,
+        [1, 1, 1, 0],
+        [0, 0, 0],
+        I3,
+        0.75,
+        "capsule lying beside box face",
+    ),
+    (
+        C,
+        [0.1, 1, 0, 0],
+        [0, 0, 0],
+        I3,
+        B,
+        [1, 1, 1, 0],
+        [0, 0, 0],
+        I3,
+        -1.1,
+        "capsule through box centre",
+    ),
+    (B, [1, 1, 1, 0], [0, 0, 0], I3, B, [1, 1, 1, 0], [3, 0, 0], I3, 1.0, "boxes face to face"),
+    (B, [1, 1, 1, 0], [0, 0, 0], I3, B, [1, 1, 1, 0], [1.5, 0, 0], I3, -0.5, "boxes overlap"),
+    (
+        B,
+        [1, 1, 1, 0],
+        [0, 0, 0],
+        I3,
+        B,
+        [1, 1, 1, 0],
+        [1 + SQ2 + 0.5, 0, 0],
+        _rz(math.pi / 4),
+        0.5,
+        "box edge facing a box face",
+    ),
+    (B, [1, 1, 1, 0], [0, 0, 1.5], I3, H, [0, 0, 0, 0], [0, 0, 0], I3, 0.5, "box above plane"),
+    (
+        B,
+        [1, 1, 1, 0],
+        [0, 0, 1.0],
+        _rx(math.pi / 4),
+        H,
+        [0, 0, 0, 0],
+        [0, 0, 0],
+        I3,
+        1 - SQ2,
+        "tilted box into plane",
+    ),
+    (Y, [1, 2, 0, 0], [0, 0, 3], I3, H, [0, 0, 0, 0], [0, 0, 0], I3, 1.0, "cylinder on its cap"),
+    (
+        Y,
+        [1, 2, 0, 0],
+        [0, 0, 3],
+        _rx(math.pi / 2),
+        H,
+        [0, 0, 0, 0],
+        [0, 0, 0],
+        I3,
+        2.0,
+        "cylinder on its side",
+    ),
+    (
+        C,
+        [0.5, 1, 0, 0],
+        [0, 0, 3],
+        _rx(math.pi / 2),
+        H,
+        [0, 0, 0, 0],
+        [0, 0, 0],
+        I3,
+        2.5,
+        "capsule lying over plane",
+    ),
+    (Y, [1, 2, 0, 0], [0, 0, 0], I3, Y, [1, 2, 0, 0], [3, 0, 0], I3, 1.0, "parallel cylinders"),
+    (Y, [1, 1, 0, 0], [0, 0, 0], I3, Y, [1, 1, 0, 0], [0, 0, 3], I3, 1.0, "stacked cylinders"),
+    (Y, [1, 1, 0, 0], [0, 0, 0], I3, B, [1, 1, 1, 0], [3, 0, 0], I3, 1.0, "cylinder beside box"),
+    (Y, [1, 1, 0, 0], [0, 0, 0], I3, C, [0.5, 1, 0, 0], [3, 0, 0], I3, 1.5, "cylinder, capsule"),
+]
+
+
+@pytest.mark.parametrize("case", HAND_CASES, ids=[c[-1] for c in HAND_CASES])
+def test_hand_cases(case):
+    ka, pa, ta, Ra, kb, pb, tb, Rb, expected, why = case
+    v1 = _sep(ka, pa, ta, kb, pb, tb, Ra, Rb)
+    v2 = _sep(kb, pb, tb, ka, pa, ta, Rb, Ra)
+    tol = 1e-12 if (_key(ka, kb) in EXACT_PAIRS or expected > 0 or expected == 0) else None
+    name = pair_name(ka, kb)
+    if tol is None:  # penetrating, non-exact pair: sign only
+        assert v1 < 0 and v2 < 0, f"{name} ({why}): expected < 0, got {v1}, {v2}"
+        return
+    if _key(ka, kb) in EXACT_PAIRS or ((ka, kb) == (B, B) and expected > 0):
+        assert abs(v1 - expected) <= 1e-9, f"{name} ({why}): {v1} != {expected}"
+    else:
+        assert abs(v1 - expected) <= 1e-7, f"{name} ({why}): {v1} != {expected}"
+    assert abs(v1 - v2) <= 1e-9, f"{name} ({why}): asymmetric {v1} vs {v2}"
+
+
+def test_penetrating_gjk_pairs_are_negative():
+    # deep symmetric overlaps: GJK's origin lands exactly on a lower-dimensional simplex here
+    for ka, pa, kb, pb, tb in [
+        (Y, [1, 1, 0, 0], Y, [1, 1, 0, 0], [1, 0, 0]),
+        (Y, [1, 1, 0, 0], Y, [1, 1, 0, 0], [0, 0, 0]),
+        (Y, [1, 1, 0, 0], B, [1, 1, 1, 0], [0, 0, 0]),
+        (Y, [1, 1, 0, 0], B, [1, 1, 1, 0], [1.5, 0, 0]),
+        (Y, [1, 1, 0, 0], C, [0.5, 1, 0, 0], [0, 0, 0]),
+        (B, [1, 1, 1, 0], B, [1, 1, 1, 0], [0, 0, 0]),
+    ]:
+        v = _sep(ka, pa, [0, 0, 0], kb, pb, tb)
+        assert v < 0, f"{pair_name(ka, kb)} overlapping at offset {tb}: value {v}"
+
+
+def test_bounding_radius():
+    assert g.bounding_radius(S, np.array([0.3, 0, 0, 0.0])) == 0.3
+    assert g.bounding_radius(C, np.array([0.3, 1, 0, 0.0])) == 1.3
+    assert abs(g.bounding_radius(B, np.array([1, 2, 2, 0.0])) - 3.0) < 1e-15
+    assert abs(g.bounding_radius(Y, np.array([3, 4, 0, 0.0])) - 5.0) < 1e-15
+    assert g.bounding_radius(H, np.zeros(4)) == np.inf
+
+
+def test_degenerate_inputs_never_nan():
+    rng = np.random.default_rng(1)
+    zero = np.zeros(4)
+    for ka in ROBOT_KINDS:
+        for kb in OBSTACLE_KINDS:
+            for pa in (zero, random_params(ka, rng)):
+                for pb in (zero, random_params(kb, rng)):
+                    for tb in ([0, 0, 0], [0, 0, 1e-300], [1, 0, 0]):
+                        v = _sep(ka, pa, [0, 0, 0], kb, pb, tb)
+                        assert not math.isnan(v), f"{pair_name(ka, kb)} NaN for {pa}, {pb}, {tb}"
+
+
+# ----------------------------------------------------------------------------------------------
+# coal agreement
+# ----------------------------------------------------------------------------------------------
+
+
+def _agreement(ka, kb, n_random, n_near, seed):
+    rng = np.random.default_rng(seed)
+    pa = random_params(ka, rng)
+    pb = random_params(kb, rng)
+    ga = coal_geometry(ka, pa)
+    gb = coal_geometry(kb, pb)
+    Ra, ta, Rb, tb = random_poses(n_random, rng)
+    if kb == g.HALFSPACE:
+        tb = ta + rng.uniform(-1.0, 1.0, size=ta.shape)
+    n2 = n_near
+    Ra2, ta2, Rb2, tb2 = Ra[:n2], ta[:n2], Rb[:n2], tb[:n2]
+    if n2 > n_random:
+        Ra2, ta2, Rb2, tb2 = random_poses(n2, rng)
+        if kb == g.HALFSPACE:
+            tb2 = ta2 + rng.uniform(-1.0, 1.0, size=ta2.shape)
+    tb2, _target = near_contact_poses(ga, Ra2, ta2, gb, Rb2, tb2, rng)
+    Ra = np.concatenate([Ra, Ra2])
+    ta = np.concatenate([ta, ta2])
+    Rb = np.concatenate([Rb, Rb2])
+    tb = np.concatenate([tb, tb2])
+    d, _, hit = coal_eval(ga, Ra, ta, gb, Rb, tb)
+    ours = g.separation(ka, pa, Ra, ta, kb, pb, Rb, tb)
+    return pa, pb, d, hit, ours, n_random, (Ra, ta, Rb, tb)
+
+
+def _check_pair(ka, kb, n_random, n_near, seed):
+    name = pair_name(ka, kb)
+    pa, pb, d, hit, ours, n_rand, poses = _agreement(ka, kb, n_random, n_near, seed)
+    assert np.all(np.isfinite(ours)), f"{name}: non-finite values"
+    # coal's own consistency: collide vs signed distance
+    coal_consistent = ((d > 0) != hit) & (np.abs(d) < 1e300)  # coal returns -DBL_MAX on failure
+    counted = coal_consistent & (np.abs(d) > BAND)
+    n_ambiguous = int(np.count_nonzero(~counted))
+    bad = counted & ((ours > 0) != (~hit))
+    # where coal and we disagree, a second oracle looks for a proof either way; a pose counts
+    # against us unless it proves our sign
+    idx = np.flatnonzero(bad)
+    n_coal_wrong = 0
+    if idx.size:
+        verdict = arbitrate(ka, pa, kb, pb, *poses, idx)
+        ours_sign = np.where(ours[idx] > 0, 1, -1)
+        proven_ours = verdict == ours_sign
+        n_coal_wrong = int(proven_ours.sum())
+        bad[idx[proven_ours]] = False
+        counted[idx[proven_ours]] = False  # coal's value is wrong there: no distance check
+    n_bad = int(np.count_nonzero(bad))
+    STATS[pair_name(ka, kb)] = dict(
+        counted=int(counted.sum()), excluded=n_ambiguous, coal_wrong=n_coal_wrong, disagree=n_bad
+    )
+    worst = ""
+    if n_bad:
+        i = int(np.argmax(np.where(bad, np.abs(d), -1)))
+        worst = f"; worst: coal d={d[i]:.3e} hit={hit[i]} ours={ours[i]:.3e} (index {i})"
+    assert n_bad == 0, (
+        f"{name}: {n_bad} sign disagreements of {int(counted.sum())} counted poses "
+        f"({n_ambiguous} excluded as coal-ambiguous){worst}; params {pa} {pb}"
+    )
+    near = np.arange(d.size) >= n_rand
+    n_near_counted = int(np.count_nonzero(counted & near))
+    assert n_near_counted >= 0.9 * n_near, f"{name}: only {n_near_counted} near-contact poses"
+    # distance agreement on the positive side
+    apart = counted & ~hit
+    key = _key(ka, kb)
+    if key in EXACT_PAIRS:
+        err = np.abs(ours[apart] - d[apart])
+        assert err.size == 0 or err.max() <= DIST_TOL, (
+            f"{name}: distance differs from coal by up to {err.max():.3e} (> {DIST_TOL})"
+        )
+        # exact signed distance also on the penetration side where coal's EPA is exact
+        # (all exact pairs here have exact penetration depth except capsule-box with the
+        # segment inside the box, which is a lower bound) -> sign only, checked above.
+    elif key == (g.BOX, g.BOX):
+        over = ours[apart] - d[apart]
+        assert over.size == 0 or over.max() <= DIST_TOL, (
+            f"{name}: SAT value exceeds the true distance by {over.max():.3e}"
+        )
+    else:
+        far = apart & (d > GJK_ACCURATE_BEYOND)
+        rel = np.abs(ours[far] - d[far]) / (GJK_DIST_ABS + GJK_STALL_REL * d[far])
+        n_loose = int(np.count_nonzero(np.abs(ours[far] - d[far]) > GJK_DIST_REL * d[far]))
+        STATS[name]["gjk_loose"] = n_loose
+        j = int(np.argmax(rel)) if rel.size else 0
+        assert rel.size == 0 or rel.max() <= 1.0, (
+            f"{name}: GJK distance differs from coal by {rel.max():.3e} x tolerance "
+            f"(ours {ours[far][j]!r}, coal {d[far][j]!r})"
+        )
+        # our positive GJK value is a lower bound; where it exceeds coal's distance, coal may be
+        # low (seen: 1e-6 at 0.26 m): accept when an exact separating direction found by the
+        # second oracle proves a gap at least as large
+        ap = np.flatnonzero(apart)
+        over = ap[ours[ap] - d[ap] > DIST_TOL]
+        n_coal_low = 0
+        for i in over:
+            Ra_, ta_, Rb_, tb_ = (p[i] for p in poses)
+            _, sep = arbiter(
+                ka, pa, Ra_, ta_, kb, pb, Rb_, tb_, [0.5 * (ta_ + tb_)], [tb_ - ta_ + 1e-9]
+            )
+            if ours[i] <= sep + DIST_TOL:
+                d[i] = sep
+                n_coal_low += 1
+        STATS[name]["coal_low"] = n_coal_low
+        below = ours[apart] - d[apart]
+        assert below.size == 0 or below.max() <= DIST_TOL, (
+            f"{name}: GJK value exceeds coal's distance by {below.max():.3e}"
+        )
+    return int(counted.sum()), n_ambiguous
+
+
+@pytest.mark.parametrize(("ka", "kb"), PAIRS, ids=[pair_name(a, b) for a, b in PAIRS])
+def test_sign_agreement_with_coal(ka, kb):
+    _check_pair(ka, kb, N_RANDOM, N_NEAR, seed=1000 + 10 * ka + kb)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("ka", "kb"), PAIRS, ids=[pair_name(a, b) for a, b in PAIRS])
+def test_sign_agreement_with_coal_100k(ka, kb):
+    _check_pair(ka, kb, N_SLOW, N_SLOW, seed=2000 + 10 * ka + kb)
+
+
+def test_print_agreement_stats():
+    for k, v in sorted(STATS.items()):
+        print(f"{k:22s} {v}")
+
+
+def test_reverse_order_with_coal():
+    """Obstacle first, robot second: same sign as coal."""
+    rng = np.random.default_rng(7)
+    for ka in OBSTACLE_KINDS:
+        for kb in ROBOT_KINDS:
+            pa, pb = random_params(ka, rng), random_params(kb, rng)
+            Ra, ta, Rb, tb = random_poses(2000, rng)
+            if ka == g.HALFSPACE:
+                ta = tb + rng.uniform(-1.0, 1.0, size=tb.shape)
+            d, _, hit = coal_eval(coal_geometry(ka, pa), Ra, ta, coal_geometry(kb, pb), Rb, tb)
+            ours = g.separation(ka, pa, Ra, ta, kb, pb, Rb, tb)
+            ok = (np.abs(d) > BAND) & (np.abs(d) < 1e300) & ((d > 0) != hit)
+            bad = ok & ((ours > 0) != ~hit)
+            assert not bad.any(), f"{pair_name(ka, kb)}: {int(bad.sum())} sign disagreements"
+
+
+# ----------------------------------------------------------------------------------------------
+# properties
+# ----------------------------------------------------------------------------------------------
+
+unit = st.floats(-1.0, 1.0, allow_nan=False)
+vec3 = st.tuples(unit, unit, unit).map(lambda v: 1.5 * np.array(v))
+quat = st.tuples(unit, unit, unit, unit).filter(lambda q: sum(x * x for x in q) > 1e-3)
+kind_pair = st.sampled_from(PAIRS)
+seed_st = st.integers(0, 2**31 - 1)
+
+
+def _rot(q):
+    q = np.asarray(q, float)
+    return random_rotations_from(q / np.linalg.norm(q))
+
+
+def random_rotations_from(q):
+    w, x, y, z = q
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def _tol(ka, kb, v):
+    return 1e-10 if _key(ka, kb) in EXACT_PAIRS or _key(ka, kb) == (B, B) else 1e-8 + 1e-8 * abs(v)
+
+
+@settings(max_examples=300, deadline=None)
+@given(kind_pair, seed_st, quat, vec3, quat, vec3)
+def test_symmetry(kp, seed, qa, ta, qb, tb):
+    ka, kb = kp
+    rng = np.random.default_rng(seed)
+    pa, pb = random_params(ka, rng), random_params(kb, rng)
+    Ra, Rb = _rot(qa), _rot(qb)
+    v1 = g.pair_separation(ka, pa, Ra, ta, kb, pb, Rb, tb)
+    v2 = g.pair_separation(kb, pb, Rb, tb, ka, pa, Ra, ta)
+    if _key(ka, kb) in EXACT_PAIRS or _key(ka, kb) == (B, B) or v1 > 0:
+        assert abs(v1 - v2) <= _tol(ka, kb, v1), f"{pair_name(ka, kb)}: {v1} vs swapped {v2}"
+    # (same-kind GJK pairs evaluate in the given order; their EPA depth is path dependent)
+    if abs(v1) > 1e-9:
+        assert (v1 > 0) == (v2 > 0), f"{pair_name(ka, kb)}: sign flips with order {v1} {v2}"
+
+
+@settings(max_examples=300, deadline=None)
+@given(kind_pair, seed_st, quat, vec3, quat, vec3, quat, vec3)
+def test_rigid_motion_invariance(kp, seed, qa, ta, qb, tb, qm, tm):
+    ka, kb = kp
+    rng = np.random.default_rng(seed)
+    pa, pb = random_params(ka, rng), random_params(kb, rng)
+    Ra, Rb, M = _rot(qa), _rot(qb), _rot(qm)
+    v1 = g.pair_separation(ka, pa, Ra, ta, kb, pb, Rb, tb)
+    v2 = g.pair_separation(ka, pa, M @ Ra, M @ ta + tm, kb, pb, M @ Rb, M @ tb + tm)
+    tol = _tol(ka, kb, v1)
+    if _key(ka, kb) not in EXACT_PAIRS and v1 < 0:
+        # GJK penetration measure is conservative and path dependent: sign only
+        assert v2 <= 0 or abs(v1) <= 1e-9, f"{pair_name(ka, kb)}: sign changed {v1} -> {v2}"
+        return
+    assert abs(v1 - v2) <= tol, f"{pair_name(ka, kb)}: {v1} -> {v2} under a common motion"
+
+
+EXACT_LIST = sorted(EXACT_PAIRS)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sampled_from(EXACT_LIST), seed_st, quat, vec3, quat, vec3, vec3, st.floats(1e-9, 1e-3))
+def test_continuity_exact_pairs(kp, seed, qa, ta, qb, tb, dt, eps):
+    """A pose change of size eps changes an exact signed distance by at most ~eps (1-Lipschitz in
+    translation, (1 + radius)-Lipschitz in rotation)."""
+    ka, kb = kp
+    rng = np.random.default_rng(seed)
+    pa, pb = random_params(ka, rng), random_params(kb, rng)
+    Ra, Rb = _rot(qa), _rot(qb)
+    dt = np.asarray(dt) / max(np.linalg.norm(dt), 1e-12) * eps
+    w = rng.normal(size=3)
+    w *= eps / np.linalg.norm(w)
+    K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+    dR = I3 + K + K @ K / 2.0  # ~ exp(K), orthonormal to O(eps^3)
+    v1 = g.pair_separation(ka, pa, Ra, ta, kb, pb, Rb, tb)
+    v2 = g.pair_separation(ka, pa, dR @ Ra, ta + dt, kb, pb, Rb, tb)
+    lip = 1.0 + g.bounding_radius(ka, pa)
+    assert abs(v1 - v2) <= 1.01 * lip * eps + 1e-12, (
+        f"{pair_name(ka, kb)}: |{v1} - {v2}| > {lip * eps} for a pose change {eps}"
+    )
