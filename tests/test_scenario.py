@@ -87,8 +87,11 @@ def test_unknown_name_lists_builtins():
 
 
 def test_certify_scenario_and_determinism():
-    a = nopath.certify("planar-2dof", seed=5).to_dict()
-    b = nopath.certify(load_scenario("planar-2dof"), seed=5).to_dict()
+    # The witness search is time-bounded (its outcome may depend on the machine's load), so the
+    # determinism claim is about the certificate itself.
+    cfg = nopath.CertifyConfig(witness_time=0)
+    a = nopath.certify("planar-2dof", seed=5, config=cfg).to_dict()
+    b = nopath.certify(load_scenario("planar-2dof"), seed=5, config=cfg).to_dict()
     a.pop("timings")
     b.pop("timings")
     assert a == b

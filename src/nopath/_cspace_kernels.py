@@ -52,6 +52,131 @@ def _cull_bound(ka, pa, Ra, ta, ra, kb, pb, Rb, tb, rb, nb, offb):
     return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - ra - rb
 
 
+@njit(cache=True)
+def _sdf_block(
+    lo,
+    hi,
+    lR,
+    lt,
+    wR,
+    wt,
+    lb,
+    Q,
+    order,
+    parent,
+    jtype,
+    qidx,
+    origin_R,
+    origin_t,
+    axis,
+    m_link,
+    m_kind,
+    m_params,
+    m_R,
+    m_t,
+    m_rad,
+    o_kind,
+    o_params,
+    o_R,
+    o_t,
+    o_rad,
+    o_n,
+    o_off,
+    static_val,
+    static_id,
+    cull,
+    out_val,
+    out_id,
+):
+    """Evaluate configurations ``lo..hi-1`` into ``out_val``/``out_id`` (scratch arrays given)."""
+    P = m_link.shape[0]
+    O = o_kind.shape[0]
+    for i in range(lo, hi):
+        _fk_into(Q[i], order, parent, jtype, qidx, origin_R, origin_t, axis, lR, lt)
+        for p in range(P):
+            k = m_link[p]
+            for a in range(3):
+                s = lt[k, a]
+                for c in range(3):
+                    s += lR[k, a, c] * m_t[p, c]
+                wt[p, a] = s
+                for b in range(3):
+                    s = 0.0
+                    for c in range(3):
+                        s += lR[k, a, c] * m_R[p, c, b]
+                    wR[p, a, b] = s
+        best = static_val
+        best_id = static_id
+        if cull:
+            first = -1
+            first_lb = math.inf
+            for p in range(P):
+                for o in range(O):
+                    v = _cull_bound(
+                        m_kind[p],
+                        m_params[p],
+                        wR[p],
+                        wt[p],
+                        m_rad[p],
+                        o_kind[o],
+                        o_params[o],
+                        o_R[o],
+                        o_t[o],
+                        o_rad[o],
+                        o_n[o],
+                        o_off[o],
+                    )
+                    lb[p * O + o] = v
+                    if v < first_lb:
+                        first_lb = v
+                        first = p * O + o
+            if first >= 0 and first_lb < best:
+                p = first // O
+                o = first - p * O
+                v = pair_separation(
+                    m_kind[p], m_params[p], wR[p], wt[p], o_kind[o], o_params[o], o_R[o], o_t[o]
+                )
+                if v < best:
+                    best = v
+                    best_id = o
+            for p in range(P):
+                for o in range(O):
+                    j = p * O + o
+                    if j == first or lb[j] >= best:
+                        continue
+                    v = pair_separation(
+                        m_kind[p],
+                        m_params[p],
+                        wR[p],
+                        wt[p],
+                        o_kind[o],
+                        o_params[o],
+                        o_R[o],
+                        o_t[o],
+                    )
+                    if v < best:
+                        best = v
+                        best_id = o
+        else:
+            for p in range(P):
+                for o in range(O):
+                    v = pair_separation(
+                        m_kind[p],
+                        m_params[p],
+                        wR[p],
+                        wt[p],
+                        o_kind[o],
+                        o_params[o],
+                        o_R[o],
+                        o_t[o],
+                    )
+                    if v < best:
+                        best = v
+                        best_id = o
+        out_val[i] = best
+        out_id[i] = best_id
+
+
 @njit(cache=True, parallel=True)
 def sdf_kernel(
     Q,
@@ -102,90 +227,118 @@ def sdf_kernel(
         wt = np.empty((P, 3))
         lb = np.empty(P * O)
         stop = min(N, (blk + 1) * block)
-        for i in range(blk * block, stop):
-            _fk_into(Q[i], order, parent, jtype, qidx, origin_R, origin_t, axis, lR, lt)
-            for p in range(P):
-                k = m_link[p]
-                for a in range(3):
-                    s = lt[k, a]
-                    for c in range(3):
-                        s += lR[k, a, c] * m_t[p, c]
-                    wt[p, a] = s
-                    for b in range(3):
-                        s = 0.0
-                        for c in range(3):
-                            s += lR[k, a, c] * m_R[p, c, b]
-                        wR[p, a, b] = s
-            best = static_val
-            best_id = static_id
-            if cull:
-                first = -1
-                first_lb = math.inf
-                for p in range(P):
-                    for o in range(O):
-                        v = _cull_bound(
-                            m_kind[p],
-                            m_params[p],
-                            wR[p],
-                            wt[p],
-                            m_rad[p],
-                            o_kind[o],
-                            o_params[o],
-                            o_R[o],
-                            o_t[o],
-                            o_rad[o],
-                            o_n[o],
-                            o_off[o],
-                        )
-                        lb[p * O + o] = v
-                        if v < first_lb:
-                            first_lb = v
-                            first = p * O + o
-                if first >= 0 and first_lb < best:
-                    p = first // O
-                    o = first - p * O
-                    v = pair_separation(
-                        m_kind[p], m_params[p], wR[p], wt[p], o_kind[o], o_params[o], o_R[o], o_t[o]
-                    )
-                    if v < best:
-                        best = v
-                        best_id = o
-                for p in range(P):
-                    for o in range(O):
-                        j = p * O + o
-                        if j == first or lb[j] >= best:
-                            continue
-                        v = pair_separation(
-                            m_kind[p],
-                            m_params[p],
-                            wR[p],
-                            wt[p],
-                            o_kind[o],
-                            o_params[o],
-                            o_R[o],
-                            o_t[o],
-                        )
-                        if v < best:
-                            best = v
-                            best_id = o
-            else:
-                for p in range(P):
-                    for o in range(O):
-                        v = pair_separation(
-                            m_kind[p],
-                            m_params[p],
-                            wR[p],
-                            wt[p],
-                            o_kind[o],
-                            o_params[o],
-                            o_R[o],
-                            o_t[o],
-                        )
-                        if v < best:
-                            best = v
-                            best_id = o
-            out_val[i] = best
-            out_id[i] = best_id
+        _sdf_block(
+            blk * block,
+            stop,
+            lR,
+            lt,
+            wR,
+            wt,
+            lb,
+            Q,
+            order,
+            parent,
+            jtype,
+            qidx,
+            origin_R,
+            origin_t,
+            axis,
+            m_link,
+            m_kind,
+            m_params,
+            m_R,
+            m_t,
+            m_rad,
+            o_kind,
+            o_params,
+            o_R,
+            o_t,
+            o_rad,
+            o_n,
+            o_off,
+            static_val,
+            static_id,
+            cull,
+            out_val,
+            out_id,
+        )
+
+
+@njit(cache=True)
+def sdf_kernel_serial(
+    Q,
+    order,
+    parent,
+    jtype,
+    qidx,
+    origin_R,
+    origin_t,
+    axis,
+    m_link,
+    m_kind,
+    m_params,
+    m_R,
+    m_t,
+    m_rad,
+    o_kind,
+    o_params,
+    o_R,
+    o_t,
+    o_rad,
+    o_n,
+    o_off,
+    static_val,
+    static_id,
+    block,
+    cull,
+    out_val,
+    out_id,
+):
+    """Single-threaded :func:`sdf_kernel` for small batches (no thread-pool wake-up)."""
+    N = Q.shape[0]
+    L = order.shape[0]
+    P = m_link.shape[0]
+    O = o_kind.shape[0]
+    lR = np.empty((L, 3, 3))
+    lt = np.empty((L, 3))
+    wR = np.empty((P, 3, 3))
+    wt = np.empty((P, 3))
+    lb = np.empty(P * O)
+    _sdf_block(
+        0,
+        N,
+        lR,
+        lt,
+        wR,
+        wt,
+        lb,
+        Q,
+        order,
+        parent,
+        jtype,
+        qidx,
+        origin_R,
+        origin_t,
+        axis,
+        m_link,
+        m_kind,
+        m_params,
+        m_R,
+        m_t,
+        m_rad,
+        o_kind,
+        o_params,
+        o_R,
+        o_t,
+        o_rad,
+        o_n,
+        o_off,
+        static_val,
+        static_id,
+        cull,
+        out_val,
+        out_id,
+    )
 
 
 @njit(cache=True)

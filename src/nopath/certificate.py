@@ -13,10 +13,15 @@ Verdicts:
   the traced boundary does not separate start from goal. This is not a proof that a path exists.
 * ``"unknown"`` — a budget ran out (``incomplete`` says which) or the query is unreliable at this
   resolution (e.g. the start lies within one lattice cell of an obstacle).
+* ``"feasible"`` — a witness planner (OMPL, the ``plan`` extra) found a path that passed a dense
+  re-check with ``fn`` itself (step bounded by clearance / sigma_max): a proof that a path exists.
+  It wins over a resolution-dependent separation; the notes then say the separation was an
+  artefact of the resolution (a passage narrower than the lattice).
 """
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -35,7 +40,7 @@ from nopath.seeds import (
 )
 from nopath.trace import TraceConfig, TraceProgress, TraceResult, trace_components
 
-VERDICTS = ("infeasible", "not_separated", "unknown")
+VERDICTS = ("infeasible", "feasible", "not_separated", "unknown")
 PARITY_MODES = ("pl", "sampled")
 
 
@@ -60,6 +65,12 @@ class CertifyConfig:
     """Keep every traced crossing edge and point in ``Certificate.trace`` (for plots/export)."""
     progress: Callable[[TraceProgress], None] | None = None
     """Called once per traced layer with the edges so far and the frontier size."""
+    witness_time: float = 3.0
+    """Seconds of witness-path search (OMPL); 0 disables it. A fifth of it (at most 0.5 s) runs
+    before tracing (feasible problems are often solved in milliseconds), the rest only after an
+    ``infeasible`` trace. Needs ``sigma_max`` (given by ``nopath.certify``) and OMPL."""
+    witness_planner: str = "rrtconnect"
+    """Planner of the witness search (see ``nopath.plan.PLANNERS``)."""
     domain_margin: bool = True
     """Trace in the box grown by one simplex diameter so that every simplex meeting the box is
     complete (parity crossings next to a joint limit are then always attributed). Separation in
@@ -74,6 +85,10 @@ class CertifyConfig:
             raise InputError(f"max_edges must be >= 1, got {self.max_edges}")
         if not self.max_seconds > 0:
             raise InputError(f"max_seconds must be > 0, got {self.max_seconds}")
+        if not (math.isfinite(self.witness_time) and self.witness_time >= 0):
+            raise InputError(
+                f"witness_time must be a number of seconds >= 0, got {self.witness_time}"
+            )
 
 
 @dataclass(frozen=True)
@@ -109,7 +124,7 @@ class Certificate:
     """The answer of :func:`certify_function` / :func:`nopath.certify`."""
 
     verdict: str
-    """``"infeasible"``, ``"not_separated"`` or ``"unknown"`` (see the module docstring)."""
+    """``"infeasible"``, ``"feasible"``, ``"not_separated"`` or ``"unknown"`` (module docstring)."""
     culprits: list[str]
     """Obstacle names on the separating component(s); empty unless infeasible."""
     components: list[Component]
@@ -125,7 +140,8 @@ class Certificate:
     edges: int
     """Crossing edges traced."""
     fn_evals: int
-    """Configurations evaluated in total (seeds and tracing)."""
+    """Configurations evaluated by seeding and tracing (the witness search is not counted: it is
+    time-bounded, so its count depends on the machine)."""
     incomplete: str | None
     """None, or why the answer is ``"unknown"``."""
     seed: int
@@ -152,6 +168,12 @@ class Certificate:
     """The raw tracing result (streamed edges when ``CertifyConfig.stream``); not serialised."""
     lattice: Lattice | None = field(default=None, repr=False, compare=False)
     """The lattice used (offset included); not serialised."""
+    path: np.ndarray | None = field(default=None, repr=False, compare=False)
+    """(K, d) witness path when the verdict is ``"feasible"``, else None."""
+    witness: dict | None = None
+    """The witness search: planner, found, time, min clearance, ... (None if none ran)."""
+    traced_verdict: str | None = None
+    """What the trace alone said (differs from ``verdict`` when a witness path overrides it)."""
 
     def to_dict(self) -> dict:
         """JSON-serialisable form (everything but ``trace`` and ``lattice``)."""
@@ -176,6 +198,9 @@ class Certificate:
             "dim": int(self.dim),
             "start": [float(x) for x in self.start],
             "goal": [float(x) for x in self.goal],
+            "path": None if self.path is None else np.asarray(self.path).tolist(),
+            "witness": None if self.witness is None else dict(self.witness),
+            "traced_verdict": self.traced_verdict,
         }
 
 
@@ -251,6 +276,7 @@ def certify_function(
     config: CertifyConfig | None = None,
     *,
     lambda_max: float | None = None,
+    sigma_max: float | None = None,
 ) -> Certificate:
     """Certify whether ``goal`` is separated from ``start`` by the zero set of ``fn``.
 
@@ -265,6 +291,8 @@ def certify_function(
         obstacle_names: name per obstacle id; default ``"obstacle <id>"``.
         config: further options (:class:`CertifyConfig`).
         lambda_max: heuristic largest safe resolution, reported (and warned about) when given.
+        sigma_max: Lipschitz bound of ``fn`` (robots: max speed of any point per unit joint
+            motion); enables the witness-path search, whose dense re-check it makes rigorous.
 
     Returns:
         A :class:`Certificate`. Raises :class:`nopath.InputError` for invalid input, including a
@@ -303,6 +331,10 @@ def certify_function(
         )
     fn_evals = 2
 
+    witness = _Witness(fn, lower, upper, start, goal, sigma_max, config, seed, notes)
+    # A short witness slice first: feasible problems are often solved in milliseconds.
+    witness.run(min(0.5, 0.2 * config.witness_time))
+
     # --- seeds (Alg. 1) ---------------------------------------------------------------
     t_seed = time.perf_counter()
     length = float(np.linalg.norm(goal - start))
@@ -311,6 +343,17 @@ def certify_function(
     fn_evals += seg.fn_evals
 
     def _done(verdict, comps, trace, edges, incomplete, parity_crossings, n_seeds, t_seed_end):
+        traced = verdict
+        t_trace_end = time.perf_counter()
+        if verdict == "infeasible":
+            witness.run(config.witness_time - witness.used)
+        if witness.result is not None and witness.result.found:
+            if traced == "infeasible":
+                notes.append(
+                    f"separated at resolution {resolution:g}, but a path exists: a passage is "
+                    "narrower than the resolution"
+                )
+            verdict = "feasible"
         t_end = time.perf_counter()
         return Certificate(
             verdict=verdict,
@@ -318,7 +361,8 @@ def certify_function(
             components=comps,
             timings={
                 "seed": t_seed_end - t_seed,
-                "trace": (t_end - t_seed_end) if trace is not None else 0.0,
+                "trace": (t_trace_end - t_seed_end) if trace is not None else 0.0,
+                "witness": witness.seconds,
                 "total": t_end - t_total,
             },
             resolution=resolution,
@@ -339,9 +383,15 @@ def certify_function(
             goal=goal.tolist(),
             trace=trace,
             lattice=lattice,
+            path=witness.result.path if verdict == "feasible" else None,
+            witness=witness.summary(),
+            traced_verdict=None if trace is None and traced == "feasible" else traced,
         )
 
     culprits: list[str] = []
+    if witness.result is not None and witness.result.found:
+        notes.append("the witness planner found a path before tracing")
+        return _done("feasible", [], None, 0, None, 0, 0, time.perf_counter())
     if len(seg.t) == 0:
         notes.append(
             f"the straight segment start→goal has no sign change of fn at {samples} samples: "
@@ -441,3 +491,63 @@ def certify_function(
     else:
         verdict = "not_separated"
     return _done(verdict, comps, trace, int(trace.edges), incomplete, n_par, len(seeds), t_seed_end)
+
+
+class _Witness:
+    """Witness-path search in time slices (OMPL via :mod:`nopath.plan`), if available."""
+
+    def __init__(self, fn, lower, upper, start, goal, sigma_max, config, seed, notes):
+        self.args = (fn, lower, upper, start, goal)
+        self.sigma_max = sigma_max
+        self.config = config
+        self.seed = seed
+        self.notes = notes
+        self.used = 0.0
+        self.seconds = 0.0
+        self.result = None
+        self.evaluations = 0
+        self.disabled = None
+        if config.witness_time <= 0:
+            self.disabled = "disabled (witness_time = 0)"
+        elif sigma_max is None:
+            self.disabled = "not run: fn has no sigma_max (Lipschitz bound) for the dense re-check"
+        elif importlib.util.find_spec("ompl") is None:
+            self.disabled = "not run: OMPL is not installed (pip install 'nopath[plan]')"
+            notes.append(
+                "no witness search ran: OMPL is not installed (pip install 'nopath[plan]')"
+            )
+
+    def run(self, seconds: float) -> None:
+        if self.disabled or seconds <= 1e-3 or (self.result is not None and self.result.found):
+            return
+        from nopath.plan import plan_function
+
+        t0 = time.perf_counter()
+        res = plan_function(
+            *self.args,
+            float(self.sigma_max),
+            planner=self.config.witness_planner,
+            time=float(seconds),
+            seed=self.seed,
+        )
+        self.used += float(seconds)
+        self.seconds += time.perf_counter() - t0
+        self.evaluations += int(res.evaluations)
+        self.result = res
+
+    def summary(self) -> dict | None:
+        if self.disabled:
+            return {"ran": False, "reason": self.disabled}
+        if self.result is None:
+            return {"ran": False, "reason": "not needed"}
+        r = self.result
+        return {
+            "ran": True,
+            "planner": r.planner,
+            "found": bool(r.found),
+            "budget": float(self.used),
+            "min_clearance": None if r.min_clearance is None else float(r.min_clearance),
+            "waypoints": None if r.path is None else len(r.path),
+            "checked": int(r.checked),
+            "reason": r.reason,
+        }

@@ -52,8 +52,33 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--json", action="store_true", help="print the certificate as JSON")
     p.add_argument("--plot", metavar="FILE", help="write the C-space picture (2-DOF) to FILE (PNG)")
+    p.add_argument(
+        "--witness-time",
+        type=float,
+        default=3.0,
+        help="seconds of witness-path search with OMPL (0 disables; default 3)",
+    )
+    p.add_argument(
+        "--planner", default="rrtconnect", help="witness planner: prm, rrt or rrtconnect"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
     p.set_defaults(handler=_cmd_certify)
+
+    p = sub.add_parser(
+        "plan",
+        help="search for a witness path with OMPL (needs nopath[plan])",
+        description=(
+            "Search for a collision-free path with OMPL and re-check it densely with nopath's "
+            "own signed distance; a reported path is a proof of feasibility. Failing to find "
+            "one proves nothing."
+        ),
+    )
+    p.add_argument("scenario", metavar="SCENARIO")
+    p.add_argument("--planner", default="rrtconnect", help="prm, rrt or rrtconnect (default)")
+    p.add_argument("--time", type=float, default=10.0, help="planning budget in seconds")
+    p.add_argument("--seed", type=int, default=0, help="random seed; default 0")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.set_defaults(handler=_cmd_plan)
 
     p = sub.add_parser("scenarios", help="list the built-in scenarios")
     p.set_defaults(handler=_cmd_scenarios)
@@ -104,11 +129,21 @@ def _cmd_certify(args) -> int:
 
         require_matplotlib()
     progress = None if (args.json or args.quiet) else _Progress()
+    from nopath.plan import PLANNERS, planner_names
+
+    if args.planner not in PLANNERS:
+        raise InputError(
+            f"unknown planner {args.planner!r}; valid planners: {', '.join(planner_names())}"
+        )
+    if not args.witness_time >= 0:
+        raise InputError(f"--witness-time must be >= 0, got {args.witness_time}")
     config = CertifyConfig(
         max_edges=args.max_edges,
         max_seconds=args.max_seconds,
         stream=bool(args.plot),
         progress=progress,
+        witness_time=args.witness_time,
+        witness_planner=args.planner,
     )
     cert = certify(sc, resolution=args.resolution, rays=args.rays, seed=args.seed, config=config)
     if progress is not None:
@@ -123,6 +158,26 @@ def _cmd_certify(args) -> int:
         print(format_certificate(cert, title=sc.name))
         if args.plot:
             print(f"\nC-space picture written to {args.plot}")
+    return 0
+
+
+def _cmd_plan(args) -> int:
+    from nopath.plan import plan
+
+    res = plan(args.scenario, planner=args.planner, time=args.time, seed=args.seed)
+    if args.json:
+        print(json.dumps(res.to_dict(), indent=2))
+    elif res.found:
+        print(
+            f"FEASIBLE: {res.planner} found a path of {len(res.path)} waypoints in "
+            f"{res.time:.2f} s\nThe dense re-check with nopath's signed distance passed "
+            f"({res.checked:,} configurations, minimum clearance {res.min_clearance:.4g} m)."
+        )
+    else:
+        print(
+            f"NO PATH FOUND by {res.planner} within {args.time:g} s ({res.reason}).\n"
+            "This is not a proof of infeasibility: run 'nopath certify' for a certificate."
+        )
     return 0
 
 

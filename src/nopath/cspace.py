@@ -17,7 +17,7 @@ from functools import cached_property
 
 import numpy as np
 
-from nopath._cspace_kernels import sdf_kernel, static_min
+from nopath._cspace_kernels import sdf_kernel, sdf_kernel_serial, static_min
 from nopath.errors import InputError
 from nopath.robot import Robot
 from nopath.scene import Scene
@@ -25,6 +25,10 @@ from nopath.scene import Scene
 #: Configurations per parallel work item: big enough to amortise the per-block scratch arrays
 #: and scheduling, small enough to balance load over cores for batches of a few thousand.
 DEFAULT_BLOCK = 64
+
+#: Batches smaller than this run on the calling thread: waking the thread pool costs far more
+#: than a few hundred configurations (measured 8 ms per call on a loaded 2-core machine).
+SERIAL_MAX = 8192
 
 
 @dataclass(frozen=True)
@@ -107,7 +111,8 @@ class SignedDistance:
             return values, ids
         t = self._tables
         k = self.robot._tables
-        sdf_kernel(
+        kernel = sdf_kernel if N >= SERIAL_MAX else sdf_kernel_serial
+        kernel(
             Q_arr,
             k.order,
             k.parent,

@@ -37,6 +37,17 @@ def format_certificate(cert: Certificate, title: str | None = None) -> str:
     lines.append(f"{title}: {head}" if title else head)
     if cert.verdict == "infeasible":
         lines.append(f"Culprits: {', '.join(cert.culprits)}")
+    w = cert.witness or {}
+    if cert.verdict == "feasible":
+        lines.append(
+            f"Witness: {w.get('planner')} found a path of {w.get('waypoints')} waypoints, "
+            f"re-checked densely (minimum clearance {w.get('min_clearance', 0.0):.4g} m)"
+        )
+        if cert.traced_verdict == "infeasible":
+            lines.append(
+                f"The trace alone said infeasible: separated at resolution {cert.resolution:g}, "
+                "but a path exists, so a passage is narrower than the resolution."
+            )
     if cert.incomplete:
         lines.append(f"Reason: {cert.incomplete.replace('_', ' ')}")
     lines.append("")
@@ -68,8 +79,17 @@ def format_certificate(cert: Certificate, title: str | None = None) -> str:
         f"configurations evaluated, {cert.seeds} seeds (rays per midpoint: {cert.rays})"
     )
     t = cert.timings
-    seed_s, trace_s, total_s = (_fmt_s(t.get(k, 0.0)) for k in ("seed", "trace", "total"))
-    lines.append(f"  timings         seed {seed_s}, trace {trace_s}, total {total_s}")
+    seed_s, trace_s, wit_s, total_s = (
+        _fmt_s(t.get(k, 0.0)) for k in ("seed", "trace", "witness", "total")
+    )
+    lines.append(
+        f"  timings         seed {seed_s}, trace {trace_s}, witness search {wit_s}, total {total_s}"
+    )
+    if w.get("ran"):
+        found = "path found" if w.get("found") else f"no path ({w.get('reason')})"
+        lines.append(f"  witness         {w.get('planner')}, {w.get('time', 0.0):.2f} s: {found}")
+    elif w:
+        lines.append(f"  witness         {w.get('reason')}")
     for note in cert.notes:
         lines.append(f"  note            {note}")
     lines.append("")

@@ -265,4 +265,5 @@ def certify(
         obstacle_names=list(sc.scene.names),
         config=config,
         lambda_max=sc.lambda_max(),
+        sigma_max=float(sc.robot.sigma_max()),
     )
