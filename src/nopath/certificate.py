@@ -66,11 +66,14 @@ class CertifyConfig:
     progress: Callable[[TraceProgress], None] | None = None
     """Called once per traced layer with the edges so far and the frontier size."""
     witness_time: float = 3.0
-    """Seconds of witness-path search (OMPL); 0 disables it. A fifth of it (at most 0.5 s) runs
-    before tracing (feasible problems are often solved in milliseconds), the rest only after an
-    ``infeasible`` trace. Needs ``sigma_max`` (given by ``nopath.certify``) and OMPL."""
+    """Seconds of witness-path search (OMPL); 0 disables it. A short slice (``witness_first``)
+    runs before tracing (feasible problems are often solved in milliseconds), the rest only after
+    an ``infeasible`` trace. Needs ``sigma_max`` (given by ``nopath.certify``) and OMPL."""
     witness_planner: str = "rrtconnect"
     """Planner of the witness search (see ``nopath.plan.PLANNERS``)."""
+    witness_first: float = 0.5
+    """Seconds of the witness slice run before tracing (capped at a fifth of witness_time);
+    0 traces first and searches only after an ``infeasible`` trace."""
     domain_margin: bool = True
     """Trace in the box grown by one simplex diameter so that every simplex meeting the box is
     complete (parity crossings next to a joint limit are then always attributed). Separation in
@@ -89,6 +92,8 @@ class CertifyConfig:
             raise InputError(
                 f"witness_time must be a number of seconds >= 0, got {self.witness_time}"
             )
+        if not (math.isfinite(self.witness_first) and self.witness_first >= 0):
+            raise InputError(f"witness_first must be seconds >= 0, got {self.witness_first}")
 
 
 @dataclass(frozen=True)
@@ -333,7 +338,7 @@ def certify_function(
 
     witness = _Witness(fn, lower, upper, start, goal, sigma_max, config, seed, notes)
     # A short witness slice first: feasible problems are often solved in milliseconds.
-    witness.run(min(0.5, 0.2 * config.witness_time))
+    witness.run(min(config.witness_first, 0.2 * config.witness_time))
 
     # --- seeds (Alg. 1) ---------------------------------------------------------------
     t_seed = time.perf_counter()
