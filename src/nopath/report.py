@@ -13,9 +13,11 @@ _HEADLINE = {
 
 _GUARANTEE = {
     "infeasible": (
-        "The separation is resolution-dependent: a passage narrower than the lattice (about "
-        "one circumradius in C-space) can be invisible to it. Removing the culprits (or any one "
-        "of them, for a pair like a gate) changes the topology the certificate relies on."
+        "What this guarantees: the traced boundary, made of the culprits' contact surfaces, "
+        "separates start from goal. It is resolution-dependent: a passage narrower than the "
+        "lattice (about one circumradius in C-space) can be invisible to it, and no witness "
+        "path was found. To restore feasibility, move or remove culprits (the set is "
+        "actionable, not guaranteed minimal)."
     ),
     "not_separated": (
         "This is not a proof that a path exists: it only says that no traced boundary "
