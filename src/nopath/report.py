@@ -15,9 +15,9 @@ _GUARANTEE = {
     "infeasible": (
         "What this guarantees: the traced boundary, made of the culprits' contact surfaces, "
         "separates start from goal. It is resolution-dependent: a passage narrower than the "
-        "lattice (about one circumradius in C-space) can be invisible to it, and no witness "
-        "path was found. To restore feasibility, move or remove culprits (the set is "
-        "actionable, not guaranteed minimal)."
+        "lattice (about one circumradius in C-space) can be invisible to it.{witness} To "
+        "restore feasibility, move or remove culprits (the set is actionable, not guaranteed "
+        "minimal)."
     ),
     "not_separated": (
         "This is not a proof that a path exists: it only says that no traced boundary "
@@ -95,5 +95,8 @@ def format_certificate(cert: Certificate, title: str | None = None) -> str:
     for note in cert.notes:
         lines.append(f"  note            {note}")
     lines.append("")
-    lines.append(_GUARANTEE.get(cert.verdict, ""))
+    wtext = ""
+    if w.get("ran") and not w.get("found"):
+        wtext = f" The witness planner found no path in {w.get('budget', 0.0):.1f} s."
+    lines.append(_GUARANTEE.get(cert.verdict, "").replace("{witness}", wtext))
     return "\n".join(lines)
