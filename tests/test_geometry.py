@@ -274,20 +274,13 @@ def arbitrate(ka, pa, kb, pb, Ra, ta, Rb, tb, idx):
         coal.distance(
             ga, coal.Transform3s(Ra[i], ta[i]), gb, coal.Transform3s(Rb[i], tb[i]), req, res
         )
-        x0 = 0.5 * (np.array(res.getNearestPoint1()) + np.array(res.getNearestPoint2()))
-        u0 = np.array(res.normal)
-        ov, sep = arbiter(
-            ka,
-            pa,
-            Ra[i],
-            ta[i],
-            kb,
-            pb,
-            Rb[i],
-            tb[i],
-            [x0, 0.5 * (ta[i] + tb[i])],
-            [u0, tb[i] - ta[i] + 1e-9],
-        )
+        p1 = np.array(res.getNearestPoint1())
+        p2 = np.array(res.getNearestPoint2())
+        x0 = 0.5 * (p1 + p2)
+        jitter = np.random.default_rng(i).normal(size=(8, 3)) * 1e-3
+        xs = [p1, p2, x0, 0.5 * (ta[i] + tb[i]), *(x0 + jitter)]
+        us = [np.array(res.normal), tb[i] - ta[i] + 1e-9, *jitter[:4] * 1e3]
+        ov, sep = arbiter(ka, pa, Ra[i], ta[i], kb, pb, Rb[i], tb[i], xs, us)
         out[m] = -1 if ov < 0 else (1 if sep > 0 else 0)
     return out
 
@@ -669,6 +662,13 @@ def _check_pair(ka, kb, n_random, n_near, seed):
         # (all exact pairs here have exact penetration depth except capsule-box with the
         # segment inside the box, which is a lower bound) -> sign only, checked above.
     elif key == (g.BOX, g.BOX):
+        ap = np.flatnonzero(apart)
+        for i in ap[ours[ap] - d[ap] > DIST_TOL]:  # coal can be low by ~1e-6: check as below
+            Ra_, ta_, Rb_, tb_ = (p[i] for p in poses)
+            _, sep = arbiter(
+                ka, pa, Ra_, ta_, kb, pb, Rb_, tb_, [0.5 * (ta_ + tb_)], [tb_ - ta_ + 1e-9]
+            )
+            d[i] = max(d[i], sep)
         over = ours[apart] - d[apart]
         assert over.size == 0 or over.max() <= DIST_TOL, (
             f"{name}: SAT value exceeds the true distance by {over.max():.3e}"
