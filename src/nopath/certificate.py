@@ -407,6 +407,28 @@ def certify_function(
     if config.parity == "pl":
         walk = pl_segment_walk(fn, lattice, start, goal)
         fn_evals += walk.fn_evals
+        if walk.start_inside or walk.goal_inside:
+            # The interpolated boundary passes on the wrong side of an endpoint (it lies within
+            # one cell of C_obs). Walk instead to a free lattice vertex of its simplex that a
+            # verified free segment joins to it: same free component, and the interpolant there
+            # equals fn > 0.
+            ends = [start, goal]
+            for i, flag in enumerate((walk.start_inside, walk.goal_inside)):
+                if flag:
+                    anchor, n = _free_anchor(fn, lattice, ends[i], sigma_max)
+                    fn_evals += n
+                    if anchor is not None:
+                        which = ("start", "goal")[i]
+                        notes.append(
+                            f"the {which} lies within one lattice cell of C_obs: parity is taken "
+                            f"at the free lattice vertex {np.round(anchor, 4).tolist()}, joined "
+                            f"to the {which} by a verified collision-free segment"
+                        )
+                        ends[i] = anchor
+            walk2 = pl_segment_walk(fn, lattice, ends[0], ends[1])
+            fn_evals += walk2.fn_evals
+            if not (walk2.start_inside or walk2.goal_inside):
+                walk = walk2
         parity_seeds = walk.seeds
         if walk.start_inside or walk.goal_inside:
             which = " and ".join(
@@ -556,3 +578,34 @@ class _Witness:
             "checked": int(r.checked),
             "reason": r.reason,
         }
+
+
+def _free_anchor(fn, lattice: Lattice, q: np.ndarray, sigma_max: float | None):
+    """A free vertex of the simplex containing ``q`` joined to ``q`` by a free segment, or None.
+
+    With ``sigma_max`` (a Lipschitz bound of fn) the segment is certified by the dense check of
+    :func:`nopath.plan.check_path`; without it, 256 samples along the segment must all be free
+    (a heuristic, said in the notes). Returns (vertex or None, evaluations).
+    """
+    base, order = lattice.locate(q[None, :])
+    verts = lattice.to_cartesian(lattice.simplex_vertices(base, order)[0])
+    vals, _ = evaluate(fn, verts)
+    evals = len(verts)
+    for j in np.argsort(-vals):
+        if vals[j] <= 0:
+            break
+        seg = np.stack([q, verts[j]])
+        if sigma_max is not None:
+            from nopath.plan import check_path
+
+            chk = check_path(fn, seg, float(sigma_max))
+            evals += int(chk.checked)
+            ok = chk.valid
+        else:
+            t = np.linspace(0.0, 1.0, 256)[:, None]
+            v, _ = evaluate(fn, q[None, :] + t * (verts[j] - q)[None, :])
+            evals += len(t)
+            ok = bool(np.all(v > 0))
+        if ok:
+            return verts[j], evals
+    return None, evals
