@@ -240,3 +240,29 @@ def test_input_errors(kwargs, message):
     with pytest.raises(nopath.InputError, match=message):
         certify_function(fn, args["lower"], args["upper"], args["start"], args["goal"], **opts)
     assert issubclass(nopath.InputError, ValueError)
+
+
+def test_endpoint_hugging_the_obstacle_still_certified():
+    # The start is 0.003 inside the shell's hollow, far closer than a lattice cell (circumradius
+    # 0.067): the concave distance there makes the interpolant negative at the start for some
+    # lattice offsets. The parity is then taken at a free vertex joined to the start.
+    fn = _union(shell([-0.3, 0.0], 0.5, H))
+    start = [-0.3 + 0.5 - H - 0.003, 0.0]
+    anchored = 0
+    for seed in range(8):
+        cert = certify_function(
+            fn,
+            [-1, -1],
+            [1, 1],
+            start,
+            [0.6, 0.0],
+            resolution=0.1,
+            rays=4,
+            seed=seed,
+            obstacle_names=["shell"],
+            config=CertifyConfig(witness_time=0),
+        )
+        assert cert.verdict == "infeasible", cert.to_dict()
+        assert cert.culprits == ["shell"]
+        anchored += any("within one lattice cell" in n for n in cert.notes)
+    assert anchored >= 1, "no seed exercised the near-endpoint rule"
