@@ -1,16 +1,43 @@
-"""Pictures (matplotlib extra, headless): the C-space of 2-DOF scenarios.
+"""Pictures (matplotlib extra, headless): the workspace and the C-space of a scenario.
 
-matplotlib is imported lazily, inside the functions; without it, a clear :class:`InputError`
-names the extra to install.
+* :func:`plot_workspace` — the robot at its start (solid) and at its goal (ghosted) among the
+  obstacles, culprits in red and the others grey (the paper's Fig. 4). 3D for arms, a top view
+  (x-y) for planar 2-DOF arms.
+* :func:`plot_cspace_2d` — the whole C-space of a 2-DOF scenario (SDF heat map, zero set,
+  traced crossing points).
+* :func:`plot_cspace_projection` — the traced crossing points of the separating component(s) of
+  a higher-DOF scenario projected on two joints, with the start→goal segment.
+* :func:`add_plot_arguments` / :func:`run_plot_command` — the ``nopath plot`` subcommand.
+
+matplotlib is imported lazily, inside the functions, with the Agg backend; without it, a clear
+:class:`InputError` names the extra to install.
 """
 
 from __future__ import annotations
 
+import argparse
+import itertools
+import textwrap
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from nopath.errors import InputError
+from nopath.geometry import BOX, CAPSULE, CYLINDER, HALFSPACE, SPHERE
+
+#: Face colours of the workspace picture (RGB in [0, 1]).
+CULPRIT_COLOR = (0.84, 0.15, 0.16)
+OBSTACLE_COLOR = (0.62, 0.62, 0.62)
+ROBOT_COLOR = (0.12, 0.38, 0.72)
+#: Opacity of the robot drawn at its goal configuration.
+GHOST_ALPHA = 0.3
+#: Most crossing points drawn in a C-space projection (more are subsampled).
+MAX_PROJECTION_POINTS = 200_000
+#: Kinds of ``nopath plot --kind``.
+PLOT_KINDS = ("workspace", "cspace", "both")
+
+_LIGHT = np.array([0.35, -0.45, 0.82]) / np.linalg.norm([0.35, -0.45, 0.82])
 
 
 def require_matplotlib():
@@ -25,6 +52,332 @@ def require_matplotlib():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+class WorkspacePlot(NamedTuple):
+    """What :func:`plot_workspace` drew."""
+
+    path: Path
+    """The written picture."""
+    obstacle_colors: dict[str, tuple[float, float, float]]
+    """Face colour (RGB) each obstacle was drawn with, by name (culprits :data:`CULPRIT_COLOR`)."""
+    view: str
+    """``"3d"`` or ``"top"`` (x-y top view of a planar arm)."""
+
+
+# ---------------------------------------------------------------------------------- meshes
+
+
+def _box_faces(h) -> list[np.ndarray]:
+    hx, hy, hz = h
+    c = np.array(
+        [[sx * hx, sy * hy, sz * hz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+    )
+    quads = ((0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3))
+    return [c[list(q)] for q in quads]
+
+
+def _lathe_faces(profile: np.ndarray, n_around: int = 18) -> list[np.ndarray]:
+    """Quads of the surface of revolution about local z of a (K, 2) profile of (radius, z)."""
+    phi = np.linspace(0.0, 2.0 * np.pi, n_around + 1)
+    cos, sin = np.cos(phi), np.sin(phi)
+    faces = []
+    for (r0, z0), (r1, z1) in itertools.pairwise(profile):
+        for k in range(n_around):
+            faces.append(
+                np.array(
+                    [
+                        [r0 * cos[k], r0 * sin[k], z0],
+                        [r0 * cos[k + 1], r0 * sin[k + 1], z0],
+                        [r1 * cos[k + 1], r1 * sin[k + 1], z1],
+                        [r1 * cos[k], r1 * sin[k], z1],
+                    ]
+                )
+            )
+    return faces
+
+
+def _solid_faces(kind: int, params, T: np.ndarray, n_around: int = 18) -> list[np.ndarray]:
+    """World-frame polygons (each (k, 3)) of a primitive solid with pose T (4, 4); coarse."""
+    p = np.asarray(params, dtype=np.float64)
+    if kind == BOX:
+        local = _box_faces(p[:3])
+    elif kind == SPHERE:
+        th = np.linspace(np.pi, 0.0, 9)
+        local = _lathe_faces(np.stack([p[0] * np.sin(th), p[0] * np.cos(th)], axis=1), n_around)
+    elif kind == CYLINDER:
+        r, h = p[0], p[1]
+        local = _lathe_faces(np.array([[0.0, -h], [r, -h], [r, h], [0.0, h]]), n_around)
+    elif kind == CAPSULE:
+        r, h = p[0], p[1]
+        th = np.linspace(np.pi, np.pi / 2, 5)
+        lower = np.stack([r * np.sin(th), -h + r * np.cos(th)], axis=1)
+        upper = np.stack([r * np.sin(th[::-1]), h - r * np.cos(th[::-1])], axis=1)
+        local = _lathe_faces(np.concatenate([lower, upper]), n_around)
+    else:
+        raise InputError(f"cannot draw primitive kind {kind}")
+    R, t = T[:3, :3], T[:3, 3]
+    return [f @ R.T + t for f in local]
+
+
+def _shade(faces: list[np.ndarray], rgb, alpha: float) -> np.ndarray:
+    """RGBA per face: Lambert-like shading by the face normal (two-sided), for a 3D look."""
+    out = np.empty((len(faces), 4))
+    base = np.asarray(rgb, dtype=np.float64)
+    for i, f in enumerate(faces):
+        n = np.cross(f[1] - f[0], f[2] - f[0])
+        if len(f) > 3:
+            n = n + np.cross(f[2] - f[0], f[3] - f[0])
+        norm = np.linalg.norm(n)
+        k = 0.55 + 0.45 * abs(float(n @ _LIGHT)) / norm if norm > 0 else 1.0
+        out[i, :3] = np.clip(base * k, 0.0, 1.0)
+        out[i, 3] = alpha
+    return out
+
+
+def _hull_2d(P: np.ndarray) -> np.ndarray:
+    """Convex hull (counter-clockwise, (k, 2)) of 2D points: Andrew's monotone chain."""
+    pts = sorted({(float(x), float(y)) for x, y in np.round(P, 12)})
+    if len(pts) <= 2:
+        return np.array(pts)
+
+    def half(seq):
+        h: list = []
+        for q in seq:
+            while len(h) >= 2 and (
+                (h[-1][0] - h[-2][0]) * (q[1] - h[-2][1])
+                - (h[-1][1] - h[-2][1]) * (q[0] - h[-2][0])
+                <= 0
+            ):
+                h.pop()
+            h.append(q)
+        return h
+
+    lower, upper = half(pts), half(pts[::-1])
+    return np.array(lower[:-1] + upper[:-1])
+
+
+# ---------------------------------------------------------------------------------- workspace
+
+
+def _culprit_names(cert_or_culprits) -> tuple[set[str], str]:
+    """(culprit names, title line) from a Certificate or an iterable of names."""
+    if hasattr(cert_or_culprits, "verdict"):
+        cert = cert_or_culprits
+        names = set(cert.culprits)
+        culprits = f" - culprits: {', '.join(cert.culprits)}" if cert.culprits else ""
+        return names, f"{cert.verdict.replace('_', ' ')}{culprits} (resolution {cert.resolution:g})"
+    if cert_or_culprits is None:
+        return set(), "obstacles grey"
+    if isinstance(cert_or_culprits, str):
+        cert_or_culprits = [cert_or_culprits]
+    names = [str(n) for n in cert_or_culprits]
+    return set(names), f"culprits: {', '.join(names)}" if names else "no culprits"
+
+
+def _is_planar(scenario) -> bool:
+    return scenario.dof == 2
+
+
+def _robot_solids(scenario, q, n_around: int = 18) -> list[list[np.ndarray]]:
+    """Faces of each drawable robot primitive at configuration q (degenerate ones skipped)."""
+    poses = scenario.robot.primitive_poses(np.asarray(q, dtype=np.float64)[None, :])[0]
+    return [
+        _solid_faces(p.kind, p.params, poses[i], n_around)
+        for i, p in enumerate(scenario.robot.primitives)
+        if p.bounding_radius > 0
+    ]
+
+
+def _skeleton(scenario, q) -> np.ndarray:
+    """Segments (J, 2, 3) from each joint's parent link origin to its child link origin."""
+    T = scenario.robot.fk(np.asarray(q, dtype=np.float64))
+    segs = [(T[j.parent][:3, 3], T[j.child][:3, 3]) for j in scenario.robot.joints]
+    return np.array(segs).reshape(-1, 2, 3)
+
+
+def plot_workspace(
+    scenario,
+    cert_or_culprits,
+    path: str | Path,
+    *,
+    elev: float = 18.0,
+    azim: float | None = None,
+    dpi: int = 100,
+    figsize: tuple[float, float] = (6.4, 5.6),
+) -> WorkspacePlot:
+    """Write the workspace picture of a scenario to ``path`` (the paper's Fig. 4).
+
+    The robot is drawn at its start (solid) and at its goal (ghosted, alpha
+    :data:`GHOST_ALPHA`) among the obstacles: culprits red, the others grey. Planar 2-DOF arms
+    are drawn as a top view (x-y shadows of the solids), others in 3D.
+
+    Args:
+        scenario: a :class:`~nopath.scenario.Scenario` (or a built-in name / file path).
+        cert_or_culprits: a :class:`~nopath.certificate.Certificate` (verdict and culprits in
+            the title), an iterable of culprit obstacle names, or ``None``.
+        path: output file (PNG; the extension picks the format).
+        elev, azim: 3D view angles in degrees; ``azim=None`` looks at the arm from 30 degrees
+            to the side of the direction in which it reaches at the goal.
+        dpi, figsize: picture size.
+
+    Raises:
+        InputError: matplotlib missing, or an unknown culprit name.
+    """
+    from nopath.scenario import load_scenario
+
+    plt = require_matplotlib()
+    sc = load_scenario(scenario)
+    culprits, subtitle = _culprit_names(cert_or_culprits)
+    names = list(sc.scene.names)
+    unknown = sorted(culprits - set(names))
+    if unknown:
+        raise InputError(
+            f"{sc.name}: unknown culprit obstacle(s) {', '.join(unknown)}; "
+            f"obstacles: {', '.join(names)}"
+        )
+    colors = {n: (CULPRIT_COLOR if n in culprits else OBSTACLE_COLOR) for n in names}
+    if _is_planar(sc):
+        fig = _workspace_top(plt, sc, colors, figsize, dpi)
+        view = "top"
+    else:
+        fig = _workspace_3d(plt, sc, colors, figsize, dpi, elev, azim)
+        view = "3d"
+    fig.suptitle(textwrap.fill(f"{sc.name}: {subtitle}", 90), fontsize=9)
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return WorkspacePlot(path, colors, view)
+
+
+def _legend_handles(colors: dict):
+    from matplotlib.patches import Patch
+
+    handles = [
+        Patch(facecolor=ROBOT_COLOR, edgecolor="k", lw=0.5, label="robot at start"),
+        Patch(
+            facecolor=ROBOT_COLOR, alpha=GHOST_ALPHA, edgecolor="k", lw=0.5, label="robot at goal"
+        ),
+    ]
+    red = sorted(n for n, c in colors.items() if c == CULPRIT_COLOR)
+    grey = sorted(n for n, c in colors.items() if c != CULPRIT_COLOR)
+    if red:
+        label = textwrap.fill("culprit: " + ", ".join(red), 48)
+        handles.append(Patch(facecolor=CULPRIT_COLOR, label=label))
+    if grey:
+        label = textwrap.fill("other: " + ", ".join(grey), 48)
+        handles.append(Patch(facecolor=OBSTACLE_COLOR, label=label))
+    return handles
+
+
+def _workspace_3d(plt, sc, colors, figsize, dpi, elev, azim):
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
+
+    faces: list[np.ndarray] = []
+    rgba: list[np.ndarray] = []
+    for q, alpha in ((sc.start, 1.0), (sc.goal, GHOST_ALPHA)):
+        for solid in _robot_solids(sc, q):
+            faces += solid
+            rgba.append(_shade(solid, ROBOT_COLOR, alpha))
+    halfspaces = []
+    for ob in sc.scene.obstacles:
+        if ob.kind == HALFSPACE:
+            halfspaces.append(ob)
+            continue
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = ob.R, ob.t
+        solid = _solid_faces(ob.kind, ob.params, T)
+        faces += solid
+        rgba.append(
+            _shade(solid, colors[ob.name], 0.9 if colors[ob.name] == CULPRIT_COLOR else 0.55)
+        )
+    skel = np.concatenate([_skeleton(sc, sc.start), _skeleton(sc, sc.goal)])
+    allv = np.concatenate([np.concatenate(faces), skel.reshape(-1, 3)])
+    lo, hi = allv.min(axis=0), allv.max(axis=0)
+    centre, half = (lo + hi) / 2, np.maximum((hi - lo) / 2, 0.05) * 1.08
+    for ob in halfspaces:  # a patch of the plane under the drawn region
+        n, u, v = ob.R[:, 2], ob.R[:, 0], ob.R[:, 1]
+        c = centre - n * float(n @ (centre - ob.t))
+        s = float(np.linalg.norm(half))
+        patch = np.array([c + s * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+        patch = np.clip(patch, centre - half, centre + half)
+        faces.append(patch)
+        rgba.append(_shade([patch], colors[ob.name], 0.35))
+
+    fig = plt.figure(figsize=figsize, dpi=dpi)
+    ax = fig.add_subplot(projection="3d")
+    coll = Poly3DCollection(faces, facecolors=np.concatenate(rgba), edgecolors=(0, 0, 0, 0.15))
+    coll.set_linewidth(0.3)
+    ax.add_collection3d(coll)
+    ax.add_collection3d(Line3DCollection(skel, colors="k", linewidths=0.8))
+    ax.set_xlim(centre[0] - half[0], centre[0] + half[0])
+    ax.set_ylim(centre[1] - half[1], centre[1] + half[1])
+    ax.set_zlim(centre[2] - half[2], centre[2] + half[2])
+    ax.set_box_aspect(tuple(2 * half), zoom=1.1)
+    ax.view_init(elev=elev, azim=_default_azim(sc) if azim is None else azim)
+    ax.set_xlabel("x [m]", fontsize=8)
+    ax.set_ylabel("y [m]", fontsize=8)
+    ax.set_zlabel("z [m]", fontsize=8)
+    ax.tick_params(labelsize=7)
+    ax.legend(handles=_legend_handles(colors), loc="upper left", fontsize=7, framealpha=0.85)
+    return fig
+
+
+def _default_azim(sc) -> float:
+    """Azimuth (degrees) 30 degrees off the horizontal direction the arm reaches at its goal."""
+    poses = sc.robot.primitive_poses(np.asarray(sc.goal, dtype=np.float64)[None, :])[0]
+    reach = poses[:, :2, 3].mean(axis=0) - sc.robot.base_pose[:2, 3]
+    if np.linalg.norm(reach) < 1e-6:
+        return -60.0
+    return float(np.degrees(np.arctan2(reach[1], reach[0]))) - 30.0
+
+
+def _workspace_top(plt, sc, colors, figsize, dpi):
+    from matplotlib.patches import Polygon
+
+    fig, ax = plt.subplots(figsize=figsize, dpi=dpi)
+    pts = []
+    for ob in sc.scene.obstacles:
+        if ob.kind == HALFSPACE:
+            continue  # planar arms: a floor under the plane has no top-view shadow
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = ob.R, ob.t
+        hull = _hull_2d(np.concatenate(_solid_faces(ob.kind, ob.params, T, 64))[:, :2])
+        red = colors[ob.name] == CULPRIT_COLOR
+        ax.add_patch(
+            Polygon(
+                hull, facecolor=colors[ob.name], edgecolor="k", lw=0.6, alpha=0.9 if red else 0.6
+            )
+        )
+        ax.annotate(ob.name, ob.t[:2], ha="center", va="center", fontsize=7)
+        pts.append(hull)
+    for q, alpha, z in ((sc.goal, GHOST_ALPHA, 2), (sc.start, 1.0, 3)):
+        for solid in _robot_solids(sc, q, 48):
+            hull = _hull_2d(np.concatenate(solid)[:, :2])
+            ax.add_patch(
+                Polygon(hull, facecolor=ROBOT_COLOR, edgecolor="k", lw=0.5, alpha=alpha, zorder=z)
+            )
+            pts.append(hull)
+        skel = _skeleton(sc, q)
+        joints = skel[:, 1, :2]
+        ax.plot(*joints.T, "o", color="w", mec="k", ms=3.5, alpha=max(alpha, 0.5), zorder=z + 0.5)
+    base = sc.robot.base_pose[:2, 3]
+    ax.plot(*base, "s", color="k", ms=6, zorder=5, label="base")
+    allp = np.concatenate(pts)
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    m = 0.06 * float(np.max(hi - lo))
+    ax.set_xlim(lo[0] - m, hi[0] + m)
+    ax.set_ylim(lo[1] - m, hi[1] + m)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(handles=_legend_handles(colors), loc="best", fontsize=7, framealpha=0.85)
+    return fig
+
+
+# ---------------------------------------------------------------------------------- C-space
 
 
 def plot_cspace_2d(scenario, cert, path: str | Path, grid: int = 300) -> Path:
@@ -86,3 +439,254 @@ def plot_cspace_2d(scenario, cert, path: str | Path, grid: int = 300) -> Path:
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def _check_joints(joints, dof: int) -> tuple[int, int] | None:
+    if joints is None:
+        return None
+    j = tuple(joints)
+    if len(j) != 2 or not all(isinstance(v, (int, np.integer)) for v in j):
+        raise InputError(f"joints must be two joint indices, got {joints!r}")
+    i, k = int(j[0]), int(j[1])
+    if not (0 <= i < dof and 0 <= k < dof):
+        raise InputError(f"joints {i} {k} out of range: the scenario has joints 0..{dof - 1}")
+    if i == k:
+        raise InputError(f"joints must be two different joints, got {i} {k}")
+    return i, k
+
+
+def default_projection_joints(
+    cert, dof: int, start=None, goal=None, lower=None, upper=None
+) -> tuple[int, int]:
+    """The two joints (ascending) along which the separating components' points spread most.
+
+    The extent is measured inside the joint-limit box (``lower``, ``upper``; the trace runs in
+    a slightly larger box), relative to each joint's range. Extents within 5 % of each other
+    count as equal and are then ordered by how far the joint moves from ``start`` to ``goal``
+    (a boundary that fills the box in every joint is best seen along the joints the segment
+    moves). Falls back to all traced points when no component separates, and to the joints
+    that move most (or 0, 1) when nothing was traced.
+    """
+    move = np.zeros(dof) if start is None or goal is None else np.abs(np.subtract(goal, start))
+    tr = cert.trace
+    if tr is None or tr.points is None or len(tr.points) == 0:
+        order = np.lexsort((np.arange(dof), -move))[:2]
+        return int(min(order)), int(max(order))
+    sep = _separating_mask(cert)
+    P = tr.points[sep] if np.any(sep) else tr.points
+    if lower is not None and upper is not None:
+        lo, hi = np.asarray(lower, dtype=np.float64), np.asarray(upper, dtype=np.float64)
+        P = np.clip(P, lo, hi)
+        span = np.where(hi > lo, hi - lo, 1.0)
+    else:
+        span = np.ones(dof)
+    extent = (P.max(axis=0) - P.min(axis=0)) / span
+    bucket = np.round(extent / (0.05 * max(float(extent.max()), 1e-12)))
+    order = np.lexsort((np.arange(dof), -move, -bucket))[:2]
+    return int(min(order)), int(max(order))
+
+
+def _separating_mask(cert) -> np.ndarray:
+    tr = cert.trace
+    sep_ids = [c.id for c in cert.components if c.separating]
+    return np.isin(tr.edge_component, sep_ids)
+
+
+def _slab_mask(P: np.ndarray, start, goal, others: list[int], half_width: float) -> np.ndarray:
+    """Points whose coordinates in ``others`` lie within ``half_width`` of the start→goal segment
+    (projected on those coordinates): the section of the boundary through the segment."""
+    if not others:
+        return np.ones(len(P), dtype=bool)
+    X = P[:, others]
+    a = np.asarray(start, dtype=np.float64)[others]
+    u = np.asarray(goal, dtype=np.float64)[others] - a
+    uu = float(u @ u)
+    t = np.clip((X - a) @ u / uu, 0.0, 1.0) if uu > 0 else np.zeros(len(P))
+    return np.linalg.norm(X - (a + t[:, None] * u), axis=1) <= half_width
+
+
+def plot_cspace_projection(
+    scenario,
+    cert,
+    path: str | Path,
+    joints: tuple[int, int] | None = None,
+    *,
+    seed: int = 0,
+    dpi: int = 100,
+) -> Path:
+    """Write the traced boundary of a scenario projected on two joints to ``path`` (PNG).
+
+    Crossing points of the separating component(s) are coloured by obstacle name: faint for
+    the whole projection, bold for the section through the start→goal segment (points whose
+    other joints lie within one resolution of the segment's). Points of non-separating
+    components are light grey; start, goal and the segment are projected too. More than
+    :data:`MAX_PROJECTION_POINTS` points are subsampled (``seed``).
+
+    Args:
+        scenario: the certified scenario.
+        cert: its certificate, computed with ``CertifyConfig(stream=True)``.
+        path: output file.
+        joints: the two joint indices (x, y); default :func:`default_projection_joints`.
+
+    Raises:
+        InputError: matplotlib missing, joints out of range or equal, or a certificate
+            without a streamed trace.
+    """
+    plt = require_matplotlib()
+    from matplotlib.lines import Line2D
+
+    d = scenario.dof
+    if d < 2:
+        raise InputError(f"a C-space projection needs at least 2 DOF; {scenario.name} has {d}")
+    tr = cert.trace
+    if tr is None or tr.points is None:
+        raise InputError(
+            "the C-space projection needs the traced points: "
+            "certify with CertifyConfig(stream=True)"
+        )
+    s, g = np.asarray(scenario.start), np.asarray(scenario.goal)
+    jx, jy = _check_joints(joints, d) or default_projection_joints(
+        cert, d, s, g, scenario.lower, scenario.upper
+    )
+    names = list(scenario.scene.names)
+    P, oid = tr.points, tr.point_obstacle
+    shown = np.arange(len(P))
+    if len(P) > MAX_PROJECTION_POINTS:
+        rng = np.random.default_rng(seed)
+        shown = np.sort(rng.choice(len(P), MAX_PROJECTION_POINTS, replace=False))
+    others = [k for k in range(d) if k not in (jx, jy)]
+
+    fig, ax = plt.subplots(figsize=(7.6, 5.4), dpi=dpi)
+    cmap = plt.get_cmap("tab10")
+    handles = []
+    n_section = 0
+    if len(shown):
+        Ps, os_ = P[shown], oid[shown]
+        ss = _separating_mask(cert)[shown]
+        near = _slab_mask(Ps, s, g, others, float(cert.resolution))
+        faint = float(np.clip(3000.0 / max(len(shown), 1), 0.1, 3.0))
+        if np.any(~ss):
+            ax.scatter(Ps[~ss, jx], Ps[~ss, jy], s=faint, color="0.85", lw=0, rasterized=True)
+            handles.append(Line2D([], [], ls="", marker="o", color="0.75", label="not separating"))
+        for o in np.unique(os_[ss]):
+            m = ss & (os_ == o)
+            col = cmap(int(o) % 10)
+            ax.scatter(Ps[m, jx], Ps[m, jy], s=faint, color=col, alpha=0.2, lw=0, rasterized=True)
+            mn = m & near
+            n_section += int(np.count_nonzero(mn))
+            ax.scatter(Ps[mn, jx], Ps[mn, jy], s=4, color=col, lw=0, rasterized=True)
+            label = names[o] if 0 <= o < len(names) else f"obstacle {o}"
+            handles.append(Line2D([], [], ls="", marker="o", color=col, label=label))
+    handles.append(
+        ax.plot([s[jx], g[jx]], [s[jy], g[jy]], "k--", lw=1.2, label="start-goal segment")[0]
+    )
+    handles.append(ax.plot(s[jx], s[jy], "o", color="limegreen", mec="k", ms=8, label="start")[0])
+    handles.append(ax.plot(g[jx], g[jy], "*", color="gold", mec="k", ms=13, label="goal")[0])
+    lo, hi = scenario.lower, scenario.upper
+    for lim, j in ((ax.set_xlim, jx), (ax.set_ylim, jy)):
+        pad = 0.03 * (hi[j] - lo[j]) if hi[j] > lo[j] else 0.1
+        lim(lo[j] - pad, hi[j] + pad)
+    jn = scenario.robot.joint_names
+    ax.set_xlabel(f"q{jx}: {jn[jx]}")
+    ax.set_ylabel(f"q{jy}: {jn[jy]}")
+    ax.grid(alpha=0.3)
+    verdict = cert.verdict.replace("_", " ")
+    culprits = f" - culprits: {', '.join(cert.culprits)}" if cert.culprits else ""
+    count = f"{len(shown):,} of {len(P):,}" if len(shown) < len(P) else f"{len(P):,}"
+    fixed = ", ".join(f"q{k}" for k in others)
+    section = f"; bold: section through the segment ({fixed} within {cert.resolution:g})"
+    ax.set_title(
+        textwrap.fill(f"{scenario.name}: {verdict}{culprits}", 90)
+        + "\n"
+        + textwrap.fill(
+            f"traced boundary ({count} points, resolution {cert.resolution:g}) "
+            f"projected on joints {jx}, {jy}" + (section if others and n_section else ""),
+            100,
+        ),
+        fontsize=7.5,
+    )
+    ax.legend(
+        handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, framealpha=0.85
+    )
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
+# ---------------------------------------------------------------------------------- CLI
+
+
+def add_plot_arguments(parser: argparse.ArgumentParser) -> None:
+    """Arguments of ``nopath plot SCENARIO``."""
+    parser.add_argument("scenario", help="built-in scenario name or scenario file")
+    parser.add_argument(
+        "--out",
+        metavar="FILE",
+        help="output file (default <scenario>-<kind>.png in the current folder); with --kind "
+        "both the kind is inserted before the extension (fig.png -> fig-workspace.png, "
+        "fig-cspace.png)",
+    )
+    parser.add_argument(
+        "--kind", choices=PLOT_KINDS, default="both", help="which picture(s) (default both)"
+    )
+    parser.add_argument(
+        "--joints",
+        nargs=2,
+        type=int,
+        metavar=("I", "J"),
+        help="joint indices of the C-space projection (default: the two along which the "
+        "separating boundary spreads most; 2-DOF scenarios show the whole C-space)",
+    )
+    parser.add_argument(
+        "--resolution",
+        type=float,
+        help="lattice resolution (default: the scenario's own)",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="lattice offset / subsampling seed")
+
+
+def _output_paths(args, scenario_name: str) -> dict[str, Path]:
+    kinds = ("workspace", "cspace") if args.kind == "both" else (args.kind,)
+    if args.out is None:
+        return {k: Path(f"{scenario_name}-{k}.png") for k in kinds}
+    out = Path(args.out)
+    if out.suffix == "":
+        out = out.with_suffix(".png")
+    if out.parent != Path() and not out.parent.is_dir():
+        raise InputError(f"--out: folder {out.parent} does not exist")
+    if len(kinds) == 1:
+        return {kinds[0]: out}
+    return {k: out.with_name(f"{out.stem}-{k}{out.suffix}") for k in kinds}
+
+
+def run_plot_command(args) -> int:
+    """``nopath plot``: certify once (streamed, no witness search) and write the picture(s)."""
+    from nopath.certificate import CertifyConfig
+    from nopath.scenario import certify, load_scenario
+
+    kind = getattr(args, "kind", "both")
+    if kind not in PLOT_KINDS:
+        raise InputError(f"--kind must be one of {', '.join(PLOT_KINDS)}, got {kind!r}")
+    resolution = getattr(args, "resolution", None)
+    if resolution is not None and not resolution > 0:
+        raise InputError(f"--resolution must be > 0, got {resolution}")
+    require_matplotlib()
+    sc = load_scenario(args.scenario)
+    joints = _check_joints(getattr(args, "joints", None), sc.dof)
+    paths = _output_paths(args, sc.name)
+    seed = int(getattr(args, "seed", 0) or 0)
+    cert = certify(
+        sc, resolution=resolution, seed=seed, config=CertifyConfig(stream=True, witness_time=0)
+    )
+    if "workspace" in paths:
+        plot_workspace(sc, cert, paths["workspace"])
+        print(f"workspace picture written to {paths['workspace']}")  # noqa: T201
+    if "cspace" in paths:
+        if sc.dof == 2:
+            plot_cspace_2d(sc, cert, paths["cspace"])
+        else:
+            plot_cspace_projection(sc, cert, paths["cspace"], joints=joints, seed=seed)
+        print(f"C-space picture written to {paths['cspace']}")  # noqa: T201
+    return 0
