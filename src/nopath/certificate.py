@@ -75,9 +75,9 @@ class CertifyConfig:
     """Seconds of the witness slice run before tracing (capped at a fifth of witness_time);
     0 traces first and searches only after an ``infeasible`` trace."""
     domain_margin: bool = True
-    """Trace in the box grown by one simplex diameter so that every simplex meeting the box is
-    complete (parity crossings next to a joint limit are then always attributed). Separation in
-    the larger box implies separation in the joint-limit box."""
+    """When a parity crossing lies in a simplex that crosses a joint limit (it then owns no
+    traced edge), trace again in the box grown by one simplex diameter and use that run if it
+    attributes every crossing (separation in the larger box implies separation in the box)."""
 
     def __post_init__(self) -> None:
         if int(self.line_samples) < 2:
@@ -404,9 +404,83 @@ def certify_function(
         )
         return _done("not_separated", [], None, 0, None, 0, 0, time.perf_counter())
 
+    mids = inside_midpoints(seg, start, goal)
+    rng = np.random.default_rng(seed)
+    rseeds, n = ray_seeds(fn, mids, rays, lower, upper, 0.5 * resolution, rng)
+    fn_evals += n
+    t_seed_end = time.perf_counter()
+
+    # --- parity query and tracing (Alg. 2-3), first in the joint-limit box itself ---------
+    att = _attempt(fn, lattice, lower, upper, start, goal, seg, rseeds, config, sigma_max)
+    fn_evals += att.fn_evals
+    if att.unattributed and config.domain_margin:
+        # Crossings next to a joint limit lie in simplices that stick out of the box. Trace
+        # again in the box grown by one simplex diameter (every simplex meeting the box is then
+        # whole). Separation in the larger box implies separation in the joint-limit box; the
+        # converse does not hold (the margin admits paths beyond the limits), so this run is
+        # used only if it attributes every crossing.
+        m = (d + 1) // 2
+        margin = resolution * math.sqrt(2.0 * m * (d + 1 - m) / (d + 1)) * 1.0001
+        att2 = _attempt(
+            fn, lattice, lower - margin, upper + margin, start, goal, seg, rseeds, config, sigma_max
+        )
+        fn_evals += att2.fn_evals
+        if not att2.unattributed:
+            att2.notes.append(
+                f"{att.unattributed} crossing(s) lay in simplices crossing a joint limit: traced "
+                f"in the box grown by {margin:.3g} (a separation there holds in the box)"
+            )
+            if att2.verdict(config) == "not_separated":
+                att2.notes.append(
+                    "the grown box admits paths beyond the joint limits: a separation inside the "
+                    "limits may have been missed"
+                )
+            att = att2
+    notes.extend(att.notes)
+    trace = att.trace
+    comps, culprit_weight = _components(trace, att.counts, obstacle_names)
+    culprits = sorted(culprit_weight, key=lambda k: (-culprit_weight[k], k))
+    incomplete = att.incomplete()
+    verdict = att.verdict(config)
+    return _done(
+        verdict, comps, trace, int(trace.edges), incomplete, att.n_parity, att.n_seeds, t_seed_end
+    )
+
+
+class _Attempt:
+    """Parity query plus tracing in one domain box (see :func:`_attempt`)."""
+
+    def __init__(self):
+        self.notes: list[str] = []
+        self.fn_evals = 0
+        self.unattributed = 0
+        self.endpoint_inside = False
+        self.trace: TraceResult | None = None
+        self.counts = np.zeros(0, dtype=np.int64)
+        self.n_parity = 0
+        self.n_seeds = 0
+
+    def incomplete(self) -> str | None:
+        if self.trace.incomplete is not None:
+            return self.trace.incomplete
+        if self.unattributed:
+            return "unattributed_crossings"
+        if self.endpoint_inside:
+            return "endpoint_within_one_cell"
+        return None
+
+    def verdict(self, config) -> str:
+        if self.incomplete() is not None:
+            return "unknown"
+        return "infeasible" if np.any(self.counts % 2 == 1) else "not_separated"
+
+
+def _attempt(fn, lattice, lower, upper, start, goal, seg, rseeds, config, sigma_max) -> _Attempt:
+    """Parity crossings, then tracing from them and the ray seeds, in the box [lower, upper]."""
+    att = _Attempt()
     if config.parity == "pl":
         walk = pl_segment_walk(fn, lattice, start, goal)
-        fn_evals += walk.fn_evals
+        att.fn_evals += walk.fn_evals
         if walk.start_inside or walk.goal_inside:
             # The interpolated boundary passes on the wrong side of an endpoint (it lies within
             # one cell of C_obs). Walk instead to a free lattice vertex of its simplex that a
@@ -415,51 +489,38 @@ def certify_function(
             ends = [start, goal]
             for i, flag in enumerate((walk.start_inside, walk.goal_inside)):
                 if flag:
-                    anchor, n = _free_anchor(fn, lattice, ends[i], sigma_max)
-                    fn_evals += n
+                    anchor, n = _free_anchor(fn, lattice, ends[i], sigma_max, lower, upper)
+                    att.fn_evals += n
                     if anchor is not None:
                         which = ("start", "goal")[i]
-                        notes.append(
+                        att.notes.append(
                             f"the {which} lies within one lattice cell of C_obs: parity is taken "
                             f"at the free lattice vertex {np.round(anchor, 4).tolist()}, joined "
                             f"to the {which} by a verified collision-free segment"
                         )
                         ends[i] = anchor
             walk2 = pl_segment_walk(fn, lattice, ends[0], ends[1])
-            fn_evals += walk2.fn_evals
+            att.fn_evals += walk2.fn_evals
             if not (walk2.start_inside or walk2.goal_inside):
                 walk = walk2
         parity_seeds = walk.seeds
         if walk.start_inside or walk.goal_inside:
+            att.endpoint_inside = True
             which = " and ".join(
                 n for n, flag in (("start", walk.start_inside), ("goal", walk.goal_inside)) if flag
             )
-            notes.append(
+            att.notes.append(
                 f"the {which} lies within one lattice cell of C_obs (the interpolated boundary "
                 "passes on the wrong side of it): refine the resolution"
             )
     else:
         parity_seeds = seg.points
-    mids = inside_midpoints(seg, start, goal)
-    rng = np.random.default_rng(seed)
-    rseeds, n = ray_seeds(fn, mids, rays, lower, upper, 0.5 * resolution, rng)
-    fn_evals += n
     seeds = np.concatenate([parity_seeds, rseeds]) if len(rseeds) else parity_seeds
-    t_seed_end = time.perf_counter()
-
-    # --- tracing (Alg. 2-3) -------------------------------------------------------------
-    if config.domain_margin:
-        # Longest edge of a simplex (m = floor((d+1)/2)) bounds the distance from any point of
-        # the box to the vertices of its simplex.
-        m = (d + 1) // 2
-        margin = resolution * math.sqrt(2.0 * m * (d + 1 - m) / (d + 1)) * 1.0001
-    else:
-        margin = 0.0
     trace = trace_components(
         fn,
         lattice,
-        lower - margin,
-        upper + margin,
+        lower,
+        upper,
         seeds,
         TraceConfig(
             max_edges=int(config.max_edges),
@@ -469,17 +530,28 @@ def certify_function(
             progress=config.progress,
         ),
     )
-    fn_evals += int(trace.fn_evals)
+    att.fn_evals += int(trace.fn_evals)
+    att.trace = trace
+    att.n_parity = len(parity_seeds)
+    att.n_seeds = len(seeds)
+    par_comp = np.asarray(trace.seed_component[: att.n_parity], dtype=np.int64)
+    att.counts = np.bincount(par_comp[par_comp >= 0], minlength=len(trace.components))
+    att.unattributed = int(np.sum(par_comp < 0))
+    if att.unattributed:
+        att.notes.append(
+            f"{att.unattributed} segment crossing(s) fell in simplices without a traced crossing "
+            "edge"
+        )
+    return att
 
-    n_par = len(parity_seeds)
-    par_comp = np.asarray(trace.seed_component[:n_par], dtype=np.int64)
-    counts = np.bincount(par_comp[par_comp >= 0], minlength=len(trace.components))
-    unattributed = int(np.sum(par_comp < 0))
+
+def _components(trace: TraceResult, counts: np.ndarray, obstacle_names):
+    """Certificate components (obstacles most frequent first) and the culprit weights."""
     comps: list[Component] = []
     culprit_weight: dict[str, int] = {}
     for tc in trace.components:
         order = np.lexsort((np.asarray(tc.obstacle_ids), -np.asarray(tc.obstacle_counts)))
-        names = []
+        names: list[str] = []
         for j in order:
             nm = _name_of(obstacle_names, int(tc.obstacle_ids[j]))
             if nm not in names:
@@ -500,24 +572,7 @@ def certify_function(
             for j in range(len(tc.obstacle_ids)):
                 nm = _name_of(obstacle_names, int(tc.obstacle_ids[j]))
                 culprit_weight[nm] = culprit_weight.get(nm, 0) + int(tc.obstacle_counts[j])
-    culprits = sorted(culprit_weight, key=lambda k: (-culprit_weight[k], k))
-
-    incomplete = trace.incomplete
-    if unattributed:
-        notes.append(
-            f"{unattributed} segment crossing(s) fell in simplices without a traced crossing edge"
-        )
-    if incomplete is None and unattributed:
-        incomplete = "unattributed_crossings"
-    if incomplete is None and config.parity == "pl" and (walk.start_inside or walk.goal_inside):
-        incomplete = "endpoint_within_one_cell"
-    if incomplete is not None:
-        verdict = "unknown"
-    elif any(c.separating for c in comps):
-        verdict = "infeasible"
-    else:
-        verdict = "not_separated"
-    return _done(verdict, comps, trace, int(trace.edges), incomplete, n_par, len(seeds), t_seed_end)
+    return comps, culprit_weight
 
 
 class _Witness:
@@ -580,7 +635,7 @@ class _Witness:
         }
 
 
-def _free_anchor(fn, lattice: Lattice, q: np.ndarray, sigma_max: float | None):
+def _free_anchor(fn, lattice: Lattice, q: np.ndarray, sigma_max: float | None, lower, upper):
     """A free vertex of the simplex containing ``q`` joined to ``q`` by a free segment, or None.
 
     With ``sigma_max`` (a Lipschitz bound of fn) the segment is certified by the dense check of
@@ -591,9 +646,12 @@ def _free_anchor(fn, lattice: Lattice, q: np.ndarray, sigma_max: float | None):
     verts = lattice.to_cartesian(lattice.simplex_vertices(base, order)[0])
     vals, _ = evaluate(fn, verts)
     evals = len(verts)
+    in_box = np.all((verts >= lower) & (verts <= upper), axis=1)
     for j in np.argsort(-vals):
         if vals[j] <= 0:
             break
+        if not in_box[j]:
+            continue
         seg = np.stack([q, verts[j]])
         if sigma_max is not None:
             from nopath.plan import check_path
