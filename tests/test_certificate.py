@@ -266,3 +266,14 @@ def test_endpoint_hugging_the_obstacle_still_certified():
         assert cert.culprits == ["shell"]
         anchored += any("within one lattice cell" in n for n in cert.notes)
     assert anchored >= 1, "no seed exercised the near-endpoint rule"
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_wall_ending_at_the_joint_limits_is_infeasible(d):
+    # The wall stops exactly at the box faces: inside the joint limits there is no way around,
+    # although a box grown by one lattice cell would offer one.
+    def wall(X):
+        return np.maximum(np.abs(X[:, 0]) - H, np.max(np.abs(X[:, 1:]), axis=1) - 1.0)
+
+    cert = _certify(_union(wall), d, point(d, -0.5), point(d, 0.5), ["wall"])
+    assert cert.verdict == "infeasible", cert.to_dict()
