@@ -80,6 +80,17 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(handler=_cmd_plan)
 
+    from nopath.plots import add_plot_arguments, run_plot_command
+
+    p = sub.add_parser(
+        "plot",
+        help="draw the workspace (culprits red) and C-space pictures (needs nopath[plot])",
+        description="Certify SCENARIO once and draw the robot at start and goal among the "
+        "obstacles (culprits in red) and the traced C-space boundary.",
+    )
+    add_plot_arguments(p)
+    p.set_defaults(handler=run_plot_command)
+
     p = sub.add_parser("scenarios", help="list the built-in scenarios")
     p.set_defaults(handler=_cmd_scenarios)
     return parser
@@ -186,7 +197,7 @@ def _cmd_scenarios(args) -> int:
 
     for name in builtin_names():
         sc = load_scenario(name)
-        print(f"{name:<16s} {sc.dof} DOF  {sc.description[:90]}")
+        print(f"{name:<18s} {sc.dof} DOF  {sc.description[:90]}")
     return 0
 
 
