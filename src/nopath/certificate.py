@@ -413,7 +413,7 @@ def certify_function(
     # --- parity query and tracing (Alg. 2-3), first in the joint-limit box itself ---------
     att = _attempt(fn, lattice, lower, upper, start, goal, seg, rseeds, config, sigma_max)
     fn_evals += att.fn_evals
-    if att.unattributed and config.domain_margin:
+    if (att.unattributed or att.endpoint_inside) and config.domain_margin:
         # Crossings next to a joint limit lie in simplices that stick out of the box. Trace
         # again in the box grown by one simplex diameter (every simplex meeting the box is then
         # whole). Separation in the larger box implies separation in the joint-limit box; the
@@ -425,10 +425,10 @@ def certify_function(
             fn, lattice, lower - margin, upper + margin, start, goal, seg, rseeds, config, sigma_max
         )
         fn_evals += att2.fn_evals
-        if not att2.unattributed:
+        if not (att2.unattributed or att2.endpoint_inside):
             att2.notes.append(
-                f"{att.unattributed} crossing(s) lay in simplices crossing a joint limit: traced "
-                f"in the box grown by {margin:.3g} (a separation there holds in the box)"
+                "crossings or endpoints lay in simplices crossing a joint limit: traced in the "
+                f"box grown by {margin:.3g} (a separation there holds in the box)"
             )
             if att2.verdict(config) == "not_separated":
                 att2.notes.append(
