@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from nopath._validate import as_vector
 from nopath.errors import InputError
 from nopath.lattice import Lattice
 from nopath.seeds import (
@@ -209,20 +210,6 @@ class Certificate:
         }
 
 
-def _as_vector(name: str, value, d: int | None) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} must be a sequence of numbers, got {value!r}") from exc
-    if arr.ndim != 1:
-        raise InputError(f"{name} must be a 1-D sequence of numbers, got shape {arr.shape}")
-    if d is not None and arr.shape[0] != d:
-        raise InputError(f"{name} must have {d} entries (one per joint), got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} must be finite, got {arr.tolist()}")
-    return arr
-
-
 def _name_of(obstacle_names: Sequence[str] | None, oid: int) -> str:
     if oid < 0:
         return "unknown obstacle"
@@ -232,19 +219,19 @@ def _name_of(obstacle_names: Sequence[str] | None, oid: int) -> str:
 
 
 def _validate(fn, lower, upper, start, goal, resolution, rays, seed):
-    lower = _as_vector("lower", lower, None)
+    lower = as_vector("lower", lower, None)
     d = lower.shape[0]
     if not 2 <= d <= 6:
         raise InputError(f"the configuration space must have 2 to 6 dimensions, got {d}")
-    upper = _as_vector("upper", upper, d)
+    upper = as_vector("upper", upper, d)
     bad = np.nonzero(~(lower < upper))[0]
     if len(bad):
         i = int(bad[0])
         raise InputError(
             f"lower must be < upper in every joint; joint {i}: lower={lower[i]} upper={upper[i]}"
         )
-    start = _as_vector("start", start, d)
-    goal = _as_vector("goal", goal, d)
+    start = as_vector("start", start, d)
+    goal = as_vector("goal", goal, d)
     for name, q in (("start", start), ("goal", goal)):
         out = np.nonzero((q < lower) | (q > upper))[0]
         if len(out):

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from nopath._validate import as_vector
 from nopath.errors import InputError
 from nopath.lattice import Lattice
 
@@ -94,17 +95,6 @@ class GridResult:
         }
 
 
-def _vector(name: str, value, d: int | None) -> np.ndarray:
-    if value is None:
-        raise InputError(f"{name} is required when the first argument is a function")
-    arr = np.array(value, dtype=np.float64).reshape(-1)
-    if d is not None and arr.shape != (d,):
-        raise InputError(f"{name} must have {d} entries, got {np.shape(value)}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} must be finite, got {value!r}")
-    return arr
-
-
 def _resolve(scenario_or_fn, lower, upper, start, goal):
     """(fn, lower, upper, start, goal) from a scenario (name, path, Scenario) or a function."""
     from nopath.scenario import Scenario, load_scenario
@@ -123,13 +113,13 @@ def _resolve(scenario_or_fn, lower, upper, start, goal):
             "grid_connectivity needs a scenario (name, path or Scenario) or a function fn(Q), "
             f"got {type(scenario_or_fn).__name__}"
         )
-    lower = _vector("lower", lower, None)
+    lower = as_vector("lower", lower, None)
     d = lower.shape[0]
-    upper = _vector("upper", upper, d)
+    upper = as_vector("upper", upper, d)
     if not np.all(lower < upper):
         raise InputError(f"box needs lower < upper per axis, got {lower}, {upper}")
-    start = _vector("start", start, d)
-    goal = _vector("goal", goal, d)
+    start = as_vector("start", start, d)
+    goal = as_vector("goal", goal, d)
     for name, q in (("start", start), ("goal", goal)):
         if np.any(q < lower) or np.any(q > upper):
             raise InputError(f"{name} {q.tolist()} lies outside the box [{lower}, {upper}]")

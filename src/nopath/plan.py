@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from nopath._validate import as_vector
 from nopath.errors import InputError
 
 #: Message of the InputError raised when OMPL is not installed.
@@ -397,15 +398,6 @@ def _import_ompl():
     return ob, og, ou
 
 
-def _vector(name: str, value, d: int | None) -> np.ndarray:
-    arr = np.array(value, dtype=np.float64).reshape(-1)
-    if d is not None and arr.shape != (d,):
-        raise InputError(f"{name} must have {d} entries, got {np.shape(value)}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} must be finite, got {value!r}")
-    return arr
-
-
 def _make_motion_validator(ob, si, counter: _Counter, d: int, sigma: float, cfg: PlanConfig):
     class _CertifiedMotionValidator(ob.MotionValidator):
         """OMPL motion validator running the certified walk on one motion."""
@@ -528,13 +520,13 @@ def plan_function(
         raise InputError(f"time must be a finite number of seconds > 0, got {time!r}")
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise InputError(f"seed must be an integer >= 0, got {seed!r}")
-    lower = _vector("lower", lower, None)
+    lower = as_vector("lower", lower, None)
     d = lower.shape[0]
-    upper = _vector("upper", upper, d)
+    upper = as_vector("upper", upper, d)
     if d < 1 or not np.all(lower < upper):
         raise InputError(f"box needs lower < upper per axis, got {lower}, {upper}")
-    start = _vector("start", start, d)
-    goal = _vector("goal", goal, d)
+    start = as_vector("start", start, d)
+    goal = as_vector("goal", goal, d)
     for name, q in (("start", start), ("goal", goal)):
         if np.any(q < lower) or np.any(q > upper):
             raise InputError(f"{name} {q.tolist()} lies outside the box [{lower}, {upper}]")

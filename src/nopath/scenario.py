@@ -21,13 +21,13 @@ through :data:`BUILTIN`; ``load_scenario`` accepts a built-in name or a path.
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from nopath._validate import read_mapping_file
 from nopath.certificate import Certificate, CertifyConfig, certify_function
 from nopath.cspace import SignedDistance
 from nopath.errors import InputError
@@ -108,22 +108,7 @@ def _err(source: str, where: str, msg: str) -> InputError:
 
 
 def _read_mapping(path: Path) -> dict:
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read scenario file ({exc.strerror or exc})") from None
-    if path.suffix.lower() == ".json":
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise InputError(f"{path}: JSON syntax error: {exc}") from None
-    else:
-        import yaml
-
-        try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            raise InputError(f"{path}: YAML syntax error: {' '.join(str(exc).split())}") from None
+    data = read_mapping_file(path, "scenario")
     if not isinstance(data, dict):
         raise InputError(f"{path}: top level must be a mapping")
     return data
@@ -145,8 +130,6 @@ def _numbers(source: str, where: str, v, n: int | None = None) -> np.ndarray:
 def scenario_from_file(path: str | Path, name: str | None = None) -> Scenario:
     """Read a scenario file (see the module docstring); raises InputError naming file and field."""
     path = Path(path)
-    if path.suffix.lower() not in (".yaml", ".yml", ".json"):
-        raise InputError(f"{path}: scenario file must end in .yaml, .yml or .json")
     src = str(path)
     data = _read_mapping(path)
     extra = sorted(set(data) - _TOP_FIELDS)

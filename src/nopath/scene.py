@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nopath._validate import read_mapping_file
 from nopath.errors import InputError
 from nopath.geometry import BOX, CAPSULE, CYLINDER, HALFSPACE, SPHERE
 from nopath.tolerances import QUATERNION_NORM_TOL
@@ -168,29 +169,7 @@ class Scene:
     @classmethod
     def from_file(cls, path: str | Path) -> Scene:
         """Read a scene from a ``.yaml``/``.yml`` or ``.json`` file (see the module docstring)."""
-        path = Path(path)
-        suffix = path.suffix.lower()
-        if suffix not in (".yaml", ".yml", ".json"):
-            raise InputError(f"{path}: scene file must end in .yaml, .yml or .json")
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise InputError(f"{path}: cannot read scene file ({exc.strerror or exc})") from None
-        except UnicodeDecodeError:
-            raise InputError(f"{path}: scene file is not UTF-8 text") from None
-        if suffix == ".json":
-            try:
-                data = json.loads(text)
-            except json.JSONDecodeError as exc:
-                raise InputError(f"{path}: JSON syntax error: {exc}") from None
-        else:
-            import yaml
-
-            try:
-                data = yaml.safe_load(text)
-            except yaml.YAMLError as exc:
-                msg = " ".join(str(exc).split())
-                raise InputError(f"{path}: YAML syntax error: {msg}") from None
+        data = read_mapping_file(path, "scene")
         return cls.from_dict(data, source=str(path))
 
     @classmethod

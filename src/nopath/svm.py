@@ -229,8 +229,9 @@ def svm_proof_function(
         seed: seed of the samples and of the lattice offset.
         config: further options (:class:`SVMConfig`).
     """
+    from nopath._validate import as_vector
     from nopath.lattice import Lattice
-    from nopath.plan import _check_sigma, _vector
+    from nopath.plan import _check_sigma
     from nopath.seeds import segment_crossings
     from nopath.trace import TraceConfig, trace_components
 
@@ -242,13 +243,13 @@ def svm_proof_function(
         raise InputError(f"time must be a finite number of seconds > 0, got {time!r}")
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise InputError(f"seed must be an integer >= 0, got {seed!r}")
-    lower = _vector("lower", lower, None)
+    lower = as_vector("lower", lower, None)
     d = lower.shape[0]
-    upper = _vector("upper", upper, d)
+    upper = as_vector("upper", upper, d)
     if not 2 <= d <= 6 or not np.all(lower < upper):
         raise InputError(f"box needs 2 <= d <= 6 and lower < upper, got {lower}, {upper}")
-    start = _vector("start", start, d)
-    goal = _vector("goal", goal, d)
+    start = as_vector("start", start, d)
+    goal = as_vector("goal", goal, d)
     sigma = _check_sigma(sigma_max)
     libs = _import_sklearn()
     SVC = libs[0]
