@@ -66,6 +66,10 @@ class CertifyConfig:
     """Keep every traced crossing edge and point in ``Certificate.trace`` (for plots/export)."""
     progress: Callable[[TraceProgress], None] | None = None
     """Called once per traced layer with the edges so far and the frontier size."""
+    early_stop: bool = True
+    """Stop tracing as soon as every component the segment crosses has even parity: components
+    only merge as tracing goes on, and a union of even components is even, so the answer
+    (``not_separated``) cannot change. The components are then reported partially traced."""
     witness_time: float = 3.0
     """Seconds of witness-path search (OMPL); 0 disables it. A short slice (``witness_first``)
     runs before tracing (feasible problems are often solved in milliseconds), the rest only after
@@ -503,6 +507,14 @@ def _attempt(fn, lattice, lower, upper, start, goal, seg, rseeds, config, sigma_
     else:
         parity_seeds = seg.points
     seeds = np.concatenate([parity_seeds, rseeds]) if len(rseeds) else parity_seeds
+    n_par = len(parity_seeds)
+
+    def settled(roots: np.ndarray) -> str | None:
+        r = roots[:n_par]
+        if n_par == 0 or np.any(r < 0) or np.any(np.bincount(r) % 2):
+            return None
+        return "parity_settled"
+
     trace = trace_components(
         fn,
         lattice,
@@ -515,9 +527,16 @@ def _attempt(fn, lattice, lower, upper, start, goal, seg, rseeds, config, sigma_
             refine=bool(config.refine),
             stream=bool(config.stream),
             progress=config.progress,
+            stop=settled if config.early_stop else None,
         ),
     )
     att.fn_evals += int(trace.fn_evals)
+    if trace.stopped == "parity_settled":
+        att.notes.append(
+            f"tracing stopped after {trace.layers} layers: every component the segment crosses "
+            "already had even parity, and merging components cannot make it odd (components "
+            "are reported partially traced)"
+        )
     att.trace = trace
     att.n_parity = len(parity_seeds)
     att.n_seeds = len(seeds)

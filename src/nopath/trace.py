@@ -79,6 +79,11 @@ class TraceConfig:
     """Most configurations per ``fn`` call."""
     progress: Callable[[TraceProgress], None] | None = None
     """Called once per layer with a :class:`TraceProgress`."""
+    stop: Callable[[np.ndarray], str | None] | None = None
+    """Called once per layer with the current component of every seed ((K,) int64: the
+    smallest seed index of its union-find set, -1 if the seed owns no crossing edge). A
+    returned string stops tracing early; it is reported as ``TraceResult.stopped`` (the
+    caller decided the rest cannot change its answer, so the result is not incomplete)."""
     full_visited: bool = False
     """Keep every traced edge in the visited set instead of the last two layers (a check of
     the reduced visited set; results are identical, memory grows with the manifold)."""
@@ -142,6 +147,8 @@ class TraceResult:
     """With ``stream``: (E,) int64 obstacle id at each crossing (-1 when fn gives none)."""
     edge_component: np.ndarray | None = None
     """With ``stream``: (E,) int64 final component index of each edge."""
+    stopped: str | None = None
+    """None, or the reason ``TraceConfig.stop`` gave for stopping early."""
 
 
 class _Evaluator:
@@ -485,6 +492,7 @@ def trace_components(
     edges = 0
     peak = 0
     incomplete: str | None = None
+    stopped: str | None = None
     keys, labels = tr.seed_layer(seeds)
     n_layers = 0
     while keys.shape[0]:
@@ -498,6 +506,10 @@ def trace_components(
             cfg.progress(TraceProgress(layer, edges, keys.shape[0], elapsed, tr.ev.evals))
         keys, labels = tr.expand(keys, labels, fa <= 0, layer)
         layer += 1
+        if keys.shape[0] and cfg.stop is not None:
+            stopped = cfg.stop(np.where(tr.seed_has_edge, _k.roots(tr.parent), -1))
+            if stopped is not None:
+                break
         # A budget makes the result incomplete only if there is more to trace.
         if keys.shape[0] and edges >= cfg.max_edges:
             incomplete = "max_edges"
@@ -559,6 +571,7 @@ def trace_components(
         layers=int(n_layers),
         peak_frontier=int(peak),
         incomplete=incomplete,
+        stopped=stopped,
         elapsed=time.perf_counter() - t0,
         **stream_fields,
     )
