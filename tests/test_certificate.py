@@ -277,3 +277,19 @@ def test_wall_ending_at_the_joint_limits_is_infeasible(d):
 
     cert = _certify(_union(wall), d, point(d, -0.5), point(d, 0.5), ["wall"])
     assert cert.verdict == "infeasible", cert.to_dict()
+
+
+@pytest.mark.parametrize("d", [2, 3, 4])
+def test_early_stop_gives_the_full_trace_answer(d):
+    c = point(d, -0.3)
+    hole_center = c.copy()
+    hole_center[1] += 0.5
+    fn = _union(minus(shell(c, 0.5, H), ball(hole_center, 0.35)), ball(point(d, 0.55), 0.15))
+    full = _certify(
+        fn, d, c, point(d, 0.85), ["shell", "ball"], config=CertifyConfig(early_stop=False)
+    )
+    fast = _certify(fn, d, c, point(d, 0.85), ["shell", "ball"])
+    assert full.verdict == fast.verdict == "not_separated"
+    assert full.trace.stopped is None
+    assert fast.trace.stopped == "parity_settled"
+    assert fast.edges < full.edges
