@@ -105,3 +105,17 @@ def test_plot_without_matplotlib_names_the_extra(tmp_path, capsys, monkeypatch):
 def test_scenarios_lists_builtins(capsys):
     assert main(["scenarios"]) == 0
     assert "planar-2dof" in capsys.readouterr().out
+
+
+def test_bench_command_end_to_end(tmp_path, capsys):
+    argv = ["bench", "planar-2dof", "--trials", "1", "--witness-time", "0.5", "--no-svm"]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
+    d = json.loads((tmp_path / "table1.json").read_text())
+    assert [s["name"] for s in d["scenarios"]] == ["planar-2dof"]
+    assert d["stamp"]["cpu"]
+    assert "planar-2dof" in (tmp_path / "table1.md").read_text()
+
+
+def test_bench_bad_trials_exit_2(capsys):
+    assert main(["bench", "planar-2dof", "--trials", "0"]) == 2
+    assert "trials" in capsys.readouterr().err

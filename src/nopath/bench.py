@@ -336,13 +336,16 @@ def _grid(sc, resolution: float) -> dict:
     t0 = _time.perf_counter()
     try:
         res = grid_connectivity(sc, resolution=resolution, seed=0)
-    except InputError as exc:  # above max_vertices
+    except InputError as exc:  # above max_vertices, or an endpoint cell fully blocked
+        msg = str(exc)
         return {
             "connected": None,
             "time": _time.perf_counter() - t0,
             "vertices": None,
-            "error": "too large",
-            "detail": str(exc),
+            "error": "too large"
+            if "max_vertices" in msg
+            else "cannot answer (endpoint cell blocked)",
+            "detail": msg,
         }
     except MemoryError:
         return {"connected": None, "time": None, "vertices": None, "error": "out of memory"}

@@ -91,6 +91,18 @@ def _build_parser() -> argparse.ArgumentParser:
     add_plot_arguments(p)
     p.set_defaults(handler=run_plot_command)
 
+    from nopath.bench import add_bench_arguments, run_bench_command
+
+    p = sub.add_parser(
+        "bench",
+        help="the paper's Table I benchmark, side by side with the paper's figures",
+        description="Certify each scenario over several seeds and run the witness planner, "
+        "the dense-lattice flood fill and the SVM proof beside it, in one process; writes "
+        "table1.json and table1.md.",
+    )
+    add_bench_arguments(p)
+    p.set_defaults(handler=run_bench_command)
+
     p = sub.add_parser("scenarios", help="list the built-in scenarios")
     p.set_defaults(handler=_cmd_scenarios)
     return parser
