@@ -62,7 +62,7 @@ def test_bench_end_to_end_planar(tmp_path, capsys):
     md = (tmp_path / "table1.md").read_text()
     rows = [ln for ln in md.splitlines() if ln.startswith("| planar-2dof |")]
     assert len(rows) == 1, md
-    assert rows[0].count("|") == 21, rows[0]
+    assert rows[0].count("|") == 22, rows[0]
     assert "| paper total |" in md and "ratio" in md
     assert "| planar-2dof |" in capsys.readouterr().out
 

@@ -382,7 +382,15 @@ def _flags(trials: list[TrialResult], witness, grid, svm) -> list[str]:
         flags.append("incomplete trace: " + ", ".join(why))
     if svm and svm.get("proved") and witness and witness.get("found"):
         flags.append("SVM proof and witness path disagree")
+    if witness and witness.get("found"):
+        flags.append("the paper reports infeasible: a verified path exists")
     return flags
+
+
+def _answer(r: dict) -> str:
+    """nopath's final answer: a verified witness path wins over any traced verdict."""
+    w = r.get("witness") or {}
+    return "feasible (path)" if w.get("found") else r["verdict"]
 
 
 def bench_scenario(
@@ -585,10 +593,10 @@ def format_markdown(payload: dict) -> str:
         lines.append(f"- command: `{payload['command']}`")
     lines += [
         "",
-        "| scenario | DOF | λ | verdict (traced) | culprits | witness | dense lattice | SVM "
-        "| seed (s) | trace (s) | total (s) | edges | fn evals | cold (s) "
+        "| scenario | DOF | λ | answer | verdict (traced) | culprits | witness | dense lattice "
+        "| SVM | seed (s) | trace (s) | total (s) | edges | fn evals | cold (s) "
         "| paper tracing | paper seed | paper total | paper SVM | ratio | flags |",
-        "|" + "---|" * 20,
+        "|" + "---|" * 21,
     ]
     for r in payload["scenarios"]:
         p = r["paper"]
@@ -603,6 +611,7 @@ def format_markdown(payload: dict) -> str:
             r["name"],
             str(r["dof"]),
             f"{r['resolution']:g}",
+            _answer(r),
             f"**{verdict}**" if r["flags"] else verdict,
             ", ".join(r["culprits"]) or "—",
             _fmt_witness(r["witness"]),
