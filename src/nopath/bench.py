@@ -327,6 +327,9 @@ def _witness(sc, config: BenchConfig) -> dict:
         "waypoints": None if res.path is None else len(res.path),
         "reason": res.reason,
         "planner": res.planner,
+        # the evidence: a densely re-checked path (radians / metres per joint)
+        "path": None if res.path is None else res.path.tolist(),
+        "checked": int(res.checked),
     }
 
 
