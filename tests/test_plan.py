@@ -222,8 +222,9 @@ def test_open_scenario_mirrors_the_builtin():
     for key in ("start", "goal", "resolution", "rays"):
         assert mine[key] == builtin[key], f"{key} differs from planar-2dof"
     assert mine["robot"]["geometry"] == builtin["robot"]["geometry"]
-    assert (OPEN.parent / mine["robot"]["urdf"]).resolve() == (
+    # same robot file (compared by content: the package may be installed elsewhere)
+    assert (OPEN.parent / mine["robot"]["urdf"]).read_bytes() == (
         SCENARIO_DIR / builtin["robot"]["urdf"]
-    ).resolve()
+    ).read_bytes()
     expected = [o for o in builtin["scene"]["obstacles"] if o["name"] != "disk_upper"]
     assert mine["scene"]["obstacles"] == expected
