@@ -1,10 +1,13 @@
 """Throughput of the fused C-space sdf kernel on the paper's robots and scenes.
 
 For each (robot, scene) of the paper's Table I (geometry = first <visual>, the paper's convention)
-this measures configurations per second of ``SignedDistance.sdf`` at 1 and 2 Numba threads, and,
-in the same run on a smaller sample, a per-pair Python loop over ``coal.distance`` calls (poses
-from our vectorised FK), so the ratio compares like with like on this machine. The first call
-(compilation, or loading Numba's on-disk cache) is timed separately.
+this measures configurations per second of ``SignedDistance.sdf`` at 1 and 2 Numba threads
+(median of ``--repeats`` timings, the thread counts interleaved so that load on a shared machine
+hits both alike) on two config sets: uniform over the joint box, and near the boundary
+(|sdf| < 0.05, what tracing evaluates). In the same run, on a smaller sample, a per-pair Python
+loop over ``coal.distance`` calls (poses from our vectorised FK), so the ratio compares like with
+like on this machine. The first call (compilation, or loading Numba's on-disk cache) is timed
+separately.
 
 Run:  .venv/bin/python benchmarks/sdf_throughput.py [--n 1000000] [--coal-n 300]
 
@@ -27,7 +30,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import stamp, write_result
 
-from nopath.cspace import SignedDistance
+from nopath.cspace import SERIAL_MAX, SignedDistance
 from nopath.robot import Robot
 from nopath.scene import Scene
 
@@ -98,11 +101,19 @@ def coal_loop_rate(robot: Robot, scene: Scene, Q: np.ndarray) -> float:
     return len(Q) / (time.perf_counter() - t0)
 
 
+def _threading_layer() -> str | None:
+    try:
+        return numba.threading_layer()
+    except ValueError:  # no parallel kernel has run yet
+        return None
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1_000_000, help="configurations per timing")
     ap.add_argument("--coal-n", type=int, default=300, help="configurations for the coal loop")
-    ap.add_argument("--repeats", type=int, default=3, help="timings per setting (best kept)")
+    ap.add_argument("--repeats", type=int, default=5, help="timings per setting (median kept)")
+    ap.add_argument("--near-band", type=float, default=0.05, help="|sdf| below this is 'near'")
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     args = ap.parse_args(argv)
     if not PAPER.is_dir():
@@ -128,34 +139,56 @@ def main(argv: list[str] | None = None) -> int:
             "first_call_s": cold_s,
             "configs_per_s": {},
         }
-        for nt in threads:
-            numba.set_num_threads(nt)
-            best = np.inf
-            for _ in range(args.repeats):
-                t0 = time.perf_counter()
-                sd(Q)
-                best = min(best, time.perf_counter() - t0)
-            row["configs_per_s"][str(nt)] = args.n / best
+        # the parallel kernel (batches >= SERIAL_MAX) compiles / loads on its first call
+        t0 = time.perf_counter()
+        sd(Q[:SERIAL_MAX])
+        row["first_parallel_call_s"] = time.perf_counter() - t0
+        # near-boundary configs: filter a uniform sample by |sdf| (at most n of them)
+        v_all, _ = sd(Q)
+        Qn = Q[np.abs(v_all) < args.near_band]
+        sets = {"uniform": Q, "near": Qn}
+        row["near_count"] = len(Qn)
+        row["configs_per_s"] = {name: {} for name in sets}
+        times = {(name, nt): [] for name in sets for nt in threads}
+        for _ in range(args.repeats):
+            for name, X in sets.items():
+                for nt in threads:
+                    numba.set_num_threads(nt)
+                    t0 = time.perf_counter()
+                    sd(X)
+                    times[name, nt].append(time.perf_counter() - t0)
+        for (name, nt), ts in times.items():
+            n = len(sets[name])
+            row["configs_per_s"][name][str(nt)] = n / float(np.median(ts)) if n else None
         numba.set_num_threads(threads[0])
         _v, _ = sd(Q[: args.coal_n])
-        row["collision_fraction"] = float(np.mean(sd(Q)[0] <= 0))
+        row["collision_fraction"] = float(np.mean(v_all <= 0))
         row["coal_loop_configs_per_s"] = coal_loop_rate(robot, scene, Q[: args.coal_n])
         for nt in threads:
             row[f"ratio_vs_coal_{nt}t"] = (
-                row["configs_per_s"][str(nt)] / row["coal_loop_configs_per_s"]
+                row["configs_per_s"]["uniform"][str(nt)] / row["coal_loop_configs_per_s"]
             )
         rows.append(row)
-        rates = "  ".join(f"{nt}t {row['configs_per_s'][str(nt)] / 1e6:6.2f} M/s" for nt in threads)
+        rates = "  ".join(
+            f"{name} {nt}t {r / 1e6:5.2f}"
+            for name, d in row["configs_per_s"].items()
+            for nt, r in d.items()
+            if r is not None
+        )
         print(
-            f"{urdf:26s} {scene_file:20s} first call {cold_s:6.2f} s  {rates}  "
-            f"coal {row['coal_loop_configs_per_s']:8.0f} /s  "
-            f"x{row[f'ratio_vs_coal_{threads[0]}t']:.0f} (1t)"
+            f"{urdf:24s} {scene_file:18s} first {cold_s:5.2f} s  {rates} M/s  "
+            f"coal {row['coal_loop_configs_per_s']:7.0f} /s  "
+            f"x{row[f'ratio_vs_coal_{threads[-1]}t']:.0f} ({threads[-1]}t)"
         )
     payload = {
         "benchmark": "sdf_throughput",
         "unit": "configs/s (higher is better)",
         "n": args.n,
         "coal_n": args.coal_n,
+        "repeats": args.repeats,
+        "statistic": "median",
+        "near_band": args.near_band,
+        "threading_layer": _threading_layer(),
         "rows": rows,
         "stamp": stamp(),
     }

@@ -26,6 +26,14 @@ from nopath.scene import Scene
 #: and scheduling, small enough to balance load over cores for batches of a few thousand.
 DEFAULT_BLOCK = 64
 
+#: The kernel's cull bounds use bounding radii inflated by this factor (and CULL_RADIUS_ABS_M):
+#: a bound computed in floating point must not exceed the exact pair value through rounding in
+#: its few products, or a pair slightly below the minimum could be skipped (a sign error when
+#: both are next to zero). Inflating a radius only weakens the bound (more pairs evaluated).
+CULL_RADIUS_REL = 1e-9
+#: Absolute part of the inflation (metres); covers rounding at poses up to ~1 km from the origin.
+CULL_RADIUS_ABS_M = 1e-12
+
 #: Batches smaller than this run on the calling thread: waking the thread pool costs far more
 #: than a few hundred configurations (measured 8 ms per call on a loaded 2-core machine).
 SERIAL_MAX = 8192
@@ -158,6 +166,7 @@ class SignedDistance:
         o_rad = np.array(
             [bounding_radius(o.kind, o.params) for o in obs], dtype=np.float64
         ).reshape(O)
+        o_rad = o_rad * (1.0 + CULL_RADIUS_REL) + CULL_RADIUS_ABS_M
         o_n = np.ascontiguousarray(o_R[:, :, 2])
         o_off = np.einsum("oi,oi->o", o_n, o_t)
         o_off[o_kind != HALFSPACE] = 0.0
@@ -189,7 +198,9 @@ class SignedDistance:
             "m_params": np.ascontiguousarray(k.prim_params[m_idx]),
             "m_R": np.ascontiguousarray(k.prim_R[m_idx]),
             "m_t": np.ascontiguousarray(k.prim_t[m_idx]),
-            "m_rad": np.ascontiguousarray(k.prim_radius[m_idx]),
+            "m_rad": np.ascontiguousarray(
+                k.prim_radius[m_idx] * (1.0 + CULL_RADIUS_REL) + CULL_RADIUS_ABS_M
+            ),
             "o_kind": o_kind,
             "o_params": o_params,
             "o_R": o_R,

@@ -280,6 +280,22 @@ def _sphere_vs(pa, ta, kb, pb, Rb, tb):
     return z - r  # HALFSPACE
 
 
+@njit(cache=True, fastmath=False, inline="always")
+def sphere_box_sd(c, r, rb, tb, hb):
+    """Sphere (centre ``c`` 3-tuple, radius ``r``) against the box (rotation ``rb`` 9-tuple
+    row-major, centre ``tb``, half extents ``hb``), from scalars: bit-identical to
+    :func:`pair_separation` of the pair (the C-space kernel's view-free path, see
+    :func:`box_box_sat`)."""
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rb
+    dx = c[0] - tb[0]
+    dy = c[1] - tb[1]
+    dz = c[2] - tb[2]
+    x = r00 * dx + r10 * dy + r20 * dz
+    y = r01 * dx + r11 * dy + r21 * dz
+    z = r02 * dx + r12 * dy + r22 * dz
+    return _sd_point_box(x, y, z, hb[0], hb[1], hb[2]) - r
+
+
 @njit(cache=True, fastmath=False)
 def _halfspace_gap(ka, pa, Ra, ta, Rh, th):
     """Signed separation of a bounded primitive from the halfspace (Rh, th): the height of the
@@ -352,56 +368,128 @@ def _box_box(pa, Ra, ta, pb, Rb, tb):
     divided by |u| (still a penetration along u, and -> -inf as the edges become parallel), so the
     maximum is continuous through (near-)parallel edges, where the face axes are complete.
     """
-    # C = Ra^T Rb, T = Ra^T (tb - ta)
-    C = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            C[i, j] = Ra[0, i] * Rb[0, j] + Ra[1, i] * Rb[1, j] + Ra[2, i] * Rb[2, j]
-    T0, T1, T2 = _to_local(Ra, ta, tb[0], tb[1], tb[2])
-    a0 = pa[0]
-    a1 = pa[1]
-    a2 = pa[2]
-    b0 = pb[0]
-    b1 = pb[1]
-    b2 = pb[2]
+    return _box_box_above(pa, Ra, ta, pb, Rb, tb, np.inf)
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def _box_box_above(pa, Ra, ta, pb, Rb, tb, bound):
+    """:func:`_box_box`, or (early) some value ``> bound`` once one axis proves it (see
+    :func:`box_box_sat`)."""
+    return box_box_sat(
+        (pa[0], pa[1], pa[2]),
+        (Ra[0, 0], Ra[0, 1], Ra[0, 2], Ra[1, 0], Ra[1, 1], Ra[1, 2], Ra[2, 0], Ra[2, 1], Ra[2, 2]),
+        (ta[0], ta[1], ta[2]),
+        (pb[0], pb[1], pb[2]),
+        (Rb[0, 0], Rb[0, 1], Rb[0, 2], Rb[1, 0], Rb[1, 1], Rb[1, 2], Rb[2, 0], Rb[2, 1], Rb[2, 2]),
+        (tb[0], tb[1], tb[2]),
+        bound,
+    )
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def _sat_edge(T0, T1, T2, a0, a1, a2, bk1, k1x, k1y, k1z, bk2, k2x, k2y, k2z, ux, uy, uz):
+    """Gap along the edge-edge axis u = e_i x c_j (A frame; (bk1, k1), (bk2, k2): B's other two
+    half extents and axes), or -inf when u is degenerate (parallel edges: face axes complete)."""
+    uu = ux * ux + uy * uy + uz * uz
+    if uu <= SAT_AXIS_MIN_SQ:
+        return -np.inf
+    ra = a0 * abs(ux) + a1 * abs(uy) + a2 * abs(uz)
+    rb = 0.0
+    rb += bk1 * abs(ux * k1x + uy * k1y + uz * k1z)
+    rb += bk2 * abs(ux * k2x + uy * k2y + uz * k2z)
+    s = abs(T0 * ux + T1 * uy + T2 * uz) - ra - rb
+    return s if s > 0.0 else s / uu
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def box_box_sat(ha, ra, ta, hb, rb, tb, bound):
+    """Box-box separating-axis value of :func:`_box_box` from scalars, with an early exit.
+
+    Box A: half extents ``ha`` (3-tuple), rotation ``ra`` (9-tuple, row-major), centre ``ta``
+    (3-tuple); box B likewise (``hb``, ``rb``, ``tb``). Returns the SAT value, except that it
+    may return early with some value ``> bound`` as soon as one axis gap exceeds ``bound`` (the
+    value is the maximum over the axes, so it is then above ``bound`` too). A caller keeping a
+    running minimum passes it as ``bound``: such a pair cannot become the minimum. Whenever the
+    value is ``<= bound`` no early exit happens and the result is bit-identical to the full test
+    (same operations in the same order; the maximum is order-free); ``bound = inf`` is the full
+    test. Scalar/tuple arguments, so that the C-space kernel can call it on table entries
+    without array views. Rows of C = Ra^T Rb are formed just before their face axis, so an early
+    exit on the first face axes skips most of the work.
+    """
+    a0, a1, a2 = ha
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = ra
+    b0, b1, b2 = hb
+    s00, s01, s02, s10, s11, s12, s20, s21, s22 = rb
+    # T = Ra^T (tb - ta)
+    dx = tb[0] - ta[0]
+    dy = tb[1] - ta[1]
+    dz = tb[2] - ta[2]
+    T0 = r00 * dx + r10 * dy + r20 * dz
+    T1 = r01 * dx + r11 * dy + r21 * dz
+    T2 = r02 * dx + r12 * dy + r22 * dz
     best = -np.inf
-    # face axes of A
-    for i in range(3):
-        ti = T0 if i == 0 else (T1 if i == 1 else T2)
-        ai = a0 if i == 0 else (a1 if i == 1 else a2)
-        g = abs(ti) - ai - (b0 * abs(C[i, 0]) + b1 * abs(C[i, 1]) + b2 * abs(C[i, 2]))
-        best = max(best, g)
+    # face axes of A (c_ij = a_i . b_j, row i of C formed just before its axis)
+    c00 = r00 * s00 + r10 * s10 + r20 * s20
+    c01 = r00 * s01 + r10 * s11 + r20 * s21
+    c02 = r00 * s02 + r10 * s12 + r20 * s22
+    g = abs(T0) - a0 - (b0 * abs(c00) + b1 * abs(c01) + b2 * abs(c02))
+    if g > bound:
+        return g
+    best = max(best, g)
+    c10 = r01 * s00 + r11 * s10 + r21 * s20
+    c11 = r01 * s01 + r11 * s11 + r21 * s21
+    c12 = r01 * s02 + r11 * s12 + r21 * s22
+    g = abs(T1) - a1 - (b0 * abs(c10) + b1 * abs(c11) + b2 * abs(c12))
+    if g > bound:
+        return g
+    best = max(best, g)
+    c20 = r02 * s00 + r12 * s10 + r22 * s20
+    c21 = r02 * s01 + r12 * s11 + r22 * s21
+    c22 = r02 * s02 + r12 * s12 + r22 * s22
+    g = abs(T2) - a2 - (b0 * abs(c20) + b1 * abs(c21) + b2 * abs(c22))
+    if g > bound:
+        return g
+    best = max(best, g)
     # face axes of B
-    for j in range(3):
-        bj = b0 if j == 0 else (b1 if j == 1 else b2)
-        tj = T0 * C[0, j] + T1 * C[1, j] + T2 * C[2, j]
-        g = abs(tj) - bj - (a0 * abs(C[0, j]) + a1 * abs(C[1, j]) + a2 * abs(C[2, j]))
-        best = max(best, g)
-    # edge-edge axes e_i x c_j (A frame)
+    g = abs(T0 * c00 + T1 * c10 + T2 * c20) - b0 - (a0 * abs(c00) + a1 * abs(c10) + a2 * abs(c20))
+    if g > bound:
+        return g
+    best = max(best, g)
+    g = abs(T0 * c01 + T1 * c11 + T2 * c21) - b1 - (a0 * abs(c01) + a1 * abs(c11) + a2 * abs(c21))
+    if g > bound:
+        return g
+    best = max(best, g)
+    g = abs(T0 * c02 + T1 * c12 + T2 * c22) - b2 - (a0 * abs(c02) + a1 * abs(c12) + a2 * abs(c22))
+    if g > bound:
+        return g
+    best = max(best, g)
+    # edge-edge axes e_i x c_j, c = column j of C: e_0 x c = (0, -cz, cy),
+    # e_1 x c = (cz, 0, -cx), e_2 x c = (-cy, cx, 0)
     for i in range(3):
         for j in range(3):
-            cx = C[0, j]
-            cy = C[1, j]
-            cz = C[2, j]
+            if j == 0:
+                cx, cy, cz = c00, c10, c20
+                bk1, k1x, k1y, k1z = b1, c01, c11, c21
+                bk2, k2x, k2y, k2z = b2, c02, c12, c22
+            elif j == 1:
+                cx, cy, cz = c01, c11, c21
+                bk1, k1x, k1y, k1z = b0, c00, c10, c20
+                bk2, k2x, k2y, k2z = b2, c02, c12, c22
+            else:
+                cx, cy, cz = c02, c12, c22
+                bk1, k1x, k1y, k1z = b0, c00, c10, c20
+                bk2, k2x, k2y, k2z = b1, c01, c11, c21
             if i == 0:
                 ux, uy, uz = 0.0, -cz, cy
             elif i == 1:
                 ux, uy, uz = cz, 0.0, -cx
             else:
                 ux, uy, uz = -cy, cx, 0.0
-            uu = ux * ux + uy * uy + uz * uz
-            if uu <= SAT_AXIS_MIN_SQ:
-                continue
-            ra = a0 * abs(ux) + a1 * abs(uy) + a2 * abs(uz)
-            rb = 0.0
-            for k in range(3):
-                if k == j:
-                    continue  # u is orthogonal to c_j
-                rb += (b0 if k == 0 else (b1 if k == 1 else b2)) * abs(
-                    ux * C[0, k] + uy * C[1, k] + uz * C[2, k]
-                )
-            s = abs(T0 * ux + T1 * uy + T2 * uz) - ra - rb
-            g = s if s > 0.0 else s / uu
+            g = _sat_edge(
+                T0, T1, T2, a0, a1, a2, bk1, k1x, k1y, k1z, bk2, k2x, k2y, k2z, ux, uy, uz
+            )
+            if g > bound:
+                return g
             best = max(best, g)
     return best
 
@@ -917,6 +1005,20 @@ def pair_separation(ka, pa, Ra, ta, kb, pb, Rb, tb):
         # re-dispatch rather than swap locals: the two poses may have different array layouts
         return _pair_ordered(kb, pb, Rb, tb, ka, pa, Ra, ta)
     return _pair_ordered(ka, pa, Ra, ta, kb, pb, Rb, tb)
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def pair_separation_above(ka, pa, Ra, ta, kb, pb, Rb, tb, bound):
+    """:func:`pair_separation`, or some value ``> bound`` when the pair's value is above it.
+
+    For a caller that only needs the pair's value when it is at most ``bound`` (a running
+    minimum): whenever the exact value is ``<= bound`` it is returned, bit-identical to
+    :func:`pair_separation`; otherwise the result may be any number ``> bound``. Box-box stops at
+    the first separating-axis gap above ``bound``; the other pairs are evaluated in full.
+    """
+    if ka == BOX and kb == BOX:
+        return _box_box_above(pa, Ra, ta, pb, Rb, tb, bound)
+    return pair_separation(ka, pa, Ra, ta, kb, pb, Rb, tb)
 
 
 @njit(cache=True, fastmath=False)

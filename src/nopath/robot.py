@@ -408,8 +408,12 @@ class Robot:
 
 
 @njit(cache=True, inline="always")
-def _fk_into(q, order, parent, jtype, qidx, origin_R, origin_t, axis, R, t):
-    """World rotations R (L, 3, 3) and translations t (L, 3) of all links for one config q."""
+def _fk_into(Q, i, order, parent, jtype, qidx, origin_R, origin_t, axis, R, t):
+    """World rotations R (L, 3, 3) and translations t (L, 3) of all links for config Q[i].
+
+    Takes the batch and a row index rather than a row view: a view costs an atomic reference
+    count on Q, contended when several threads run this.
+    """
     for n in range(order.shape[0]):
         k = order[n]
         p = parent[k]
@@ -432,7 +436,7 @@ def _fk_into(q, order, parent, jtype, qidx, origin_R, origin_t, axis, R, t):
                 R[k, a, b] = s
         jt = jtype[k]
         if jt == 1:
-            th = q[qidx[k]]
+            th = Q[i, qidx[k]]
             co = math.cos(th)
             si = math.sin(th)
             ux = axis[k, 0]
@@ -456,7 +460,7 @@ def _fk_into(q, order, parent, jtype, qidx, origin_R, origin_t, axis, R, t):
                 R[k, a, 1] = r0 * m01 + r1 * m11 + r2 * m21
                 R[k, a, 2] = r0 * m02 + r1 * m12 + r2 * m22
         elif jt == 2:
-            d = q[qidx[k]]
+            d = Q[i, qidx[k]]
             for a in range(3):
                 t[k, a] += d * (
                     R[k, a, 0] * axis[k, 0] + R[k, a, 1] * axis[k, 1] + R[k, a, 2] * axis[k, 2]
@@ -471,7 +475,7 @@ def _fk_batch(Q, order, parent, jtype, qidx, origin_R, origin_t, axis, out):
     for i in prange(N):
         R = np.empty((L, 3, 3))
         t = np.empty((L, 3))
-        _fk_into(Q[i], order, parent, jtype, qidx, origin_R, origin_t, axis, R, t)
+        _fk_into(Q, i, order, parent, jtype, qidx, origin_R, origin_t, axis, R, t)
         for k in range(L):
             for a in range(3):
                 for b in range(3):
