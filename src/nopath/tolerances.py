@@ -17,3 +17,19 @@ GJK_TOL = 1e-12
 
 #: Maximum GJK / support-function iterations before the conservative fallback is used.
 GJK_MAX_ITERS = 128
+
+#: GJK also stops when the duality gap is below this fraction of the current separation: far
+#: from contact only the value (not the sign) is at stake, and 1e-9 relative is plenty for the
+#: tracer's interpolation. Near contact the absolute GJK_TOL governs.
+GJK_REL_TOL = 1e-9
+#: A 2x2 / 3x3 barycentric system whose determinant is below this fraction of the product of the
+#: edge lengths squared is treated as degenerate (the simplex is reduced via its faces instead).
+SIMPLEX_DEGENERATE_REL = 1e-14
+#: Cross-product SAT axes with squared length below this are skipped (edges parallel to machine
+#: precision; the face axes are then complete).
+SAT_AXIS_MIN_SQ = 1e-200
+#: EPA stops when the support point along the nearest face's normal is within this (absolute,
+#: metres) plus EPA_REL_TOL x depth of the face: the depth is then known to that accuracy. Only
+#: the magnitude of a negative value depends on it, never the sign.
+EPA_TOL = 1e-9
+EPA_REL_TOL = 1e-6
