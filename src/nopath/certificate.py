@@ -80,9 +80,10 @@ class CertifyConfig:
     """Seconds of the witness slice run before tracing (capped at a fifth of witness_time);
     0 traces first and searches only after an ``infeasible`` trace."""
     domain_margin: bool = True
-    """When a parity crossing lies in a simplex that crosses a joint limit (it then owns no
-    traced edge), trace again in the box grown by one simplex diameter and use that run if it
-    attributes every crossing (separation in the larger box implies separation in the box)."""
+    """Trace in the joint-limit box grown by one simplex diameter, evaluating fn at the nearest
+    point of the box: crossings next to a joint limit are then always attributed, and the grown
+    box has exactly the free-space connectivity of the joint-limit box. False traces in the box
+    itself (crossings in simplices that cross a limit then make the answer ``unknown``)."""
 
     def __post_init__(self) -> None:
         if int(self.line_samples) < 2:
@@ -401,32 +402,21 @@ def certify_function(
     fn_evals += n
     t_seed_end = time.perf_counter()
 
-    # --- parity query and tracing (Alg. 2-3), first in the joint-limit box itself ---------
-    att = _attempt(fn, lattice, lower, upper, start, goal, seg, rseeds, config, sigma_max)
-    fn_evals += att.fn_evals
-    if (att.unattributed or att.endpoint_inside) and config.domain_margin:
-        # Crossings next to a joint limit lie in simplices that stick out of the box. Trace
-        # again in the box grown by one simplex diameter (every simplex meeting the box is then
-        # whole). Separation in the larger box implies separation in the joint-limit box; the
-        # converse does not hold (the margin admits paths beyond the limits), so this run is
-        # used only if it attributes every crossing.
+    # --- parity query and tracing (Alg. 2-3) ------------------------------------------------
+    if config.domain_margin:
+        # Trace in the box grown by one simplex diameter, with fn evaluated at the nearest point
+        # of the joint-limit box (fn o clamp). Every simplex meeting the box is then whole, so
+        # crossings next to a joint limit are attributed; and clamping maps free paths of the
+        # grown box onto free paths of the box (it is 1-Lipschitz and keeps fn), so the grown
+        # box has exactly the connectivity of the joint-limit box.
         m = (d + 1) // 2
         margin = resolution * math.sqrt(2.0 * m * (d + 1 - m) / (d + 1)) * 1.0001
-        att2 = _attempt(
-            fn, lattice, lower - margin, upper + margin, start, goal, seg, rseeds, config, sigma_max
-        )
-        fn_evals += att2.fn_evals
-        if not (att2.unattributed or att2.endpoint_inside):
-            att2.notes.append(
-                "crossings or endpoints lay in simplices crossing a joint limit: traced in the "
-                f"box grown by {margin:.3g} (a separation there holds in the box)"
-            )
-            if att2.verdict(config) == "not_separated":
-                att2.notes.append(
-                    "the grown box admits paths beyond the joint limits: a separation inside the "
-                    "limits may have been missed"
-                )
-            att = att2
+        fn_t = _clamped(fn, lower, upper)
+        lo_t, hi_t = lower - margin, upper + margin
+    else:
+        fn_t, lo_t, hi_t = fn, lower, upper
+    att = _attempt(fn_t, lattice, lo_t, hi_t, start, goal, seg, rseeds, config, sigma_max)
+    fn_evals += att.fn_evals
     notes.extend(att.notes)
     trace = att.trace
     comps, culprit_weight = _components(trace, att.counts, obstacle_names)
@@ -673,3 +663,12 @@ def _free_anchor(fn, lattice: Lattice, q: np.ndarray, sigma_max: float | None, l
         if ok:
             return verts[j], evals
     return None, evals
+
+
+def _clamped(fn, lower: np.ndarray, upper: np.ndarray):
+    """``fn`` composed with the projection onto the box [lower, upper] (same Lipschitz bound)."""
+
+    def fn_clamped(Q):
+        return fn(np.clip(Q, lower, upper))
+
+    return fn_clamped
