@@ -24,12 +24,10 @@ The pairs that are evaluated only need their value when it is below the current 
 :func:`nopath.geometry.box_box_sat` stops at the first separating axis whose gap is above it
 (the exact value, bit-identical, whenever it is not).
 
-Speed notes (measured): the block function is compiled with ``_nrt=False``. Numba otherwise
-emits an atomic reference-count increment/decrement for every array view and for every array
-argument of an inlined call (several per pair), on the tables shared by all threads; that cost
-more than the geometry and kept two threads from scaling. Without NRT nothing in the block may
-allocate (the scratch arrays come from the caller), and the hot pairs read table entries as
-scalars (:func:`_pair_above`).
+Speed notes (measured): the hot box-box and sphere-box pairs read table entries as scalars
+(:func:`_pair_above`), which avoids most array views. Compiling the block with Numba's private
+``_nrt=False`` flag (no reference counting) was about 2x faster still, but fails to compile on
+a fresh cache as soon as a pair in the call graph allocates (GJK for cylinders), so it is off.
 """
 
 from __future__ import annotations
@@ -129,7 +127,7 @@ def _pair_above(p, o, m_kind, m_params, wR, wt, o_kind, o_params, o_R, o_t, boun
     )
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True)
 def _sdf_block(
     lo,
     hi,
