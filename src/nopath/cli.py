@@ -126,6 +126,8 @@ class _Progress:
             f"tracing: layer {prog.layer}, {prog.edges:,} edges, frontier {prog.frontier:,}, "
             f"{prog.fn_evals:,} evaluations, {now:.1f} s"
         )
+        if prog.layer == 0 and now > 5.0:
+            msg += " (the first run compiles nopath's kernels; they are cached for later runs)"
         end = "\r" if self.tty else "\n"
         print(msg.ljust(100) if self.tty else msg, end=end, file=sys.stderr, flush=True)
         self.shown = True

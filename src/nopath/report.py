@@ -89,7 +89,8 @@ def format_certificate(cert: Certificate, title: str | None = None) -> str:
     )
     if w.get("ran"):
         found = "path found" if w.get("found") else f"no path ({w.get('reason')})"
-        lines.append(f"  witness         {w.get('planner')}, {w.get('time', 0.0):.2f} s: {found}")
+        budget = w.get("budget", 0.0)
+        lines.append(f"  witness         {w.get('planner')}, budget {budget:.1f} s: {found}")
     elif w:
         lines.append(f"  witness         {w.get('reason')}")
     for note in cert.notes:
