@@ -9,50 +9,13 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
-import os
-import platform
-import sys
 from pathlib import Path
 
+from nopath.bench import stamp  # the one machine/version stamp (also used by `nopath bench`)
+
+__all__ = ["RESULTS_DIR", "stamp", "write_result"]
+
 RESULTS_DIR = Path(__file__).resolve().parent / "results"
-
-
-def _cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.lower().startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
-def _versions() -> dict[str, str]:
-    out: dict[str, str] = {"python": sys.version.split()[0]}
-    for name in ("nopath", "numpy", "numba", "llvmlite", "scipy", "coal", "pinocchio", "ompl"):
-        mod = sys.modules.get(name)
-        if mod is None:
-            continue
-        out[name] = str(getattr(mod, "__version__", "unknown"))
-    return out
-
-
-def stamp(threads: int | None = None) -> dict:
-    """Machine and software stamp for a benchmark result (call after importing what you time)."""
-    try:
-        import numba
-
-        nb_threads = numba.get_num_threads()
-    except Exception:  # pragma: no cover - numba is a hard dependency
-        nb_threads = None
-    return {
-        "date": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
-        "cpu": _cpu_model(),
-        "cpu_count": os.cpu_count(),
-        "threads": threads if threads is not None else nb_threads,
-        "platform": platform.platform(),
-        "versions": _versions(),
-    }
 
 
 def write_result(name: str, payload: dict, out_dir: Path | None = None) -> Path:

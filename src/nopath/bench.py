@@ -472,7 +472,7 @@ def _versions() -> dict[str, str]:
     from nopath import __version__
 
     out = {"python": sys.version.split()[0], "nopath": __version__}
-    for dist in ("numpy", "numba", "scipy", "ompl", "scikit-learn"):
+    for dist in ("numpy", "numba", "llvmlite", "scipy", "coal", "pin", "ompl", "scikit-learn"):
         try:
             out[dist] = metadata.version(dist)
         except metadata.PackageNotFoundError:
