@@ -205,7 +205,7 @@ def test_matches_the_paper_reference(name):
         err_msg=f"{name}: robot solid poses differ from the paper's URDF",
     )
     v_ours, id_ours = sc.sdf(Q)
-    v_ref, id_ref = SignedDistance(ref_robot, ref_scene).sdf(Q)
+    v_ref, id_ref = SignedDistance(ref_robot, ref_scene, self_collision=False).sdf(Q)
     err = np.max(np.abs(v_ours - v_ref))
     assert err <= 1e-12, f"{name}: sdf differs from the paper's by up to {err:.3g} m"
     bad = np.count_nonzero(to_ref[id_ours] != id_ref)
@@ -231,5 +231,5 @@ def test_universal_alternative_urdf_is_left_out(tmp_path):
     (tmp_path / "universal_alt.urdf").write_text(fixed)
     robot = Robot.from_urdf(tmp_path / "universal_alt.urdf", geometry="visual")
     scene = _scene_from_paper_json(REFERENCE / row["scene"])
-    values, _ = SignedDistance(robot, scene).sdf(np.array([row["start"], row["goal"]]))
+    values, _ = SignedDistance(robot, scene, self_collision=False).sdf(np.array([row["start"], row["goal"]]))
     assert values[0] > 0 and values[1] < 0, f"expected a free start and a colliding goal: {values}"

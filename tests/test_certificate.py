@@ -15,6 +15,7 @@ import pytest
 
 import nopath
 from nopath.certificate import CertifyConfig, certify_function
+from nopath.notes import codes
 
 # Resolution per dimension: every feature below is at least 0.3 thick, which is wider than the
 # longest lattice edge (lambda * sqrt(2m(d+1-m)/(d+1)): 0.058, 0.113, 0.155, 0.208), so the
@@ -245,27 +246,35 @@ def test_input_errors(kwargs, message):
 def test_endpoint_hugging_the_obstacle_still_certified():
     # The start is 0.003 inside the shell's hollow, far closer than a lattice cell (circumradius
     # 0.067): the concave distance there makes the interpolant negative at the start for some
-    # lattice offsets. The parity is then taken at a free vertex joined to the start.
+    # lattice offsets. The parity is then taken at a free vertex joined to the start by a
+    # segment verified with the Lipschitz bound (the shell's distance is 1-Lipschitz).
     fn = _union(shell([-0.3, 0.0], 0.5, H))
     start = [-0.3 + 0.5 - H - 0.003, 0.0]
     anchored = 0
+    sampled = 0
     for seed in range(8):
-        cert = certify_function(
-            fn,
-            [-1, -1],
-            [1, 1],
-            start,
-            [0.6, 0.0],
+        kw = dict(
             resolution=0.1,
             rays=4,
             seed=seed,
             obstacle_names=["shell"],
             config=CertifyConfig(witness_time=0),
         )
+        cert = certify_function(fn, [-1, -1], [1, 1], start, [0.6, 0.0], lipschitz=1.0, **kw)
         assert cert.verdict == "infeasible", cert.to_dict()
         assert cert.culprits == ["shell"]
-        anchored += any("within one lattice cell" in n for n in cert.notes)
-    assert anchored >= 1, "no seed exercised the near-endpoint rule"
+        hit = "endpoint_anchor" in codes(cert.notes)
+        anchored += hit
+        # Without a Lipschitz bound the anchor segment is only sampled: it never decides.
+        plain = certify_function(fn, [-1, -1], [1, 1], start, [0.6, 0.0], **kw)
+        if hit:
+            assert plain.verdict == "unknown", plain.to_dict()
+            assert plain.incomplete == "endpoint_within_one_cell"
+            assert "anchor_sampled_only" in codes(plain.notes)
+            sampled += 1
+        else:
+            assert plain.verdict == "infeasible"
+    assert anchored >= 1 and sampled == anchored, "no seed exercised the near-endpoint rule"
 
 
 @pytest.mark.parametrize("d", [2, 3])

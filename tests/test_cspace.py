@@ -186,7 +186,7 @@ def check_against_references(
     near_contact: bool = True,
     argmin_vs_coal: bool = False,
 ) -> dict:
-    sd = SignedDistance(robot, scene)
+    sd = SignedDistance(robot, scene, self_collision=False)
     Q = _configs(robot, sd, n, seed, near_contact)
     v, ids = sd(Q)
     assert v.dtype == np.float64 and ids.dtype == np.int32
@@ -270,7 +270,7 @@ def test_planar3_closed_form():
     scene = Scene.from_dict(
         {"obstacles": [{"name": "wall", "type": "halfspace", "normal": [0, 1, 0], "offset": -0.2}]}
     )
-    sd = SignedDistance(robot, scene)
+    sd = SignedDistance(robot, scene, self_collision=False)
     Q = np.random.default_rng(8).uniform(robot.lower, robot.upper, (300, 3))
     v, ids = sd(Q)
     a1 = Q[:, 0]
@@ -290,7 +290,7 @@ def test_planar3_closed_form():
 def test_properties_and_empty_cases():
     robot = Robot.from_urdf(DATA / "tree.urdf")
     scene = mixed_scene()
-    sd = SignedDistance(robot, scene)
+    sd = SignedDistance(robot, scene, self_collision=False)
     assert sd.dof == 5
     np.testing.assert_array_equal(sd.lower, robot.lower)
     np.testing.assert_array_equal(sd.upper, robot.upper)
@@ -301,7 +301,7 @@ def test_properties_and_empty_cases():
     np.testing.assert_array_equal(sd(Q)[0], sd.sdf(Q)[0])
     v, ids = sd(np.zeros((0, 5)))
     assert v.shape == ids.shape == (0,)
-    v, ids = SignedDistance(robot, Scene.from_dict({"obstacles": []}))(Q)
+    v, ids = SignedDistance(robot, Scene.from_dict({"obstacles": []}), self_collision=False)(Q)
     assert np.all(v == np.inf) and np.all(ids == -1)
     with pytest.raises(InputError, match=r"shape \(N, 5\)"):
         sd(np.zeros((3, 4)))
@@ -320,8 +320,8 @@ def test_fixed_geometry_is_precomputed_and_counted():
             ]
         }
     )
-    sd = SignedDistance(robot, scene)
-    assert sd._tables["static_id"] == 1
+    sd = SignedDistance(robot, scene, self_collision=False)
+    assert sd._tables["static"][1] == 1
     Q = np.random.default_rng(9).uniform(robot.lower, robot.upper, (50, 5))
     v, ids = sd(Q)
     # Torso: cylinder r=0.15 about z, z in [0, 0.4]; sphere centre at radius 0.2: gap 0.05 - 0.1.
@@ -333,10 +333,11 @@ def test_block_size_does_not_change_results():
     robot = Robot.from_urdf(DATA / "tree.urdf")
     scene = mixed_scene()
     Q = np.random.default_rng(10).uniform(robot.lower, robot.upper, (1001, 5))
-    ref = SignedDistance(robot, scene)(Q)
-    for block in (1, 7, 5000):
-        got = SignedDistance(robot, scene, block=block)(Q)
-        np.testing.assert_array_equal(got[0], ref[0])
-        np.testing.assert_array_equal(got[1], ref[1])
+    for self_collision in (False, True):
+        ref = SignedDistance(robot, scene, self_collision=self_collision)(Q)
+        for block in (1, 7, 5000):
+            got = SignedDistance(robot, scene, block=block, self_collision=self_collision)(Q)
+            np.testing.assert_array_equal(got[0], ref[0])
+            np.testing.assert_array_equal(got[1], ref[1])
     with pytest.raises(InputError, match="block"):
         SignedDistance(robot, scene, block=0)

@@ -75,9 +75,9 @@ def test_detour_path_in_open_scenario():
     """Straight segment blocked, detour exists: the path has intermediate waypoints."""
     sc = load_scenario(OPEN)
     start, goal = np.array([2.6, 0.8]), np.zeros(2)
-    assert not check_path(sc.sdf, [start, goal], sc.robot.sigma_max()).valid
+    assert not check_path(sc.sdf, [start, goal], sc.sdf.lipschitz).valid
     res = plan_function(
-        sc.sdf, sc.lower, sc.upper, start, goal, sc.robot.sigma_max(), time=5.0, seed=0
+        sc.sdf, sc.lower, sc.upper, start, goal, sc.sdf.lipschitz, time=5.0, seed=0
     )
     _assert_valid_witness(res, sc.sdf, start, goal)
     assert len(res.path) > 2
@@ -97,7 +97,7 @@ def test_same_seed_same_path():
     start, goal = np.array([2.6, 0.8]), np.zeros(2)
     runs = [
         plan_function(
-            sc.sdf, sc.lower, sc.upper, start, goal, sc.robot.sigma_max(), time=5.0, seed=3
+            sc.sdf, sc.lower, sc.upper, start, goal, sc.sdf.lipschitz, time=5.0, seed=3
         )
         for _ in range(2)
     ]
@@ -174,7 +174,7 @@ def test_plan_result_path_of_the_planner_is_rechecked():
     sc = load_scenario(OPEN)
     res = plan(sc, time=5.0, seed=1, config=PlanConfig(simplify_seconds=0.0))
     assert res.found
-    again = check_path(sc.sdf, res.path, sc.robot.sigma_max())
+    again = check_path(sc.sdf, res.path, sc.sdf.lipschitz)
     assert again.valid and again.checked == res.checked
 
 

@@ -114,10 +114,24 @@ def test_continuous_default_limits_and_axis_normalised(tmp_path):
     <joint name="k" type="continuous"><parent link="b"/><child link="c"/><axis xyz="0 3 0"/>
       <limit lower="-1" upper="2" effort="1" velocity="1"/></joint>"""
     robot = Robot.from_urdf(_write(tmp_path, body))
-    np.testing.assert_allclose(robot.lower, [-math.pi, -1])
-    np.testing.assert_allclose(robot.upper, [math.pi, 2])
+    # URDF specification: a continuous joint has no limits; a <limit>'s lower/upper are ignored.
+    np.testing.assert_allclose(robot.lower, [-math.pi, -math.pi])
+    np.testing.assert_allclose(robot.upper, [math.pi, math.pi])
+    assert robot.periodic.tolist() == [True, True]
     np.testing.assert_allclose(robot.joints[0].axis, [0, 0, 1])
     np.testing.assert_allclose(robot.joints[1].axis, [0, 1, 0])
+    # A scenario's joint_limits turn a continuous joint into a bounded revolute one.
+    bounded = robot.with_joint_limits({"k": (-1.0, 2.0)})
+    np.testing.assert_allclose(bounded.lower, [-math.pi, -1])
+    np.testing.assert_allclose(bounded.upper, [math.pi, 2])
+    assert bounded.periodic.tolist() == [True, False]
+    assert bounded.joints[1].type == "revolute"
+    Q = np.random.default_rng(0).uniform(-1, 2, (20, 2))
+    np.testing.assert_allclose(bounded.fk(Q), robot.fk(Q), atol=0)
+    with pytest.raises(InputError, match="unknown joint"):
+        robot.with_joint_limits({"nope": (0.0, 1.0)})
+    with pytest.raises(InputError, match="lower < upper"):
+        robot.with_joint_limits({"k": (1.0, 1.0)})
 
 
 def test_geometry_visual_takes_first_visual_only(tmp_path):

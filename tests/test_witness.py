@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import nopath
+from nopath.notes import codes
 from nopath.certificate import CertifyConfig, certify_function
 
 pytest.importorskip("ompl")
@@ -56,7 +57,7 @@ def test_passage_narrower_than_resolution_gives_feasible_with_explanation():
     )
     assert cert.traced_verdict == "infeasible", "the lattice should miss the 0.03 channel"
     assert cert.verdict == "feasible"
-    assert any("narrower than the resolution" in n for n in cert.notes)
+    assert "separated_but_path_exists" in codes(cert.notes)
     assert cert.path is not None
     # the path must go through the channel
     assert np.any(np.abs(np.asarray(cert.path)[:, 1] - 0.5) < 0.015)
@@ -80,7 +81,7 @@ def test_without_ompl_certify_says_no_witness_ran(monkeypatch):
         "ran": False,
         "reason": "not run: OMPL is not installed (pip install 'nopath[plan]')",
     }
-    assert any("no witness search ran" in n for n in cert.notes)
+    assert "witness_unavailable" in codes(cert.notes)
 
 
 def test_witness_disabled():

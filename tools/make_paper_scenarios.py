@@ -596,6 +596,8 @@ def scenario_yaml(name: str, spec: ScenarioSpec, row: dict, ref_dir: Path, clear
         f"  urdf: {spec.robot}.urdf",
         "  geometry: collision",
         f"  base_xyz: {_flow(row['base_xyz'])}",
+        "# The paper's collision model: robot against obstacles only, no self-collision.",
+        "self_collision: false",
         "scene:",
         "  obstacles:",
         f"    # {scene_about}",

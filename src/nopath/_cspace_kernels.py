@@ -1,13 +1,17 @@
 """Compiled kernel of the configuration-space signed distance (private; see :mod:`nopath.cspace`).
 
 One fused Numba kernel: ``prange`` over blocks of configurations; per configuration, forward
-kinematics into small per-block arrays, then every (moving robot primitive, obstacle) pair.
+kinematics into small per-block arrays, then every *collision pair* of the model. A pair joins a
+robot primitive to another solid: an obstacle, or another robot primitive (self-collision);
+``pair_id[j]`` is the index of the name the user reads (an obstacle, or
+``self:<link_a>/<link_b>``). The pair list *is* the collision model: allowed contacts, adjacent
+links and masked obstacles are simply not in it, so changing the model never recompiles.
 
 Culling keeps the result exact. For each pair we first compute a cheap lower bound ``lb`` of the
 value :func:`nopath.geometry.pair_separation` returns; the pair with the smallest ``lb`` is
 evaluated first, and any other pair whose ``lb`` is not below the current minimum is skipped
 (it cannot lower it). The bounds (radii inflated slightly against rounding, see
-``nopath.cspace.CULL_RADIUS_REL``):
+``nopath.tolerances.CULL_RADIUS_REL``):
 
 * generic pair: ``|c_a - c_b| - r_a - r_b`` (bounding balls about the primitive centres). The
   exact distance of two solids is at least that of their bounding balls; when they interpenetrate,
@@ -23,6 +27,11 @@ evaluated first, and any other pair whose ``lb`` is not below the current minimu
 The pairs that are evaluated only need their value when it is below the current minimum:
 :func:`nopath.geometry.box_box_sat` stops at the first separating axis whose gap is above it
 (the exact value, bit-identical, whenever it is not).
+
+``clearance=True`` evaluates :func:`nopath.geometry.pair_clearance` instead: every value is then a
+guaranteed lower bound of the pair's distance where it is positive (the witness re-check uses
+it). The culling argument still holds: a skipped pair has a true distance at least its ``lb``,
+which is above the running minimum, so the minimum stays a lower bound of every pair's distance.
 
 Speed notes (measured): the hot box-box and sphere-box pairs read table entries as scalars
 (:func:`_pair_above`), which avoids most array views. Compiling the block with Numba's private
@@ -42,6 +51,7 @@ from nopath.geometry import (
     HALFSPACE,
     SPHERE,
     box_box_sat,
+    pair_clearance_above,
     pair_separation,
     pair_separation_above,
     sphere_box_sd,
@@ -50,30 +60,28 @@ from nopath.robot import _fk_into
 
 
 @njit(cache=True, inline="always")
-def _cull_bound(
-    p, o, m_kind, m_params, wR, wt, m_rad, o_kind, o_params, o_R, o_t, o_rad, o_n, o_off
-):
-    """Lower bound of the pair value of robot primitive p and obstacle o (see module)."""
-    kb = o_kind[o]
-    if kb == HALFSPACE:
-        h = o_n[o, 0] * wt[p, 0] + o_n[o, 1] * wt[p, 1] + o_n[o, 2] * wt[p, 2]
-        return h - o_off[o] - m_rad[p]
-    d0 = o_t[o, 0] - wt[p, 0]
-    d1 = o_t[o, 1] - wt[p, 1]
-    d2 = o_t[o, 2] - wt[p, 2]
-    if m_kind[p] == BOX and kb == BOX:
-        ra = m_rad[p]
-        rb = o_rad[o]
+def _cull_bound(ka, pa, Ra, ta, ra, ia, kb, pb, Rb, tb, rb, ib, nb, offb):
+    """Lower bound of the pair value of solids ``ia`` (side A tables) and ``ib`` (side B)."""
+    kB = kb[ib]
+    if kB == HALFSPACE:
+        h = nb[ib, 0] * ta[ia, 0] + nb[ib, 1] * ta[ia, 1] + nb[ib, 2] * ta[ia, 2]
+        return h - offb[ib] - ra[ia]
+    d0 = tb[ib, 0] - ta[ia, 0]
+    d1 = tb[ib, 1] - ta[ia, 1]
+    d2 = tb[ib, 2] - ta[ia, 2]
+    if ka[ia] == BOX and kB == BOX:
+        rA = ra[ia]
+        rB = rb[ib]
         best = -math.inf
         for i in range(3):
-            g = abs(d0 * wR[p, 0, i] + d1 * wR[p, 1, i] + d2 * wR[p, 2, i]) - m_params[p, i] - rb
+            g = abs(d0 * Ra[ia, 0, i] + d1 * Ra[ia, 1, i] + d2 * Ra[ia, 2, i]) - pa[ia, i] - rB
             if g > best:
                 best = g
-            g = abs(d0 * o_R[o, 0, i] + d1 * o_R[o, 1, i] + d2 * o_R[o, 2, i]) - o_params[o, i] - ra
+            g = abs(d0 * Rb[ib, 0, i] + d1 * Rb[ib, 1, i] + d2 * Rb[ib, 2, i]) - pb[ib, i] - rA
             if g > best:
                 best = g
         return best
-    return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - m_rad[p] - o_rad[o]
+    return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - ra[ia] - rb[ib]
 
 
 @njit(cache=True, inline="always")
@@ -87,333 +95,211 @@ def _rot9(R, k):
 
 
 @njit(cache=True, inline="always")
-def _pair_above(p, o, m_kind, m_params, wR, wt, o_kind, o_params, o_R, o_t, bound):
-    """pair_separation_above(robot primitive p, obstacle o, bound) from the tables.
+def _pair_above(ka, pa, Ra, ta, ia, kb, pb, Rb, tb, ib, bound, clearance):
+    """pair_separation_above (or pair_clearance_above) of solids ``ia`` and ``ib``, from tables.
 
     Box-box and sphere-box (the paper's scenes) read the table entries as scalars: no array
     views, whose atomic reference counts on the shared tables would serialise the threads.
-    Other pairs go through the array API (bit-identical either way).
+    Their values are the same for both modes (the SAT value is a lower bound of the distance
+    when positive; the sphere-box value is exact). Other pairs go through the array API.
     """
-    ka = m_kind[p]
-    kb = o_kind[o]
-    if ka == BOX and kb == BOX:
+    kA = ka[ia]
+    kB = kb[ib]
+    if kA == BOX and kB == BOX:
         return box_box_sat(
-            (m_params[p, 0], m_params[p, 1], m_params[p, 2]),
-            _rot9(wR, p),
-            (wt[p, 0], wt[p, 1], wt[p, 2]),
-            (o_params[o, 0], o_params[o, 1], o_params[o, 2]),
-            _rot9(o_R, o),
-            (o_t[o, 0], o_t[o, 1], o_t[o, 2]),
+            (pa[ia, 0], pa[ia, 1], pa[ia, 2]),
+            _rot9(Ra, ia),
+            (ta[ia, 0], ta[ia, 1], ta[ia, 2]),
+            (pb[ib, 0], pb[ib, 1], pb[ib, 2]),
+            _rot9(Rb, ib),
+            (tb[ib, 0], tb[ib, 1], tb[ib, 2]),
             bound,
         )
-    if ka == BOX and kb == SPHERE:
+    if kA == BOX and kB == SPHERE:
         return sphere_box_sd(
-            (o_t[o, 0], o_t[o, 1], o_t[o, 2]),
-            o_params[o, 0],
-            _rot9(wR, p),
-            (wt[p, 0], wt[p, 1], wt[p, 2]),
-            (m_params[p, 0], m_params[p, 1], m_params[p, 2]),
+            (tb[ib, 0], tb[ib, 1], tb[ib, 2]),
+            pb[ib, 0],
+            _rot9(Ra, ia),
+            (ta[ia, 0], ta[ia, 1], ta[ia, 2]),
+            (pa[ia, 0], pa[ia, 1], pa[ia, 2]),
         )
-    if ka == SPHERE and kb == BOX:
+    if kA == SPHERE and kB == BOX:
         return sphere_box_sd(
-            (wt[p, 0], wt[p, 1], wt[p, 2]),
-            m_params[p, 0],
-            _rot9(o_R, o),
-            (o_t[o, 0], o_t[o, 1], o_t[o, 2]),
-            (o_params[o, 0], o_params[o, 1], o_params[o, 2]),
+            (ta[ia, 0], ta[ia, 1], ta[ia, 2]),
+            pa[ia, 0],
+            _rot9(Rb, ib),
+            (tb[ib, 0], tb[ib, 1], tb[ib, 2]),
+            (pb[ib, 0], pb[ib, 1], pb[ib, 2]),
         )
-    return pair_separation_above(
-        ka, m_params[p], wR[p], wt[p], kb, o_params[o], o_R[o], o_t[o], bound
-    )
+    return pair_separation_above(kA, pa[ia], Ra[ia], ta[ia], kB, pb[ib], Rb[ib], tb[ib], bound)
+
+
+@njit(cache=True, inline="always")
+def _pair_loop(J, start, lb, pa_, pb_, ids, ka, pa, Ra, ta, kb, pb, Rb, tb, cull, clearance,
+               best, best_id, best_j, j0):  # fmt: skip
+    """Evaluate pairs ``start, start+1, ... (mod J)`` of one pair list (indices ``pa_``/``pb_``
+    into side A / side B tables, names ``ids``), skipping those whose cull bound ``lb`` is above
+    the running minimum. ``j0`` offsets the list's pair indices for the tie-break (lowest
+    index wins a tie). Returns the updated ``(best, best_id, best_j)``."""
+    for k in range(J):
+        j = start + k
+        if j >= J:
+            j -= J
+        if cull and lb[j0 + j] > best:
+            continue
+        v = _pair_above(ka, pa, Ra, ta, pa_[j], kb, pb, Rb, tb, pb_[j], best, clearance)
+        if v < best or (v == best and (j0 + j < best_j if best_j >= 0 else best_id < 0)):
+            best = v
+            best_id = ids[j]
+            best_j = j0 + j
+    return best, best_id, best_j
 
 
 @njit(cache=True)
 def _sdf_block(
-    lo,
-    hi,
-    lR,
-    lt,
-    wR,
-    wt,
-    lb,
-    Q,
-    order,
-    parent,
-    jtype,
-    qidx,
-    origin_R,
-    origin_t,
-    axis,
-    m_link,
-    m_kind,
-    m_params,
-    m_R,
-    m_t,
-    m_rad,
-    o_kind,
-    o_params,
-    o_R,
-    o_t,
-    o_rad,
-    o_n,
-    o_off,
-    static_val,
-    static_id,
-    cull,
-    out_val,
-    out_id,
-):
-    """Evaluate configurations ``lo..hi-1`` into ``out_val``/``out_id`` (scratch arrays given)."""
-    P = m_link.shape[0]
-    O = o_kind.shape[0]
+    lo, hi, lR, lt, wR, wt, lb, Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
+    r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R, o_t, o_rad, o_n, o_off,
+    op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, cull, clearance, out_val, out_id,
+):  # fmt: skip
+    """Evaluate configurations ``lo..hi-1`` into ``out_val``/``out_id`` (scratch arrays given).
+
+    Two pair lists: obstacle pairs ``(op_a[j], op_b[j])`` (robot primitive, obstacle) and self
+    pairs ``(sp_a[j], sp_b[j])`` (two robot primitives), with name ids ``op_id`` / ``sp_id``.
+    Each list is walked once (:func:`_pair_loop`, one inlined call site for both), starting at
+    its pair of smallest cull bound so that the running minimum is tight early; the list holding the
+    overall smallest bound goes first.
+    """
+    R_ = r_link.shape[0]
+    Jo = op_a.shape[0]
+    Js = sp_a.shape[0]
     for i in range(lo, hi):
         _fk_into(Q, i, order, parent, jtype, qidx, origin_R, origin_t, axis, lR, lt)
-        for p in range(P):
-            k = m_link[p]
+        for p in range(R_):
+            k = r_link[p]
             for a in range(3):
                 s = lt[k, a]
                 for c in range(3):
-                    s += lR[k, a, c] * m_t[p, c]
+                    s += lR[k, a, c] * r_t[p, c]
                 wt[p, a] = s
                 for b in range(3):
                     s = 0.0
                     for c in range(3):
-                        s += lR[k, a, c] * m_R[p, c, b]
+                        s += lR[k, a, c] * r_R[p, c, b]
                     wR[p, a, b] = s
         best = static_val
         best_id = static_id
+        best_j = -1
+        o_first = 0
+        s_first = 0
         if cull:
-            # Ties go to the fixed geometry, then to the lowest pair index p * O + o: the same
-            # argmin as the plain loop (cull=False), whatever order the pairs are evaluated in.
-            best_j = -1
-            first = -1
-            first_lb = math.inf
-            for p in range(P):
-                for o in range(O):
-                    v = _cull_bound(
-                        p, o, m_kind, m_params, wR, wt, m_rad, o_kind, o_params, o_R, o_t,
-                        o_rad, o_n, o_off,
-                    )  # fmt: skip
-                    lb[p * O + o] = v
-                    if v < first_lb:
-                        first_lb = v
-                        first = p * O + o
-            if first >= 0 and first_lb <= best:
-                p = first // O
-                o = first - p * O
-                v = _pair_above(p, o, m_kind, m_params, wR, wt, o_kind, o_params, o_R, o_t, best)
-                if v < best or (v == best and static_id < 0):
-                    best = v
-                    best_id = o
-                    best_j = first
-            for p in range(P):
-                for o in range(O):
-                    j = p * O + o
-                    if j == first or lb[j] > best:
-                        continue
-                    v = _pair_above(
-                        p, o, m_kind, m_params, wR, wt, o_kind, o_params, o_R, o_t, best
-                    )
-                    if v < best or (v == best and best_j >= 0 and j < best_j):
-                        best = v
-                        best_id = o
-                        best_j = j
+            lo_o = math.inf
+            for j in range(Jo):
+                v = _cull_bound(
+                    r_kind, r_params, wR, wt, r_rad, op_a[j], o_kind, o_params, o_R, o_t, o_rad,
+                    op_b[j], o_n, o_off,
+                )  # fmt: skip
+                lb[j] = v
+                if v < lo_o:
+                    lo_o = v
+                    o_first = j
+            lo_s = math.inf
+            for j in range(Js):
+                v = _cull_bound(
+                    r_kind, r_params, wR, wt, r_rad, sp_a[j], r_kind, r_params, wR, wt, r_rad,
+                    sp_b[j], o_n, o_off,
+                )  # fmt: skip
+                lb[Jo + j] = v
+                if v < lo_s:
+                    lo_s = v
+                    s_first = j
+            self_first = lo_s < lo_o  # the most promising list first
         else:
-            # reference path (tests): every pair in full through the array API
-            for p in range(P):
-                for o in range(O):
-                    v = pair_separation(
-                        m_kind[p],
-                        m_params[p],
-                        wR[p],
-                        wt[p],
-                        o_kind[o],
-                        o_params[o],
-                        o_R[o],
-                        o_t[o],
-                    )
-                    if v < best:
-                        best = v
-                        best_id = o
+            self_first = False
+        for phase in range(2):
+            # One (inlined) call site for both lists: pick the list and its side-B tables.
+            if (phase == 0) == self_first:
+                J, first, pa_, pb_, ids, j0 = Js, s_first, sp_a, sp_b, sp_id, Jo
+                kb, pb, Rb, tb = r_kind, r_params, wR, wt
+            else:
+                J, first, pa_, pb_, ids, j0 = Jo, o_first, op_a, op_b, op_id, 0
+                kb, pb, Rb, tb = o_kind, o_params, o_R, o_t
+            best, best_id, best_j = _pair_loop(
+                J, first, lb, pa_, pb_, ids, r_kind, r_params, wR, wt, kb, pb, Rb, tb, cull,
+                clearance, best, best_id, best_j, j0,
+            )  # fmt: skip
         out_val[i] = best
         out_id[i] = best_id
 
 
 @njit(cache=True, parallel=True)
 def sdf_kernel(
-    Q,
-    order,
-    parent,
-    jtype,
-    qidx,
-    origin_R,
-    origin_t,
-    axis,
-    m_link,
-    m_kind,
-    m_params,
-    m_R,
-    m_t,
-    m_rad,
-    o_kind,
-    o_params,
-    o_R,
-    o_t,
-    o_rad,
-    o_n,
-    o_off,
-    static_val,
-    static_id,
-    block,
-    cull,
-    out_val,
-    out_id,
-):
-    """Signed distance out_val (N,) and argmin obstacle out_id (N,) for configurations Q (N, dof).
+    Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
+    r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R, o_t, o_rad, o_n, o_off,
+    op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, block, cull, clearance,
+    out_val, out_id,
+):  # fmt: skip
+    """Signed distance out_val (N,) and argmin name id out_id (N,) for configurations Q (N, dof).
 
-    Robot tables as in :class:`nopath.robot._Tables`; ``m_*`` (P, ...) describe the primitives on
-    moving links (link index, kind, params (4,), local pose R (3, 3) / t (3,), bounding radius);
-    ``o_*`` (O, ...) the obstacles (kind, params, pose, bounding radius, halfspace normal (3,) and
-    offset). ``static_val``/``static_id`` are the precomputed minimum over primitives on links
-    that no moving joint affects (inf / -1 if none).
+    Robot tables as in :class:`nopath.robot._Tables`; ``r_*`` (R, ...) describe the robot
+    primitives that appear in some q-dependent pair (link index, kind, params (4,), local pose
+    R (3, 3) / t (3,), inflated bounding radius); ``o_*`` (O, ...) the obstacles (kind, params,
+    pose, inflated bounding radius, halfspace normal (3,) and offset). The pair lists are
+    described in :func:`_sdf_block`; ``static_val``/``static_id`` are the precomputed minimum
+    over the pairs that do not depend on q (inf / -1 if none).
     """
     N = Q.shape[0]
     L = order.shape[0]
-    P = m_link.shape[0]
-    O = o_kind.shape[0]
+    R_ = r_link.shape[0]
+    J = op_a.shape[0] + sp_a.shape[0]
     n_blocks = (N + block - 1) // block
     for blk in prange(n_blocks):
         lR = np.empty((L, 3, 3))
         lt = np.empty((L, 3))
-        wR = np.empty((P, 3, 3))
-        wt = np.empty((P, 3))
-        lb = np.empty(P * O)
+        wR = np.empty((R_, 3, 3))
+        wt = np.empty((R_, 3))
+        lb = np.empty(J)
         stop = min(N, (blk + 1) * block)
         _sdf_block(
-            blk * block,
-            stop,
-            lR,
-            lt,
-            wR,
-            wt,
-            lb,
-            Q,
-            order,
-            parent,
-            jtype,
-            qidx,
-            origin_R,
-            origin_t,
-            axis,
-            m_link,
-            m_kind,
-            m_params,
-            m_R,
-            m_t,
-            m_rad,
-            o_kind,
-            o_params,
-            o_R,
-            o_t,
-            o_rad,
-            o_n,
-            o_off,
-            static_val,
-            static_id,
-            cull,
-            out_val,
-            out_id,
-        )
+            blk * block, stop, lR, lt, wR, wt, lb, Q, order, parent, jtype, qidx, origin_R,
+            origin_t, axis, r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R,
+            o_t, o_rad, o_n, o_off, op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id,
+            cull, clearance, out_val, out_id,
+        )  # fmt: skip
 
 
 @njit(cache=True)
 def sdf_kernel_serial(
-    Q,
-    order,
-    parent,
-    jtype,
-    qidx,
-    origin_R,
-    origin_t,
-    axis,
-    m_link,
-    m_kind,
-    m_params,
-    m_R,
-    m_t,
-    m_rad,
-    o_kind,
-    o_params,
-    o_R,
-    o_t,
-    o_rad,
-    o_n,
-    o_off,
-    static_val,
-    static_id,
-    block,
-    cull,
-    out_val,
-    out_id,
-):
+    Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
+    r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R, o_t, o_rad, o_n, o_off,
+    op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, block, cull, clearance,
+    out_val, out_id,
+):  # fmt: skip
     """Single-threaded :func:`sdf_kernel` for small batches (no thread-pool wake-up)."""
     N = Q.shape[0]
     L = order.shape[0]
-    P = m_link.shape[0]
-    O = o_kind.shape[0]
+    R_ = r_link.shape[0]
+    J = op_a.shape[0] + sp_a.shape[0]
     lR = np.empty((L, 3, 3))
     lt = np.empty((L, 3))
-    wR = np.empty((P, 3, 3))
-    wt = np.empty((P, 3))
-    lb = np.empty(P * O)
+    wR = np.empty((R_, 3, 3))
+    wt = np.empty((R_, 3))
+    lb = np.empty(J)
     _sdf_block(
-        0,
-        N,
-        lR,
-        lt,
-        wR,
-        wt,
-        lb,
-        Q,
-        order,
-        parent,
-        jtype,
-        qidx,
-        origin_R,
-        origin_t,
-        axis,
-        m_link,
-        m_kind,
-        m_params,
-        m_R,
-        m_t,
-        m_rad,
-        o_kind,
-        o_params,
-        o_R,
-        o_t,
-        o_rad,
-        o_n,
-        o_off,
-        static_val,
-        static_id,
-        cull,
-        out_val,
+        0, N, lR, lt, wR, wt, lb, Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
+        r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R, o_t, o_rad, o_n, o_off,
+        op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, cull, clearance, out_val,
         out_id,
-    )
+    )  # fmt: skip
 
 
 @njit(cache=True)
-def static_min(s_kind, s_params, s_R, s_t, o_kind, o_params, o_R, o_t):
-    """Minimum pair_separation (and argmin obstacle) over fixed primitives (S, ...) x obstacles."""
-    best = math.inf
-    best_id = -1
-    for p in range(s_kind.shape[0]):
-        for o in range(o_kind.shape[0]):
-            v = pair_separation(
-                s_kind[p], s_params[p], s_R[p], s_t[p], o_kind[o], o_params[o], o_R[o], o_t[o]
+def pair_values(ka, pa, Ra, ta, kb, pb, Rb, tb, clearance, out):
+    """``out[j]`` = pair value of solid ``j`` of side A against solid ``j`` of side B (world
+    poses given; used for the fixed pairs and for diagnostics)."""
+    for j in range(ka.shape[0]):
+        if clearance:
+            out[j] = pair_clearance_above(
+                ka[j], pa[j], Ra[j], ta[j], kb[j], pb[j], Rb[j], tb[j], math.inf
             )
-            if v < best:
-                best = v
-                best_id = o
-    return best, best_id
+        else:
+            out[j] = pair_separation(ka[j], pa[j], Ra[j], ta[j], kb[j], pb[j], Rb[j], tb[j])

@@ -1,22 +1,32 @@
-"""The certificate: seeds, tracing, crossing parity, culprits and the verdict (DESIGN §4-§5).
+"""The certificate: seeds, tracing, crossing parity, culprits and the verdict (DESIGN §4-§5, §10).
 
 ``certify_function`` is the whole pipeline for any ``fn(Q) -> values | (values, ids)`` on a box;
 ``nopath.certify`` (in :mod:`nopath.scenario`) wraps it for robot scenarios.
 
 Verdicts:
 
-* ``"infeasible"`` — some traced boundary component is crossed an odd number of times by the
-  start→goal segment (paper Lemma 1): start and goal lie on different sides of it, so no
-  collision-free path exists *at this resolution*. ``culprits`` names the obstacles recorded on the
-  separating component(s).
-* ``"not_separated"`` — tracing finished and every component has even parity: at this resolution
-  the traced boundary does not separate start from goal. This is not a proof that a path exists.
+* ``"infeasible"`` — a set of traced boundary components separates start from goal (paper
+  Lemma 1): the start→goal segment crosses it an odd number of times, so no collision-free path
+  exists *at this resolution*. ``culprits`` names the obstacles recorded on those components.
+* ``"not_separated"`` — tracing finished and no traced component separates start and goal at
+  this resolution. This is not a proof that a path exists.
 * ``"unknown"`` — a budget ran out (``incomplete`` says which) or the query is unreliable at this
-  resolution (e.g. the start lies within one lattice cell of an obstacle).
+  resolution (e.g. the start lies within one lattice cell of an obstacle, or a separating
+  surface winds round a continuous joint).
 * ``"feasible"`` — a witness planner (OMPL, the ``plan`` extra) found a path that passed a dense
-  re-check with ``fn`` itself (step bounded by clearance / sigma_max): a proof that a path exists.
-  It wins over a resolution-dependent separation; the notes then say the separation was an
-  artefact of the resolution (a passage narrower than the lattice).
+  re-check with a guaranteed lower bound of the clearance and a Lipschitz bound: a proof that a
+  path exists. It wins over a resolution-dependent separation; the notes then say the
+  separation was an artefact of the resolution (a passage narrower than the lattice).
+
+Continuous joints (``periodic``): the configuration space is a circle in those coordinates and
+the trace runs in the cut box ``[lower, upper]`` of one period. A set of components separates
+start from goal *on the torus* only if (a) none of them reaches a cut face and (b) it bounds
+there: every loop around a continuous coordinate crosses it an even number of times (mod-2
+duality: the class of a relative cycle is detected by the loops generating H_1). Each loop runs
+through the start with that coordinate going once round, and its crossings are counted with the
+same piecewise-linear walk as the segment's. The certifying set is found by linear algebra over
+GF(2) on the per-component (segment, loop) parities. When some odd component cannot be
+certified this way the answer is ``unknown`` (``continuous_joint_wrap``).
 """
 
 from __future__ import annotations
@@ -32,6 +42,7 @@ import numpy as np
 from nopath._validate import as_vector
 from nopath.errors import InputError
 from nopath.lattice import Lattice
+from nopath.notes import Note
 from nopath.seeds import (
     evaluate,
     inside_midpoints,
@@ -39,6 +50,7 @@ from nopath.seeds import (
     ray_seeds,
     segment_crossings,
 )
+from nopath.tolerances import DOMAIN_MARGIN_FACTOR, FREE_ANCHOR_SAMPLES
 from nopath.trace import TraceConfig, TraceProgress, TraceResult, trace_components
 
 VERDICTS = ("infeasible", "feasible", "not_separated", "unknown")
@@ -54,12 +66,17 @@ class CertifyConfig:
     needed so that consecutive samples are closer than half the resolution."""
     parity: str = "pl"
     """Parity query: ``"pl"`` counts sign changes of the piecewise-linear interpolant along the
-    segment (robust: every change is attributed to exactly one traced component); ``"sampled"``
-    counts the regula-falsi crossings of the sampled segment (the paper's query)."""
+    segment (every change is attributed to exactly one traced component: the verdict's query);
+    ``"sampled"`` also reports the regula-falsi crossings of the sampled segment (the paper's
+    query, for reproduction). A ``"sampled"`` separation that the PL query does not confirm
+    is never reported as ``infeasible`` (it is ``unknown``)."""
     max_edges: int = 50_000_000
     """Tracing budget in crossing edges; when exceeded the verdict is ``"unknown"``."""
     max_seconds: float = math.inf
     """Tracing budget in seconds; when exceeded the verdict is ``"unknown"``."""
+    max_memory_bytes: int | None = None
+    """Tracing budget in bytes of the tracer's tables and frontier (None: no limit); when it
+    would be exceeded the verdict is ``"unknown"`` (``max_memory``), never an out-of-memory."""
     refine: bool = False
     """Refine traced crossing points by regula falsi on ``fn`` (costs evaluations)."""
     stream: bool = False
@@ -68,22 +85,23 @@ class CertifyConfig:
     """Called once per traced layer with the edges so far and the frontier size."""
     early_stop: bool = True
     """Stop tracing as soon as every component the segment crosses has even parity: components
-    only merge as tracing goes on, and a union of even components is even, so the answer
+    only merge as tracing goes on, and a sum of even components is even, so the answer
     (``not_separated``) cannot change. The components are then reported partially traced."""
     witness_time: float = 3.0
     """Seconds of witness-path search (OMPL); 0 disables it. A short slice (``witness_first``)
     runs before tracing (feasible problems are often solved in milliseconds), the rest only after
-    an ``infeasible`` trace. Needs ``sigma_max`` (given by ``nopath.certify``) and OMPL."""
+    an ``infeasible`` trace. Needs a Lipschitz bound (given by ``nopath.certify``) and OMPL."""
     witness_planner: str = "rrtconnect"
     """Planner of the witness search (see ``nopath.plan.PLANNERS``)."""
     witness_first: float = 0.5
     """Seconds of the witness slice run before tracing (capped at a fifth of witness_time);
     0 traces first and searches only after an ``infeasible`` trace."""
     domain_margin: bool = True
-    """Trace in the joint-limit box grown by one simplex diameter, evaluating fn at the nearest
-    point of the box: crossings next to a joint limit are then always attributed, and the grown
-    box has exactly the free-space connectivity of the joint-limit box. False traces in the box
-    itself (crossings in simplices that cross a limit then make the answer ``unknown``)."""
+    """Trace in the joint-limit box grown by one simplex diameter in every bounded coordinate,
+    evaluating fn at the nearest point of the box: crossings next to a joint limit are then
+    always attributed, and the grown box has exactly the free-space connectivity of the
+    joint-limit box. False traces in the box itself (crossings in simplices that cross a limit
+    then make the answer ``unknown``). Continuous coordinates are never grown."""
 
     def __post_init__(self) -> None:
         if int(self.line_samples) < 2:
@@ -94,6 +112,8 @@ class CertifyConfig:
             raise InputError(f"max_edges must be >= 1, got {self.max_edges}")
         if not self.max_seconds > 0:
             raise InputError(f"max_seconds must be > 0, got {self.max_seconds}")
+        if self.max_memory_bytes is not None and not int(self.max_memory_bytes) > 0:
+            raise InputError(f"max_memory_bytes must be > 0, got {self.max_memory_bytes}")
         if not (math.isfinite(self.witness_time) and self.witness_time >= 0):
             raise InputError(
                 f"witness_time must be a number of seconds >= 0, got {self.witness_time}"
@@ -111,13 +131,19 @@ class Component:
     crossings: int
     """How many times the start→goal segment crosses it (parity query)."""
     separating: bool
-    """True iff ``crossings`` is odd: start and goal lie on different sides."""
+    """True iff it belongs to the set of components that separates start from goal (without
+    continuous joints: iff ``crossings`` is odd)."""
     obstacles: list[str]
     """Names of the obstacles recorded at its crossing points, most frequent first."""
     edges: int
     """Crossing edges traced on this component."""
     reaches_boundary: bool = False
     """True if the component was cut by the (margin-grown) joint-limit box."""
+    loop_crossings: list[int] = field(default_factory=list)
+    """Crossings of the loop around each continuous coordinate (in ``Certificate.continuous``
+    order); empty without continuous joints."""
+    wraps: bool = False
+    """True if it reaches a cut face of a continuous coordinate (it cannot certify)."""
 
     def to_dict(self) -> dict:
         return {
@@ -127,6 +153,8 @@ class Component:
             "obstacles": list(self.obstacles),
             "edges": self.edges,
             "reaches_boundary": self.reaches_boundary,
+            "loop_crossings": list(self.loop_crossings),
+            "wraps": self.wraps,
         }
 
 
@@ -137,11 +165,13 @@ class Certificate:
     verdict: str
     """``"infeasible"``, ``"feasible"``, ``"not_separated"`` or ``"unknown"`` (module docstring)."""
     culprits: list[str]
-    """Obstacle names on the separating component(s); empty unless infeasible."""
+    """Obstacle names on the separating component(s), most crossings first; empty unless
+    infeasible. This is the paper's notion (every obstacle on the separating boundary), not a
+    removal set: removing one culprit need not open a path."""
     components: list[Component]
     """Every traced component, in a deterministic order."""
     timings: dict[str, float]
-    """Wall seconds: ``seed`` (segment, parity walk, rays), ``trace`` and ``total``."""
+    """Wall seconds: ``seed`` (segment, parity walk, rays), ``trace``, ``witness`` and ``total``."""
     resolution: float
     """Lattice resolution λ."""
     circumradius: float
@@ -160,31 +190,36 @@ class Certificate:
     segment_crossings: int
     """Sign changes of ``fn`` found on the sampled start→goal segment."""
     parity_crossings: int
-    """Crossings used by the parity query (equal to the above in ``"sampled"`` mode)."""
+    """Crossings counted by the PL parity query along the segment."""
     parity: str
     """Parity mode used (``"pl"`` or ``"sampled"``)."""
     rays: int
     """Rays cast per inside midpoint."""
     seeds: int
     """Seed points given to the tracer (parity seeds plus ray seeds)."""
-    notes: list[str] = field(default_factory=list)
-    """Human-readable remarks on the answer (resolution warnings, unattributed crossings...)."""
+    notes: list[Note] = field(default_factory=list)
+    """Remarks on the answer, each with a stable code (:mod:`nopath.notes`)."""
     dim: int = 0
     """Dimension of the configuration space."""
     start: list[float] = field(default_factory=list)
-    """Start configuration."""
+    """Start configuration (continuous coordinates wrapped into the cut box)."""
     goal: list[float] = field(default_factory=list)
-    """Goal configuration."""
+    """Goal configuration (continuous coordinates wrapped into the cut box)."""
     trace: TraceResult | None = field(default=None, repr=False, compare=False)
     """The raw tracing result (streamed edges when ``CertifyConfig.stream``); not serialised."""
     lattice: Lattice | None = field(default=None, repr=False, compare=False)
     """The lattice used (offset included); not serialised."""
     path: np.ndarray | None = field(default=None, repr=False, compare=False)
-    """(K, d) witness path when the verdict is ``"feasible"``, else None."""
+    """(K, d) witness path when the verdict is ``"feasible"``, else None; consecutive waypoints
+    are joined by straight segments, the short way round continuous joints."""
     witness: dict | None = None
     """The witness search: planner, found, time, min clearance, ... (None if none ran)."""
     traced_verdict: str | None = None
     """What the trace alone said (differs from ``verdict`` when a witness path overrides it)."""
+    continuous: list[int] = field(default_factory=list)
+    """Indices of the continuous (wrapping) coordinates."""
+    model: dict | None = None
+    """The collision model the answer is about (robot scenarios; None for plain functions)."""
 
     def to_dict(self) -> dict:
         """JSON-serialisable form (everything but ``trace`` and ``lattice``)."""
@@ -205,13 +240,15 @@ class Certificate:
             "parity": self.parity,
             "rays": int(self.rays),
             "seeds": int(self.seeds),
-            "notes": list(self.notes),
+            "notes": [n.to_dict() for n in self.notes],
             "dim": int(self.dim),
             "start": [float(x) for x in self.start],
             "goal": [float(x) for x in self.goal],
             "path": None if self.path is None else np.asarray(self.path).tolist(),
             "witness": None if self.witness is None else dict(self.witness),
             "traced_verdict": self.traced_verdict,
+            "continuous": list(self.continuous),
+            "model": None if self.model is None else dict(self.model),
         }
 
 
@@ -223,7 +260,43 @@ def _name_of(obstacle_names: Sequence[str] | None, oid: int) -> str:
     return f"obstacle {oid}"
 
 
-def _validate(fn, lower, upper, start, goal, resolution, rays, seed):
+# ---------------------------------------------------------------------- the problem
+
+
+@dataclass(frozen=True, eq=False)
+class _Problem:
+    """The validated inputs of one certification (internal)."""
+
+    fn: Callable
+    lower: np.ndarray
+    upper: np.ndarray
+    start: np.ndarray
+    goal: np.ndarray
+    periodic: np.ndarray
+    lipschitz: float | None
+    clearance: Callable | None
+    names: Sequence[str] | None
+    lambda_max: float | None
+
+    @property
+    def dim(self) -> int:
+        return int(self.lower.shape[0])
+
+    @property
+    def period(self) -> np.ndarray:
+        return self.upper - self.lower
+
+    def wrap(self, Q: np.ndarray) -> np.ndarray:
+        """Q with its periodic coordinates taken into [lower, upper)."""
+        if not self.periodic.any():
+            return Q
+        Q = np.array(Q, dtype=np.float64, copy=True)
+        p = self.periodic
+        Q[..., p] = self.lower[p] + np.mod(Q[..., p] - self.lower[p], self.period[p])
+        return Q
+
+
+def _validate(fn, lower, upper, start, goal, resolution, rays, seed, periodic):
     lower = as_vector("lower", lower, None)
     d = lower.shape[0]
     if not 2 <= d <= 6:
@@ -235,8 +308,16 @@ def _validate(fn, lower, upper, start, goal, resolution, rays, seed):
         raise InputError(
             f"lower must be < upper in every joint; joint {i}: lower={lower[i]} upper={upper[i]}"
         )
-    start = as_vector("start", start, d)
-    goal = as_vector("goal", goal, d)
+    if periodic is None:
+        per = np.zeros(d, dtype=bool)
+    else:
+        per = np.asarray(periodic)
+        if per.shape != (d,) or per.dtype != bool:
+            raise InputError(f"periodic must be {d} booleans (one per joint), got {periodic!r}")
+    start = as_vector("start", start, d).copy()
+    goal = as_vector("goal", goal, d).copy()
+    for q in (start, goal):  # continuous coordinates: into [lower, upper)
+        q[per] = lower[per] + np.mod(q[per] - lower[per], (upper - lower)[per])
     for name, q in (("start", start), ("goal", goal)):
         out = np.nonzero((q < lower) | (q > upper))[0]
         if len(out):
@@ -257,7 +338,21 @@ def _validate(fn, lower, upper, start, goal, resolution, rays, seed):
         raise InputError(f"seed must be an integer, got {seed!r}")
     if not callable(fn):
         raise InputError("fn must be callable: fn(Q (N, d)) -> values (N,) or (values, ids)")
-    return lower, upper, start, goal, resolution, int(rays), int(seed)
+    return lower, upper, start, goal, resolution, int(rays), int(seed), per
+
+
+def _lipschitz_arg(lipschitz, sigma_max):
+    if lipschitz is None:
+        lipschitz = sigma_max  # deprecated name
+    if lipschitz is None:
+        return None
+    try:
+        L = float(lipschitz)
+    except (TypeError, ValueError):
+        raise InputError(f"lipschitz must be a number >= 0, got {lipschitz!r}") from None
+    if not (math.isfinite(L) and L >= 0):
+        raise InputError(f"lipschitz must be a finite number >= 0, got {lipschitz!r}")
+    return L
 
 
 def certify_function(
@@ -273,6 +368,9 @@ def certify_function(
     config: CertifyConfig | None = None,
     *,
     lambda_max: float | None = None,
+    lipschitz: float | None = None,
+    periodic=None,
+    clearance: Callable[[np.ndarray], object] | None = None,
     sigma_max: float | None = None,
 ) -> Certificate:
     """Certify whether ``goal`` is separated from ``start`` by the zero set of ``fn``.
@@ -280,6 +378,7 @@ def certify_function(
     Args:
         fn: ``fn(Q)`` with ``Q`` a float64 array (N, d) returns values (N,) or ``(values (N,),
             obstacle_ids (N,) int)``. ``fn <= 0`` is the obstacle region (sign rule, DESIGN §2).
+            ``fn`` must be deterministic (the same Q gives the same values, in any batch).
         lower, upper: (d,) joint-limit box, 2 <= d <= 6.
         start, goal: (d,) configurations inside the box with ``fn > 0``.
         resolution: lattice resolution λ (> 0).
@@ -288,8 +387,17 @@ def certify_function(
         obstacle_names: name per obstacle id; default ``"obstacle <id>"``.
         config: further options (:class:`CertifyConfig`).
         lambda_max: heuristic largest safe resolution, reported (and warned about) when given.
-        sigma_max: Lipschitz bound of ``fn`` (robots: max speed of any point per unit joint
-            motion); enables the witness-path search, whose dense re-check it makes rigorous.
+        lipschitz: a Lipschitz bound ``L`` of the clearance function (Euclidean norm in ``q``):
+            ``|c(q) - c(q')| <= L |q - q'|`` wherever it matters, so that ``c(q) > 0`` certifies
+            the ball of radius ``c(q) / L`` free. It enables the witness-path search and makes
+            the free-anchor segments verified; without it they are only sampled, and a
+            sampled anchor never decides a verdict. (Robots: ``SignedDistance.lipschitz``.)
+        periodic: (d,) bool, coordinates that wrap with period ``upper - lower`` (continuous
+            joints); ``fn`` must be periodic in them. Default: none.
+        clearance: the function used to certify paths: like ``fn`` but every positive value is
+            a guaranteed lower bound of the true clearance (robots:
+            ``SignedDistance.clearance``). Default ``fn`` itself, which must then be one.
+        sigma_max: deprecated name of ``lipschitz``.
 
     Returns:
         A :class:`Certificate`. Raises :class:`nopath.InputError` for invalid input, including a
@@ -297,289 +405,515 @@ def certify_function(
     """
     t_total = time.perf_counter()
     config = config or CertifyConfig()
-    lower, upper, start, goal, resolution, rays, seed = _validate(
-        fn, lower, upper, start, goal, resolution, rays, seed
+    lower, upper, start, goal, resolution, rays, seed, per = _validate(
+        fn, lower, upper, start, goal, resolution, rays, seed, periodic
     )
-    d = lower.shape[0]
-    if not isinstance(fn(np.stack([start, goal])), tuple):
-        # A plain function describes one obstacle region: call it obstacle 0.
-        plain = fn
+    fn = _with_ids(fn, start, goal)
+    prob = _Problem(
+        fn=fn,
+        lower=lower,
+        upper=upper,
+        start=start,
+        goal=goal,
+        periodic=per,
+        lipschitz=_lipschitz_arg(lipschitz, sigma_max),
+        clearance=clearance,
+        names=obstacle_names,
+        lambda_max=lambda_max,
+    )
+    _check_endpoints(prob)
+    run = _Run(prob, config, resolution, rays, seed, t_total)
+    return run.certify()
 
-        def fn(Q):
-            v = np.asarray(plain(Q), dtype=np.float64).reshape(-1)
-            return v, np.zeros(v.shape, dtype=np.int64)
 
-    ends_f, ends_id = evaluate(fn, np.stack([start, goal]))
+def _with_ids(fn, start, goal):
+    """``fn`` as a ``(values, ids)`` function (a plain function is one obstacle, id 0)."""
+    if isinstance(fn(np.stack([start, goal])), tuple):
+        return fn
+    plain = fn
+
+    def fn_ids(Q):
+        v = np.asarray(plain(Q), dtype=np.float64).reshape(-1)
+        return v, np.zeros(v.shape, dtype=np.int64)
+
+    return fn_ids
+
+
+def _check_endpoints(prob: _Problem) -> None:
+    ends_f, ends_id = evaluate(prob.fn, np.stack([prob.start, prob.goal]))
     for name, fval, oid in (("start", ends_f[0], ends_id[0]), ("goal", ends_f[1], ends_id[1])):
         if not np.isfinite(fval):
             raise InputError(f"fn({name}) is not finite ({fval})")
         if fval <= 0:
             raise InputError(
                 f"{name} is in collision: fn({name}) = {fval:.6g} <= 0 "
-                f"(nearest obstacle: {_name_of(obstacle_names, int(oid))})"
+                f"(nearest obstacle: {_name_of(prob.names, int(oid))})"
             )
 
-    lattice = Lattice.create(d, resolution, seed=seed)
-    notes: list[str] = []
-    if lambda_max is not None and resolution > lambda_max:
-        notes.append(
-            f"resolution {resolution:g} exceeds the heuristic lambda_max {lambda_max:.3g}: "
-            "thin obstacles may be missed"
-        )
-    fn_evals = 2
 
-    witness = _Witness(fn, lower, upper, start, goal, sigma_max, config, seed, notes)
-    # A short witness slice first: feasible problems are often solved in milliseconds.
-    witness.run(min(config.witness_first, 0.2 * config.witness_time))
+# ---------------------------------------------------------------------- the stages
 
-    # --- seeds (Alg. 1) ---------------------------------------------------------------
-    t_seed = time.perf_counter()
-    length = float(np.linalg.norm(goal - start))
-    samples = max(int(config.line_samples), math.ceil(2.0 * length / resolution) + 1)
-    seg = segment_crossings(fn, start, goal, samples)
-    fn_evals += seg.fn_evals
 
-    def _done(verdict, comps, trace, edges, incomplete, parity_crossings, n_seeds, t_seed_end):
-        traced = verdict
-        t_trace_end = time.perf_counter()
-        if verdict == "infeasible":
-            witness.run(config.witness_time - witness.used)
-        if witness.result is not None and witness.result.found:
-            if traced == "infeasible":
-                notes.append(
-                    f"separated at resolution {resolution:g}, but a path exists: a passage is "
-                    "narrower than the resolution"
-                )
-            verdict = "feasible"
-        t_end = time.perf_counter()
-        return Certificate(
-            verdict=verdict,
-            culprits=culprits if verdict == "infeasible" else [],
-            components=comps,
-            timings={
-                "seed": t_seed_end - t_seed,
-                "trace": (t_trace_end - t_seed_end) if trace is not None else 0.0,
-                "witness": witness.seconds,
-                "total": t_end - t_total,
-            },
-            resolution=resolution,
-            circumradius=lattice.circumradius,
-            lambda_max=lambda_max,
-            edges=edges,
-            fn_evals=fn_evals,
-            incomplete=incomplete,
-            seed=seed,
-            segment_crossings=len(seg.t),
-            parity_crossings=parity_crossings,
-            parity=config.parity,
-            rays=rays,
-            seeds=n_seeds,
-            notes=notes,
-            dim=d,
-            start=start.tolist(),
-            goal=goal.tolist(),
-            trace=trace,
-            lattice=lattice,
-            path=witness.result.path if verdict == "feasible" else None,
-            witness=witness.summary(),
-            traced_verdict=None if trace is None and traced == "feasible" else traced,
-        )
+@dataclass(frozen=True, eq=False)
+class _Walks:
+    """Parity seeds of the segment and of the loops, and what the walks found."""
 
-    culprits: list[str] = []
-    if witness.result is not None and witness.result.found:
-        notes.append("the witness planner found a path before tracing")
-        return _done("feasible", [], None, 0, None, 0, 0, time.perf_counter())
-    if len(seg.t) == 0:
-        notes.append(
-            f"the straight segment start→goal has no sign change of fn at {samples} samples: "
-            "start and goal are not separated"
-        )
-        return _done("not_separated", [], None, 0, None, 0, 0, time.perf_counter())
+    seeds: np.ndarray
+    """(n_seg + sum(n_loop), d): segment parity seeds, then each loop's."""
+    n_segment: int
+    loop_slices: tuple[slice, ...]
+    endpoint_inside: bool
+    anchor_unverified: bool
+    fn_evals: int
+    notes: tuple[Note, ...]
 
-    mids = inside_midpoints(seg, start, goal)
-    rng = np.random.default_rng(seed)
-    rseeds, n = ray_seeds(fn, mids, rays, lower, upper, 0.5 * resolution, rng)
-    fn_evals += n
-    t_seed_end = time.perf_counter()
 
-    # --- parity query and tracing (Alg. 2-3) ------------------------------------------------
-    if config.domain_margin:
-        # Trace in the box grown by one simplex diameter, with fn evaluated at the nearest point
-        # of the joint-limit box (fn o clamp). Every simplex meeting the box is then whole, so
-        # crossings next to a joint limit are attributed; and clamping maps free paths of the
-        # grown box onto free paths of the box (it is 1-Lipschitz and keeps fn), so the grown
-        # box has exactly the connectivity of the joint-limit box.
+@dataclass(frozen=True, eq=False)
+class _Attribution:
+    """Per-component counts after tracing."""
+
+    components: list[Component]
+    separating: list[int]
+    odd: list[int]
+    culprit_weight: dict[str, int]
+    unattributed: int
+    loops_unattributed: int
+
+
+class _Run:
+    """One certification: the stages of :func:`certify_function` in order (see ``certify``)."""
+
+    def __init__(self, prob: _Problem, config: CertifyConfig, resolution, rays, seed, t0):
+        self.prob = prob
+        self.config = config
+        self.resolution = resolution
+        self.rays = rays
+        self.seed = seed
+        self.t0 = t0
+        self.lattice = Lattice.create(prob.dim, resolution, seed=seed)
+        self.notes: list[Note] = []
+        self.fn_evals = 2
+        self.witness = _Witness(prob, config, seed, self.notes)
+
+    # -- orchestration ------------------------------------------------------------------
+    def certify(self) -> Certificate:
+        """Witness slice, seeds, parity walks, trace, attribution, verdict, witness rest."""
+        prob, cfg = self.prob, self.config
+        if prob.lambda_max is not None and self.resolution > prob.lambda_max:
+            self.note(
+                "resolution_above_lambda_max",
+                f"resolution {self.resolution:g} exceeds the heuristic lambda_max "
+                f"{prob.lambda_max:.3g}: thin obstacles may be missed",
+            )
+        # A short witness slice first: feasible problems are often solved in milliseconds.
+        self.witness.run(min(cfg.witness_first, 0.2 * cfg.witness_time))
+        t_seed = time.perf_counter()
+        if self.witness.found:
+            self.note("witness_before_trace", "the witness planner found a path before tracing")
+            return self.finish("feasible", t_seed, t_seed)
+        self.seg = self.segment()
+        if len(self.seg.t) == 0:
+            self.note(
+                "no_segment_crossing",
+                f"the straight segment start→goal has no sign change of fn at "
+                f"{self.seg.samples} samples: start and goal are not separated",
+            )
+            return self.finish("not_separated", t_seed, time.perf_counter())
+        rseeds = self.ray_seeds()
+        fn_t, lo_t, hi_t = self.domain()
+        walks = self.parity_walks(fn_t, lo_t, hi_t)
+        t_seed_end = time.perf_counter()
+        trace = self.trace(fn_t, lo_t, hi_t, walks, rseeds)
+        att = self.attribute(trace, walks)
+        verdict, incomplete = self.verdict(trace, walks, att)
+        self.trace_result, self.att, self.walks = trace, att, walks
+        return self.finish(verdict, t_seed, t_seed_end, incomplete)
+
+    def note(self, code: str, message: str) -> None:
+        self.notes.append(Note(code, message))
+
+    # -- stages -------------------------------------------------------------------------
+    def segment(self):
+        """Sampled crossings of the start→goal segment (Alg. 1, line 1)."""
+        p = self.prob
+        length = float(np.linalg.norm(p.goal - p.start))
+        samples = max(int(self.config.line_samples), math.ceil(2.0 * length / self.resolution) + 1)
+        seg = segment_crossings(p.fn, p.start, p.goal, samples)
+        self.fn_evals += seg.fn_evals
+        return seg
+
+    def ray_seeds(self) -> np.ndarray:
+        """Ray seeds from the inside midpoints of the sampled segment (Alg. 1, lines 2-6)."""
+        p = self.prob
+        mids = inside_midpoints(self.seg, p.start, p.goal)
+        rng = np.random.default_rng(self.seed)
+        rseeds, n = ray_seeds(p.fn, mids, self.rays, p.lower, p.upper, 0.5 * self.resolution, rng)
+        self.fn_evals += n
+        return rseeds
+
+    def domain(self):
+        """The traced function and box.
+
+        With ``domain_margin``, the box is grown by one simplex diameter in every bounded
+        coordinate and fn is evaluated at the nearest point of the joint-limit box (fn o
+        clamp). Every simplex meeting the box is then whole, so crossings next to a joint
+        limit are attributed; and clamping maps free paths of the grown box onto free paths of
+        the box (it is 1-Lipschitz and keeps fn), so the grown box has exactly the connectivity
+        of the joint-limit box. Continuous coordinates keep the cut box (their faces are
+        identified, not limits) and fn sees them wrapped into it.
+        """
+        p = self.prob
+        d = p.dim
+        fn_t = _clamped(p.fn, p.lower, p.upper, p.periodic)
+        if not self.config.domain_margin:
+            return fn_t, p.lower, p.upper
         m = (d + 1) // 2
-        margin = resolution * math.sqrt(2.0 * m * (d + 1 - m) / (d + 1)) * 1.0001
-        fn_t = _clamped(fn, lower, upper)
-        lo_t, hi_t = lower - margin, upper + margin
-    else:
-        fn_t, lo_t, hi_t = fn, lower, upper
-    att = _attempt(fn_t, lattice, lo_t, hi_t, start, goal, seg, rseeds, config, sigma_max)
-    fn_evals += att.fn_evals
-    notes.extend(att.notes)
-    trace = att.trace
-    comps, culprit_weight = _components(trace, att.counts, obstacle_names)
-    culprits = sorted(culprit_weight, key=lambda k: (-culprit_weight[k], k))
-    incomplete = att.incomplete()
-    verdict = att.verdict(config)
-    return _done(
-        verdict, comps, trace, int(trace.edges), incomplete, att.n_parity, att.n_seeds, t_seed_end
-    )
+        margin = self.resolution * math.sqrt(2.0 * m * (d + 1 - m) / (d + 1)) * DOMAIN_MARGIN_FACTOR
+        grow = np.where(p.periodic, 0.0, margin)
+        return fn_t, p.lower - grow, p.upper + grow
 
-
-class _Attempt:
-    """Parity query plus tracing in one domain box (see :func:`_attempt`)."""
-
-    def __init__(self):
-        self.notes: list[str] = []
-        self.fn_evals = 0
-        self.unattributed = 0
-        self.endpoint_inside = False
-        self.trace: TraceResult | None = None
-        self.counts = np.zeros(0, dtype=np.int64)
-        self.n_parity = 0
-        self.n_seeds = 0
-
-    def incomplete(self) -> str | None:
-        if self.trace.incomplete is not None:
-            return self.trace.incomplete
-        if self.unattributed:
-            return "unattributed_crossings"
-        if self.endpoint_inside:
-            return "endpoint_within_one_cell"
-        return None
-
-    def verdict(self, config) -> str:
-        if self.incomplete() is not None:
-            return "unknown"
-        return "infeasible" if np.any(self.counts % 2 == 1) else "not_separated"
-
-
-def _attempt(fn, lattice, lower, upper, start, goal, seg, rseeds, config, sigma_max) -> _Attempt:
-    """Parity crossings, then tracing from them and the ray seeds, in the box [lower, upper]."""
-    att = _Attempt()
-    if config.parity == "pl":
-        walk = pl_segment_walk(fn, lattice, start, goal)
-        att.fn_evals += walk.fn_evals
+    def parity_walks(self, fn_t, lo_t, hi_t) -> _Walks:
+        """PL walks: the segment (with free anchors for endpoints next to C_obs) and one loop
+        around each continuous coordinate, through the start."""
+        p = self.prob
+        notes: list[Note] = []
+        evals = 0
+        walk = pl_segment_walk(fn_t, self.lattice, p.start, p.goal)
+        evals += walk.fn_evals
+        anchor_unverified = False
         if walk.start_inside or walk.goal_inside:
             # The interpolated boundary passes on the wrong side of an endpoint (it lies within
             # one cell of C_obs). Walk instead to a free lattice vertex of its simplex that a
-            # verified free segment joins to it: same free component, and the interpolant there
-            # equals fn > 0.
-            ends = [start, goal]
+            # free segment joins to it: same free component, and the interpolant there equals
+            # fn > 0.
+            ends = [p.start, p.goal]
             for i, flag in enumerate((walk.start_inside, walk.goal_inside)):
-                if flag:
-                    anchor, n = _free_anchor(fn, lattice, ends[i], sigma_max, lower, upper)
-                    att.fn_evals += n
-                    if anchor is not None:
-                        which = ("start", "goal")[i]
-                        att.notes.append(
-                            f"the {which} lies within one lattice cell of C_obs: parity is taken "
-                            f"at the free lattice vertex {np.round(anchor, 4).tolist()}, joined "
-                            f"to the {which} by a verified collision-free segment"
+                if not flag:
+                    continue
+                anchor, n, verified = _free_anchor(fn_t, self.lattice, ends[i], p, lo_t, hi_t)
+                evals += n
+                if anchor is None:
+                    continue
+                which = ("start", "goal")[i]
+                if verified:
+                    notes.append(
+                        Note(
+                            "endpoint_anchor",
+                            f"the {which} lies within one lattice cell of C_obs: parity is "
+                            f"taken at the free lattice vertex {np.round(anchor, 4).tolist()}, "
+                            f"joined to the {which} by a verified collision-free segment",
                         )
-                        ends[i] = anchor
-            walk2 = pl_segment_walk(fn, lattice, ends[0], ends[1])
-            att.fn_evals += walk2.fn_evals
+                    )
+                    ends[i] = anchor
+                else:
+                    anchor_unverified = True
+                    notes.append(
+                        Note(
+                            "anchor_sampled_only",
+                            f"the {which} lies within one lattice cell of C_obs and fn has no "
+                            "Lipschitz bound: the segment to a free lattice vertex was only "
+                            f"sampled ({FREE_ANCHOR_SAMPLES} points), so it cannot decide the "
+                            "verdict",
+                        )
+                    )
+            walk2 = pl_segment_walk(fn_t, self.lattice, ends[0], ends[1])
+            evals += walk2.fn_evals
             if not (walk2.start_inside or walk2.goal_inside):
                 walk = walk2
-        parity_seeds = walk.seeds
+        endpoint_inside = bool(walk.start_inside or walk.goal_inside) or anchor_unverified
         if walk.start_inside or walk.goal_inside:
-            att.endpoint_inside = True
             which = " and ".join(
                 n for n, flag in (("start", walk.start_inside), ("goal", walk.goal_inside)) if flag
             )
-            att.notes.append(
-                f"the {which} lies within one lattice cell of C_obs (the interpolated boundary "
-                "passes on the wrong side of it): refine the resolution"
+            notes.append(
+                Note(
+                    "endpoint_near_obstacle",
+                    f"the {which} lies within one lattice cell of C_obs (the interpolated "
+                    "boundary passes on the wrong side of it): refine the resolution",
+                )
             )
-    else:
-        parity_seeds = seg.points
-    seeds = np.concatenate([parity_seeds, rseeds]) if len(rseeds) else parity_seeds
-    n_par = len(parity_seeds)
-
-    def settled(roots: np.ndarray) -> str | None:
-        r = roots[:n_par]
-        if n_par == 0 or np.any(r < 0) or np.any(np.bincount(r) % 2):
-            return None
-        return "parity_settled"
-
-    trace = trace_components(
-        fn,
-        lattice,
-        lower,
-        upper,
-        seeds,
-        TraceConfig(
-            max_edges=int(config.max_edges),
-            max_seconds=float(config.max_seconds),
-            refine=bool(config.refine),
-            stream=bool(config.stream),
-            progress=config.progress,
-            stop=settled if config.early_stop else None,
-        ),
-    )
-    att.fn_evals += int(trace.fn_evals)
-    if trace.stopped == "parity_settled":
-        att.notes.append(
-            f"tracing stopped after {trace.layers} layers: every component the segment crosses "
-            "already had even parity, and merging components cannot make it odd (components "
-            "are reported partially traced)"
+        parts = [walk.seeds]
+        slices = []
+        at = len(walk.seeds)
+        for i in np.flatnonzero(p.periodic):
+            a = p.start.copy()
+            b = p.start.copy()
+            a[i], b[i] = p.lower[i], p.upper[i]
+            lw = pl_segment_walk(fn_t, self.lattice, a, b)
+            evals += lw.fn_evals
+            parts.append(lw.seeds)
+            slices.append(slice(at, at + len(lw.seeds)))
+            at += len(lw.seeds)
+        self.fn_evals += evals
+        self.notes.extend(notes)
+        return _Walks(
+            seeds=np.concatenate(parts) if len(parts) > 1 else walk.seeds,
+            n_segment=len(walk.seeds),
+            loop_slices=tuple(slices),
+            endpoint_inside=endpoint_inside,
+            anchor_unverified=anchor_unverified,
+            fn_evals=evals,
+            notes=tuple(notes),
         )
-    att.trace = trace
-    att.n_parity = len(parity_seeds)
-    att.n_seeds = len(seeds)
-    par_comp = np.asarray(trace.seed_component[: att.n_parity], dtype=np.int64)
-    att.counts = np.bincount(par_comp[par_comp >= 0], minlength=len(trace.components))
-    att.unattributed = int(np.sum(par_comp < 0))
-    if att.unattributed:
-        att.notes.append(
-            f"{att.unattributed} segment crossing(s) fell in simplices without a traced crossing "
-            "edge"
+
+    def trace(self, fn_t, lo_t, hi_t, walks: _Walks, rseeds: np.ndarray) -> TraceResult:
+        """Frontier tracing from the parity seeds (segment, loops), then the ray seeds."""
+        cfg = self.config
+        n_par = walks.n_segment
+        if self.config.parity == "sampled":
+            par = np.concatenate([walks.seeds, self.seg.points])
+        else:
+            par = walks.seeds
+        self.n_parity_total = len(par)
+        seeds = np.concatenate([par, rseeds]) if len(rseeds) else par
+
+        def settled(roots: np.ndarray) -> str | None:
+            r = roots[:n_par]
+            if n_par == 0 or np.any(r < 0) or np.any(np.bincount(r) % 2):
+                return None
+            return "parity_settled"
+
+        trace = trace_components(
+            fn_t,
+            self.lattice,
+            lo_t,
+            hi_t,
+            seeds,
+            TraceConfig(
+                max_edges=int(cfg.max_edges),
+                max_seconds=float(cfg.max_seconds),
+                refine=bool(cfg.refine),
+                stream=bool(cfg.stream),
+                progress=cfg.progress,
+                stop=settled if cfg.early_stop else None,
+                **_memory_kw(cfg.max_memory_bytes),
+            ),
         )
-    return att
-
-
-def _components(trace: TraceResult, counts: np.ndarray, obstacle_names):
-    """Certificate components (obstacles most frequent first) and the culprit weights."""
-    comps: list[Component] = []
-    culprit_weight: dict[str, int] = {}
-    for tc in trace.components:
-        order = np.lexsort((np.asarray(tc.obstacle_ids), -np.asarray(tc.obstacle_counts)))
-        names: list[str] = []
-        for j in order:
-            nm = _name_of(obstacle_names, int(tc.obstacle_ids[j]))
-            if nm not in names:
-                names.append(nm)
-        crossings = int(counts[tc.id]) if tc.id < len(counts) else 0
-        sep = crossings % 2 == 1
-        comps.append(
-            Component(
-                id=int(tc.id),
-                crossings=crossings,
-                separating=sep,
-                obstacles=names,
-                edges=int(tc.edges),
-                reaches_boundary=bool(tc.reaches_boundary),
+        self.fn_evals += int(trace.fn_evals)
+        self.n_seeds = len(seeds)
+        if trace.stopped == "parity_settled":
+            self.note(
+                "parity_settled",
+                f"tracing stopped after {trace.layers} layers: every component the segment "
+                "crosses already had even parity, and merging components cannot make it odd "
+                "(components are reported partially traced)",
             )
+        return trace
+
+    def attribute(self, trace: TraceResult, walks: _Walks) -> _Attribution:
+        """Per component: segment and loop crossings, cut faces, obstacles; the separating set."""
+        p = self.prob
+        K = len(trace.components)
+        sc = np.asarray(trace.seed_component, dtype=np.int64)
+        seg = sc[: walks.n_segment]
+        counts = np.bincount(seg[seg >= 0], minlength=K)
+        loops = []
+        loops_unattr = 0
+        for sl in walks.loop_slices:
+            lc = sc[sl]
+            loops_unattr += int(np.sum(lc < 0))
+            loops.append(np.bincount(lc[lc >= 0], minlength=K))
+        per_dims = np.flatnonzero(p.periodic)
+        cut_bits = 0
+        for i in per_dims:
+            cut_bits |= 3 << (2 * int(i))
+        wraps = []
+        vectors = []
+        for tc in trace.components:
+            faces = getattr(tc, "faces", -1 if tc.reaches_boundary else 0)
+            w = bool(faces & cut_bits)
+            wraps.append(w)
+            v = int(counts[tc.id] % 2)
+            for j, lcount in enumerate(loops):
+                v |= int(lcount[tc.id] % 2) << (j + 1)
+            vectors.append(v)
+        odd = [c for c in range(K) if counts[c] % 2 == 1]
+        separating = _separating_set(vectors, wraps)
+        sep_set = set(separating)
+        comps: list[Component] = []
+        weight: dict[str, int] = {}
+        for tc in trace.components:
+            order = np.lexsort((np.asarray(tc.obstacle_ids), -np.asarray(tc.obstacle_counts)))
+            names: list[str] = []
+            for j in order:
+                nm = _name_of(p.names, int(tc.obstacle_ids[j]))
+                if nm not in names:
+                    names.append(nm)
+            comps.append(
+                Component(
+                    id=int(tc.id),
+                    crossings=int(counts[tc.id]),
+                    separating=tc.id in sep_set,
+                    obstacles=names,
+                    edges=int(tc.edges),
+                    reaches_boundary=bool(tc.reaches_boundary),
+                    loop_crossings=[int(lc[tc.id]) for lc in loops],
+                    wraps=wraps[tc.id],
+                )
+            )
+            if tc.id in sep_set:
+                for j in range(len(tc.obstacle_ids)):
+                    nm = _name_of(p.names, int(tc.obstacle_ids[j]))
+                    weight[nm] = weight.get(nm, 0) + int(tc.obstacle_counts[j])
+        unattributed = int(np.sum(seg < 0))
+        if unattributed:
+            self.note(
+                "unattributed_crossings",
+                f"{unattributed} segment crossing(s) fell in simplices without a traced "
+                "crossing edge",
+            )
+        if len(per_dims):
+            self.note(
+                "continuous_joint_loops",
+                f"continuous joint(s) {', '.join(map(str, per_dims.tolist()))}: a loop round "
+                "each, through the start, was walked; a separating set must not reach the cut "
+                "faces and must be crossed an even number of times by every loop",
+            )
+        return _Attribution(comps, separating, odd, weight, unattributed, loops_unattr)
+
+    def verdict(self, trace: TraceResult, walks: _Walks, att: _Attribution):
+        """``(verdict, incomplete)`` from the trace and the attribution."""
+        if trace.incomplete is not None:
+            return "unknown", trace.incomplete
+        if att.unattributed:
+            return "unknown", "unattributed_crossings"
+        if walks.endpoint_inside:
+            return "unknown", "endpoint_within_one_cell"
+        if self.config.parity == "sampled":
+            sc = np.asarray(trace.seed_component, dtype=np.int64)
+            s = sc[len(walks.seeds) : self.n_parity_total]
+            s = s[s >= 0]
+            sampled_odd = bool(np.any(np.bincount(s, minlength=1) % 2 == 1)) if s.size else False
+            if sampled_odd != bool(att.separating):
+                self.note(
+                    "sampled_parity_unconfirmed",
+                    "the sampled segment crossings (the paper's query) and the PL parity "
+                    "disagree; only the PL parity decides a verdict",
+                )
+                if sampled_odd:
+                    return "unknown", "sampled_parity_unconfirmed"
+        if att.separating:
+            if att.loops_unattributed:
+                return "unknown", "unattributed_crossings"
+            return "infeasible", None
+        if att.odd:
+            self.note(
+                "continuous_joint_wrap",
+                "a traced component separates the cut box, but it reaches the cut faces of a "
+                "continuous joint or is crossed an odd number of times by a loop round one: a "
+                "path may go round the other way, so this cannot be certified",
+            )
+            return "unknown", "continuous_joint_wrap"
+        return "not_separated", None
+
+    def finish(self, verdict, t_seed, t_seed_end, incomplete=None) -> Certificate:
+        """The witness rest (after ``infeasible``), then the certificate."""
+        cfg, p = self.config, self.prob
+        traced = verdict
+        t_trace_end = time.perf_counter()
+        if verdict == "infeasible":
+            self.witness.run(cfg.witness_time - self.witness.used)
+        if self.witness.found:
+            if traced == "infeasible":
+                self.note(
+                    "separated_but_path_exists",
+                    f"separated at resolution {self.resolution:g}, but a path exists: a "
+                    "passage is narrower than the resolution",
+                )
+            verdict = "feasible"
+        trace = getattr(self, "trace_result", None)
+        att = getattr(self, "att", None)
+        culprits: list[str] = []
+        if verdict == "infeasible" and att is not None:
+            culprits = sorted(att.culprit_weight, key=lambda k: (-att.culprit_weight[k], k))
+        seg = getattr(self, "seg", None)
+        walks = getattr(self, "walks", None)
+        return Certificate(
+            verdict=verdict,
+            culprits=culprits,
+            components=[] if att is None else att.components,
+            timings={
+                "seed": t_seed_end - t_seed,
+                "trace": (t_trace_end - t_seed_end) if trace is not None else 0.0,
+                "witness": self.witness.seconds,
+                "total": time.perf_counter() - self.t0,
+            },
+            resolution=self.resolution,
+            circumradius=self.lattice.circumradius,
+            lambda_max=p.lambda_max,
+            edges=0 if trace is None else int(trace.edges),
+            fn_evals=self.fn_evals,
+            incomplete=incomplete,
+            seed=self.seed,
+            segment_crossings=0 if seg is None else len(seg.t),
+            parity_crossings=0 if walks is None else walks.n_segment,
+            parity=cfg.parity,
+            rays=self.rays,
+            seeds=getattr(self, "n_seeds", 0),
+            notes=self.notes,
+            dim=p.dim,
+            start=p.start.tolist(),
+            goal=p.goal.tolist(),
+            trace=trace,
+            lattice=self.lattice,
+            path=self.witness.result.path if verdict == "feasible" else None,
+            witness=self.witness.summary(),
+            traced_verdict=None if trace is None and traced == "feasible" else traced,
+            continuous=np.flatnonzero(p.periodic).tolist(),
         )
-        if sep:
-            for j in range(len(tc.obstacle_ids)):
-                nm = _name_of(obstacle_names, int(tc.obstacle_ids[j]))
-                culprit_weight[nm] = culprit_weight.get(nm, 0) + int(tc.obstacle_counts[j])
-    return comps, culprit_weight
+
+
+def _memory_kw(max_memory_bytes) -> dict:
+    """The memory budget for TraceConfig (only when the tracer supports it)."""
+    if max_memory_bytes is None:
+        return {}
+    if "max_memory_bytes" not in TraceConfig.__dataclass_fields__:  # pragma: no cover
+        raise InputError("this build's tracer has no memory budget")
+    return {"max_memory_bytes": int(max_memory_bytes)}
+
+
+def _separating_set(vectors: list[int], wraps: list[bool]) -> list[int]:
+    """Components whose sum separates start from goal, or [] (GF(2) linear algebra).
+
+    ``vectors[c]`` has bit 0 = segment parity of component c and bit j = parity of loop j;
+    components that ``wraps`` are not eligible. The target is bit 0 alone. Components that hit
+    the target on their own are returned all together (without continuous joints: every odd
+    component); otherwise one combination found by Gaussian elimination, if any.
+    """
+    eligible = [c for c, w in enumerate(wraps) if not w]
+    alone = [c for c in eligible if vectors[c] == 1]
+    if alone:
+        return alone
+    # Gaussian elimination over GF(2): pivot rows (value, combination as a set of components).
+    basis: dict[int, tuple[int, frozenset[int]]] = {}
+    for c in eligible:
+        v, combo = vectors[c], frozenset([c])
+        while v:
+            top = v.bit_length() - 1
+            if top not in basis:
+                basis[top] = (v, combo)
+                break
+            bv, bc = basis[top]
+            v ^= bv
+            combo = combo ^ bc
+    v, combo = 1, frozenset()
+    while v:
+        top = v.bit_length() - 1
+        if top not in basis:
+            return []
+        bv, bc = basis[top]
+        v ^= bv
+        combo = combo ^ bc
+    return sorted(combo)
 
 
 class _Witness:
     """Witness-path search in time slices (OMPL via :mod:`nopath.plan`), if available."""
 
-    def __init__(self, fn, lower, upper, start, goal, sigma_max, config, seed, notes):
-        self.args = (fn, lower, upper, start, goal)
-        self.sigma_max = sigma_max
+    def __init__(self, prob: _Problem, config: CertifyConfig, seed: int, notes: list[Note]):
+        self.prob = prob
         self.config = config
         self.seed = seed
-        self.notes = notes
         self.used = 0.0
         self.seconds = 0.0
         self.result = None
@@ -587,26 +921,39 @@ class _Witness:
         self.disabled = None
         if config.witness_time <= 0:
             self.disabled = "disabled (witness_time = 0)"
-        elif sigma_max is None:
-            self.disabled = "not run: fn has no sigma_max (Lipschitz bound) for the dense re-check"
+        elif prob.lipschitz is None:
+            self.disabled = "not run: fn has no Lipschitz bound for the dense re-check"
         elif importlib.util.find_spec("ompl") is None:
             self.disabled = "not run: OMPL is not installed (pip install 'nopath[plan]')"
             notes.append(
-                "no witness search ran: OMPL is not installed (pip install 'nopath[plan]')"
+                Note(
+                    "witness_unavailable",
+                    "no witness search ran: OMPL is not installed (pip install 'nopath[plan]')",
+                )
             )
 
+    @property
+    def found(self) -> bool:
+        return self.result is not None and bool(self.result.found)
+
     def run(self, seconds: float) -> None:
-        if self.disabled or seconds <= 1e-3 or (self.result is not None and self.result.found):
+        if self.disabled or seconds <= 1e-3 or self.found:
             return
         from nopath.plan import plan_function
 
+        p = self.prob
         t0 = time.perf_counter()
         res = plan_function(
-            *self.args,
-            float(self.sigma_max),
+            p.clearance if p.clearance is not None else p.fn,
+            p.lower,
+            p.upper,
+            p.start,
+            p.goal,
+            float(p.lipschitz),
             planner=self.config.witness_planner,
             time=float(seconds),
             seed=self.seed,
+            periodic=p.periodic,
         )
         self.used += float(seconds)
         self.seconds += time.perf_counter() - t0
@@ -631,44 +978,55 @@ class _Witness:
         }
 
 
-def _free_anchor(fn, lattice: Lattice, q: np.ndarray, sigma_max: float | None, lower, upper):
-    """A free vertex of the simplex containing ``q`` joined to ``q`` by a free segment, or None.
+def _free_anchor(fn, lattice: Lattice, q: np.ndarray, prob: _Problem, lower, upper):
+    """A free vertex of the simplex containing ``q`` joined to ``q`` by a free segment.
 
-    With ``sigma_max`` (a Lipschitz bound of fn) the segment is certified by the dense check of
-    :func:`nopath.plan.check_path`; without it, 256 samples along the segment must all be free
-    (a heuristic, said in the notes). Returns (vertex or None, evaluations).
+    With a Lipschitz bound the segment is certified by the dense check of
+    :func:`nopath.plan.check_path` (on the clearance function); without it,
+    ``FREE_ANCHOR_SAMPLES`` samples along the segment must all be free (a heuristic: such an
+    anchor is reported as sampled and never decides a verdict). Returns (vertex or None,
+    evaluations, verified).
     """
     base, order = lattice.locate(q[None, :])
     verts = lattice.to_cartesian(lattice.simplex_vertices(base, order)[0])
     vals, _ = evaluate(fn, verts)
     evals = len(verts)
     in_box = np.all((verts >= lower) & (verts <= upper), axis=1)
+    check_fn = prob.clearance if prob.clearance is not None else prob.fn
     for j in np.argsort(-vals):
         if vals[j] <= 0:
             break
         if not in_box[j]:
             continue
-        seg = np.stack([q, verts[j]])
-        if sigma_max is not None:
+        # The vertex may lie in the grown margin: the traced function clamps it into the box.
+        target = np.clip(verts[j], prob.lower, prob.upper)
+        seg = np.stack([q, target])
+        if prob.lipschitz is not None:
             from nopath.plan import check_path
 
-            chk = check_path(fn, seg, float(sigma_max))
+            chk = check_path(check_fn, seg, float(prob.lipschitz))
             evals += int(chk.checked)
-            ok = chk.valid
+            if chk.valid:
+                return verts[j], evals, True
         else:
-            t = np.linspace(0.0, 1.0, 256)[:, None]
+            t = np.linspace(0.0, 1.0, FREE_ANCHOR_SAMPLES)[:, None]
             v, _ = evaluate(fn, q[None, :] + t * (verts[j] - q)[None, :])
             evals += len(t)
-            ok = bool(np.all(v > 0))
-        if ok:
-            return verts[j], evals
-    return None, evals
+            if bool(np.all(v > 0)):
+                return verts[j], evals, False
+    return None, evals, False
 
 
-def _clamped(fn, lower: np.ndarray, upper: np.ndarray):
-    """``fn`` composed with the projection onto the box [lower, upper] (same Lipschitz bound)."""
+def _clamped(fn, lower: np.ndarray, upper: np.ndarray, periodic: np.ndarray):
+    """``fn`` at the nearest point of the box (bounded coordinates) with the periodic
+    coordinates taken into [lower, upper) (same Lipschitz bound)."""
+    per = np.asarray(periodic, dtype=bool)
+    period = upper - lower
 
     def fn_clamped(Q):
-        return fn(np.clip(Q, lower, upper))
+        X = np.clip(Q, lower, upper)
+        if per.any():
+            X[:, per] = lower[per] + np.mod(Q[:, per] - lower[per], period[per])
+        return fn(X)
 
     return fn_clamped

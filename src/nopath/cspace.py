@@ -1,54 +1,92 @@
 """The configuration-space signed distance ``sdf(q)`` of a robot among named obstacles.
 
-``sdf(q) = min`` over (robot primitive, obstacle) of :func:`nopath.geometry.pair_separation`,
-with the argmin obstacle's index (DESIGN §1, §6). C_obs = {q : sdf(q) <= 0}. The sign is exact
-(it is the sign of the closest pair, and every pair's sign is exact); the value is the exact
-minimum of the pair values, which for pairs with a closed form is the Euclidean distance and for
-box-box pairs a lower bound of it outside contact.
+``sdf(q) = min`` over the *collision pairs* of the model of
+:func:`nopath.geometry.pair_separation`, with the argmin pair's name (DESIGN §1, §6, §10).
+C_obs = {q : sdf(q) <= 0}. The sign is exact (it is the sign of the closest pair, and every
+pair's sign is exact); the value is the exact minimum of the pair values, which for pairs with
+a closed form is the Euclidean distance and for box-box pairs a lower bound of it outside
+contact.
 
-Self-collision is not modelled (the paper's convention).
+The collision model (what a certificate is about):
+
+* every (robot primitive, obstacle) pair, except the ``allowed`` (link, obstacle) contacts (a
+  base standing on its table) and obstacles removed with :meth:`SignedDistance.without`;
+* with ``self_collision`` (the default), every pair of primitives on two links that are not
+  adjacent (:meth:`nopath.robot.Robot.adjacent_links`: same rigid body, or parent and child of
+  one moving joint) and not ``allowed`` (e.g. an SRDF's ``disable_collisions``); its name is
+  ``self:<link_a>/<link_b>`` (links in file order), so it can be a culprit like an obstacle.
+
+The names that ids index are :attr:`SignedDistance.obstacle_names`: the scene's obstacles in
+order, then the self-collision link pairs.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Iterable
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
 
-from nopath._cspace_kernels import sdf_kernel, sdf_kernel_serial, static_min
+from nopath._cspace_kernels import pair_values, sdf_kernel, sdf_kernel_serial
 from nopath.errors import InputError
+from nopath.geometry import HALFSPACE, bounding_radius
 from nopath.robot import Robot
 from nopath.scene import Scene
+from nopath.tolerances import CULL_RADIUS_ABS_M, CULL_RADIUS_REL
 
 #: Configurations per parallel work item: big enough to amortise the per-block scratch arrays
 #: and scheduling, small enough to balance load over cores for batches of a few thousand.
 DEFAULT_BLOCK = 64
 
-#: The kernel's cull bounds use bounding radii inflated by this factor (and CULL_RADIUS_ABS_M):
-#: a bound computed in floating point must not exceed the exact pair value through rounding in
-#: its few products, or a pair slightly below the minimum could be skipped (a sign error when
-#: both are next to zero). Inflating a radius only weakens the bound (more pairs evaluated).
-CULL_RADIUS_REL = 1e-9
-#: Absolute part of the inflation (metres); covers rounding at poses up to ~1 km from the origin.
-CULL_RADIUS_ABS_M = 1e-12
-
 #: Batches smaller than this run on the calling thread: waking the thread pool costs far more
 #: than a few hundred configurations (measured 8 ms per call on a loaded 2-core machine).
 SERIAL_MAX = 8192
 
+#: Prefix of self-collision pair names.
+SELF_PREFIX = "self:"
+
+
+def self_pair_name(robot: Robot, a: int, b: int) -> str:
+    """Name of the self-collision pair of links ``a`` and ``b`` (file order)."""
+    a, b = min(a, b), max(a, b)
+    return f"{SELF_PREFIX}{robot.link_names[a]}/{robot.link_names[b]}"
+
+
+@dataclass(frozen=True)
+class CollidingPair:
+    """One pair of solids in contact or interpenetrating at a configuration (diagnostics)."""
+
+    link: str
+    """Robot link of side A."""
+    other: str
+    """Obstacle name, or the other robot link (self-collision)."""
+    value: float
+    """Pair separation (<= 0)."""
+    self_collision: bool
+    """True when ``other`` is a robot link."""
+    static: bool
+    """True when the pair's relative pose does not depend on the configuration (it collides
+    in every configuration)."""
+
 
 @dataclass(frozen=True)
 class SignedDistance:
-    """``sdf(Q) -> (values, obstacle_ids)`` for one robot in one scene; callable as ``fn(Q)``."""
+    """``sdf(Q) -> (values, ids)`` for one robot in one scene; callable as ``fn(Q)``."""
 
     robot: Robot
     """The robot (kinematics and primitive geometry)."""
     scene: Scene
-    """The named obstacles; obstacle ids index :attr:`Scene.obstacles`."""
+    """The named obstacles."""
     block: int = DEFAULT_BLOCK
     """Configurations per parallel work item of the kernel."""
+    self_collision: bool = True
+    """Check pairs of non-adjacent robot links (names ``self:<link_a>/<link_b>``)."""
+    allowed: frozenset[tuple[str, str]] = field(default_factory=frozenset)
+    """Pairs never checked: ``(link, obstacle)`` or ``(link, link)`` by name (either order)."""
+    removed: frozenset[str] = field(default_factory=frozenset)
+    """Obstacles left out of the model (see :meth:`without`); their ids stay reserved."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.robot, Robot):
@@ -57,7 +95,35 @@ class SignedDistance:
             raise InputError(f"scene must be a Scene, got {type(self.scene).__name__}")
         if not isinstance(self.block, int) or self.block < 1:
             raise InputError(f"block must be a positive int, got {self.block!r}")
+        object.__setattr__(self, "self_collision", bool(self.self_collision))
+        object.__setattr__(self, "allowed", frozenset(_pair_key(p) for p in self.allowed))
+        object.__setattr__(self, "removed", frozenset(self.removed))
+        links = set(self.robot.link_names)
+        obstacles = set(self.scene.names)
+        for a, b in self.allowed:
+            for x in (a, b):
+                if x not in links and x not in obstacles:
+                    raise InputError(
+                        f"allowed collision [{a}, {b}]: {x!r} is neither a link of "
+                        f"{self.robot.name} ({', '.join(self.robot.link_names)}) nor an obstacle"
+                    )
+            if a not in links and b not in links:
+                raise InputError(f"allowed collision [{a}, {b}]: one side must be a robot link")
+        unknown = sorted(self.removed - obstacles)
+        if unknown:
+            raise InputError(f"cannot remove unknown obstacle(s): {', '.join(unknown)}")
         _ = self._tables  # build (and validate) eagerly
+
+    def without(self, names: Iterable[str]) -> SignedDistance:
+        """The same model with the named obstacles removed (no recompilation, ids unchanged)."""
+        return SignedDistance(
+            self.robot,
+            self.scene,
+            block=self.block,
+            self_collision=self.self_collision,
+            allowed=self.allowed,
+            removed=self.removed | frozenset(names),
+        )
 
     # ------------------------------------------------------------------ properties
 
@@ -68,28 +134,55 @@ class SignedDistance:
 
     @property
     def lower(self) -> np.ndarray:
-        """Lower corner (dof,) of the C-space box (joint limits)."""
+        """Lower corner (dof,) of the C-space box (joint limits; -pi for continuous joints)."""
         return self.robot.lower
 
     @property
     def upper(self) -> np.ndarray:
-        """Upper corner (dof,) of the C-space box (joint limits)."""
+        """Upper corner (dof,) of the C-space box (joint limits; +pi for continuous joints)."""
         return self.robot.upper
 
     @property
+    def periodic(self) -> np.ndarray:
+        """(dof,) bool: coordinates that wrap (continuous joints)."""
+        return self.robot.periodic
+
+    @property
     def obstacle_names(self) -> tuple[str, ...]:
-        """Obstacle names; ``obstacle_ids`` returned by :meth:`sdf` index this tuple."""
-        return self.scene.names
+        """Names that ``ids`` index: the scene's obstacles, then the self-collision pairs."""
+        return self._tables["names"]
 
     @cached_property
     def sigma_max(self) -> float:
         """Bound on ``||d x / d q||_2`` for every robot geometry point (see Robot.sigma_max)."""
         return self.robot.sigma_max()
 
+    @cached_property
+    def lipschitz(self) -> float:
+        """Lipschitz bound of :meth:`clearance` in ``q`` (Euclidean norm), for path checks.
+
+        A pair's distance changes no faster than the relative speed of its two solids: at most
+        ``s_a`` against an obstacle and ``s_a + s_b`` between two robot links, with ``s`` the
+        per-primitive bounds of :meth:`nopath.robot.Robot.primitive_speed_bounds`. The maximum
+        over the model's pairs is returned (0 when nothing moves).
+        """
+        return self._tables["lipschitz"]
+
     @property
     def rho_min(self) -> float:
         """Thinnest obstacle width (smallest full extent / diameter; inf for halfspaces only)."""
         return self.scene.rho_min
+
+    @property
+    def model(self) -> dict:
+        """The collision model, as reported in certificates."""
+        t = self._tables
+        return {
+            "self_collision": self.self_collision,
+            "self_pairs": len(t["names"]) - len(self.scene),
+            "allowed": sorted([list(p) for p in self.allowed]),
+            "removed": sorted(self.removed),
+        }
 
     # ------------------------------------------------------------------ evaluation
 
@@ -97,15 +190,22 @@ class SignedDistance:
         """Signed distance of configurations ``Q`` (N, dof).
 
         Returns:
-            ``(values (N,) float64, obstacle_ids (N,) int32)``: the minimum pair separation
-            (> 0 free, <= 0 in C_obs) and the index of the obstacle achieving it (-1 when the
-            scene is empty or the robot has no geometry; the value is then +inf).
+            ``(values (N,) float64, ids (N,) int32)``: the minimum pair separation (> 0 free,
+            <= 0 in C_obs) and the index in :attr:`obstacle_names` of the pair achieving it (-1
+            when the model has no pair; the value is then +inf).
         """
-        return self._evaluate(Q, cull=True)
+        return self._evaluate(Q, cull=True, clearance=False)
 
     __call__ = sdf
 
-    def _evaluate(self, Q, cull: bool) -> tuple[np.ndarray, np.ndarray]:
+    def clearance(self, Q) -> tuple[np.ndarray, np.ndarray]:
+        """Like :meth:`sdf`, but every positive value is a guaranteed lower bound of the
+        distance between the closest pair (:func:`nopath.geometry.pair_clearance`), as the
+        witness path re-check needs. The sign can only differ from :meth:`sdf` inside the
+        geometry kernels' undecided band (toward "in collision")."""
+        return self._evaluate(Q, cull=True, clearance=True)
+
+    def _evaluate(self, Q, cull: bool, clearance: bool = False) -> tuple[np.ndarray, np.ndarray]:
         Q_arr = np.asarray(Q, dtype=np.float64)
         if Q_arr.ndim != 2 or Q_arr.shape[1] != self.dof:
             raise InputError(f"sdf: Q must have shape (N, {self.dof}), got {np.shape(Q)}")
@@ -120,87 +220,177 @@ class SignedDistance:
         t = self._tables
         k = self.robot._tables
         kernel = sdf_kernel if N >= SERIAL_MAX else sdf_kernel_serial
+        static = t["static_clear"] if clearance else t["static"]
         kernel(
-            Q_arr,
-            k.order,
-            k.parent,
-            k.jtype,
-            k.qidx,
-            k.origin_R,
-            k.origin_t,
-            k.axis,
-            t["m_link"],
-            t["m_kind"],
-            t["m_params"],
-            t["m_R"],
-            t["m_t"],
-            t["m_rad"],
-            t["o_kind"],
-            t["o_params"],
-            t["o_R"],
-            t["o_t"],
-            t["o_rad"],
-            t["o_n"],
-            t["o_off"],
-            t["static_val"],
-            t["static_id"],
-            self.block,
-            cull,
-            values,
-            ids,
-        )
+            Q_arr, k.order, k.parent, k.jtype, k.qidx, k.origin_R, k.origin_t, k.axis,
+            t["r_link"], t["r_kind"], t["r_params"], t["r_R"], t["r_t"], t["r_rad"],
+            t["o_kind"], t["o_params"], t["o_R"], t["o_t"], t["o_rad"], t["o_n"], t["o_off"],
+            t["op_a"], t["op_b"], t["op_id"], t["sp_a"], t["sp_b"], t["sp_id"], static[0],
+            static[1], self.block, cull, clearance, values, ids,
+        )  # fmt: skip
         return values, ids
+
+    def colliding_pairs(self, q) -> list[CollidingPair]:
+        """Every pair of the model in contact or interpenetrating at ``q`` (dof,), closest
+        first (a diagnostic for start/goal configurations; evaluated pair by pair)."""
+        q = np.asarray(q, dtype=np.float64).reshape(1, self.dof)
+        t = self._tables
+        k = self.robot._tables
+        prims = self.robot.primitives
+        T = self.robot.fk(q)[0]
+        wR = np.array([T[p.link, :3, :3] @ p.pose[:3, :3] for p in prims]).reshape(-1, 3, 3)
+        wt = np.array([T[p.link, :3, :3] @ p.pose[:3, 3] + T[p.link, :3, 3] for p in prims])
+        wt = wt.reshape(-1, 3)
+        rows = []
+        for a, b, is_self, static in t["all_pairs"]:
+            if is_self:
+                kb, pb, Rb, tb = k.prim_kind[b], k.prim_params[b], wR[b], wt[b]
+            else:
+                kb, pb, Rb, tb = t["o_kind"][b], t["o_params"][b], t["o_R"][b], t["o_t"][b]
+            out = np.empty(1)
+            pair_values(
+                k.prim_kind[a : a + 1], k.prim_params[a : a + 1], wR[a : a + 1], wt[a : a + 1],
+                np.array([kb]), pb[None], Rb[None], tb[None], False, out,
+            )  # fmt: skip
+            if out[0] <= 0:
+                link = self.robot.link_names[prims[a].link]
+                other = self.robot.link_names[prims[b].link] if is_self else self.scene.names[b]
+                rows.append(CollidingPair(link, other, float(out[0]), bool(is_self), static))
+        rows.sort(key=lambda r: r.value)
+        seen, out_rows = set(), []
+        for r in rows:  # one row per (link, other)
+            if (r.link, r.other) not in seen:
+                seen.add((r.link, r.other))
+                out_rows.append(r)
+        return out_rows
+
+    # ------------------------------------------------------------------ tables
 
     @cached_property
     def _tables(self) -> dict:
-        """Obstacle and moving-primitive tables, and the precomputed fixed-geometry minimum."""
-        from nopath.geometry import HALFSPACE, bounding_radius
-
-        k = self.robot._tables
-        obs = self.scene.obstacles
+        """Solid tables, the pair lists of the model and the precomputed fixed-pair minimum."""
+        robot, scene = self.robot, self.scene
+        k = robot._tables
+        obs = scene.obstacles
         O = len(obs)
         o_kind = np.array([o.kind for o in obs], dtype=np.int64).reshape(O)
         o_params = np.array([o.params for o in obs], dtype=np.float64).reshape(O, 4)
         o_R = np.array([o.R for o in obs], dtype=np.float64).reshape(O, 3, 3)
         o_t = np.array([o.t for o in obs], dtype=np.float64).reshape(O, 3)
-        o_rad = np.array(
-            [bounding_radius(o.kind, o.params) for o in obs], dtype=np.float64
-        ).reshape(O)
-        o_rad = o_rad * (1.0 + CULL_RADIUS_REL) + CULL_RADIUS_ABS_M
+        o_rad = np.array([bounding_radius(o.kind, o.params) for o in obs], dtype=np.float64)
+        o_rad = o_rad.reshape(O) * (1.0 + CULL_RADIUS_REL) + CULL_RADIUS_ABS_M
         o_n = np.ascontiguousarray(o_R[:, :, 2])
         o_off = np.einsum("oi,oi->o", o_n, o_t)
         o_off[o_kind != HALFSPACE] = 0.0
 
-        moving = k.prim_moving
-        static = ~moving
-        # Fixed primitives: their world pose does not depend on q (any q gives it).
-        s_idx = np.flatnonzero(static)
-        static_val, static_id = math.inf, -1
-        if s_idx.size and O:
-            T = self.robot.fk(np.zeros((1, self.dof)))[0]
-            links = k.prim_link[s_idx]
-            s_R = np.einsum("sij,sjk->sik", T[links, :3, :3], k.prim_R[s_idx])
-            s_t = np.einsum("sij,sj->si", T[links, :3, :3], k.prim_t[s_idx]) + T[links, :3, 3]
-            static_val, static_id = static_min(
-                k.prim_kind[s_idx],
-                np.ascontiguousarray(k.prim_params[s_idx]),
-                np.ascontiguousarray(s_R),
-                np.ascontiguousarray(s_t),
-                o_kind,
-                o_params,
-                o_R,
-                o_t,
+        prims = robot.primitives
+        moving = np.asarray(k.prim_moving, dtype=bool)
+        group = robot.rigid_groups
+        adjacent = robot.adjacent_links()
+        allowed = self.allowed
+        removed = self.removed
+        lname = robot.link_names
+        speed = robot.primitive_speed_bounds()
+
+        names = list(scene.names)
+        self_ids: dict[tuple[int, int], int] = {}
+        # (a, b, is_self, static) for every pair of the model; obstacle pairs first, in
+        # (primitive, obstacle) order, then self pairs in (primitive, primitive) order.
+        pairs: list[tuple[int, int, bool, bool]] = []
+        for a, pa in enumerate(prims):
+            for b, ob in enumerate(obs):
+                if ob.name in removed or _pair_key((lname[pa.link], ob.name)) in allowed:
+                    continue
+                pairs.append((a, b, False, not moving[a]))
+        if self.self_collision:
+            for a, pa in enumerate(prims):
+                for b in range(a + 1, len(prims)):
+                    la, lb = pa.link, prims[b].link
+                    key = (min(la, lb), max(la, lb))
+                    if la == lb or key in adjacent or group[la] == group[lb]:
+                        continue
+                    if _pair_key((lname[la], lname[lb])) in allowed:
+                        continue
+                    if key not in self_ids:
+                        self_ids[key] = -1
+                    pairs.append((a, b, True, not (moving[a] or moving[b])))
+            for key in sorted(self_ids):
+                self_ids[key] = len(names)
+                names.append(self_pair_name(robot, *key))
+
+        def pid(a, b, is_self):
+            if not is_self:
+                return b
+            la, lb = prims[a].link, prims[b].link
+            return self_ids[(min(la, lb), max(la, lb))]
+
+        dyn = [(a, b, s) for a, b, s, st in pairs if not st]
+        fixed = [(a, b, s) for a, b, s, st in pairs if st]
+        # Robot primitives used by the q-dependent pairs, re-indexed densely.
+        used = sorted({a for a, _, _ in dyn} | {b for _, b, s in dyn if s})
+        ridx = {p: i for i, p in enumerate(used)}
+
+        def lists(self_pairs: bool):
+            sel = [(a, b, si) for a, b, si in dyn if si == self_pairs]
+            J = len(sel)
+            pa = np.array([ridx[a] for a, _, _ in sel], dtype=np.int64).reshape(J)
+            pb = np.array([ridx[b] if si else b for _, b, si in sel], dtype=np.int64).reshape(J)
+            ids = np.array([pid(a, b, si) for a, b, si in sel], dtype=np.int64).reshape(J)
+            return pa, pb, ids
+
+        op_a, op_b, op_id = lists(False)
+        sp_a, sp_b, sp_id = lists(True)
+        u = np.array(used, dtype=np.int64)
+
+        lip = 0.0
+        for a, b, s in dyn:
+            lip = max(lip, speed[a] + (speed[b] if s else 0.0))
+
+        static = (math.inf, -1)
+        static_clear = (math.inf, -1)
+        if fixed:
+            T = robot.fk(np.zeros((1, robot.dof)))[0]
+            wR = np.array([T[p.link, :3, :3] @ p.pose[:3, :3] for p in prims])
+            wt = np.array([T[p.link, :3, :3] @ p.pose[:3, 3] + T[p.link, :3, 3] for p in prims])
+            fa = np.array([a for a, _, _ in fixed], dtype=np.int64)
+            side_b = [
+                (k.prim_kind[b], k.prim_params[b], wR[b], wt[b])
+                if s
+                else (o_kind[b], o_params[b], o_R[b], o_t[b])
+                for _, b, s in fixed
+            ]
+            args = (
+                np.ascontiguousarray(k.prim_kind[fa]),
+                np.ascontiguousarray(k.prim_params[fa]),
+                np.ascontiguousarray(wR[fa]),
+                np.ascontiguousarray(wt[fa]),
+                np.array([x[0] for x in side_b], dtype=np.int64),
+                np.array([x[1] for x in side_b], dtype=np.float64),
+                np.array([x[2] for x in side_b], dtype=np.float64),
+                np.array([x[3] for x in side_b], dtype=np.float64),
             )
-        m_idx = np.flatnonzero(moving) if O else np.zeros(0, dtype=np.int64)
+            for clear in (False, True):
+                vals = np.empty(len(fixed))
+                pair_values(*args, clear, vals)
+                j = int(np.argmin(vals))
+                best = (float(vals[j]), int(pid(*fixed[j])))
+                if clear:
+                    static_clear = best
+                else:
+                    static = best
+
+        def rows(a):
+            return np.ascontiguousarray(a[u]) if u.size else np.ascontiguousarray(a[:0])
+
         return {
-            "m_link": np.ascontiguousarray(k.prim_link[m_idx]),
-            "m_kind": np.ascontiguousarray(k.prim_kind[m_idx]),
-            "m_params": np.ascontiguousarray(k.prim_params[m_idx]),
-            "m_R": np.ascontiguousarray(k.prim_R[m_idx]),
-            "m_t": np.ascontiguousarray(k.prim_t[m_idx]),
-            "m_rad": np.ascontiguousarray(
-                k.prim_radius[m_idx] * (1.0 + CULL_RADIUS_REL) + CULL_RADIUS_ABS_M
-            ),
+            "names": tuple(names),
+            "all_pairs": tuple(pairs),
+            "r_link": rows(k.prim_link),
+            "r_kind": rows(k.prim_kind),
+            "r_params": rows(k.prim_params),
+            "r_R": rows(k.prim_R),
+            "r_t": rows(k.prim_t),
+            "r_rad": rows(k.prim_radius * (1.0 + CULL_RADIUS_REL) + CULL_RADIUS_ABS_M),
             "o_kind": o_kind,
             "o_params": o_params,
             "o_R": o_R,
@@ -208,6 +398,24 @@ class SignedDistance:
             "o_rad": o_rad,
             "o_n": o_n,
             "o_off": o_off,
-            "static_val": float(static_val),
-            "static_id": int(static_id),
+            "op_a": op_a,
+            "op_b": op_b,
+            "op_id": op_id,
+            "sp_a": sp_a,
+            "sp_b": sp_b,
+            "sp_id": sp_id,
+            "static": static,
+            "static_clear": static_clear,
+            "lipschitz": float(lip),
         }
+
+
+def _pair_key(p) -> tuple[str, str]:
+    """An unordered name pair as a sorted tuple (validated to be two strings)."""
+    try:
+        a, b = p
+    except (TypeError, ValueError):
+        raise InputError(f"an allowed collision must be a pair [a, b], got {p!r}") from None
+    if not (isinstance(a, str) and isinstance(b, str) and a and b):
+        raise InputError(f"an allowed collision must be two names, got {p!r}")
+    return (a, b) if a <= b else (b, a)

@@ -1080,3 +1080,7 @@ def separation(ka, pa, Ra, ta, kb, pb, Rb, tb) -> np.ndarray:
     out = np.empty(n, dtype=np.float64)
     _separation_batch(int(ka), pa, Ra, ta, int(kb), pb, Rb, tb, out)
     return out
+
+
+# TEMPORARY (replaced by the guaranteed-lower-bound variant on the geometry branch)
+pair_clearance_above = pair_separation_above

@@ -5,16 +5,21 @@ with an OMPL sampling-based planner (Python bindings 2.0.x) and reports it only 
 re-check* that makes the path a proof of feasibility under our geometry (DESIGN §5, verdict
 ``feasible``):
 
-* ``sigma_max`` bounds how fast any robot point moves per unit joint motion (Robot.sigma_max),
-  so ``sdf`` is ``sigma_max``-Lipschitz in ``q`` (a lower bound of the distance changes no faster
-  than the distance). Hence every ``q'`` with ``||q' − q|| < sdf(q) / sigma_max`` is free when
-  ``sdf(q) > 0``: ``q`` certifies an open ball around itself.
+* The check runs on a *clearance* function ``c`` whose positive values are guaranteed lower
+  bounds of the true distance (robots: ``SignedDistance.clearance``), with a bound ``L`` on how
+  fast any robot point moves relative to what it could hit per unit joint motion
+  (``SignedDistance.lipschitz``). Hence every ``q'`` with ``||q' − q|| < (c(q) − ε) / L`` is free
+  when ``c(q) > ε`` (ε = ``tolerances.CLEARANCE_ROUNDING_M``): ``q`` certifies a ball.
 * Each straight path segment is walked adaptively (batched over segments): an interval
-  ``[p, q]`` is certified when both ends are free and ``||q − p|| < 0.9·max(sdf(p), sdf(q)) /
-  sigma_max`` — one end's ball then holds the whole interval; otherwise it is split into pieces
-  of about that length and the pieces are checked in turn. The path fails if any checked
-  configuration has ``sdf <= 0``, if an interval shorter than ``step_floor`` still needs
-  splitting (the path grazes C_obs: not validated), or if ``max_checks`` is exhausted.
+  ``[p, q]`` is certified when both ends are free and ``||q − p|| < 0.9·(max(c(p), c(q)) − ε) /
+  L`` — one end's ball then holds the whole interval; otherwise it is split into pieces
+  of about that length and the pieces are checked in turn.
+* Continuous joints (``periodic``): consecutive waypoints are joined the short way round (the
+  difference is taken modulo the period into [-period/2, period/2)), the configurations checked
+  are wrapped back into the box, and OMPL plans in SO(2) for those coordinates.
+* The path fails if any checked configuration has clearance ``<= ε``, if an interval shorter
+  than ``step_floor`` still needs splitting (the path grazes C_obs: not validated), or if
+  ``max_checks`` is exhausted.
 
 The same certified walk is OMPL's motion validator, so one Python call checks a whole motion
 with one batched ``sdf`` call per refinement level; states are checked one per call (OMPL's
@@ -36,12 +41,10 @@ import numpy as np
 
 from nopath._validate import as_vector
 from nopath.errors import InputError
+from nopath.tolerances import CLEARANCE_ROUNDING_M, STEP_FACTOR
 
 #: Message of the InputError raised when OMPL is not installed.
 OMPL_MISSING = "the witness planner needs OMPL: pip install 'nopath[plan]'"
-
-#: Safety factor on the certified step ``sdf(q) / sigma_max`` (strictly below 1).
-STEP_FACTOR = 0.9
 
 #: Batches up to this size are evaluated with one Numba thread: waking a thread pool costs
 #: more than the work for a handful of configurations (OMPL checks states one at a time).
@@ -220,7 +223,7 @@ def _check_intervals(
         vmin = float(min(fP.min(), fQ.min()))
     while P.shape[0]:
         for pts, vals in ((P, fP), (Q, fQ)):
-            bad = np.flatnonzero(~(vals > 0))
+            bad = np.flatnonzero(~(vals > CLEARANCE_ROUNDING_M))
             if bad.size:
                 i = int(bad[0])
                 return PathCheck(
@@ -231,10 +234,7 @@ def _check_intervals(
                     pts[i].copy(),
                 )
         length = np.linalg.norm(Q - P, axis=1)
-        if sigma_max > 0:
-            radius = STEP_FACTOR * np.maximum(fP, fQ) / sigma_max
-        else:
-            radius = np.full(length.shape, math.inf)
+        radius = _certified_radius(np.maximum(fP, fQ), sigma_max)
         todo = ~(length < radius)
         if not todo.any():
             break
@@ -283,6 +283,13 @@ def _check_intervals(
     return PathCheck(True, vmin, values_fn.count - start_count)
 
 
+def _certified_radius(clearance: np.ndarray, lipschitz: float) -> np.ndarray:
+    """Length of an interval that an end with this clearance certifies (see module doc)."""
+    if lipschitz > 0:
+        return STEP_FACTOR * (clearance - CLEARANCE_ROUNDING_M) / lipschitz
+    return np.full(np.shape(clearance), math.inf)
+
+
 def check_segments(
     fn,
     A,
@@ -310,14 +317,10 @@ def check_segments(
     P, Q, fP, fQ = A, B, f[:S], f[S:]
     seg = np.arange(S)
     while seg.size:
-        bad = ~(fP > 0) | ~(fQ > 0)
+        bad = ~(fP > CLEARANCE_ROUNDING_M) | ~(fQ > CLEARANCE_ROUNDING_M)
         ok[seg[bad]] = False
         length = np.linalg.norm(Q - P, axis=1)
-        radius = (
-            STEP_FACTOR * np.maximum(fP, fQ) / sigma
-            if sigma > 0
-            else np.full(length.shape, math.inf)
-        )
+        radius = _certified_radius(np.maximum(fP, fQ), sigma)
         tiny = (length < step_floor) & ~(length < radius)
         ok[seg[tiny]] = False
         todo = ok[seg] & ~(length < radius)
@@ -346,26 +349,86 @@ def check_segments(
     return ok, counter.count
 
 
+class Wrap:
+    """Periodic coordinates of a box: ``periodic`` (d,) bool, period ``upper - lower``."""
+
+    def __init__(self, lower, upper, periodic) -> None:
+        self.lower = np.asarray(lower, dtype=np.float64)
+        self.period = np.asarray(upper, dtype=np.float64) - self.lower
+        self.mask = np.zeros(self.lower.shape, bool) if periodic is None else np.asarray(periodic)
+        if self.mask.shape != self.lower.shape or self.mask.dtype != bool:
+            raise InputError(f"periodic must be {self.lower.shape[0]} booleans, got {periodic!r}")
+
+    @property
+    def any(self) -> bool:
+        return bool(self.mask.any())
+
+    def into_box(self, Q: np.ndarray) -> np.ndarray:
+        """Q with its periodic coordinates taken into [lower, upper)."""
+        if not self.any:
+            return Q
+        Q = np.array(Q, dtype=np.float64, copy=True)
+        m = self.mask
+        Q[..., m] = self.lower[m] + np.mod(Q[..., m] - self.lower[m], self.period[m])
+        return Q
+
+    def short_way(self, delta: np.ndarray) -> np.ndarray:
+        """Differences with periodic coordinates taken into [-period/2, period/2)."""
+        if not self.any:
+            return delta
+        delta = np.array(delta, dtype=np.float64, copy=True)
+        m = self.mask
+        half = 0.5 * self.period[m]
+        delta[..., m] = np.mod(delta[..., m] + half, self.period[m]) - half
+        return delta
+
+    def unwrap(self, W: np.ndarray) -> np.ndarray:
+        """Waypoints (K, d) joined the short way: each step's difference taken short way."""
+        if not self.any or W.shape[0] < 2:
+            return W
+        steps = self.short_way(np.diff(W, axis=0))
+        return np.concatenate([W[:1], W[:1] + np.cumsum(steps, axis=0)])
+
+    def fn(self, fn):
+        """``fn`` evaluated with the periodic coordinates taken into the box."""
+        if not self.any:
+            return fn
+        return lambda Q: fn(self.into_box(np.asarray(Q, dtype=np.float64)))
+
+
 def check_path(
     fn,
     path,
     sigma_max: float,
     step_floor: float = 1e-9,
     max_checks: int = 2_000_000,
+    *,
+    periodic=None,
+    lower=None,
+    upper=None,
 ) -> PathCheck:
     """Densely re-check the piecewise-linear path ``path`` (K, d) against ``fn`` (see module doc).
 
-    ``sigma_max`` must be a Lipschitz bound of ``fn`` (Euclidean norm in ``q``). ``valid`` is a
-    proof that every configuration on the path has ``fn > 0``.
+    ``fn`` is a clearance function (positive values are guaranteed lower bounds of the true
+    clearance) and ``sigma_max`` a Lipschitz bound of it (Euclidean norm in ``q``). ``valid`` is a
+    proof that every configuration on the path is free. With ``periodic`` (and the box
+    ``lower``, ``upper`` whose width is the period), consecutive waypoints are joined the short
+    way round those coordinates.
     """
     W = np.asarray(path, dtype=np.float64)
     if W.ndim != 2 or W.shape[0] < 1:
         raise InputError(f"path must have shape (K, d) with K >= 1, got {np.shape(path)}")
+    if periodic is not None and np.any(periodic):
+        if lower is None or upper is None:
+            raise InputError("check_path: periodic coordinates need the box lower/upper")
+        wrap = Wrap(lower, upper, np.asarray(periodic, dtype=bool))
+        W = wrap.unwrap(W)
+        fn = wrap.fn(fn)
     sigma_max = _check_sigma(sigma_max)
     counter = _Counter(fn)
     fW = counter(W)
     if W.shape[0] == 1:
-        ok = bool(fW[0] > 0)
+        ok = bool(fW[0] > CLEARANCE_ROUNDING_M)
         return PathCheck(ok, float(fW[0]), 1, None if ok else "configuration in collision", None)
     res = _check_intervals(
         counter, W[:-1], W[1:], fW[:-1], fW[1:], sigma_max, float(step_floor), int(max_checks)
@@ -398,16 +461,83 @@ def _import_ompl():
     return ob, og, ou
 
 
-def _make_motion_validator(ob, si, counter: _Counter, d: int, sigma: float, cfg: PlanConfig):
+class _Space:
+    """OMPL state space of a box: RealVector for bounded coordinates, SO(2) for periodic ones."""
+
+    def __init__(self, ob, lower: np.ndarray, upper: np.ndarray, wrap: Wrap) -> None:
+        self.lower, self.upper, self.wrap = lower, upper, wrap
+        d = lower.shape[0]
+        self.d = d
+        self.bounded = np.flatnonzero(~wrap.mask)
+        self.per = np.flatnonzero(wrap.mask)
+        if not wrap.any:
+            space = ob.RealVectorStateSpace(d)
+            space.setBounds(self._bounds(ob, np.arange(d)))
+            self.space = space
+            self.parts = []
+            return
+        space = ob.CompoundStateSpace()
+        self.parts = []
+        if self.bounded.size:
+            rv = ob.RealVectorStateSpace(int(self.bounded.size))
+            rv.setBounds(self._bounds(ob, self.bounded))
+            space.addSubspace(rv, 1.0)
+            self.parts.append(rv)
+        for _ in self.per:
+            so2 = ob.SO2StateSpace()
+            space.addSubspace(so2, 1.0)
+            self.parts.append(so2)
+        self.space = space
+
+    def _bounds(self, ob, idx):
+        b = ob.RealVectorBounds(len(idx))
+        for k, i in enumerate(idx):
+            b.setLow(k, float(self.lower[i]))
+            b.setHigh(k, float(self.upper[i]))
+        return b
+
+    def get(self, state) -> np.ndarray:
+        if not self.wrap.any:
+            return np.array(state[0 : self.d], dtype=np.float64)
+        q = np.empty(self.d)
+        k = 0
+        if self.bounded.size:
+            sub = state[0]
+            q[self.bounded] = [sub[j] for j in range(self.bounded.size)]
+            k = 1
+        for j, i in enumerate(self.per):
+            theta = state[k + j].value  # [-pi, pi)
+            q[i] = self.lower[i] + (theta + math.pi) / (2.0 * math.pi) * self.wrap.period[i]
+        return self.wrap.into_box(q)
+
+    def set(self, state, q: np.ndarray) -> None:
+        if not self.wrap.any:
+            for i in range(self.d):
+                state[i] = float(q[i])
+            return
+        k = 0
+        if self.bounded.size:
+            sub = state[0]
+            for j, i in enumerate(self.bounded):
+                sub[j] = float(q[i])
+            k = 1
+        for j, i in enumerate(self.per):
+            u = (q[i] - self.lower[i]) / self.wrap.period[i]
+            state[k + j].value = float(2.0 * math.pi * (u - math.floor(u)) - math.pi)
+
+
+def _make_motion_validator(ob, si, counter: _Counter, space: _Space, sigma: float, cfg: PlanConfig):
+    wrap = space.wrap
+
     class _CertifiedMotionValidator(ob.MotionValidator):
-        """OMPL motion validator running the certified walk on one motion."""
+        """OMPL motion validator running the certified walk on one motion (short way round)."""
 
         def __init__(self, si_) -> None:
             super().__init__(si_)
 
         def checkMotion(self, s1, s2) -> bool:
-            a = np.array(s1[0:d], dtype=np.float64)
-            b = np.array(s2[0:d], dtype=np.float64)
+            a = space.get(s1)
+            b = a + wrap.short_way(space.get(s2) - a)
             ends = counter(np.stack([a, b]))
             res = _check_intervals(
                 counter,
@@ -424,7 +554,8 @@ def _make_motion_validator(ob, si, counter: _Counter, d: int, sigma: float, cfg:
     return _CertifiedMotionValidator(si)
 
 
-def _make_gaussian_sampler(ob, si, counter, lower, upper, sigma, batch, rng):
+def _make_gaussian_sampler(ob, si, counter, space: _Space, sigma, batch, rng):
+    lower, upper = space.lower, space.upper
     d = lower.shape[0]
 
     class _GaussianValidStateSampler(ob.ValidStateSampler):
@@ -449,30 +580,27 @@ def _make_gaussian_sampler(ob, si, counter, lower, upper, sigma, batch, rng):
         def sample(self, state) -> bool:
             for _ in range(8):
                 if self.queue:
-                    q = self.queue.pop()
-                    for i in range(d):
-                        state[i] = float(q[i])
+                    space.set(state, self.queue.pop())
                     return True
                 self._refill()
             return False
 
         def sampleNear(self, state, near, distance) -> bool:
-            c = np.array(near[0:d], dtype=np.float64)
+            c = space.get(near)
             for _ in range(8):
-                cand = np.clip(c + rng.uniform(-distance, distance, size=(batch, d)), lower, upper)
+                cand = c + rng.uniform(-distance, distance, size=(batch, d))
+                cand = space.wrap.into_box(np.clip(cand, lower, upper))
                 ok = np.flatnonzero(counter(cand) > 0)
                 if ok.size:
-                    q = cand[ok[0]]
-                    for i in range(d):
-                        state[i] = float(q[i])
+                    space.set(state, cand[ok[0]])
                     return True
             return False
 
     return _GaussianValidStateSampler(si)
 
 
-def _states_to_array(path, d: int) -> np.ndarray:
-    return np.array([list(s[0:d]) for s in path.getStates()], dtype=np.float64).reshape(-1, d)
+def _states_to_array(path, space: _Space) -> np.ndarray:
+    return np.array([space.get(s) for s in path.getStates()], dtype=np.float64).reshape(-1, space.d)
 
 
 def plan_function(
@@ -487,12 +615,14 @@ def plan_function(
     seed: int = 0,
     *,
     config: PlanConfig | None = None,
+    periodic=None,
 ) -> PlanResult:
     """Search for a collision-free path of ``fn > 0`` from ``start`` to ``goal`` in a box.
 
     Args:
         fn: ``fn(Q)`` on (N, d) float64 returns values (N,) or ``(values, ids)``; ``fn <= 0`` is
-            the obstacle region. ``fn`` must be ``sigma_max``-Lipschitz (Euclidean norm).
+            the obstacle region. ``fn`` must be a clearance function (positive values are
+            guaranteed lower bounds) with Lipschitz bound ``sigma_max`` (Euclidean norm).
         lower, upper: (d,) box (joint limits); the planner's state space bounds.
         start, goal: (d,) free configurations inside the box.
         sigma_max: Lipschitz bound of ``fn``; it sets the certified step of the dense check.
@@ -502,6 +632,8 @@ def plan_function(
             positive) and of the Gaussian sampler. Single-threaded planners are then
             reproducible; OMPL's PRM grows its roadmap in a second thread and is not.
         config: further options (:class:`PlanConfig`).
+        periodic: (d,) bool, coordinates that wrap with period ``upper - lower`` (continuous
+            joints): planned in SO(2), joined the short way round.
 
     Returns:
         A :class:`PlanResult`; ``found`` only for an exact solution that passed the dense
@@ -533,6 +665,8 @@ def plan_function(
     sigma = _check_sigma(sigma_max)
     spec = PLANNERS[planner]
     ob, og, ou = _import_ompl()
+    wrap = Wrap(lower, upper, None if periodic is None else np.asarray(periodic, dtype=bool))
+    fn = wrap.fn(fn)
 
     counter = _Counter(fn)
     ends = counter(np.stack([start, goal]))
@@ -546,28 +680,22 @@ def plan_function(
     ou.RNG.setSeed(int(seed) % (2**31 - 2) + 1)
     rng = np.random.default_rng(seed)
 
-    space = ob.RealVectorStateSpace(d)
-    bounds = ob.RealVectorBounds(d)
-    for i in range(d):
-        bounds.setLow(i, float(lower[i]))
-        bounds.setHigh(i, float(upper[i]))
-    space.setBounds(bounds)
+    sp = _Space(ob, lower, upper, wrap)
+    space = sp.space
     ss = og.SimpleSetup(space)
     si = ss.getSpaceInformation()
 
     def is_valid(state) -> bool:
-        return bool(counter(np.array([state[0:d]], dtype=np.float64))[0] > 0)
+        return bool(counter(sp.get(state)[None, :])[0] > CLEARANCE_ROUNDING_M)
 
     ss.setStateValidityChecker(is_valid)
-    keep = [_make_motion_validator(ob, si, counter, d, sigma, cfg)]
+    keep = [_make_motion_validator(ob, si, counter, sp, sigma, cfg)]
     si.setMotionValidator(keep[0])
     if spec.gaussian:
         gsig = cfg.gaussian_sigma or 0.02 * float(np.linalg.norm(upper - lower))
 
         def alloc(si_):
-            s = _make_gaussian_sampler(
-                ob, si_, counter, lower, upper, gsig, int(cfg.sampler_batch), rng
-            )
+            s = _make_gaussian_sampler(ob, si_, counter, sp, gsig, int(cfg.sampler_batch), rng)
             keep.append(s)
             return s
 
@@ -575,9 +703,8 @@ def plan_function(
 
     s_state = space.allocState()
     g_state = space.allocState()
-    for i in range(d):
-        s_state[i] = float(start[i])
-        g_state[i] = float(goal[i])
+    sp.set(s_state, start)
+    sp.set(g_state, goal)
     ss.setStartAndGoalStates(s_state, g_state)
     ss.setPlanner(spec.make(og, si))
 
@@ -595,16 +722,25 @@ def plan_function(
             else f"no solution within {time:g} s ({status.asString()})"
         )
     else:
-        raw = _states_to_array(ss.getSolutionPath(), d)
+        raw = _states_to_array(ss.getSolutionPath(), sp)
         candidates = []
         simp = cfg.simplify_seconds if cfg.simplify_seconds is not None else min(1.0, 0.1 * time)
         if simp > 0 and raw.shape[0] > 2:
             ss.simplifySolution(float(simp))
-            candidates.append(_states_to_array(ss.getSolutionPath(), d))
+            candidates.append(_states_to_array(ss.getSolutionPath(), sp))
         candidates.append(raw)
         for cand in candidates:
             cand = _pin_ends(cand, start, goal)
-            check = check_path(fn, cand, sigma, cfg.step_floor, int(cfg.max_checks))
+            check = check_path(
+                fn,
+                cand,
+                sigma,
+                cfg.step_floor,
+                int(cfg.max_checks),
+                periodic=wrap.mask,
+                lower=lower,
+                upper=upper,
+            )
             counter.count += check.checked
             if check.valid:
                 result_path = cand
@@ -615,6 +751,7 @@ def plan_function(
     # nanobind does not report them as leaks at interpreter exit.
     keep.clear()
     del ss, si, space, s_state, g_state
+    sp = None
     gc.collect()
     found = result_path is not None
     return PlanResult(
@@ -653,21 +790,25 @@ def plan(
 ) -> PlanResult:
     """Search for a witness path of a scenario (a :class:`Scenario`, a built-in name or a file).
 
-    The planner works in the joint-limit box with the scenario's ``sdf`` as validity checker;
-    the dense re-check uses ``robot.sigma_max()`` as Lipschitz bound. See :func:`plan_function`.
+    The planner works in the joint-limit box (SO(2) for continuous joints) with the model's
+    clearance (``SignedDistance.clearance``) as validity checker and its Lipschitz bound
+    (``SignedDistance.lipschitz``) for the dense re-check. See :func:`plan_function`.
     """
     from nopath.scenario import load_scenario
 
     sc = load_scenario(scenario)
+    sc.check_endpoints()
+    sd = sc.sdf
     return plan_function(
-        sc.sdf,
+        sd.clearance,
         sc.lower,
         sc.upper,
         sc.start,
         sc.goal,
-        sc.robot.sigma_max(),
+        sd.lipschitz,
         planner=planner,
         time=time,
         seed=seed,
         config=config,
+        periodic=sc.periodic,
     )

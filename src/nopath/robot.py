@@ -9,9 +9,12 @@ tests as an independent forward-kinematics oracle.
 
 Conventions (the paper's, see ``reference/paper_scenes/NOTES.md``):
 
-* Joints: ``revolute``, ``continuous`` (revolute with limits [-pi, pi] unless a ``<limit>`` gives
-  both bounds), ``prismatic`` and ``fixed``; the links form a kinematic tree (branching allowed)
-  whose root is the one link that is never a child.
+* Joints: ``revolute``, ``continuous``, ``prismatic`` and ``fixed``; the links form a kinematic
+  tree (branching allowed) whose root is the one link that is never a child. A continuous joint
+  has no limits (as in the URDF specification; a ``<limit>``'s lower/upper are ignored): its
+  coordinate is an angle on a circle, stored in the cut interval [-pi, pi] with the two ends
+  identified (:attr:`Robot.periodic`). :meth:`Robot.with_joint_limits` turns it into a bounded
+  revolute joint when a scenario gives it limits.
 * The configuration lists the moving joints in **file order**.
 * Geometry comes from every ``<collision>`` element of a link (default) or, with
   ``geometry="visual"``, from each link's **first** ``<visual>`` only (the paper's convention).
@@ -96,6 +99,11 @@ class Joint:
     def moving(self) -> bool:
         """True for revolute, continuous and prismatic joints."""
         return self.type != "fixed"
+
+    @property
+    def periodic(self) -> bool:
+        """True for a continuous joint: its coordinate lives on a circle (period 2 pi)."""
+        return self.type == "continuous"
 
 
 @dataclass(frozen=True)
@@ -268,6 +276,11 @@ class Robot:
         return np.array([j.upper for j in self.moving_joints], dtype=np.float64)
 
     @property
+    def periodic(self) -> np.ndarray:
+        """(dof,) bool: True for continuous joints (their coordinate wraps at -pi / pi)."""
+        return np.array([j.periodic for j in self.moving_joints], dtype=bool)
+
+    @property
     def root_link(self) -> int:
         """Index of the root link (the one that is never a child)."""
         return self._tree_order[0]
@@ -316,6 +329,88 @@ class Robot:
                 j = self.joints[k]
                 moves[i] = moves[j.parent] or j.moving
         return tuple(moves)
+
+    @cached_property
+    def rigid_groups(self) -> tuple[int, ...]:
+        """Per link, the index of its rigid body: links joined by fixed joints share one.
+
+        Groups are numbered in tree order (the root's group is 0).
+        """
+        group = [-1] * len(self.link_names)
+        n = 0
+        for i in self._tree_order:
+            k = self._parent_joint[i]
+            if k >= 0 and not self.joints[k].moving:
+                group[i] = group[self.joints[k].parent]
+            else:
+                group[i] = n
+                n += 1
+        return tuple(group)
+
+    def adjacent_links(self) -> frozenset[tuple[int, int]]:
+        """Link pairs ``(a, b)``, ``a < b``, excluded from self-collision by default.
+
+        Two links are adjacent when they belong to the same rigid body (fixed joints between
+        them: their relative pose never changes) or to two rigid bodies joined by one moving
+        joint (parent and child). Every other pair of links is checked for self-collision.
+        """
+        group = self.rigid_groups
+        joined = set()
+        for j in self.joints:
+            if j.moving:
+                a, b = group[j.parent], group[j.child]
+                joined.add((min(a, b), max(a, b)))
+        out = set()
+        L = len(self.link_names)
+        for a in range(L):
+            for b in range(a + 1, L):
+                ga, gb = group[a], group[b]
+                if ga == gb or (min(ga, gb), max(ga, gb)) in joined:
+                    out.add((a, b))
+        return frozenset(out)
+
+    def link_index(self, name: str, what: str = "link") -> int:
+        """Index of the link called ``name``; InputError listing the valid names otherwise."""
+        try:
+            return self.link_names.index(name)
+        except ValueError:
+            raise InputError(
+                f"{self.source}: unknown {what} {name!r}; links: {', '.join(self.link_names)}"
+            ) from None
+
+    def with_joint_limits(self, limits: dict[str, tuple[float, float]]) -> Robot:
+        """This robot with the limits of the named moving joints replaced by ``[lo, hi]``.
+
+        A continuous joint given limits becomes a bounded revolute joint (its coordinate no
+        longer wraps). Raises InputError for an unknown or fixed joint or ``lo >= hi``.
+        """
+        names = {j.name: j for j in self.joints}
+        for name, (lo, hi) in limits.items():
+            if name not in names:
+                movable = ", ".join(self.joint_names)
+                raise InputError(f"{self.source}: unknown joint {name!r}; moving joints: {movable}")
+            if not names[name].moving:
+                raise InputError(f"{self.source}: joint {name!r} is fixed; it has no limits")
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+                raise InputError(
+                    f"{self.source}: joint {name!r}: limits must be finite with lower < upper, "
+                    f"got [{lo}, {hi}]"
+                )
+        joints = []
+        for j in self.joints:
+            if j.name in limits:
+                lo, hi = limits[j.name]
+                jtype = "revolute" if j.type == "continuous" else j.type
+                j = Joint(j.name, jtype, j.parent, j.child, j.origin, j.axis, lo, hi, j.q_index)
+            joints.append(j)
+        return Robot(
+            name=self.name,
+            source=self.source,
+            link_names=self.link_names,
+            joints=tuple(joints),
+            primitives=self.primitives,
+            base_pose=self.base_pose,
+        )
 
     @cached_property
     def _tables(self) -> _Tables:
@@ -367,25 +462,31 @@ class Robot:
 
         Returns ``B >= max ||J_p(q)||_2`` over every point ``p`` of every primitive and every ``q``
         in the box ``[lower, upper]`` (default: the joint limits), where ``J_p`` (3, dof) is the
-        position Jacobian of ``p``.
+        position Jacobian of ``p``: the largest of :meth:`primitive_speed_bounds`; 0 for a robot
+        whose geometry does not move.
+        """
+        bounds = self.primitive_speed_bounds(lower, upper)
+        return float(bounds.max()) if bounds.size else 0.0
 
-        The bound: for a point ``p`` on a link, column ``j`` of ``J_p`` is ``a_j x (p - o_j)``
-        for a revolute ancestor joint ``j`` (unit axis ``a_j`` through the joint origin ``o_j``),
+    def primitive_speed_bounds(self, lower=None, upper=None) -> np.ndarray:
+        """(P,) per primitive: a bound on ``||J_p(q)||_2`` over its points and the box ``q``.
+
+        For a point ``p`` on a link, column ``j`` of ``J_p`` is ``a_j x (p - o_j)`` for a
+        revolute ancestor joint ``j`` (unit axis ``a_j`` through the joint origin ``o_j``),
         ``a_j`` for a prismatic ancestor, and 0 otherwise. Hence ``||J_p||_2 <= ||J_p||_F =
         sqrt(sum_j |col_j|^2) <= sqrt(sum_j r_j^2)`` with ``r_j = 1`` for prismatic joints and,
         for revolute joints, ``r_j`` an upper bound on ``|p - o_j|`` that holds for every
         configuration: the sum, over the joints after ``j`` on the path to the primitive's link,
         of ``|origin translation|`` plus the largest prismatic travel ``max(|lower|, |upper|)``,
         plus the primitive's centre offset ``|t_prim|`` and its bounding radius (triangle
-        inequality; rotations preserve length). The maximum over primitives is returned; 0 for a
-        robot whose geometry does not move.
+        inequality; rotations preserve length). Primitives on links that do not move get 0.
         """
         lo = self.lower if lower is None else np.asarray(lower, dtype=np.float64)
         hi = self.upper if upper is None else np.asarray(upper, dtype=np.float64)
         if lo.shape != (self.dof,) or hi.shape != (self.dof,):
             raise InputError(f"sigma_max: lower/upper must have shape ({self.dof},)")
-        best = 0.0
-        for prim in self.primitives:
+        out = np.zeros(len(self.primitives))
+        for n, prim in enumerate(self.primitives):
             # Walk from the primitive's link up to the root, accumulating the distance bound.
             reach = float(np.linalg.norm(prim.pose[:3, 3])) + prim.bounding_radius
             total = 0.0
@@ -400,8 +501,8 @@ class Robot:
                 # The joint frame sits at its origin translation in the parent frame.
                 reach += float(np.linalg.norm(j.origin[:3, 3]))
                 link = j.parent
-            best = max(best, math.sqrt(total))
-        return best
+            out[n] = math.sqrt(total)
+        return out
 
 
 # ---------------------------------------------------------------------- compiled FK
@@ -656,10 +757,8 @@ def _parse_urdf(path: Path, geometry: str, base_pose: np.ndarray) -> Robot:
                 raise ctx.error(f"{where} axis xyz", "must be nonzero")
             axis = axis / nrm
             lim = je.find("limit")
-            has_bounds = (
-                lim is not None and lim.get("lower") is not None and lim.get("upper") is not None
-            )
-            if jtype == "continuous" and not has_bounds:
+            if jtype == "continuous":
+                # URDF: a continuous joint has no limits (lower/upper, if given, are ignored).
                 lower, upper = -math.pi, math.pi
             else:
                 if lim is None:

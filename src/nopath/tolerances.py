@@ -33,3 +33,33 @@ SAT_AXIS_MIN_SQ = 1e-200
 #: the magnitude of a negative value depends on it, never the sign.
 EPA_TOL = 1e-9
 EPA_REL_TOL = 1e-6
+
+# ---------------------------------------------------------------------- C-space kernel culling
+#: The sdf kernel's cull bounds use bounding radii inflated by this factor (and by
+#: CULL_RADIUS_ABS_M): a bound computed in floating point must not exceed the exact pair value
+#: through rounding in its few products, or a pair slightly below the minimum could be skipped
+#: (a sign error when both are next to zero). Inflating a radius only weakens the bound (more
+#: pairs evaluated), never the result.
+CULL_RADIUS_REL = 1e-9
+#: Absolute part of the cull-radius inflation (metres); covers rounding at poses up to ~1 km
+#: from the origin.
+CULL_RADIUS_ABS_M = 1e-12
+
+# ---------------------------------------------------------------------- certificate and witness
+#: The traced domain grows each bounded coordinate by one simplex diameter times this factor, so
+#: that every simplex meeting the joint-limit box lies wholly in the grown box despite rounding
+#: of the lattice coordinates (1e-4 relative is many orders above the rounding, and growing
+#: more only traces a little more of the constant, clamped margin).
+DOMAIN_MARGIN_FACTOR = 1.0001
+#: Without a Lipschitz bound, a free-anchor segment is checked at this many samples; such an
+#: anchor is reported as sampled and never decides a verdict.
+FREE_ANCHOR_SAMPLES = 256
+#: The certified step of the path re-check is STEP_FACTOR x (clearance - CLEARANCE_ROUNDING_M)
+#: / Lipschitz bound, strictly inside the ball that one end certifies (1 would be the exact
+#: radius; 0.9 leaves room for rounding of the interpolated configurations).
+STEP_FACTOR = 0.9
+#: Clearance values are lower bounds of distances computed in floating point; the path re-check
+#: certifies a configuration only when its clearance exceeds this (metres), and subtracts it from
+#: the certified radius: it covers the rounding of forward kinematics and of the pair kernels'
+#: support points at poses within ~1 km of the origin (~1e-16 relative per operation).
+CLEARANCE_ROUNDING_M = 1e-12

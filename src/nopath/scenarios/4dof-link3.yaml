@@ -12,6 +12,8 @@ robot:
   urdf: box_arm_4dof.urdf
   geometry: collision
   base_xyz: [0, 0, 0]
+# The paper's collision model: robot against obstacles only, no self-collision.
+self_collision: false
 scene:
   obstacles:
     # A rectangular frame (window 0.3 m x 0.3 m, 0.4 m deep along x); left = +y, right = -y.

@@ -14,6 +14,8 @@ robot:
   urdf: packbot_arm.urdf
   geometry: collision
   base_xyz: [0, 0, 0]
+# The paper's collision model: robot against obstacles only, no self-collision.
+self_collision: false
 scene:
   obstacles:
     # A table over the robot; front = +x (x = 2.0 m), back = -x, left = +y.

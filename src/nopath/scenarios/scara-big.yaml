@@ -12,6 +12,8 @@ robot:
   urdf: scara_arm.urdf
   geometry: collision
   base_xyz: [0, 0, 0]
+# The paper's collision model: robot against obstacles only, no self-collision.
+self_collision: false
 scene:
   obstacles:
     # An open box: side walls at x = -0.5 m (near the robot) and -0.9 m (far), back wall at

@@ -14,6 +14,8 @@ robot:
   urdf: universal_arm.urdf
   geometry: collision
   base_xyz: [0, 0, 0]
+# The paper's collision model: robot against obstacles only, no self-collision.
+self_collision: false
 scene:
   obstacles:
     # Posts on the floor; the beam (yaw -1 rad) lies across the two gate posts, making a

@@ -1,0 +1,54 @@
+"""Structured remarks attached to answers: a stable code for tools and tests, a message for people.
+
+Codes are part of the public API (tests and tools check codes, never the English). The report
+renders :attr:`Note.message`. :data:`CODES` lists every code with what it means.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+#: Every note code, with its meaning.
+CODES: dict[str, str] = {
+    "resolution_above_lambda_max": "the resolution exceeds the heuristic lambda_max",
+    "witness_before_trace": "the witness planner found a path before tracing",
+    "no_segment_crossing": "the sampled start-goal segment never enters C_obs",
+    "separated_but_path_exists": "a separation at this resolution, but a verified path exists",
+    "endpoint_near_obstacle": "start or goal within one lattice cell of C_obs",
+    "endpoint_anchor": "parity taken at a free lattice vertex joined to the endpoint",
+    "anchor_sampled_only": "the free anchor segment was sampled, not verified",
+    "parity_settled": "tracing stopped once parity could no longer change",
+    "unattributed_crossings": "segment crossings in simplices without traced crossing edges",
+    "sampled_parity_unconfirmed": "the paper's sampled parity disagrees with the PL parity",
+    "continuous_joint_wrap": "a separating component reaches a cut face or winds round",
+    "continuous_joint_loops": "loops around continuous joints were counted",
+    "continuous_joint_bounded": "a continuous joint is bounded by the scenario's joint_limits",
+    "self_collision_off": "self-collision was not checked",
+    "witness_unavailable": "no witness search could run",
+    "dimension_cost": "tracing in this many dimensions is expensive",
+}
+
+
+@dataclass(frozen=True)
+class Note:
+    """One remark on an answer."""
+
+    code: str
+    """Stable identifier (a key of :data:`CODES`)."""
+    message: str
+    """Human-readable text."""
+
+    def __post_init__(self) -> None:
+        if self.code not in CODES:
+            raise ValueError(f"unknown note code {self.code!r}")
+
+    def to_dict(self) -> dict:
+        return {"code": self.code, "message": self.message}
+
+    def __str__(self) -> str:
+        return self.message
+
+
+def codes(notes) -> list[str]:
+    """The codes of a list of notes, in order."""
+    return [n.code for n in notes]
