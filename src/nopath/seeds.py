@@ -302,9 +302,11 @@ def pl_segment_walk(fn: Fn, lattice: Lattice, start: np.ndarray, goal: np.ndarra
     """Walk start→goal through the lattice simplices and find the interpolant's sign changes.
 
     Between consecutive breakpoints the segment lies in one simplex, where the interpolant is
-    affine; its value at each breakpoint is the barycentric combination of that simplex's vertex
-    values (continuous across pieces). A piece whose two end values have different inside/outside
-    status contains exactly one zero of the interpolant, and its simplex has mixed vertex signs.
+    affine; its value at each breakpoint is the barycentric combination of the vertex values of
+    the piece ending there (one value per breakpoint, shared by both pieces). A piece whose two
+    end values have different inside/outside status contains exactly one zero of the
+    interpolant, and its simplex has mixed vertex signs (up to rounding next to a face; a seed
+    whose simplex has none is reported unattributed by the tracer, never miscounted).
     """
     start = np.asarray(start, dtype=np.float64)
     goal = np.asarray(goal, dtype=np.float64)
@@ -331,17 +333,23 @@ def pl_segment_walk(fn: Fn, lattice: Lattice, start: np.ndarray, goal: np.ndarra
     lam[:, :, 1:d] = zs[:, :, :-1] - zs[:, :, 1:]
     lam[:, :, d] = zs[:, :, -1]
     pl = np.einsum("pev,pv->pe", lam, vv)  # (P, 2) interpolant at piece ends
-    ins = pl <= 0
-    change = np.nonzero(ins[:, 0] != ins[:, 1])[0]
+    # One value per breakpoint: a breakpoint shared by two pieces lies on their common face,
+    # where both simplices' interpolants agree mathematically but not always in the last bit.
+    # Computing it twice could drop or duplicate a sign change next to 0 and flip the parity;
+    # with one value the changes telescope (their parity is that of the two end values), and a
+    # change moved across a breakpoint by rounding stays in a simplex touching that face.
+    b = np.concatenate([pl[:1, 0], pl[:, 1]]) if len(pl) else np.zeros(0)
+    ins = b <= 0
+    change = np.nonzero(ins[:-1] != ins[1:])[0]
     with np.errstate(divide="ignore", invalid="ignore"):
-        w = pl[change, 0] / (pl[change, 0] - pl[change, 1])
+        w = b[change] / (b[change] - b[change + 1])
     w = np.clip(np.nan_to_num(w, nan=0.5), 0.0, 1.0)
     tz = ends[change, 0] + w * (ends[change, 1] - ends[change, 0])
     return ParityWalk(
         seeds=mids[change],
         t=tz,
         pieces=len(mids),
-        start_inside=bool(pl[0, 0] <= 0) if len(pl) else False,
-        goal_inside=bool(pl[-1, 1] <= 0) if len(pl) else False,
+        start_inside=bool(b[0] <= 0) if len(b) else False,
+        goal_inside=bool(b[-1] <= 0) if len(b) else False,
         fn_evals=len(uniq),
     )
