@@ -231,5 +231,7 @@ def test_universal_alternative_urdf_is_left_out(tmp_path):
     (tmp_path / "universal_alt.urdf").write_text(fixed)
     robot = Robot.from_urdf(tmp_path / "universal_alt.urdf", geometry="visual")
     scene = _scene_from_paper_json(REFERENCE / row["scene"])
-    values, _ = SignedDistance(robot, scene, self_collision=False).sdf(np.array([row["start"], row["goal"]]))
+    values, _ = SignedDistance(robot, scene, self_collision=False).sdf(
+        np.array([row["start"], row["goal"]])
+    )
     assert values[0] > 0 and values[1] < 0, f"expected a free start and a colliding goal: {values}"

@@ -76,9 +76,7 @@ def test_detour_path_in_open_scenario():
     sc = load_scenario(OPEN)
     start, goal = np.array([2.6, 0.8]), np.zeros(2)
     assert not check_path(sc.sdf, [start, goal], sc.sdf.lipschitz).valid
-    res = plan_function(
-        sc.sdf, sc.lower, sc.upper, start, goal, sc.sdf.lipschitz, time=5.0, seed=0
-    )
+    res = plan_function(sc.sdf, sc.lower, sc.upper, start, goal, sc.sdf.lipschitz, time=5.0, seed=0)
     _assert_valid_witness(res, sc.sdf, start, goal)
     assert len(res.path) > 2
 
@@ -96,9 +94,7 @@ def test_same_seed_same_path():
     sc = load_scenario(OPEN)
     start, goal = np.array([2.6, 0.8]), np.zeros(2)
     runs = [
-        plan_function(
-            sc.sdf, sc.lower, sc.upper, start, goal, sc.sdf.lipschitz, time=5.0, seed=3
-        )
+        plan_function(sc.sdf, sc.lower, sc.upper, start, goal, sc.sdf.lipschitz, time=5.0, seed=3)
         for _ in range(2)
     ]
     assert runs[0].found and runs[1].found

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import nopath
-from nopath.notes import codes
 from nopath.certificate import CertifyConfig, certify_function
+from nopath.notes import codes
 
 pytest.importorskip("ompl")
 
