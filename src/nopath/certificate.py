@@ -442,8 +442,8 @@ def _with_ids(fn, start, goal):
 def _check_endpoints(prob: _Problem) -> None:
     ends_f, ends_id = evaluate(prob.fn, np.stack([prob.start, prob.goal]))
     for name, fval, oid in (("start", ends_f[0], ends_id[0]), ("goal", ends_f[1], ends_id[1])):
-        if not np.isfinite(fval):
-            raise InputError(f"fn({name}) is not finite ({fval})")
+        if np.isnan(fval) or fval == -np.inf:  # +inf: nothing to collide with
+            raise InputError(f"fn({name}) is not a number or -inf ({fval})")
         if fval <= 0:
             raise InputError(
                 f"{name} is in collision: fn({name}) = {fval:.6g} <= 0 "
