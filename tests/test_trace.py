@@ -4,7 +4,8 @@ The main oracle enumerates *every* lattice vertex of a small box by brute force,
 triangles as 2-faces of the Freudenthal–Kuhn simplices of every cube (permutation chains
 ``u, u + e_p1, u + e_p1 + e_p2, …`` — not the tracer's offset tables), links crossing edges
 that share a triangle and takes connected components with scipy. The traced edge set from a
-seed must equal that seed's component exactly. Plus GUDHI's golden count (1118 edges).
+seed must equal that seed's component exactly, and so must the box faces its triangles reach.
+Plus GUDHI's golden count (1118 edges).
 """
 
 from __future__ import annotations
@@ -43,6 +44,11 @@ class Oracle:
                                     indexing="ij"), axis=-1).reshape(-1, d)  # fmt: skip
         X = lat.to_cartesian(grid)
         inbox = np.all((X >= lower) & (X <= upper), axis=1)
+        # box faces beyond each vertex: bit 2i below lower[i], bit 2i+1 above upper[i]
+        vface = np.zeros(len(grid), np.int64)
+        for i in range(d):
+            vface |= (X[:, i] < lower[i]).astype(np.int64) << (2 * i)
+            vface |= (X[:, i] > upper[i]).astype(np.int64) << (2 * i + 1)
         out = fn(X)
         vals, ids = out if isinstance(out, tuple) else (out, np.full(len(X), -1))
         inside = np.asarray(vals) <= 0  # sign rule
@@ -50,7 +56,7 @@ class Oracle:
         strides = np.array([int(np.prod(shape[i + 1 :])) for i in range(d)])
         cube = np.all(grid < b, axis=1)  # cubes whose far corner is in the grid
         cube_ids = np.flatnonzero(cube)
-        adj_a, adj_b, bnd_edges = [], [], []
+        adj_a, adj_b, bnd_edges, bnd_faces = [], [], [], []
         for perm in itertools.permutations(range(d)):
             chain = [cube_ids]
             for axis in perm:
@@ -76,6 +82,7 @@ class Oracle:
                 ):  # fmt: skip
                     sel = c_in & c_out & inbox[p] & inbox[q] & ~inbox[r]
                     bnd_edges.append(e_in[sel])
+                    bnd_faces.append(vface[r[sel]])
         adj_a = np.concatenate(adj_a)
         adj_b = np.concatenate(adj_b)
         # every in-box crossing edge (including ones in no in-box triangle), from the cubes
@@ -97,6 +104,11 @@ class Oracle:
         bnd = np.unique(np.concatenate(bnd_edges))
         self.comp_boundary = np.zeros(self.n_comp, bool)
         self.comp_boundary[self.label[np.searchsorted(self.edge_ids, bnd)]] = True
+        # faces per component: those beyond the third vertex of any such triangle
+        all_bnd = np.concatenate(bnd_edges)
+        self.comp_faces = np.zeros(self.n_comp, np.int64)
+        np.bitwise_or.at(self.comp_faces, self.label[np.searchsorted(self.edge_ids, all_bnd)],
+                         np.concatenate(bnd_faces))  # fmt: skip
         # edge keys in the tracer's packing, for comparison
         self.box = LatticeBox.create(lat, lower, upper)
         P, Q = self.edge_ids // nv, self.edge_ids % nv
@@ -147,6 +159,9 @@ def check_against_oracle(fn, lat, lower, upper, seeds, **cfg):
         assert np.array_equal(mine, orc.component_keys(comps)), f"component of seed {k}"
         assert c.edges == len(mine)
         assert c.reaches_boundary == bool(orc.comp_boundary[list(comps)].any()), f"boundary {k}"
+        want_faces = int(np.bitwise_or.reduce(orc.comp_faces[list(comps)]))
+        assert c.faces == want_faces, f"faces of seed {k}: {c.faces:#x} != {want_faces:#x}"
+        assert c.reaches_boundary == (c.faces != 0)
         assert k in c.seeds.tolist()
         # obstacle ids at crossings, counted exactly
         sel = np.isin(orc.label, list(comps))
@@ -489,3 +504,79 @@ def test_one_dimensional_lattice_is_the_plain_grid():
     res = trace_components(lambda X: X[:, 0] ** 2 - 0.25, lat, [-1], [1], seeds)
     assert res.edges == 2 and len(res.components) == 2
     assert res.seed_component.tolist() == [0, 1, 0], "seeds in one grid cell share its edge"
+
+
+# --------------------------------------------------------------------------------------------
+# box faces reached (TracedComponent.faces) against the oracle
+# --------------------------------------------------------------------------------------------
+def _all_faces_but(d, axes):
+    return sum(3 << (2 * i) for i in range(d) if i not in axes)
+
+
+@pytest.mark.parametrize("d", [2, 3, 4])
+def test_faces_plane_cut_by_box(d):
+    """The plane x0 = c crosses every face of the box but the two x0 faces."""
+    lat, lo, hi = _lat_box(d)
+    seed = np.zeros((1, d))
+    seed[0, 0] = 0.1
+    res, _ = check_against_oracle(lambda X: X[:, 0] - 0.1, lat, lo, hi, seed)
+    assert len(res.components) == 1
+    assert res.components[0].faces == _all_faces_but(d, {0})
+
+
+@pytest.mark.parametrize("d", [2, 3, 4])
+def test_faces_spheres_cut_by_the_box_and_a_tilted_plane(d):
+    lat, lo, hi = _lat_box(d)
+    h = hi[0]
+    k = 2.0 if d == 4 else 1.0  # the d = 4 lattice is coarse
+    # a sphere around the upper corner: only the upper faces (bits 2i+1)
+    c = np.full(d, h)
+    seed = (c - 0.6 * k / np.sqrt(d))[None, :]
+    res, _ = check_against_oracle(sphere(c, 0.6 * k), lat, lo, hi, seed)
+    assert res.components[0].faces == sum(1 << (2 * i + 1) for i in range(d))
+    # a sphere through one face: that face only
+    c = np.zeros(d)
+    c[1] = lo[1]
+    seed = c[None, :] + 0.5 * k * np.eye(d)[1:2]
+    res, _ = check_against_oracle(sphere(c, 0.5 * k), lat, lo, hi, seed)
+    assert res.components[0].faces == 1 << 2
+    # two blobs, one cut by the box near its lower corner, a seed on each
+    C = np.array([np.full(d, 0.2 - h), np.full(d, -0.1)])
+    R = np.array([0.5, 0.3]) * k
+    seeds = C + R[:, None] * np.eye(d)[0]
+    res, _ = check_against_oracle(blobs(C, R), lat, lo, hi, seeds)
+    assert [c.faces for c in res.components] == [sum(1 << (2 * i) for i in range(d)), 0]
+    # a tilted plane
+    normal = np.arange(1, d + 1, dtype=float)
+    seed = (0.2 / normal.dot(normal) * normal)[None, :]
+    res, _ = check_against_oracle(lambda X: X @ normal - 0.2, lat, lo, hi, seed)
+    assert res.components[0].faces != 0
+
+
+def test_faces_from_the_seed_simplex():
+    """A seed simplex with vertices outside the box sets their faces from layer 0 on, before
+    any expansion (max_edges=0 stops right after layer 0); expansion then finds the rest."""
+    d = 3
+    lat, lo, hi = _lat_box(d)
+    fn = lambda X: X[:, 0] - 0.1  # noqa: E731
+    box = LatticeBox.create(lat, lo, hi)
+    # a seed in the box whose simplex has a crossing edge in the box and a vertex outside
+    for dy, z in itertools.product(np.linspace(0.01, 0.2, 20), np.linspace(-0.5, 0.5, 11)):
+        seed = np.array([[0.1, hi[1] - dy, z]])
+        V = lat.simplex_vertices(*lat.locate(seed))[0]
+        inside = box.contains(V)
+        side = fn(lat.to_cartesian(V)) <= 0
+        if not inside.all() and side[inside].any() and not side[inside].all():
+            break
+    else:  # pragma: no cover - the lattice offset is fixed
+        pytest.fail("no seed simplex crossing the box face")
+    want = 0
+    for x in lat.to_cartesian(V[~inside]):
+        for i in range(d):
+            want |= (int(x[i] < lo[i]) << (2 * i)) | (int(x[i] > hi[i]) << (2 * i + 1))
+    assert want == 1 << 3, "beyond upper[1] only"
+    early = trace_components(fn, lat, lo, hi, seed, TraceConfig(max_edges=0))
+    assert early.incomplete == "max_edges" and early.layers == 1 and early.edges > 0
+    assert early.components[0].faces == want and early.components[0].reaches_boundary
+    full, _ = check_against_oracle(fn, lat, lo, hi, seed)
+    assert full.components[0].faces == _all_faces_but(d, {0})

@@ -101,16 +101,36 @@ def _in_box(y, mat, lam, off, lo, hi):
     return True
 
 
+@njit(cache=True, inline="always")
+def _box_faces(y, mat, lam, off, lo, hi):
+    """Faces of the box ``[lo, hi]`` that vertex ``y`` violates: bit ``2r`` when its Cartesian
+    coordinate ``r`` is below ``lo[r]``, bit ``2r + 1`` when above ``hi[r]`` (0: in the box).
+    Same arithmetic as :func:`_in_box`, so ``_box_faces(...) == 0`` iff ``_in_box(...)``."""
+    d = y.shape[0]
+    faces = np.int64(0)
+    for r in range(d):
+        acc = 0.0
+        for j in range(d):
+            acc = acc + mat[r, j] * np.float64(y[j])
+        x = acc * lam + off[r]
+        if not (x >= lo[r]):
+            faces |= np.int64(1) << np.int64(2 * r)
+        elif not (x <= hi[r]):
+            faces |= np.int64(1) << np.int64(2 * r + 1)
+    return faces
+
+
 def _lookup_third_vertices(
     fkeys, slot_off, d, shifts, fmask, origin, mat, lam, off, lo, hi, inner_lo, inner_hi,
     start, w_off, w_dk, vkeys, vstamp, vshift, layer, wslot, wkey,
 ):  # fmt: skip
     """Pass A: third vertex of every triangle of every frontier edge.
 
-    ``wslot[s]`` becomes the vertex-cache index, ``-1`` (vertex outside the box) or ``-2``
-    (not cached yet, key in ``wkey[s]``). Returns the number of ``-2`` slots. An edge whose
-    base lies in ``[inner_lo, inner_hi]`` (the box shrunk by the triangles' reach plus a
-    rounding margin) has every third vertex in the box, so the exact test is skipped.
+    ``wslot[s]`` becomes the vertex-cache index, ``-1`` (vertex outside the box; ``wkey[s]``
+    is then the mask of the box faces it violates, see :func:`_box_faces`) or ``-2`` (not
+    cached yet, key in ``wkey[s]``). Returns the number of ``-2`` slots. An edge whose base
+    lies in ``[inner_lo, inner_hi]`` (the box shrunk by the triangles' reach plus a rounding
+    margin) has every third vertex in the box, so the exact test is skipped.
     """
     n = fkeys.shape[0]
     smask = (np.int64(1) << d) - 1
@@ -130,8 +150,10 @@ def _lookup_third_vertices(
             if not interior:
                 for j in range(d):
                     w[j] = u[j] + w_off[t, j]
-                if not _in_box(w, mat, lam, off, lo, hi):
+                faces = _box_faces(w, mat, lam, off, lo, hi)
+                if faces != 0:
                     wslot[sl] = -1
+                    wkey[sl] = faces
                     continue
             wk = vk + w_dk[t]
             wkey[sl] = wk
@@ -179,8 +201,8 @@ def _vertex_points(vk, d, shifts, fmask, origin, mat, lam, off, out):
 
 
 def _expand_candidates(
-    fkeys, flabel, fin_u, slot_off, d, start, near_dk, far_dk, wslot, vval,
-    ekeys, elayer, elabel, eshift, layer, full, cand, hitlab, boundary,
+    fkeys, flabel, fin_u, slot_off, d, start, near_dk, far_dk, wslot, wkey, vval,
+    ekeys, elayer, elabel, eshift, layer, full, cand, hitlab, faces,
 ):  # fmt: skip
     """Pass B: per triangle, the other crossing edge, tested against the visited set.
 
@@ -188,10 +210,13 @@ def _expand_candidates(
     when ``w`` and ``u`` differ, else the one through ``u + 1_S``. ``cand[s]`` is that edge's
     key if it is new, else ``-1``; ``hitlab[s]`` is the label it was found under when that
     differs from the source edge's (a union to make), else ``-1``. A third vertex outside the
-    box sets ``boundary[i]`` (one of the triangle's other edges crosses and leaves the box).
+    box (one of the triangle's other edges then crosses and leaves the box) ORs the faces it
+    violates (``wkey`` of that slot, from pass A) into ``faces[i]``. Returns the number of
+    edges with ``faces[i] != 0``.
     """
     n = fkeys.shape[0]
     smask = (np.int64(1) << d) - 1
+    n_out = 0
     for i in prange(n):
         key = fkeys[i]
         s = key & smask
@@ -199,13 +224,14 @@ def _expand_candidates(
         in_u = fin_u[i]
         t0 = start[s]
         base = slot_off[i] - t0
+        fc = np.int64(0)
         for t in range(t0, start[s + 1]):
             sl = base + t
             idx = wslot[sl]
             if idx < 0:
                 cand[sl] = -1
                 hitlab[sl] = -1
-                boundary[i] = True
+                fc |= wkey[sl]
                 continue
             in_w = vval[idx] <= 0.0
             if in_w != in_u:
@@ -220,6 +246,10 @@ def _expand_candidates(
             else:
                 cand[sl] = nk
                 hitlab[sl] = -1
+        faces[i] = fc
+        if fc != 0:
+            n_out += 1
+    return n_out
 
 
 @njit(cache=True)

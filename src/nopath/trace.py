@@ -12,7 +12,8 @@ Domain rule: a vertex is in the box iff its Cartesian point lies in the closed b
 ``[lower, upper]``; an edge is traced iff both endpoints are in the box. ``fn`` is never
 evaluated outside the box. A triangle of a traced edge whose third vertex lies outside the box
 always has a crossing edge leaving the box (sign rule), so that is what sets
-``reaches_boundary``.
+``reaches_boundary``, and the faces of the box that vertex lies beyond set
+``TracedComponent.faces``.
 
 Everything per layer is batched: one pass finds every triangle's third vertex and its cache
 slot, ``fn`` runs on the uncached vertices in chunks, a second pass picks each triangle's other
@@ -115,7 +116,18 @@ class TracedComponent:
     seeds: np.ndarray
     """(s,) int64 indices of the input seeds absorbed by this component, increasing."""
     reaches_boundary: bool
-    """Some crossing edge adjacent to the component leaves the box (not traced)."""
+    """Some crossing edge adjacent to the component leaves the box (not traced); equals
+    ``faces != 0``."""
+    faces: int = 0
+    """Box faces the component reaches, as a bitmask: bit ``2*i`` is set when one of its
+    triangles (a traced edge plus a third lattice vertex) has its third vertex below
+    ``lower[i]``, bit ``2*i + 1`` when above ``upper[i]`` (coordinate ``i`` of the vertex's
+    Cartesian point; a vertex beyond a corner sets several bits). Such a triangle's other
+    crossing edge leaves the box through that side. The triangles looked at are those of the
+    expanded edges, plus, for each seed with a traced edge, its located simplex (every vertex
+    triple of a simplex is a lattice triangle, so an out-of-box vertex of a seed simplex that
+    has a traced edge sets its bits from layer 0 on, even if a budget stops the trace before
+    layer 0 is expanded; for a complete trace this adds nothing the expansion does not find)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -336,13 +348,21 @@ class _Tracer:
 
     # -- layers --------------------------------------------------------------------------
     def seed_layer(self, seeds: np.ndarray):
-        """Layer 0: the crossing edges (inside the box) of every seed's simplex."""
+        """Layer 0: the crossing edges (inside the box) of every seed's simplex.
+
+        The box faces beyond the out-of-box vertices of a seed simplex that has a traced edge
+        go to the seed's label (see ``TracedComponent.faces``).
+        """
         d, K = self.d, seeds.shape[0]
         lat, box = self.lat, self.box
         seed_in = np.all((seeds >= box.lower) & (seeds <= box.upper), axis=1)
         base, order = lat.locate(seeds)
         V = lat.simplex_vertices(base, order)  # (K, d+1, d)
-        vin = box.contains(V.reshape(-1, d)).reshape(K, d + 1) & seed_in[:, None]
+        X = lat.to_cartesian(V.reshape(-1, d))
+        bit = np.int64(1) << (2 * np.arange(d, dtype=np.int64))
+        vfaces = ((X < box.lower) * bit + (X > box.upper) * (bit << 1)).sum(axis=1)
+        vfaces = vfaces.astype(np.int64).reshape(K, d + 1)
+        vin = (vfaces == 0) & seed_in[:, None]  # == box.contains (same floats)
         vals = np.zeros((K, d + 1), np.float64)
         if vin.any():
             vkeys = box.pack_vertices(V[vin])
@@ -358,6 +378,7 @@ class _Tracer:
         keys = box.pack_edges(V[rows, first[cols]], masks[rows, cols])
         self.seed_has_edge = np.zeros(K, bool)
         self.seed_has_edge[rows] = True
+        self.label_faces |= np.where(self.seed_has_edge, np.bitwise_or.reduce(vfaces, axis=1), 0)
         self.parent = np.arange(K, dtype=np.int64)
         slot_off = np.arange(keys.shape[0] + 1, dtype=np.int64)
         hitlab = np.full(keys.shape[0], -1, np.int64)
@@ -389,13 +410,15 @@ class _Tracer:
             self._insert_vertices(wslot, wkey, layer)
         cand = np.empty(n_slots, np.int64)
         hitlab = np.empty(n_slots, np.int64)
-        boundary = np.zeros(n, np.bool_)
-        candidates(
+        faces = np.empty(n, np.int64)
+        n_out = candidates(
             fkeys, flabel, fin_u, slot_off, d, self.start, self.near_dk, self.far_dk, wslot,
-            self.vval, self.ekeys, self.elayer, self.elabel, self.eshift, layer,
-            self.cfg.full_visited, cand, hitlab, boundary,
+            wkey, self.vval, self.ekeys, self.elayer, self.elabel, self.eshift, layer,
+            self.cfg.full_visited, cand, hitlab, faces,
         )  # fmt: skip
-        self.label_boundary[flabel[boundary]] = True
+        if n_out:  # edges with a triangle leaving the box: their faces go to their labels
+            hit = np.flatnonzero(faces)
+            np.bitwise_or.at(self.label_faces, flabel[hit], faces[hit])
         return self._insert_edges(cand, hitlab, slot_off, flabel, layer + 1)
 
     def crossing_points(self, keys, fa, fb):
@@ -456,7 +479,7 @@ def trace_components(
         raise InputError("seeds must be finite")
     K = seeds.shape[0]
     tr = _Tracer(fn, lattice, box, cfg)
-    tr.label_boundary = np.zeros(K, bool)
+    tr.label_faces = np.zeros(K, np.int64)
     label_edges = np.zeros(K, np.int64)
     obs_index: dict[int, int] = {}
     obs_counts = np.zeros((K, 0), np.int64)
@@ -528,8 +551,9 @@ def trace_components(
     n_comp = comp_roots.shape[0]
     has = label_edges > 0
     comp_edges = np.bincount(label_comp[has], weights=label_edges[has], minlength=n_comp)
-    comp_bnd = np.zeros(n_comp, bool)
-    comp_bnd[label_comp[tr.label_boundary & (label_comp >= 0)]] = True
+    comp_faces = np.zeros(n_comp, np.int64)
+    lab = label_comp >= 0
+    np.bitwise_or.at(comp_faces, label_comp[lab], tr.label_faces[lab])
     obs_ids_sorted = np.array(sorted(obs_index), dtype=np.int64)
     cols = np.array([obs_index[i] for i in obs_ids_sorted.tolist()], dtype=np.int64)
     components = []
@@ -544,7 +568,8 @@ def trace_components(
                 obstacle_ids=obs_ids_sorted[nz].copy(),
                 obstacle_counts=counts[nz].astype(np.int64),
                 seeds=np.flatnonzero(seed_component == c).astype(np.int64),
-                reaches_boundary=bool(comp_bnd[c]),
+                reaches_boundary=bool(comp_faces[c] != 0),
+                faces=int(comp_faces[c]),
             )
         )
     stream_fields: dict[str, np.ndarray | None] = {}
