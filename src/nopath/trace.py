@@ -556,18 +556,23 @@ def trace_components(
     np.bitwise_or.at(comp_faces, label_comp[lab], tr.label_faces[lab])
     obs_ids_sorted = np.array(sorted(obs_index), dtype=np.int64)
     cols = np.array([obs_index[i] for i in obs_ids_sorted.tolist()], dtype=np.int64)
+    comp_obs = np.zeros((n_comp, cols.size), np.int64)
+    if cols.size:
+        np.add.at(comp_obs, label_comp[lab], obs_counts[lab][:, cols])
+    # seeds grouped by component (one sort, not one scan of all seeds per component)
+    seed_order = np.argsort(seed_component, kind="stable").astype(np.int64)
+    seed_start = np.searchsorted(seed_component[seed_order], np.arange(n_comp + 1))
     components = []
     for c in range(n_comp):
-        members = label_comp == c
-        counts = obs_counts[members][:, cols].sum(axis=0) if cols.size else np.zeros(0, np.int64)
+        counts = comp_obs[c]
         nz = counts > 0
         components.append(
             TracedComponent(
                 id=c,
                 edges=int(comp_edges[c]),
                 obstacle_ids=obs_ids_sorted[nz].copy(),
-                obstacle_counts=counts[nz].astype(np.int64),
-                seeds=np.flatnonzero(seed_component == c).astype(np.int64),
+                obstacle_counts=counts[nz].copy(),
+                seeds=seed_order[seed_start[c] : seed_start[c + 1]].copy(),
                 reaches_boundary=bool(comp_faces[c] != 0),
                 faces=int(comp_faces[c]),
             )
