@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 
 import numpy as np
 import pytest
@@ -21,8 +22,14 @@ from hypothesis import strategies as st
 from scipy.sparse.csgraph import connected_components
 
 from nopath.errors import InputError
-from nopath.lattice import Lattice, LatticeBox
-from nopath.trace import TraceConfig, TraceProgress, trace_components
+from nopath.lattice import Lattice, LatticeBox, triangle_count
+from nopath.trace import (
+    LayerStats,
+    TraceConfig,
+    TraceProgress,
+    default_max_memory_bytes,
+    trace_components,
+)
 
 
 # --------------------------------------------------------------------------------------------
@@ -580,3 +587,174 @@ def test_faces_from_the_seed_simplex():
     assert early.components[0].faces == want and early.components[0].reaches_boundary
     full, _ = check_against_oracle(fn, lat, lo, hi, seed)
     assert full.components[0].faces == _all_faces_but(d, {0})
+
+
+# --------------------------------------------------------------------------------------------
+# layers in chunks, budgets inside a layer, memory budget, per-layer statistics
+# --------------------------------------------------------------------------------------------
+def _same_result(a, b):
+    assert a.edges == b.edges and a.fn_evals == b.fn_evals
+    assert a.layers == b.layers and a.peak_frontier == b.peak_frontier
+    assert a.incomplete == b.incomplete
+    assert np.array_equal(a.seed_component, b.seed_component)
+    for f in ("edge_keys", "points", "point_obstacle", "edge_component"):
+        assert np.array_equal(getattr(a, f), getattr(b, f)), f
+    assert len(a.components) == len(b.components)
+    for x, y in zip(a.components, b.components, strict=True):
+        assert (x.edges, x.faces, x.reaches_boundary) == (y.edges, y.faces, y.reaches_boundary)
+        assert np.array_equal(x.seeds, y.seeds)
+        assert np.array_equal(x.obstacle_ids, y.obstacle_ids)
+        assert np.array_equal(x.obstacle_counts, y.obstacle_counts)
+    assert [(s.layer, s.layer_edges, s.total_edges, s.fn_evals) for s in a.layer_stats] == [
+        (s.layer, s.layer_edges, s.total_edges, s.fn_evals) for s in b.layer_stats
+    ]
+
+
+@pytest.mark.parametrize("d, lam", [(3, 0.05), (4, 0.12)])
+def test_chunked_layers_give_the_same_result(d, lam):
+    """Expanding layers in chunks changes nothing: edges (in BFS order), components, faces,
+    obstacle counts and fn evaluations (the vertex cache is resized once per layer)."""
+    lat = Lattice.create(d, lam, seed=d)
+    rng = np.random.default_rng(d)
+    C = rng.uniform(-0.6, 0.6, size=(5, d))
+    R = rng.uniform(0.3, 0.6, size=5)
+    f = blobs(C, R)
+    seeds = np.array([C[i] + R[i] * np.eye(d)[0] for i in range(5)])
+    lo, hi = -np.ones(d), np.ones(d)
+    ref = trace_components(f, lat, lo, hi, seeds, TraceConfig(stream=True))
+    assert ref.incomplete is None and any(c.faces for c in ref.components)
+    for chunk in (1, 97, 5000):
+        for full in (False, True):
+            cfg = TraceConfig(stream=True, layer_chunk_slots=chunk, full_visited=full)
+            _same_result(ref, trace_components(f, lat, lo, hi, seeds, cfg))
+
+
+def _many_seeds_sphere(d, lam, n_seeds, r=0.8):
+    lat = Lattice.create(d, lam, seed=1)
+    seeds = _on_sphere(d, np.zeros(d), r, n_seeds, np.random.default_rng(2))
+    return sphere(np.zeros(d), r), lat, -np.ones(d), np.ones(d), seeds
+
+
+def test_max_edges_and_max_seconds_stop_inside_a_layer():
+    fn, lat, lo, hi, seeds = _many_seeds_sphere(4, 0.08, 400)
+    chunk = 4096
+    full = trace_components(fn, lat, lo, hi, seeds, TraceConfig(layer_chunk_slots=chunk))
+    layer0 = full.layer_stats[0].layer_edges
+    assert full.incomplete is None and full.layer_stats[1].layer_edges > chunk // 10
+    budget = layer0 + 50
+    cut = trace_components(fn, lat, lo, hi, seeds,
+                           TraceConfig(layer_chunk_slots=chunk, max_edges=budget))  # fmt: skip
+    assert cut.incomplete == "max_edges"
+    assert budget < cut.edges <= budget + chunk, "at most one chunk of new edges past the budget"
+    assert cut.layers == 2 and not cut.layer_stats[-1].complete and cut.layer_stats[0].complete
+    assert cut.layer_stats[-1].layer_edges < full.layer_stats[1].layer_edges
+    assert sum(c.edges for c in cut.components) == cut.edges
+    t = time.perf_counter()
+    timed = trace_components(fn, lat, lo, hi, seeds,
+                             TraceConfig(layer_chunk_slots=chunk, max_seconds=1e-9))  # fmt: skip
+    assert time.perf_counter() - t < 60, "stopped at all"
+    assert timed.incomplete == "max_seconds"
+    # stopped after the first chunk of layer 0's expansion
+    assert timed.layers == 2 and not timed.layer_stats[-1].complete
+    assert timed.edges <= layer0 + chunk
+    assert timed.layer_stats[-1].layer_edges < full.layer_stats[1].layer_edges
+
+
+def test_huge_layer_stops_with_default_chunks():
+    """One layer over the default chunk (2 Mi slots) stops inside it on a tiny max_seconds."""
+    fn, lat, lo, hi, seeds = _many_seeds_sphere(4, 0.02, 60_000, r=0.9)
+    cfg = TraceConfig(max_seconds=1e-9)
+    res = trace_components(fn, lat, lo, hi, seeds, cfg)
+    assert res.incomplete == "max_seconds" and res.layers == 2
+    s0, s1 = res.layer_stats
+    assert s0.complete and not s1.complete
+    fewest = min(triangle_count(4, m) for m in range(1, 5))  # triangles through an edge
+    assert s0.layer_edges * fewest > cfg.layer_chunk_slots, "layer 0 spans several chunks"
+    assert s1.layer_edges <= cfg.layer_chunk_slots
+    assert res.elapsed < 120, "stopped at all"
+
+
+def test_memory_budget_stops_cleanly():
+    """A budget below the accounted peak stops the trace with "max_memory" (never above the
+    budget, never an exception); one at the peak or above changes nothing."""
+    fn, lat, lo, hi, seeds = _many_seeds_sphere(4, 0.08, 400)
+    full = trace_components(fn, lat, lo, hi, seeds, TraceConfig(max_memory_bytes=None))
+    peak = full.peak_memory_bytes
+    assert full.incomplete is None and peak > 0
+    assert all(0 < x.memory_bytes <= peak for x in full.layer_stats)
+    budgets = sorted({1, *np.geomspace(2**16, peak, 12).astype(int).tolist(), peak - 1, peak})
+    edges = []
+    for budget in budgets:
+        res = trace_components(fn, lat, lo, hi, seeds, TraceConfig(max_memory_bytes=budget))
+        assert res.incomplete == ("max_memory" if budget < peak else None), budget
+        # (the per-seed arrays, 25 bytes a seed, exist before anything can be checked)
+        assert res.peak_memory_bytes <= max(budget, 25 * len(seeds))
+        assert res.layers == len(res.layer_stats)
+        assert sum(c.edges for c in res.components) == res.edges
+        edges.append(res.edges)
+        if 0 < res.layers < full.layers:  # stopped inside a later layer: that one is dropped
+            assert res.layer_stats[-1].complete
+            assert res.edges == full.layer_stats[res.layers - 1].total_edges
+    assert edges == sorted(edges) and edges[0] == 0 and edges[-1] == full.edges
+    assert any(0 < e < full.layer_stats[-2].total_edges for e in edges), "stops inside"
+    # the stop between layer 0 and layer 1: less than the first expansion needs
+    assert any(e == full.layer_stats[0].layer_edges for e in edges)
+
+
+def test_memory_budget_counts_the_stream():
+    fn, lat, lo, hi, seeds = _many_seeds_sphere(3, 0.03, 5)
+    plain = trace_components(fn, lat, lo, hi, seeds, TraceConfig(max_memory_bytes=None))
+    streamed = trace_components(fn, lat, lo, hi, seeds,
+                                TraceConfig(max_memory_bytes=None, stream=True))  # fmt: skip
+    assert streamed.layer_stats[-1].memory_bytes > plain.layer_stats[-1].memory_bytes
+    assert streamed.peak_memory_bytes > plain.peak_memory_bytes
+    budget = 2 * plain.peak_memory_bytes  # enough without the stream, not with it
+    res = trace_components(fn, lat, lo, hi, seeds,
+                           TraceConfig(max_memory_bytes=budget, stream=True))  # fmt: skip
+    if streamed.peak_memory_bytes + streamed.edges * 48 > budget:
+        assert res.incomplete == "max_memory"
+        assert len(res.edge_keys) == res.edges < plain.edges
+
+
+def test_memory_error_becomes_a_clean_stop():
+    lat, lo, hi = _lat_box(3)
+    calls = []
+
+    def fn(X):
+        calls.append(len(X))
+        if len(calls) == 4:
+            raise MemoryError("fn could not allocate")
+        return np.sum(X * X, axis=1) - 0.64
+
+    res = trace_components(fn, lat, lo, hi, [[0.8, 0, 0]])
+    assert res.incomplete == "max_memory" and 0 < res.edges
+    assert len(res.components) == 1 and res.layers == len(res.layer_stats)
+
+
+def test_layer_stats_follow_progress():
+    lat, lo, hi = _lat_box(3)
+    seen: list[TraceProgress] = []
+    res = trace_components(sphere([0, 0, 0], 0.8), lat, lo, hi, [[0.8, 0, 0]],
+                           TraceConfig(progress=seen.append))  # fmt: skip
+    st = res.layer_stats
+    assert len(st) == res.layers == len(seen) and all(isinstance(x, LayerStats) for x in st)
+    assert [x.layer for x in st] == list(range(res.layers))
+    assert [x.total_edges for x in st] == [p.edges for p in seen]
+    assert [x.layer_edges for x in st] == [p.frontier for p in seen]
+    assert [x.fn_evals for x in st] == [p.fn_evals for p in seen]
+    assert sum(x.layer_edges for x in st) == res.edges and st[-1].fn_evals <= res.fn_evals
+    assert all(a.elapsed <= b.elapsed for a, b in itertools.pairwise(st))
+    assert all(x.complete for x in st)
+    assert all(0 < x.memory_bytes <= res.peak_memory_bytes for x in st)
+
+
+def test_new_config_fields():
+    assert TraceConfig().max_memory_bytes == default_max_memory_bytes()
+    assert TraceConfig().max_memory_bytes is None or TraceConfig().max_memory_bytes > 0
+    assert TraceConfig(max_memory_bytes=None).max_memory_bytes is None
+    for bad in (0, -1, 1.5):
+        with pytest.raises(InputError):
+            TraceConfig(max_memory_bytes=bad)
+    for bad in (0, 2.0):
+        with pytest.raises(InputError):
+            TraceConfig(layer_chunk_slots=bad)

@@ -167,6 +167,41 @@ def _lookup_third_vertices(
     return n_miss
 
 
+def _count_third_vertex_misses(
+    fkeys, d, shifts, fmask, origin, mat, lam, off, lo, hi, inner_lo, inner_hi,
+    start, w_off, w_dk, vkeys, vstamp, vshift, layer,
+):  # fmt: skip
+    """Pass A without its outputs: the number of ``-2`` slots :func:`_lookup_third_vertices`
+    would report for the whole frontier, stamping the cached third vertices the same way.
+
+    Lets a layer expanded in chunks decide the vertex-cache rebuild exactly as one pass over
+    the whole layer would (so the cache, and hence ``fn_evals``, do not depend on chunking).
+    """
+    n = fkeys.shape[0]
+    smask = (np.int64(1) << d) - 1
+    n_miss = 0
+    for i in prange(n):
+        key = fkeys[i]
+        s = key & smask
+        vk = key >> d
+        u = np.empty(d, np.int64)
+        w = np.empty(d, np.int64)
+        _decode(vk, shifts, fmask, origin, u)
+        interior = _in_box(u, mat, lam, off, inner_lo, inner_hi)
+        for t in range(start[s], start[s + 1]):
+            if not interior:
+                for j in range(d):
+                    w[j] = u[j] + w_off[t, j]
+                if not _in_box(w, mat, lam, off, lo, hi):
+                    continue
+            idx = _find(vkeys, vk + w_dk[t], vshift)
+            if idx >= 0:
+                vstamp[idx] = layer
+            else:
+                n_miss += 1
+    return n_miss
+
+
 @njit(cache=True)
 def insert_missing(wslot, wkey, vkeys, vstamp, vshift, layer, new_idx):
     """Insert the ``-2`` slots' vertices into the cache (deduplicated); returns how many are new.
@@ -212,10 +247,11 @@ def _expand_candidates(
     differs from the source edge's (a union to make), else ``-1``. A third vertex outside the
     box (one of the triangle's other edges then crosses and leaves the box) ORs the faces it
     violates (``wkey`` of that slot, from pass A) into ``faces[i]``. Returns the number of
-    edges with ``faces[i] != 0``.
+    candidates (``cand >= 0``) and the number of edges with ``faces[i] != 0``.
     """
     n = fkeys.shape[0]
     smask = (np.int64(1) << d) - 1
+    n_cand = 0
     n_out = 0
     for i in prange(n):
         key = fkeys[i]
@@ -246,10 +282,11 @@ def _expand_candidates(
             else:
                 cand[sl] = nk
                 hitlab[sl] = -1
+                n_cand += 1
         faces[i] = fc
         if fc != 0:
             n_out += 1
-    return n_out
+    return n_cand, n_out
 
 
 @njit(cache=True)
@@ -354,6 +391,8 @@ def count_live(stamps, keys, min_stamp):
 # (a small BFS layer costs less than waking the thread pool, notably on a loaded machine).
 lookup_third_vertices = njit(cache=True, parallel=True)(_lookup_third_vertices)
 lookup_third_vertices_serial = njit(cache=True)(_lookup_third_vertices)
+count_third_vertex_misses = njit(cache=True, parallel=True)(_count_third_vertex_misses)
+count_third_vertex_misses_serial = njit(cache=True)(_count_third_vertex_misses)
 vertex_points = njit(cache=True, parallel=True)(_vertex_points)
 vertex_points_serial = njit(cache=True)(_vertex_points)
 expand_candidates = njit(cache=True, parallel=True)(_expand_candidates)

@@ -19,14 +19,28 @@ Everything per layer is batched: one pass finds every triangle's third vertex an
 slot, ``fn`` runs on the uncached vertices in chunks, a second pass picks each triangle's other
 crossing edge and tests it against the visited set, and a serial pass deduplicates and unites
 in slot order (deterministic).
+
+A large layer is expanded in chunks of consecutive frontier edges (at most
+``TraceConfig.layer_chunk_slots`` triangles each, three passes per chunk), so the scratch
+arrays stay bounded and the budgets are checked between chunks, not only between layers.
+Chunking does not change the result: chunks run in slot order, an edge a chunk finds in the
+next layer (added by an earlier chunk) is a union exactly as the serial pass would have made
+it, and before the first chunk a counting pass over the whole layer makes room in the vertex
+cache exactly as one pass over the layer would (so the cache evicts the same entries and
+``fn`` sees the same points). Memory is accounted from the exact ``nbytes`` of the tracer's
+arrays: before each large allocation the bytes held plus the bytes about to be allocated are
+compared with ``TraceConfig.max_memory_bytes``.
 """
 
 from __future__ import annotations
 
+import functools
 import math
+import os
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -40,6 +54,50 @@ _CACHE_WINDOW_LAYERS = 3
 _MIN_SHIFT_CAP = 10  # smallest hash table: 2^10 slots
 #: Batches smaller than this run the serial build of a kernel (thread start-up dominates).
 _PARALLEL_MIN = 16_384
+#: Fraction of the machine's memory the tracer may hold by default (``max_memory_bytes``).
+_DEFAULT_MEMORY_FRACTION = 0.5
+
+
+@functools.cache
+def physical_memory_bytes() -> int | None:
+    """The machine's memory in bytes (``os.sysconf``), lowered to the cgroup v2 limit
+    (``/sys/fs/cgroup/memory.max``) when one is set; None when it cannot be read."""
+    try:
+        total = int(os.sysconf("SC_PHYS_PAGES")) * int(os.sysconf("SC_PAGE_SIZE"))
+    except (AttributeError, OSError, ValueError):
+        return None
+    if total <= 0:
+        return None
+    try:
+        with open("/sys/fs/cgroup/memory.max") as fh:
+            text = fh.read().strip()
+        if text != "max" and 0 < int(text) < total:
+            total = int(text)
+    except (OSError, ValueError):
+        pass
+    return total
+
+
+def default_max_memory_bytes() -> int | None:
+    """Default ``TraceConfig.max_memory_bytes``: half of :func:`physical_memory_bytes`
+    (None, no limit, when the machine's memory cannot be read)."""
+    total = physical_memory_bytes()
+    return None if total is None else int(total * _DEFAULT_MEMORY_FRACTION)
+
+
+#: Allocations smaller than this draw on a credit (see ``_Tracer._need``) instead of a full
+#: check against ``max_memory_bytes``; they cost more to account for than they weigh.
+_SMALL_ALLOC = 1 << 16
+_SMALL_CREDIT = 1 << 20
+
+
+class _MemoryBudget(Exception):
+    """Raised inside the tracer when the next allocation would pass ``max_memory_bytes``."""
+
+
+def _nbytes(a: np.ndarray) -> int:
+    """Bytes held by ``a``: its base array's when it is a view (a view keeps the base alive)."""
+    return int((a if a.base is None else a.base).nbytes)
 
 
 @dataclass(frozen=True)
@@ -58,16 +116,59 @@ class TraceProgress:
     """Configurations passed to ``fn`` so far."""
 
 
+class LayerStats(NamedTuple):
+    """One BFS layer of a trace (``TraceResult.layer_stats``), recorded after the layer's edges
+    are counted and before it is expanded (an immutable record; a named tuple, cheap to make
+    once per layer)."""
+
+    layer: int
+    """Layer index (0 = the seeds' edges)."""
+    layer_edges: int
+    """Crossing edges in this layer."""
+    total_edges: int
+    """Crossing edges in layers ``0..layer`` (``TraceResult.edges`` after the last layer)."""
+    fn_evals: int
+    """Configurations passed to ``fn`` so far (everything needed to produce and count this
+    layer, refinement included)."""
+    elapsed: float
+    """Seconds since the trace started."""
+    memory_bytes: int
+    """Bytes held by the tracer at that point, summed from array ``nbytes`` (not an OS
+    reading): vertex cache and visited-edge hash tables, this layer's frontier arrays (keys,
+    labels, endpoint values), the per-seed arrays and, with ``stream``, the streamed edges."""
+    complete: bool = True
+    """False for a last layer a budget cut short while it was being produced (only the edges
+    found by the chunks expanded before the stop)."""
+
+
 @dataclass(frozen=True)
 class TraceConfig:
     """Budgets and options of :func:`trace_components`."""
 
     max_edges: int = 50_000_000
-    """Stop when this many edges are traced and mark the result incomplete ("max_edges").
-    Checked between layers, so the count can exceed it by at most one layer."""
+    """Stop once more than this many edges are traced while some remain to be expanded, and
+    mark the result incomplete ("max_edges"). Checked after layer 0 and after every chunk of a
+    layer's expansion (see ``layer_chunk_slots``), so the count passes it by at most the new
+    edges of one chunk (at most ``layer_chunk_slots``; layer 0, the seeds' edges, counts
+    whole). The edges found before the stop are kept (counted, streamed, in components)."""
     max_seconds: float = math.inf
-    """Stop after this wall time and mark the result incomplete ("max_seconds"); checked
-    between layers."""
+    """Stop after this wall time and mark the result incomplete ("max_seconds"); checked after
+    every chunk of a layer's expansion, so it is passed by at most one chunk's work (and one
+    layer's counting). The edges found before the stop are kept."""
+    max_memory_bytes: int | None = field(default_factory=default_max_memory_bytes)
+    """Most bytes the tracer's arrays may hold at once (hash tables, frontier, scratch of a
+    chunk, a table being rebuilt, fn's input and output arrays, streamed edges counted twice
+    for their final concatenation; ``fn``'s own temporaries are not seen). Before each large
+    allocation the bytes held plus those about to be allocated are compared with it; when
+    they would pass it, or an allocation raises ``MemoryError``, tracing stops cleanly with
+    ``incomplete="max_memory"`` (the edges of a layer still being produced are dropped).
+    Default: half of the machine's memory (:func:`default_max_memory_bytes`, read once);
+    None: no limit (a ``MemoryError`` still stops cleanly)."""
+    layer_chunk_slots: int = 1 << 21
+    """Most triangle slots (frontier edges times their triangles) a layer expands at once. A
+    larger layer is expanded in consecutive chunks of frontier edges, with the budgets checked
+    between chunks; the result does not depend on it. A chunk's scratch is about 32 bytes a
+    slot plus 16 per new edge, so the default (2 Mi slots) keeps it near 64–100 MiB."""
     refine: bool = False
     """Refine each crossing point by regula falsi on ``fn`` (``refine_iters`` extra evaluations
     per edge, counted in ``fn_evals``); the obstacle id is then ``fn``'s at the refined point."""
@@ -98,6 +199,12 @@ class TraceConfig:
             raise InputError(f"refine_iters must be an integer >= 1, got {self.refine_iters!r}")
         if not (isinstance(self.chunk_size, int | np.integer) and self.chunk_size >= 1):
             raise InputError(f"chunk_size must be an integer >= 1, got {self.chunk_size!r}")
+        m = self.max_memory_bytes
+        if m is not None and not (isinstance(m, int | np.integer) and m >= 1):
+            raise InputError(f"max_memory_bytes must be None or an integer >= 1, got {m!r}")
+        c = self.layer_chunk_slots
+        if not (isinstance(c, int | np.integer) and c >= 1):
+            raise InputError(f"layer_chunk_slots must be an integer >= 1, got {c!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -148,7 +255,8 @@ class TraceResult:
     peak_frontier: int
     """Largest layer."""
     incomplete: str | None
-    """None, or the budget that stopped the trace ("max_edges", "max_seconds")."""
+    """None, or the budget that stopped the trace ("max_edges", "max_seconds",
+    "max_memory")."""
     elapsed: float
     """Wall seconds."""
     edge_keys: np.ndarray | None = None
@@ -161,6 +269,12 @@ class TraceResult:
     """With ``stream``: (E,) int64 final component index of each edge."""
     stopped: str | None = None
     """None, or the reason ``TraceConfig.stop`` gave for stopping early."""
+    layer_stats: tuple[LayerStats, ...] = ()
+    """One :class:`LayerStats` per layer counted in ``edges``, in order."""
+    peak_memory_bytes: int = 0
+    """Most bytes the tracer's arrays held at once, as accounted for ``max_memory_bytes``
+    (array ``nbytes`` at each large allocation, scratch and tables being rebuilt included;
+    ``fn``'s own temporaries and small Python objects not)."""
 
 
 class _Evaluator:
@@ -207,7 +321,7 @@ def _shift_for(n_items: int) -> int:
 
 
 class _Tracer:
-    def __init__(self, fn, lattice: Lattice, box: LatticeBox, config: TraceConfig):
+    def __init__(self, fn, lattice: Lattice, box: LatticeBox, config: TraceConfig, n_seeds: int):
         self.lat = lattice
         self.box = box
         self.cfg = config
@@ -250,8 +364,71 @@ class _Tracer:
         margin = 1e-9 * (1.0 + scale + np.abs(self.lo).max() + np.abs(self.hi).max())
         self.inner_lo = self.lo + reach + margin
         self.inner_hi = self.hi - reach - margin
-        self._new_vcache(_shift_for(256))
-        self._new_etable(_shift_for(256))
+        # per seed (= label): union-find, whether it owns an edge, edges, faces, obstacles
+        K = int(n_seeds)
+        self.K = K
+        self.parent = np.arange(K, dtype=np.int64)
+        self.seed_has_edge = np.zeros(K, bool)
+        self.label_edges = np.zeros(K, np.int64)
+        self.label_faces = np.zeros(K, np.int64)
+        self.obs_index: dict[int, int] = {}
+        self.obs_counts = np.zeros((K, 0), np.int64)
+        self.seed_bytes = sum(
+            a.nbytes for a in (self.parent, self.seed_has_edge, self.label_edges, self.label_faces)
+        )
+        # memory accounting (array nbytes); the tables come from ``alloc_tables``
+        self.budget = config.max_memory_bytes
+        self.peak = 0
+        self._credit = 0
+        self.vkeys = self.vval = self.vobs = self.vstamp = None
+        self.ekeys = self.elayer = self.elabel = None
+        self.table_bytes = 0
+        self.frontier: list[np.ndarray] = []  # arrays of the layer being counted or expanded
+        self.tmp: list[np.ndarray] = []  # scratch alive inside ``expand``
+        self.streamed: list[tuple[np.ndarray, ...]] = []
+        self.stream_bytes = 0
+
+    def alloc_tables(self) -> None:
+        shift = _shift_for(256)
+        self._need((1 << (64 - shift)) * 56)
+        self._new_vcache(shift)
+        self._new_etable(shift)
+
+    # -- memory accounting ---------------------------------------------------------------
+    # The arrays held come in groups: hash tables (``table_bytes``, kept up to date), per-seed
+    # arrays, the current layer's arrays (``frontier``), the scratch of ``expand`` (``tmp``)
+    # and the streamed edges (``stream_bytes``). With ``stream`` a layer's keys and labels
+    # belong to the stream once counted.
+    def held_bytes(self) -> int:
+        """Bytes of every array the tracer holds now (a view counts its base)."""
+        b = self.seed_bytes + self.obs_counts.nbytes + self.stream_bytes + self.table_bytes
+        for a in self.frontier:
+            b += (a if a.base is None else a.base).nbytes
+        for a in self.tmp:
+            b += (a if a.base is None else a.base).nbytes
+        self.peak = max(self.peak, b)
+        return int(b)
+
+    def _need(self, extra: int) -> None:
+        """Account for ``extra`` bytes about to be allocated; raise ``_MemoryBudget`` when the
+        bytes held, plus those, plus the streamed edges' final concatenation, pass the budget.
+
+        Small allocations (under ``_SMALL_ALLOC``) draw on a credit of at most
+        ``_SMALL_CREDIT`` bytes below the budget, renewed at every full check, so that small
+        layers are not slowed by the accounting: the budget is never passed, and the peak
+        misses at most the credit.
+        """
+        if extra < _SMALL_ALLOC and extra <= self._credit:
+            self._credit -= extra
+            return
+        total = self.held_bytes() + int(extra)
+        room = _SMALL_CREDIT
+        if self.budget is not None:
+            room = self.budget - total - self.stream_bytes
+            if room < 0:
+                raise _MemoryBudget
+        self.peak = max(self.peak, total)
+        self._credit = min(room, _SMALL_CREDIT)
 
     # -- tables --------------------------------------------------------------------------
     @staticmethod
@@ -269,11 +446,18 @@ class _Tracer:
         self.vshift = shift
         self.vkeys, self.vval, self.vobs, self.vstamp = self._vcache_arrays(shift)
         self.vcount = 0
+        self._table_sizes()
 
     def _new_etable(self, shift: int) -> None:
         self.eshift = shift
         self.ekeys, self.elayer, self.elabel = self._etable_arrays(shift)
         self.ecount = 0
+        self._table_sizes()
+
+    def _table_sizes(self) -> None:
+        tables = (self.vkeys, self.vval, self.vobs, self.vstamp, self.ekeys, self.elayer,
+                  self.elabel)  # fmt: skip
+        self.table_bytes = sum(t.nbytes for t in tables if t is not None)
 
     def _reserve_vcache(self, extra: int, layer: int) -> bool:
         """Make room for ``extra`` inserts; returns True when the table was rebuilt."""
@@ -282,12 +466,14 @@ class _Tracer:
         min_stamp = layer - _CACHE_WINDOW_LAYERS
         live = _k.count_live(self.vstamp, self.vkeys, min_stamp)
         shift = min(self.vshift, _shift_for(live + extra))
+        self._need(32 << (64 - shift))
         new = self._vcache_arrays(shift)
         self.vcount = _k.rebuild_vertex_cache(
             self.vkeys, self.vval, self.vobs, self.vstamp, min_stamp, *new, shift
         )
         self.vkeys, self.vval, self.vobs, self.vstamp = new
         self.vshift = shift
+        self._table_sizes()
         return True
 
     def _reserve_etable(self, extra: int, layer: int) -> None:
@@ -296,21 +482,25 @@ class _Tracer:
         min_layer = -1 if self.cfg.full_visited else layer - 1
         live = _k.count_live(self.elayer, self.ekeys, min_layer)
         shift = min(self.eshift, _shift_for(live + extra))
+        self._need(24 << (64 - shift))
         new = self._etable_arrays(shift)
         self.ecount = _k.rebuild_edge_table(
             self.ekeys, self.elayer, self.elabel, min_layer, *new, shift
         )
         self.ekeys, self.elayer, self.elabel = new
         self.eshift = shift
+        self._table_sizes()
 
-    def _insert_vertices(self, wslot, wkey, layer: int) -> None:
-        """Insert the ``-2`` slots' vertices, evaluate fn on the new ones."""
-        n_miss = int(np.count_nonzero(wslot == -2))
+    def _insert_vertices(self, wslot, wkey, layer: int, n_miss: int) -> None:
+        """Insert the ``-2`` slots' vertices (``n_miss`` of them), evaluate fn on the new ones."""
+        self._need(8 * n_miss)
         new_idx = np.empty(n_miss, np.int64)
         n_new = _k.insert_missing(wslot, wkey, self.vkeys, self.vstamp, self.vshift, layer, new_idx)
         self.vcount += n_new
         if n_new:
             idx = new_idx[:n_new]
+            # X, fn's values and ids, and the gathered keys
+            self._need(8 * n_miss + (8 * self.d + 32) * n_new)
             X = np.empty((n_new, self.d), np.float64)
             (_k.vertex_points if n_new >= _PARALLEL_MIN else _k.vertex_points_serial)(
                 self.vkeys[idx], self.d, self.shifts, self.fmask, self.origin, self.mat,
@@ -320,9 +510,10 @@ class _Tracer:
             self.vval[idx] = vals
             self.vobs[idx] = ids
 
-    def _insert_edges(self, cand, hitlab, slot_off, flabel, new_layer: int):
-        n_cand = int(np.count_nonzero(cand >= 0))
+    def _insert_edges(self, cand, hitlab, slot_off, flabel, new_layer: int, n_cand: int):
+        """Pass C on candidates ``cand`` (``n_cand`` of them ``>= 0``)."""
         self._reserve_etable(n_cand, new_layer - 1)
+        self._need(16 * n_cand)
         keys = np.empty(n_cand, np.int64)
         labels = np.empty(n_cand, np.int64)
         n = _k.insert_candidates(
@@ -334,6 +525,7 @@ class _Tracer:
 
     def _endpoint_values(self, keys, layer: int):
         n = keys.shape[0]
+        self._need(32 * n)
         fa = np.empty(n, np.float64)
         fb = np.empty(n, np.float64)
         oa = np.empty(n, np.int64)
@@ -355,6 +547,7 @@ class _Tracer:
         """
         d, K = self.d, seeds.shape[0]
         lat, box = self.lat, self.box
+        self._need(K * (d + 1) * (32 * d + 64))
         seed_in = np.all((seeds >= box.lower) & (seeds <= box.upper), axis=1)
         base, order = lat.locate(seeds)
         V = lat.simplex_vertices(base, order)  # (K, d+1, d)
@@ -368,7 +561,7 @@ class _Tracer:
             vkeys = box.pack_vertices(V[vin])
             wslot = np.full(vkeys.shape[0], -2, np.int64)
             self._reserve_vcache(vkeys.shape[0], 0)
-            self._insert_vertices(wslot, vkeys, 0)
+            self._insert_vertices(wslot, vkeys, 0, vkeys.shape[0])
             vals[vin] = self.vval[wslot]
         first, masks = simplex_edges(order)
         pairs = [(i, j) for i in range(d + 1) for j in range(i + 1, d + 1)]
@@ -376,24 +569,90 @@ class _Tracer:
         ok = vin[:, first] & vin[:, second] & crosses(vals[:, first], vals[:, second])
         rows, cols = np.nonzero(ok)  # row-major: by seed, then pair
         keys = box.pack_edges(V[rows, first[cols]], masks[rows, cols])
-        self.seed_has_edge = np.zeros(K, bool)
         self.seed_has_edge[rows] = True
         self.label_faces |= np.where(self.seed_has_edge, np.bitwise_or.reduce(vfaces, axis=1), 0)
-        self.parent = np.arange(K, dtype=np.int64)
         slot_off = np.arange(keys.shape[0] + 1, dtype=np.int64)
         hitlab = np.full(keys.shape[0], -1, np.int64)
-        return self._insert_edges(keys, hitlab, slot_off, rows.astype(np.int64), 0)
+        n = keys.shape[0]
+        return self._insert_edges(keys, hitlab, slot_off, rows.astype(np.int64), 0, n)
 
-    def expand(self, fkeys, flabel, fin_u, layer: int):
-        """Layer ``layer + 1`` from layer ``layer`` (``fkeys``, ``flabel``)."""
+    def _chunk_bounds(self, slot_off: np.ndarray) -> list[int]:
+        """Frontier rows ``[b[c], b[c+1])`` of each chunk: consecutive edges with at most
+        ``layer_chunk_slots`` slots together (at least one edge)."""
+        n = slot_off.shape[0] - 1
+        cap = int(self.cfg.layer_chunk_slots)
+        bounds = [0]
+        while bounds[-1] < n:
+            a = bounds[-1]
+            b = int(np.searchsorted(slot_off, slot_off[a] + cap, side="right")) - 1
+            bounds.append(max(b, a + 1))
+        return bounds
+
+    def expand(self, fkeys, flabel, fin_u, layer: int, check):
+        """Layer ``layer + 1`` from layer ``layer`` (``fkeys``, ``flabel``), in chunks.
+
+        ``check(n_new)`` runs between chunks with the new edges found so far; a string it
+        returns stops the expansion. Returns the new layer's keys and labels (those found so
+        far when stopped) and the stop reason or None.
+        """
         d = self.d
         n = fkeys.shape[0]
-        counts = self.ntri[fkeys & ((1 << d) - 1)]
+        self._need(16 * (n + 1))
         slot_off = np.zeros(n + 1, np.int64)
-        np.cumsum(counts, out=slot_off[1:])
+        np.cumsum(self.ntri[fkeys & ((1 << d) - 1)], out=slot_off[1:])
         n_slots = int(slot_off[-1])
+        self.tmp = [slot_off]
+        if n_slots <= self.cfg.layer_chunk_slots:  # one chunk
+            keys, labels = self._expand_chunk(fkeys, flabel, fin_u, slot_off, layer)
+            self.tmp = []
+            return keys, labels, None
+        bounds = self._chunk_bounds(slot_off)
+        if 2 * (self.vcount + n_slots) > self.vkeys.shape[0]:
+            # Resize the vertex cache for the whole layer now, as a single pass would.
+            count = (
+                _k.count_third_vertex_misses
+                if n_slots >= _PARALLEL_MIN
+                else _k.count_third_vertex_misses_serial
+            )
+            n_miss = count(
+                fkeys, d, self.shifts, self.fmask, self.origin, self.mat, self.lam, self.off,
+                self.lo, self.hi, self.inner_lo, self.inner_hi, self.start, self.w_off,
+                self.w_dk, self.vkeys, self.vstamp, self.vshift, layer,
+            )  # fmt: skip
+            if n_miss:
+                self._reserve_vcache(n_miss, layer)
+        parts: list[tuple[np.ndarray, np.ndarray]] = []
+        n_new = 0
+        reason = None
+        for c in range(len(bounds) - 1):
+            lo, hi = bounds[c], bounds[c + 1]
+            if c:
+                reason = check(n_new)
+                if reason is not None:
+                    break
+            off = slot_off[lo : hi + 1] - slot_off[lo]
+            part = self._expand_chunk(fkeys[lo:hi], flabel[lo:hi], fin_u[lo:hi], off, layer)
+            parts.append(part)
+            self.tmp.extend(part)
+            n_new += part[0].shape[0]
+        self._need(16 * n_new)
+        keys = np.concatenate([p[0] for p in parts])
+        labels = np.concatenate([p[1] for p in parts])
+        self.tmp = []
+        return keys, labels, reason
+
+    def _expand_chunk(self, fkeys, flabel, fin_u, slot_off, layer: int):
+        """Passes A, B, C on consecutive frontier edges (``slot_off`` from 0)."""
+        d = self.d
+        n = fkeys.shape[0]
+        n_slots = int(slot_off[-1])
+        tmp = self.tmp
+        n_outer = len(tmp)
+        # wslot, wkey now; cand, hitlab, faces after pass A, while wslot and wkey live
+        self._need(32 * n_slots + 8 * n)
         wslot = np.empty(n_slots, np.int64)
         wkey = np.empty(n_slots, np.int64)
+        tmp += (wslot, wkey)
         big = n_slots >= _PARALLEL_MIN
         lookup = _k.lookup_third_vertices if big else _k.lookup_third_vertices_serial
         candidates = _k.expand_candidates if big else _k.expand_candidates_serial
@@ -407,11 +666,12 @@ class _Tracer:
             if not (n_miss and self._reserve_vcache(n_miss, layer)):
                 break
         if n_miss:
-            self._insert_vertices(wslot, wkey, layer)
+            self._insert_vertices(wslot, wkey, layer, n_miss)
         cand = np.empty(n_slots, np.int64)
         hitlab = np.empty(n_slots, np.int64)
         faces = np.empty(n, np.int64)
-        n_out = candidates(
+        tmp += (cand, hitlab, faces)
+        n_cand, n_out = candidates(
             fkeys, flabel, fin_u, slot_off, d, self.start, self.near_dk, self.far_dk, wslot,
             wkey, self.vval, self.ekeys, self.elayer, self.elabel, self.eshift, layer,
             self.cfg.full_visited, cand, hitlab, faces,
@@ -419,7 +679,58 @@ class _Tracer:
         if n_out:  # edges with a triangle leaving the box: their faces go to their labels
             hit = np.flatnonzero(faces)
             np.bitwise_or.at(self.label_faces, flabel[hit], faces[hit])
-        return self._insert_edges(cand, hitlab, slot_off, flabel, layer + 1)
+            del hit
+        del wslot, wkey, faces, tmp[n_outer:]
+        tmp += (cand, hitlab)
+        out = self._insert_edges(cand, hitlab, slot_off, flabel, layer + 1, n_cand)
+        del tmp[n_outer:]
+        return out
+
+    def record(self, keys, labels, fa, fb, oa, ob) -> None:
+        """Count a layer's edges per label and obstacle; keep them when streaming.
+
+        Allocates first and updates the counts last, so a stop for memory in between leaves
+        the counts as they were.
+        """
+        cfg, K = self.cfg, self.K
+        n = keys.shape[0]
+        want_points = cfg.stream or cfg.refine
+        per_edge = 24 + (56 * self.d + 48 if want_points else 0)
+        per_edge += 48 * self.d if cfg.refine else 0
+        self._need(n * per_edge)
+        per_label = np.bincount(labels, minlength=K)
+        if want_points:
+            pts, xa, xb = self.crossing_points(keys, fa, fb)
+        if cfg.refine:
+            pts, obst = self.refine(xa, xb, fa, fb)
+        elif cfg.stream or self.ev.has_ids:  # else every id is -1 and none is kept
+            obst = np.where(np.abs(fa) <= np.abs(fb), oa, ob)
+        cells = cnt = None
+        obs_index = self.obs_index
+        if self.ev.has_ids:
+            obs_index = dict(obs_index)
+            keep = obst >= 0
+            uniq, inv = np.unique(obst[keep], return_inverse=True)
+            for u in uniq.tolist():
+                obs_index.setdefault(int(u), len(obs_index))
+            dense = np.array([obs_index[int(u)] for u in uniq.tolist()], np.int64)[inv]
+            flat = labels[keep] * len(obs_index) + dense
+            cells, cnt = np.unique(flat, return_counts=True)
+        if len(obs_index) > self.obs_counts.shape[1]:
+            grown = np.zeros((K, len(obs_index)), np.int64)
+            grown[:, : self.obs_counts.shape[1]] = self.obs_counts
+        else:
+            grown = self.obs_counts
+        # commit
+        self.obs_counts = grown
+        self.obs_index = obs_index
+        if cells is not None:
+            self.obs_counts.flat[cells] += cnt
+        self.label_edges += per_label
+        if cfg.stream:
+            piece = (keys, labels, pts, obst)
+            self.streamed.append(piece)
+            self.stream_bytes += sum(_nbytes(x) for x in piece)
 
     def crossing_points(self, keys, fa, fb):
         """Linear-interpolation crossing points of edges (E, d)."""
@@ -465,6 +776,8 @@ def trace_components(
     ``fn(Q)`` takes (N, d) float64 configurations and returns (N,) float64 values, or a pair
     (values (N,), obstacle_ids (N,) int). A vertex is inside iff ``f <= 0``. ``seeds`` is
     (K, d), typically points on or near the zero set. Same inputs give an identical result.
+    A budget (``max_edges``, ``max_seconds``, ``max_memory_bytes``) that runs out stops the
+    trace cleanly with ``incomplete`` set; the components then hold what was traced.
     """
     t0 = time.perf_counter()
     cfg = config if config is not None else TraceConfig()
@@ -478,68 +791,80 @@ def trace_components(
     if not np.all(np.isfinite(seeds)):
         raise InputError("seeds must be finite")
     K = seeds.shape[0]
-    tr = _Tracer(fn, lattice, box, cfg)
-    tr.label_faces = np.zeros(K, np.int64)
-    label_edges = np.zeros(K, np.int64)
-    obs_index: dict[int, int] = {}
-    obs_counts = np.zeros((K, 0), np.int64)
-    streamed: list[tuple[np.ndarray, ...]] = []
+    tr = _Tracer(fn, lattice, box, cfg, K)
 
-    def record(keys, labels, fa, fb, oa, ob) -> None:
-        nonlocal obs_counts
-        label_edges[:] += np.bincount(labels, minlength=K)
-        want_points = cfg.stream or cfg.refine
-        if want_points:
-            pts, xa, xb = tr.crossing_points(keys, fa, fb)
-        if cfg.refine:
-            pts, obst = tr.refine(xa, xb, fa, fb)
-        else:
-            obst = np.where(np.abs(fa) <= np.abs(fb), oa, ob)
-        if tr.ev.has_ids:
-            keep = obst >= 0
-            uniq, inv = np.unique(obst[keep], return_inverse=True)
-            for u in uniq.tolist():
-                obs_index.setdefault(int(u), len(obs_index))
-            if len(obs_index) > obs_counts.shape[1]:
-                grown = np.zeros((K, len(obs_index)), np.int64)
-                grown[:, : obs_counts.shape[1]] = obs_counts
-                obs_counts = grown
-            dense = np.array([obs_index[int(u)] for u in uniq.tolist()], np.int64)[inv]
-            flat = labels[keep] * obs_counts.shape[1] + dense
-            cells, cnt = np.unique(flat, return_counts=True)
-            obs_counts.flat[cells] += cnt
-        if cfg.stream:
-            streamed.append((keys, labels, pts, obst))
-
-    layer = 0
     edges = 0
     peak = 0
+    n_layers = 0
+    stats: list[LayerStats] = []
     incomplete: str | None = None
     stopped: str | None = None
-    keys, labels = tr.seed_layer(seeds)
-    n_layers = 0
-    while keys.shape[0]:
-        fa, fb, oa, ob = tr._endpoint_values(keys, layer)
-        record(keys, labels, fa, fb, oa, ob)
-        edges += keys.shape[0]
-        peak = max(peak, keys.shape[0])
-        n_layers = layer + 1
-        elapsed = time.perf_counter() - t0
-        if cfg.progress is not None:
-            cfg.progress(TraceProgress(layer, edges, keys.shape[0], elapsed, tr.ev.evals))
-        keys, labels = tr.expand(keys, labels, fa <= 0, layer)
-        layer += 1
-        if keys.shape[0] and cfg.stop is not None:
-            stopped = cfg.stop(np.where(tr.seed_has_edge, _k.roots(tr.parent), -1))
-            if stopped is not None:
+    cut_short = False  # the last layer's production was stopped between chunks
+
+    def between_chunks(n_new: int) -> str | None:
+        # Called with chunks of the layer still to expand, so there is more to trace.
+        if edges + n_new > cfg.max_edges:
+            return "max_edges"
+        if time.perf_counter() - t0 > cfg.max_seconds:
+            return "max_seconds"
+        return None
+
+    try:
+        tr.alloc_tables()
+        keys, labels = tr.seed_layer(seeds)
+        layer = 0
+        while keys.shape[0]:
+            tr.frontier = [keys, labels]
+            fa, fb, oa, ob = tr._endpoint_values(keys, layer)
+            tr.frontier = [keys, labels, fa, fb, oa, ob]
+            tr.record(keys, labels, fa, fb, oa, ob)
+            own = [] if cfg.stream else [keys, labels]  # else the stream holds them
+            tr.frontier = [*own, fa, fb, oa, ob]
+            edges += keys.shape[0]
+            peak = max(peak, keys.shape[0])
+            n_layers = layer + 1
+            elapsed = time.perf_counter() - t0
+            stats.append(
+                LayerStats(
+                    layer=layer,
+                    layer_edges=int(keys.shape[0]),
+                    total_edges=int(edges),
+                    fn_evals=int(tr.ev.evals),
+                    elapsed=elapsed,
+                    memory_bytes=tr.held_bytes(),
+                    complete=not cut_short,
+                )
+            )
+            if cfg.progress is not None:
+                cfg.progress(TraceProgress(layer, edges, keys.shape[0], elapsed, tr.ev.evals))
+            if incomplete is not None:  # this layer was the last one produced
                 break
-        # A budget makes the result incomplete only if there is more to trace.
-        if keys.shape[0] and edges >= cfg.max_edges:
-            incomplete = "max_edges"
-            break
-        if keys.shape[0] and time.perf_counter() - t0 > cfg.max_seconds:
-            incomplete = "max_seconds"
-            break
+            if edges > cfg.max_edges:  # only layer 0 can get here: later ones are checked
+                incomplete = "max_edges"  # while they are produced
+                break
+            fin = fa <= 0
+            del fa, fb, oa, ob
+            tr.frontier = [*own, fin]
+            keys, labels, reason = tr.expand(keys, labels, fin, layer, between_chunks)
+            tr.frontier = [keys, labels]
+            layer += 1
+            if reason is not None:
+                incomplete = reason  # count the edges found so far, then stop
+                cut_short = True
+                continue
+            if keys.shape[0] and cfg.stop is not None:
+                stopped = cfg.stop(np.where(tr.seed_has_edge, _k.roots(tr.parent), -1))
+                if stopped is not None:
+                    break
+            # A budget makes the result incomplete only if there is more to trace.
+            if keys.shape[0] and edges + keys.shape[0] > cfg.max_edges:
+                incomplete = "max_edges"
+            elif keys.shape[0] and time.perf_counter() - t0 > cfg.max_seconds:
+                incomplete = "max_seconds"
+    except (MemoryError, _MemoryBudget):
+        incomplete = "max_memory"
+    tr.frontier = []
+    tr.tmp = []
 
     # -- components: roots are the smallest seed index of each set ------------------------
     root = _k.roots(tr.parent)
@@ -549,11 +874,13 @@ def trace_components(
     seed_component = np.where(tr.seed_has_edge, comp_of_root[root], -1)
     label_comp = comp_of_root[root]
     n_comp = comp_roots.shape[0]
+    label_edges = tr.label_edges
     has = label_edges > 0
     comp_edges = np.bincount(label_comp[has], weights=label_edges[has], minlength=n_comp)
     comp_faces = np.zeros(n_comp, np.int64)
     lab = label_comp >= 0
     np.bitwise_or.at(comp_faces, label_comp[lab], tr.label_faces[lab])
+    obs_index, obs_counts = tr.obs_index, tr.obs_counts
     obs_ids_sorted = np.array(sorted(obs_index), dtype=np.int64)
     cols = np.array([obs_index[i] for i in obs_ids_sorted.tolist()], dtype=np.int64)
     comp_obs = np.zeros((n_comp, cols.size), np.int64)
@@ -577,22 +904,32 @@ def trace_components(
                 faces=int(comp_faces[c]),
             )
         )
+    # the tables are no longer needed; the stream's concatenation may need their room
+    tr.vkeys = tr.vval = tr.vobs = tr.vstamp = tr.ekeys = tr.elayer = tr.elabel = None
+    tr._table_sizes()
     stream_fields: dict[str, np.ndarray | None] = {}
     if cfg.stream:
-        if streamed:
-            cols_ = zip(*streamed, strict=True)
-            s_keys, s_labels, s_pts, s_obst = (np.concatenate(x) for x in cols_)
-        else:
-            s_keys = np.zeros(0, np.int64)
-            s_labels = np.zeros(0, np.int64)
-            s_pts = np.zeros((0, d), np.float64)
-            s_obst = np.zeros(0, np.int64)
-        stream_fields = {
-            "edge_keys": s_keys,
-            "points": s_pts,
-            "point_obstacle": s_obst.astype(np.int64),
-            "edge_component": label_comp[s_labels] if s_labels.size else s_labels,
-        }
+        streamed = tr.streamed
+        n_streamed = sum(p[0].shape[0] for p in streamed)
+        tr.peak = max(tr.peak, tr.held_bytes() + (32 + 8 * d) * n_streamed)
+        try:
+            if streamed:
+                cols_ = zip(*streamed, strict=True)
+                s_keys, s_labels, s_pts, s_obst = (np.concatenate(x) for x in cols_)
+            else:
+                s_keys = np.zeros(0, np.int64)
+                s_labels = np.zeros(0, np.int64)
+                s_pts = np.zeros((0, d), np.float64)
+                s_obst = np.zeros(0, np.int64)
+            stream_fields = {
+                "edge_keys": s_keys,
+                "points": s_pts,
+                "point_obstacle": s_obst.astype(np.int64),
+                "edge_component": label_comp[s_labels] if s_labels.size else s_labels,
+            }
+        except MemoryError:  # the streamed edges do not fit twice: give them up, not the rest
+            stream_fields = {}
+            incomplete = incomplete or "max_memory"
     return TraceResult(
         components=tuple(components),
         seed_component=seed_component.astype(np.int64),
@@ -603,5 +940,7 @@ def trace_components(
         incomplete=incomplete,
         stopped=stopped,
         elapsed=time.perf_counter() - t0,
+        layer_stats=tuple(stats),
+        peak_memory_bytes=int(tr.peak),
         **stream_fields,
     )
