@@ -702,18 +702,21 @@ def test_memory_budget_stops_cleanly():
 
 
 def test_memory_budget_counts_the_stream():
+    """Streamed edges are held (and counted twice against the budget: their final
+    concatenation needs as much again)."""
     fn, lat, lo, hi, seeds = _many_seeds_sphere(3, 0.03, 5)
     plain = trace_components(fn, lat, lo, hi, seeds, TraceConfig(max_memory_bytes=None))
     streamed = trace_components(fn, lat, lo, hi, seeds,
                                 TraceConfig(max_memory_bytes=None, stream=True))  # fmt: skip
     assert streamed.layer_stats[-1].memory_bytes > plain.layer_stats[-1].memory_bytes
     assert streamed.peak_memory_bytes > plain.peak_memory_bytes
-    budget = 2 * plain.peak_memory_bytes  # enough without the stream, not with it
+    budget = streamed.peak_memory_bytes  # enough without the stream, not with it counted twice
+    res = trace_components(fn, lat, lo, hi, seeds, TraceConfig(max_memory_bytes=budget))
+    assert res.incomplete is None and res.edges == plain.edges
     res = trace_components(fn, lat, lo, hi, seeds,
                            TraceConfig(max_memory_bytes=budget, stream=True))  # fmt: skip
-    if streamed.peak_memory_bytes + streamed.edges * 48 > budget:
-        assert res.incomplete == "max_memory"
-        assert len(res.edge_keys) == res.edges < plain.edges
+    assert res.incomplete == "max_memory" and res.peak_memory_bytes <= budget
+    assert 0 < len(res.edge_keys) == res.edges < plain.edges
 
 
 def test_memory_error_becomes_a_clean_stop():
