@@ -75,8 +75,9 @@ class CertifyConfig:
     max_seconds: float = math.inf
     """Tracing budget in seconds; when exceeded the verdict is ``"unknown"``."""
     max_memory_bytes: int | None = None
-    """Tracing budget in bytes of the tracer's tables and frontier (None: no limit); when it
-    would be exceeded the verdict is ``"unknown"`` (``max_memory``), never an out-of-memory."""
+    """Tracing budget in bytes of the tracer's tables and frontier (None: the tracer's default,
+    half of the physical memory); when it would be exceeded the verdict is ``"unknown"``
+    (``max_memory``), never an out-of-memory error."""
     refine: bool = False
     """Refine traced crossing points by regula falsi on ``fn`` (costs evaluations)."""
     stream: bool = False
@@ -720,8 +721,7 @@ class _Run:
         wraps = []
         vectors = []
         for tc in trace.components:
-            faces = getattr(tc, "faces", -1 if tc.reaches_boundary else 0)
-            w = bool(faces & cut_bits)
+            w = bool(tc.faces & cut_bits)
             wraps.append(w)
             v = int(counts[tc.id] % 2)
             for j, lcount in enumerate(loops):
@@ -864,12 +864,8 @@ class _Run:
 
 
 def _memory_kw(max_memory_bytes) -> dict:
-    """The memory budget for TraceConfig (only when the tracer supports it)."""
-    if max_memory_bytes is None:
-        return {}
-    if "max_memory_bytes" not in TraceConfig.__dataclass_fields__:  # pragma: no cover
-        raise InputError("this build's tracer has no memory budget")
-    return {"max_memory_bytes": int(max_memory_bytes)}
+    """The memory budget for TraceConfig (None keeps the tracer's default)."""
+    return {} if max_memory_bytes is None else {"max_memory_bytes": int(max_memory_bytes)}
 
 
 def _separating_set(vectors: list[int], wraps: list[bool]) -> list[int]:
