@@ -1,25 +1,21 @@
 """Throughput of the fused C-space sdf kernel on the paper's robots and scenes.
 
-For each (robot, scene) of the paper's Table I (geometry = first <visual>, the paper's convention)
+For each built-in paper scenario (nopath's rebuild of the paper's Table I robots and scenes)
 this measures configurations per second of ``SignedDistance.sdf`` at 1 and 2 Numba threads
 (median of ``--repeats`` timings, the thread counts interleaved so that load on a shared machine
 hits both alike) on two config sets: uniform over the joint box, and near the boundary
-(|sdf| < 0.05, what tracing evaluates). In the same run, on a smaller sample, a per-pair Python
-loop over ``coal.distance`` calls (poses from our vectorised FK), so the ratio compares like with
-like on this machine. The first call (compilation, or loading Numba's on-disk cache) is timed
-separately.
+(|sdf| < 0.05, what tracing evaluates); both for the paper's collision model (robot against
+obstacles) and with self-collision on (every non-adjacent link pair as well), in the same run.
+In the same run, on a smaller sample, a per-pair Python loop over ``coal.distance`` calls (poses
+from our vectorised FK, obstacle pairs only), so the ratio compares like with like on this
+machine. The first call (compilation, or loading Numba's on-disk cache) is timed separately.
 
-Run:  .venv/bin/python benchmarks/sdf_throughput.py [--n 1000000] [--coal-n 300]
-
-Reads the paper files from ``../shared/reference/paper_scenes`` (relative to the repository root)
-and converts the scene JSON here; the files are reference data and are not copied into the repo.
-Targets (issue 2): >= 2 M configs/s on 2 cores for the 4-DOF scenes, >= 50x the coal loop.
+Run:  python benchmarks/sdf_throughput.py [--n 1000000] [--coal-n 300]
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -32,39 +28,10 @@ from _common import stamp, write_result
 
 from nopath.cspace import SERIAL_MAX, SignedDistance
 from nopath.robot import Robot
+from nopath.scenario import load_scenario
 from nopath.scene import Scene
 
-PAPER = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_scenes"
-CASES = [
-    ("4DOFBoxRoboticArm.urdf", "scene5updated.json"),
-    ("ShoulderJointdummy.urdf", "scene5updated.json"),
-    ("SCARA_like_1.urdf", "scene9.json"),
-    ("Universaldummy.urdf", "scene10.json"),
-    ("PackBotdummy.urdf", "scene11.json"),
-]
-
-
-def paper_scene(path: Path) -> Scene:
-    """The paper's scene JSON (boxes / spheres / cylinders; quaternion wins over rpy)."""
-    raw = json.loads(path.read_text())
-    out = []
-    for key, typ in (("boxes", "box"), ("spheres", "sphere"), ("cylinders", "cylinder")):
-        for i, item in enumerate(raw.get(key, [])):
-            o = {"name": f"{typ}{i}", "type": typ, "center": item["center"]}
-            if typ == "box":
-                o["size"] = item["size"]
-            else:
-                o["radius"] = item["radius"]
-            if typ == "cylinder":
-                o["height"] = item["height"]
-            if typ != "sphere":
-                if "orientation" in item:
-                    q = np.asarray(item["orientation"], dtype=float)
-                    o["quaternion"] = list(q / np.linalg.norm(q))
-                elif "rpy" in item:
-                    o["rpy"] = item["rpy"]
-            out.append(o)
-    return Scene.from_dict({"obstacles": out}, source=path.name)
+CASES = ["4dof-link2", "shoulder-joint", "scara-big", "universal", "packbot-far"]
 
 
 def coal_loop_rate(robot: Robot, scene: Scene, Q: np.ndarray) -> float:
@@ -115,70 +82,68 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeats", type=int, default=5, help="timings per setting (median kept)")
     ap.add_argument("--near-band", type=float, default=0.05, help="|sdf| below this is 'near'")
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--scenarios", nargs="+", default=CASES, help="built-in scenario names")
     args = ap.parse_args(argv)
-    if not PAPER.is_dir():
-        print(f"paper scenes not found at {PAPER}; nothing to measure")
-        return 0
     threads = [t for t in args.threads if t <= numba.config.NUMBA_NUM_THREADS]
     rows = []
-    for urdf, scene_file in CASES:
-        robot = Robot.from_urdf(PAPER / "robots" / urdf, geometry="visual")
-        scene = paper_scene(PAPER / "scenes" / scene_file)
-        sd = SignedDistance(robot, scene)
+    for name in args.scenarios:
+        sc = load_scenario(name)
+        robot, scene = sc.robot, sc.scene
+        models = {
+            "paper": SignedDistance(robot, scene, self_collision=False),
+            "self_collision": SignedDistance(robot, scene, self_collision=True),
+        }
         rng = np.random.default_rng(0)
         Q = rng.uniform(robot.lower, robot.upper, (args.n, robot.dof))
         t0 = time.perf_counter()
-        sd(Q[:16])
+        models["paper"](Q[:16])
         cold_s = time.perf_counter() - t0
         row = {
-            "robot": urdf,
-            "scene": scene_file,
+            "scenario": name,
             "dof": robot.dof,
             "primitives": len(robot.primitives),
             "obstacles": len(scene),
+            "self_pairs": len(models["self_collision"].obstacle_names) - len(scene),
             "first_call_s": cold_s,
             "configs_per_s": {},
         }
         # the parallel kernel (batches >= SERIAL_MAX) compiles / loads on its first call
         t0 = time.perf_counter()
-        sd(Q[:SERIAL_MAX])
+        models["paper"](Q[:SERIAL_MAX])
         row["first_parallel_call_s"] = time.perf_counter() - t0
-        # near-boundary configs: filter a uniform sample by |sdf| (at most n of them)
-        v_all, _ = sd(Q)
+        # near-boundary configs (of the paper's model): a uniform sample filtered by |sdf|
+        v_all, _ = models["paper"](Q)
         Qn = Q[np.abs(v_all) < args.near_band]
         sets = {"uniform": Q, "near": Qn}
         row["near_count"] = len(Qn)
-        row["configs_per_s"] = {name: {} for name in sets}
-        times = {(name, nt): [] for name in sets for nt in threads}
+        times = {(m, s_, nt): [] for m in models for s_ in sets for nt in threads}
         for _ in range(args.repeats):
-            for name, X in sets.items():
-                for nt in threads:
-                    numba.set_num_threads(nt)
-                    t0 = time.perf_counter()
-                    sd(X)
-                    times[name, nt].append(time.perf_counter() - t0)
-        for (name, nt), ts in times.items():
-            n = len(sets[name])
-            row["configs_per_s"][name][str(nt)] = n / float(np.median(ts)) if n else None
-        numba.set_num_threads(threads[0])
-        _v, _ = sd(Q[: args.coal_n])
+            for m, sd in models.items():
+                for s_, X in sets.items():
+                    for nt in threads:
+                        numba.set_num_threads(nt)
+                        t0 = time.perf_counter()
+                        sd(X)
+                        times[m, s_, nt].append(time.perf_counter() - t0)
+        for m in models:
+            row["configs_per_s"][m] = {s_: {} for s_ in sets}
+        for (m, s_, nt), ts in times.items():
+            n = len(sets[s_])
+            row["configs_per_s"][m][s_][str(nt)] = n / float(np.median(ts)) if n else None
+        numba.set_num_threads(threads[-1])
+        nt = str(threads[-1])
+        on = row["configs_per_s"]["self_collision"]["uniform"][nt]
+        off = row["configs_per_s"]["paper"]["uniform"][nt]
+        row[f"self_collision_cost_{nt}t"] = off / on
         row["collision_fraction"] = float(np.mean(v_all <= 0))
         row["coal_loop_configs_per_s"] = coal_loop_rate(robot, scene, Q[: args.coal_n])
-        for nt in threads:
-            row[f"ratio_vs_coal_{nt}t"] = (
-                row["configs_per_s"]["uniform"][str(nt)] / row["coal_loop_configs_per_s"]
-            )
+        row[f"ratio_vs_coal_{nt}t"] = off / row["coal_loop_configs_per_s"]
         rows.append(row)
-        rates = "  ".join(
-            f"{name} {nt}t {r / 1e6:5.2f}"
-            for name, d in row["configs_per_s"].items()
-            for nt, r in d.items()
-            if r is not None
-        )
         print(
-            f"{urdf:24s} {scene_file:18s} first {cold_s:5.2f} s  {rates} M/s  "
-            f"coal {row['coal_loop_configs_per_s']:7.0f} /s  "
-            f"x{row[f'ratio_vs_coal_{threads[-1]}t']:.0f} ({threads[-1]}t)"
+            f"{name:16s} first {cold_s:5.2f} s  uniform {nt}t: paper {off / 1e6:5.2f} M/s, "
+            f"self-collision on {on / 1e6:5.2f} M/s ({row['self_pairs']} pairs, "
+            f"x{off / on:.2f} slower)  coal {row['coal_loop_configs_per_s']:7.0f} /s  "
+            f"x{row[f'ratio_vs_coal_{nt}t']:.0f}"
         )
     payload = {
         "benchmark": "sdf_throughput",

@@ -132,6 +132,9 @@ class BenchConfig:
     """Run the witness planner."""
     planner: str = "rrtconnect"
     """Witness planner name (``nopath.plan.PLANNERS``)."""
+    self_collision: bool | None = None
+    """Force self-collision on (True) or off (False); None keeps each scenario's model (the
+    paper's scenarios: off)."""
     threads: int | None = None
     """numba threads (set by the caller; recorded in the stamp)."""
 
@@ -504,11 +507,21 @@ def run_bench(
                 f"unknown planner {config.planner!r}; valid planners: {', '.join(planner_names())}"
             )
     scenarios = [load_scenario(n) for n in names]
+    if config.self_collision is not None:
+        scenarios = [sc.with_model(self_collision=config.self_collision) for sc in scenarios]
     t0 = _time.perf_counter()
     results = []
+    skipped = []
     for i, sc in enumerate(scenarios):
         if log:
             log(f"[{i + 1}/{len(scenarios)}] {sc.name} ({sc.dof} DOF): {config.trials} trial(s)")
+        try:
+            sc.check_endpoints()
+        except InputError as exc:  # e.g. the start self-collides under a forced model
+            skipped.append({"name": sc.name, "reason": str(exc)})
+            if log:
+                log(f"[{i + 1}/{len(scenarios)}] {sc.name}: not run: {exc}")
+            continue
         r = bench_scenario(sc, config, log)
         results.append(r)
         if log:
@@ -527,6 +540,7 @@ def run_bench(
         "paper_hardware": PAPER_HARDWARE,
         "wall_s": _time.perf_counter() - t0,
         "scenarios": [r.to_dict() for r in results],
+        "skipped": skipped,
     }
 
 
@@ -591,6 +605,12 @@ def format_markdown(payload: dict) -> str:
         f"{cfg.get('max_edges', 50_000_000):.3g} edges",
         f"- paper columns: Table I of the paper, {payload['paper_hardware']}; "
         "ratio = paper total / our total",
+        "- collision model: "
+        + {
+            None: "each scenario's own (the paper's: no self-collision)",
+            True: "self-collision forced on",
+            False: "self-collision forced off",
+        }[cfg.get("self_collision")],
     ]
     if payload.get("command"):
         lines.append(f"- command: `{payload['command']}`")
@@ -638,6 +658,9 @@ def format_markdown(payload: dict) -> str:
     flagged = [(r["name"], f) for r in payload["scenarios"] for f in r["flags"]]
     if flagged:
         lines += ["", "Flags:", ""] + [f"- **{n}**: {f}" for n, f in flagged]
+    skipped = payload.get("skipped") or []
+    if skipped:
+        lines += ["", "Not run:", ""] + [f"- **{s['name']}**: {s['reason']}" for s in skipped]
     return "\n".join(lines) + "\n"
 
 
@@ -689,6 +712,12 @@ def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-grid", action="store_true", help="skip the dense-lattice check")
     parser.add_argument("--no-svm", action="store_true", help="skip the SVM-proof baseline")
     parser.add_argument("--no-plan", action="store_true", help="skip the witness planner")
+    parser.add_argument(
+        "--self-collision",
+        choices=("on", "off"),
+        default=None,
+        help="force self-collision on or off (default: each scenario's model)",
+    )
 
 
 def _set_threads(threads: int | None) -> None:
@@ -716,6 +745,9 @@ def run_bench_command(args) -> int:
         svm=not args.no_svm,
         plan=not args.no_plan,
         planner=getattr(args, "planner", "rrtconnect"),
+        self_collision=None
+        if getattr(args, "self_collision", None) is None
+        else args.self_collision == "on",
         threads=args.threads,
     )
     _set_threads(config.threads)

@@ -7,7 +7,7 @@ from nopath.certificate import Certificate
 _HEADLINE = {
     "infeasible": "INFEASIBLE: no collision-free path from start to goal (at this resolution)",
     "not_separated": "NOT SEPARATED: the traced obstacle boundary does not separate start and goal",
-    "unknown": "UNKNOWN: no answer within the limits of this run",
+    "unknown": "UNKNOWN: no certified answer (see the reason below)",
     "feasible": "FEASIBLE: a collision-free path exists",
 }
 
@@ -24,6 +24,16 @@ _GUARANTEE = {
         "component separates start and goal at this resolution. A planner can find the path."
     ),
     "unknown": "Raise the budget or coarsen the resolution and run again.",
+    "unknown:continuous_joint_wrap": (
+        "No answer: a traced boundary separates the cut joint box, but it reaches the cut of a "
+        "continuous joint or winds round it, so a path may go round the other way. The witness "
+        "planner (SO(2) for continuous joints) is the way to show a path; bounding the joint in "
+        "the scenario's joint_limits makes the box the configuration space."
+    ),
+    "unknown:endpoint_within_one_cell": (
+        "No answer: an endpoint lies within one lattice cell of an obstacle. Refine the "
+        "resolution (or give fn a Lipschitz bound, so that a free anchor can be verified)."
+    ),
     "feasible": "The path was re-checked densely with nopath's own signed distance.",
 }
 
@@ -65,15 +75,38 @@ def format_certificate(cert: Certificate, title: str | None = None) -> str:
         f"  segment         {cert.segment_crossings} crossing(s) of the sampled start-goal "
         f"segment; parity query '{cert.parity}' counted {cert.parity_crossings}"
     )
+    if cert.model is not None:
+        m = cert.model
+        sc_txt = (
+            f"self-collision on ({m.get('self_pairs', 0)} link pairs)"
+            if m.get("self_collision")
+            else "self-collision NOT checked"
+        )
+        extra = []
+        if m.get("allowed"):
+            extra.append("allowed contacts " + ", ".join("/".join(p) for p in m["allowed"]))
+        if m.get("removed"):
+            extra.append("removed " + ", ".join(m["removed"]))
+        if m.get("continuous_joints"):
+            extra.append("continuous joints " + ", ".join(m["continuous_joints"]))
+        geo = m.get("geometry", "collision")
+        lines.append(
+            f"  model           {geo} geometry, {sc_txt}" + "".join(f"; {e}" for e in extra)
+        )
     if cert.components:
         lines.append(f"  components      {len(cert.components)} traced")
         for c in cert.components:
             tag = "separating" if c.separating else "not separating"
             parity = "odd" if c.crossings % 2 else "even"
             obst = ", ".join(c.obstacles) if c.obstacles else "-"
-            bnd = ", cut by the joint limits" if c.reaches_boundary else ""
+            bnd = ", cut by the joint limits" if c.reaches_boundary and not c.wraps else ""
+            if c.wraps:
+                bnd = ", reaches the cut of a continuous joint"
+            loops = ""
+            if c.loop_crossings:
+                loops = ", loops " + "/".join(str(n) for n in c.loop_crossings)
             lines.append(
-                f"    #{c.id:<3d} {tag:<15s} crossings {c.crossings} ({parity}), "
+                f"    #{c.id:<3d} {tag:<15s} crossings {c.crossings} ({parity}){loops}, "
                 f"{c.edges:,} edges{bnd}; obstacles: {obst}"
             )
     lines.append(
@@ -99,5 +132,12 @@ def format_certificate(cert: Certificate, title: str | None = None) -> str:
     wtext = ""
     if w.get("ran") and not w.get("found"):
         wtext = f" The witness planner found no path in {w.get('budget', 0.0):.1f} s."
-    lines.append(_GUARANTEE.get(cert.verdict, "").replace("{witness}", wtext))
+    key = f"{cert.verdict}:{cert.incomplete}"
+    text = _GUARANTEE.get(key, _GUARANTEE.get(cert.verdict, ""))
+    lines.append(text.replace("{witness}", wtext))
+    if cert.model is not None:
+        lines.append(
+            "It is a statement about the collision model above (the robot's geometry as "
+            "described, against the named obstacles)."
+        )
     return "\n".join(lines)

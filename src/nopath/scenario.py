@@ -130,6 +130,15 @@ class Scenario:
             )
         return self._sdf[0]
 
+    def with_model(self, self_collision: bool | None = None, allowed=None) -> Scenario:
+        """This scenario with another collision model (self-collision on/off, allowed pairs)."""
+        return dataclasses.replace(
+            self,
+            self_collision=self.self_collision if self_collision is None else bool(self_collision),
+            allowed=self.allowed if allowed is None else frozenset(map(tuple, allowed)),
+            _sdf=[],
+        )
+
     def check_endpoints(self) -> None:
         """Raise InputError when the start or the goal is in collision, naming the pairs.
 
