@@ -340,3 +340,11 @@ def test_joint_limits_bound_a_continuous_joint(tmp_path):
     # bounded, the ball does separate start from goal (the band ends on the elbow limits)
     assert cert.verdict == "infeasible" and cert.culprits == ["ball"]
     assert "continuous_joint_bounded" in codes(cert.notes)
+
+
+def test_baselines_refuse_continuous_joints():
+    sc = load_scenario(DATA / "wrap_around.yaml")
+    with pytest.raises(InputError, match="continuous joints"):
+        nopath.grid_connectivity(sc, resolution=0.1)
+    with pytest.raises(InputError, match="continuous joints"):
+        nopath.svm_proof(sc, resolution=0.1, time=1.0)

@@ -101,6 +101,12 @@ def _resolve(scenario_or_fn, lower, upper, start, goal):
 
     if isinstance(scenario_or_fn, Scenario | str | Path):
         sc = load_scenario(scenario_or_fn)
+        if sc.periodic.any():
+            names = [n for n, p in zip(sc.robot.joint_names, sc.periodic, strict=True) if p]
+            raise InputError(
+                f"{sc.name}: the dense lattice does not model continuous joints "
+                f"({', '.join(names)}); bound them with the scenario's joint_limits"
+            )
         fn = sc.sdf
         lower = sc.lower if lower is None else lower
         upper = sc.upper if upper is None else upper

@@ -394,18 +394,27 @@ def svm_proof(
 ) -> SVMResult:
     """SVM-manifold proof for a scenario (a :class:`Scenario`, a built-in name or a file).
 
-    Uses the scenario's ``sdf`` and ``robot.sigma_max()``; see :func:`svm_proof_function`.
+    Uses the scenario's ``sdf`` (whose negative values are never deeper than the true
+    penetration, as the collision proof needs) and its Lipschitz bound
+    ``SignedDistance.lipschitz``; see :func:`svm_proof_function`. Continuous joints are not
+    modelled (InputError).
     """
     from nopath.scenario import load_scenario
 
     sc = load_scenario(scenario)
+    if sc.periodic.any():
+        raise InputError(
+            f"{sc.name}: the SVM baseline does not model continuous joints; bound them with the "
+            "scenario's joint_limits"
+        )
+    sd = sc.sdf
     return svm_proof_function(
-        sc.sdf,
+        sd,
         sc.lower,
         sc.upper,
         sc.start,
         sc.goal,
-        sc.robot.sigma_max(),
+        sd.lipschitz,
         resolution=resolution,
         time=time,
         seed=seed,
