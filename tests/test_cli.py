@@ -53,6 +53,7 @@ def test_certify_json(capsys):
         (["certify", "planar-2dof", "--resolution", "0"], "resolution"),
         (["certify", "planar-2dof", "--rays", "-2"], "rays"),
         (["certify", "planar-2dof", "--max-edges", "0"], "max-edges"),
+        (["certify", "planar-2dof", "--max-memory", "0"], "max-memory"),
     ],
 )
 def test_bad_input_exit_2_one_line(argv, message, capsys):
@@ -61,6 +62,13 @@ def test_bad_input_exit_2_one_line(argv, message, capsys):
     assert message in err
     assert len(err.strip().splitlines()) == 1, err
     assert "Traceback" not in err
+
+
+def test_memory_budget_ends_unknown_not_in_an_error(capsys):
+    argv = ["certify", "planar-2dof", "--json", "--max-memory", "1e-6", "--witness-time", "0"]
+    assert main(argv) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["verdict"] == "unknown" and d["incomplete"] == "max_memory"
 
 
 def test_unknown_scenario_lists_builtins(capsys):

@@ -50,6 +50,13 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--max-seconds", type=float, default=float("inf"), help="time budget for tracing"
     )
+    p.add_argument(
+        "--max-memory",
+        type=float,
+        default=None,
+        metavar="GB",
+        help="memory budget of the tracer in GB (default: half of the physical memory)",
+    )
     p.add_argument("--json", action="store_true", help="print the certificate as JSON")
     p.add_argument("--plot", metavar="FILE", help="write the C-space picture (2-DOF) to FILE (PNG)")
     p.add_argument(
@@ -146,6 +153,8 @@ def _cmd_certify(args) -> int:
         raise InputError(f"--max-edges must be >= 1, got {args.max_edges}")
     if not args.max_seconds > 0:
         raise InputError(f"--max-seconds must be > 0, got {args.max_seconds}")
+    if args.max_memory is not None and not args.max_memory > 0:
+        raise InputError(f"--max-memory must be > 0 (GB), got {args.max_memory}")
     sc = load_scenario(args.scenario)
     if args.plot and sc.dof != 2:
         raise InputError(f"--plot draws the C-space of 2-DOF scenarios; {sc.name} has {sc.dof} DOF")
@@ -165,6 +174,7 @@ def _cmd_certify(args) -> int:
     config = CertifyConfig(
         max_edges=args.max_edges,
         max_seconds=args.max_seconds,
+        max_memory_bytes=None if args.max_memory is None else int(args.max_memory * 2**30),
         stream=bool(args.plot),
         progress=progress,
         witness_time=args.witness_time,
