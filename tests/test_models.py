@@ -348,3 +348,20 @@ def test_baselines_refuse_continuous_joints():
         nopath.grid_connectivity(sc, resolution=0.1)
     with pytest.raises(InputError, match="continuous joints"):
         nopath.svm_proof(sc, resolution=0.1, time=1.0)
+
+
+def test_two_bands_separate_the_circle_both_ways():
+    # Bands at |angle| <= 0.4 and |angle| >= 2.9 cut the cylinder into two arcs: start and goal
+    # lie in different arcs, so no path exists either way round. No single sheet certifies (each
+    # is crossed once by the loop), but the start arc's boundary (one sheet of each band) does.
+    def fn(X):
+        a = (X[:, 0] + math.pi) % (2 * math.pi) - math.pi
+        vals = np.stack([np.abs(a) - 0.4, 2.9 - np.abs(a)])
+        return vals.min(axis=0), vals.argmin(axis=0)
+
+    kw = dict(resolution=0.05, rays=8, obstacle_names=["band0", "band_pi"], periodic=[True, False])
+    cert = certify_function(fn, [-math.pi, -1], [math.pi, 1], [-1.5, 0.2], [1.5, -0.3], **kw)
+    assert cert.verdict == "infeasible", cert.to_dict()
+    assert set(cert.culprits) == {"band0", "band_pi"}
+    sep = [c for c in cert.components if c.separating]
+    assert sum(c.crossings for c in sep) % 2 == 1 and sum(c.loop_crossings[0] for c in sep) % 2 == 0
