@@ -17,7 +17,9 @@ no number is tuned. Run from the repository root::
     .venv/bin/python tools/make_paper_scenarios.py            # (re)write the files
     .venv/bin/python tools/make_paper_scenarios.py --check    # fail if the files differ
 
-``tests/test_builtin_scenarios.py`` checks the result against the reference independently.
+``tests/test_builtin_scenarios.py`` checks the result against the paper's numbers kept in
+``tests/data/paper_facts.json`` (written by ``tools/make_paper_facts.py``, which reuses the
+tables below), and that file against the reference, read independently.
 """
 
 from __future__ import annotations
@@ -485,8 +487,11 @@ def _shape_xml(shape) -> str:
     return f"<{shape.tag} {text}/>"
 
 
-def robot_urdf(spec: RobotSpec, ref_dir: Path) -> str:
-    """Our URDF text for one robot, rebuilt from the reference file's numbers."""
+def robot_urdf(
+    spec: RobotSpec, ref_dir: Path, writer: str = "tools/make_paper_scenarios.py"
+) -> str:
+    """Our URDF text for one robot, rebuilt from the reference file's numbers; ``writer`` is the
+    script named in the header comment."""
     root = ET.parse(ref_dir / spec.ref).getroot()
     link_elems = root.findall("link")
     joint_elems = root.findall("joint")
@@ -500,7 +505,7 @@ def robot_urdf(spec: RobotSpec, ref_dir: Path) -> str:
     lines = [
         '<?xml version="1.0"?>',
         f"<!-- {spec.name}: nopath's rebuild of the paper's {Path(spec.ref).name}",
-        "     (reference/paper_scenes), written by tools/make_paper_scenarios.py.",
+        f"     (reference/paper_scenes), written by {writer}.",
         f"     {spec.about}",
         f"     {GEOMETRY_NOTE}",
         "     Load it with geometry: collision. -->",
