@@ -1,28 +1,39 @@
 """The paper's Table I benchmark as built-in scenarios: loading, free start/goal, limits, names,
-and the conversion check against the paper's own URDFs and scene JSONs.
+and the conversion check: do the built-in files carry the paper's numbers?
 
-The conversion check rebuilds each scenario directly from the reference data (the robot from the
-paper's URDF read with ``geometry="visual"`` = first ``<visual>`` per link, the paper's
-convention; the obstacles from its scene JSON) and asks for the same signed distance, to 1e-12,
-with consistent obstacle ids, on random configurations. It is skipped when the reference data
-(``shared/reference/paper_scenes`` next to the repository) is absent.
+The paper's own URDFs and scene JSONs (``shared/reference/paper_scenes``, next to the repository
+on a developer's machine only) are facts to rebuild from. Their numbers, in our names, are kept
+in ``tests/data/paper_facts.json`` (written by ``tools/make_paper_facts.py``), so that on every
+clone each built-in robot file, scenario and scene is compared with them: robot structure,
+limits and solids exactly, solid poses and signed distance to 1e-12 on random configurations.
+The checks that need the reference itself (the facts file is what the reference says, read
+independently of the tool; the paper's alternative Universal robot) are skipped without it.
 """
 
 from __future__ import annotations
 
+import functools
 import json
+import math
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from nopath.cspace import SignedDistance
-from nopath.robot import Robot
+from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE
+from nopath.robot import Joint, Primitive, Robot
 from nopath.scenario import SCENARIO_DIR, builtin_names, load_scenario
 from nopath.scene import Scene
 
-REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_scenes"
+REPO = Path(__file__).resolve().parents[1]
+DATA = Path(__file__).resolve().parent / "data"
+FACTS_FILE = DATA / "paper_facts.json"
+FACTS_TOOL = REPO / "tools" / "make_paper_facts.py"
+REFERENCE = REPO.parent / "shared" / "reference" / "paper_scenes"
 
 #: Built-in name -> (row name in scenarios.json, which robot of the row, which goal of the row).
 PAPER = {
@@ -70,8 +81,21 @@ _CLEARANCE = re.compile(
 
 needs_reference = pytest.mark.skipif(
     not (REFERENCE / "scenarios.json").is_file(),
-    reason=f"paper reference data not found at {REFERENCE}",
+    reason=f"reference-only check: the paper's data folder {REFERENCE} is absent (the built-ins "
+    "are still checked against tests/data/paper_facts.json)",
 )
+
+#: Robot files that carry the paper's robots, by their key in paper_facts.json. The last one is
+#: the Universal row's alternative robot, rebuilt for the tests only (it is not a built-in).
+ROBOT_FILES = {
+    "box_arm_4dof": SCENARIO_DIR / "box_arm_4dof.urdf",
+    "shoulder_joint_arm": SCENARIO_DIR / "shoulder_joint_arm.urdf",
+    "scara_arm": SCENARIO_DIR / "scara_arm.urdf",
+    "universal_arm": SCENARIO_DIR / "universal_arm.urdf",
+    "packbot_arm": SCENARIO_DIR / "packbot_arm.urdf",
+    "packbot_arm_tight_limits": SCENARIO_DIR / "packbot_arm_tight_limits.urdf",
+    "universal_arm_alt": DATA / "universal_arm_alt.urdf",
+}
 
 
 def test_registry_lists_the_paper_scenarios():
@@ -128,6 +152,82 @@ def test_names_are_unique_and_descriptive(name):
 # ---------------------------------------------------------------------- conversion check
 
 
+@functools.cache
+def _facts() -> dict:
+    if not FACTS_FILE.is_file():
+        pytest.fail(f"{FACTS_FILE} is missing; regenerate it with tools/make_paper_facts.py")
+    return json.loads(FACTS_FILE.read_text())
+
+
+def _fact(section: str, key: str) -> dict:
+    entry = _facts()[section].get(key)
+    if entry is None:
+        pytest.fail(f"{FACTS_FILE.name}: no {section}.{key}; regenerate the file")
+    return entry
+
+
+def _pose(xyz, rpy) -> np.ndarray:
+    """URDF origin: translation xyz, rotation Rz(yaw) Ry(pitch) Rx(roll) (written out here)."""
+    r, p, y = (float(v) for v in rpy)
+    Rx = np.array([[1, 0, 0], [0, math.cos(r), -math.sin(r)], [0, math.sin(r), math.cos(r)]])
+    Ry = np.array([[math.cos(p), 0, math.sin(p)], [0, 1, 0], [-math.sin(p), 0, math.cos(p)]])
+    Rz = np.array([[math.cos(y), -math.sin(y), 0], [math.sin(y), math.cos(y), 0], [0, 0, 1]])
+    T = np.eye(4)
+    T[:3, :3] = Rz @ Ry @ Rx
+    T[:3, 3] = np.asarray(xyz, dtype=float)
+    return T
+
+
+def _robot_from_facts(key: str, base_xyz=(0.0, 0.0, 0.0)) -> Robot:
+    """The robot ``key`` of paper_facts.json, built from its numbers without any URDF reader."""
+    f = _fact("robots", key)
+    names = [link["name"] for link in f["links"]]
+    index = {n: i for i, n in enumerate(names)}
+    joints = []
+    q = 0
+    for j in f["joints"]:
+        moving = j["type"] != "fixed"
+        axis = np.asarray(j.get("axis", [1.0, 0.0, 0.0]), dtype=float)
+        axis = axis / np.linalg.norm(axis)
+        if j["type"] == "continuous":
+            lower, upper = -math.pi, math.pi
+        else:
+            lower, upper = (j["lower"], j["upper"]) if moving else (0.0, 0.0)
+        ends = index[j["parent"]], index[j["child"]]
+        origin = _pose(j["xyz"], j["rpy"])
+        joints.append(
+            Joint(j["name"], j["type"], *ends, origin, axis, lower, upper, q if moving else -1)
+        )
+        q += moving
+    prims = []
+    for i, link in enumerate(f["links"]):
+        shape = link["shape"]
+        if shape is None:
+            continue
+        params = np.zeros(4)
+        kind = {"box": BOX, "sphere": SPHERE, "cylinder": CYLINDER, "capsule": CAPSULE}
+        if shape["type"] == "box":
+            params[:3] = 0.5 * np.asarray(shape["size"], dtype=float)
+        else:
+            params[0] = shape["radius"]
+            params[1] = 0.5 * shape.get("length", 0.0)
+        prims.append(Primitive(i, kind[shape["type"]], params, _pose(link["xyz"], link["rpy"])))
+    return Robot(
+        name=key,
+        source=f"{FACTS_FILE.name}: robots.{key}",
+        link_names=tuple(names),
+        joints=tuple(joints),
+        primitives=tuple(prims),
+        base_pose=_pose(base_xyz, (0.0, 0.0, 0.0)),
+    )
+
+
+def _scene_from_facts(key: str) -> Scene:
+    return Scene.from_dict(
+        {"obstacles": _fact("scenes", key)["obstacles"]}, source=f"{FACTS_FILE.name}: {key}"
+    )
+
+
 def _scene_from_paper_json(path: Path) -> Scene:
     """The paper's scene JSON read literally (boxes, spheres, cylinders; quaternion over rpy)."""
     data = json.loads(path.read_text())
@@ -164,59 +264,164 @@ def _same_solid(a, b) -> bool:
     )
 
 
-@needs_reference
-@pytest.mark.parametrize("name", sorted(PAPER))
-def test_matches_the_paper_reference(name):
-    _, urdf_key, goal_key = PAPER[name]
-    row = _row(name)
-    sc = load_scenario(name)
-    ref_robot = Robot.from_urdf(REFERENCE / row[urdf_key], geometry="visual")
-    ref_scene = _scene_from_paper_json(REFERENCE / row["scene"])
-
-    np.testing.assert_array_equal(sc.start, row["start"], err_msg=f"{name}: start")
-    np.testing.assert_array_equal(sc.goal, row[goal_key], err_msg=f"{name}: goal")
-    np.testing.assert_array_equal(sc.lower, ref_robot.lower, err_msg=f"{name}: lower limits")
-    np.testing.assert_array_equal(sc.upper, ref_robot.upper, err_msg=f"{name}: upper limits")
-    assert [j.type for j in sc.robot.joints] == [j.type for j in ref_robot.joints], name
-
-    # Same solids on the robot, in the same order (kind and size exactly).
-    ours, ref = sc.robot.primitives, ref_robot.primitives
-    assert [p.kind for p in ours] == [p.kind for p in ref], f"{name}: robot primitive kinds"
-    for p, r in zip(ours, ref, strict=True):
-        np.testing.assert_array_equal(p.params, r.params, err_msg=f"{name}: primitive sizes")
-
-    # Obstacles: each of ours is exactly one of the paper's; ids map through that bijection.
-    assert len(sc.scene) == len(ref_scene), f"{name}: obstacle count"
-    to_ref = np.full(len(sc.scene), -1)
-    for i, o in enumerate(sc.scene.obstacles):
-        hits = [k for k, r in enumerate(ref_scene.obstacles) if _same_solid(o, r)]
-        assert len(hits) == 1, f"{name}: obstacle {o.name} matches reference {hits}"
-        to_ref[i] = hits[0]
-    assert sorted(to_ref) == list(range(len(ref_scene))), f"{name}: not a bijection {to_ref}"
-
+def _configurations(robot: Robot, n: int = 2000, extra=()) -> np.ndarray:
     rng = np.random.default_rng(20240613)
-    Q = sc.lower + (sc.upper - sc.lower) * rng.random((2000, sc.dof))
-    Q = np.vstack([Q, sc.start, sc.goal])
+    Q = robot.lower + (robot.upper - robot.lower) * rng.random((n, robot.dof))
+    return np.vstack([Q, *extra]) if len(extra) else Q
+
+
+def _assert_same_robot(ours: Robot, ref: Robot, what: str, names: bool = True) -> None:
+    """Same links, joints (type, ends, origin, axis, limits) and solids (kind, size, pose);
+    the same solid poses on random configurations to 1e-12."""
+    if names:
+        assert ours.link_names == ref.link_names, f"{what}: link names"
+        assert [j.name for j in ours.joints] == [j.name for j in ref.joints], f"{what}: joints"
+    assert len(ours.link_names) == len(ref.link_names), f"{what}: number of links"
+    assert len(ours.joints) == len(ref.joints), f"{what}: number of joints"
+    for a, b in zip(ours.joints, ref.joints, strict=True):
+        assert (a.type, a.parent, a.child) == (b.type, b.parent, b.child), f"{what}: {a.name}"
+        np.testing.assert_allclose(a.origin, b.origin, rtol=0, atol=1e-14, err_msg=a.name)
+        assert (a.lower, a.upper) == (b.lower, b.upper), f"{what}: {a.name} limits"
+        if a.moving:
+            np.testing.assert_allclose(a.axis, b.axis, rtol=0, atol=1e-15, err_msg=a.name)
+    assert [(p.link, p.kind) for p in ours.primitives] == [
+        (p.link, p.kind) for p in ref.primitives
+    ], f"{what}: solids (link, kind)"
+    for p, r in zip(ours.primitives, ref.primitives, strict=True):
+        link = ours.link_names[p.link]
+        np.testing.assert_array_equal(p.params, r.params, err_msg=f"{what}: {link} size")
+        np.testing.assert_allclose(p.pose, r.pose, rtol=0, atol=1e-14, err_msg=f"{what}: {link}")
+    np.testing.assert_array_equal(ours.base_pose, ref.base_pose, err_msg=f"{what}: base pose")
+    Q = _configurations(ours)
     np.testing.assert_allclose(
-        sc.robot.primitive_poses(Q),
-        ref_robot.primitive_poses(Q),
+        ours.primitive_poses(Q),
+        ref.primitive_poses(Q),
         rtol=0,
         atol=1e-12,
-        err_msg=f"{name}: robot solid poses differ from the paper's URDF",
+        err_msg=f"{what}: solid poses differ",
     )
+
+
+def test_paper_facts_cover_the_builtins():
+    facts = _facts()
+    assert isinstance(facts.get("_comment"), list), "paper_facts.json: no _comment on its source"
+    assert sorted(facts["scenarios"]) == sorted(PAPER), "paper_facts.json: scenarios"
+    assert sorted(facts["robots"]) == sorted(ROBOT_FILES), "paper_facts.json: robots"
+    for name, f in (*facts["scenarios"].items(), *facts["left_out"].items()):
+        assert f["robot"] in facts["robots"], f"{name}: unknown robot {f['robot']}"
+        assert f["scene"] in facts["scenes"], f"{name}: unknown scene {f['scene']}"
+    for name, f in facts["scenarios"].items():
+        assert f["row"] == PAPER[name][0], f"{name}: Table I row {f['row']}"
+    for key, f in facts["robots"].items():
+        assert (REPO / f["file"]).resolve() == ROBOT_FILES[key].resolve(), f"{key}: {f['file']}"
+    left_out = sorted(set(facts["left_out"]) & set(builtin_names()))
+    assert not left_out, f"left out of the built-ins but shipped: {left_out}"
+
+
+@pytest.mark.parametrize("key", sorted(ROBOT_FILES))
+def test_robot_file_carries_the_paper_numbers(key):
+    path = ROBOT_FILES[key]
+    assert path.is_file(), f"{path} is missing"
+    _assert_same_robot(Robot.from_urdf(path), _robot_from_facts(key), path.name)
+
+
+@pytest.mark.parametrize("name", sorted(PAPER))
+def test_builtin_carries_the_paper_numbers(name):
+    f = _fact("scenarios", name)
+    sc = load_scenario(name)
+    np.testing.assert_array_equal(sc.start, f["start"], err_msg=f"{name}: start")
+    np.testing.assert_array_equal(sc.goal, f["goal"], err_msg=f"{name}: goal")
+    assert Path(sc.robot.source).name == f"{f['robot']}.urdf", f"{name}: {sc.robot.source}"
+    ref_robot = _robot_from_facts(f["robot"], base_xyz=f["base_xyz"])
+    _assert_same_robot(sc.robot, ref_robot, name)
+
+    ref_scene = _scene_from_facts(f["scene"])
+    assert sc.scene.names == ref_scene.names, f"{name}: obstacles"
+    for o, r in zip(sc.scene.obstacles, ref_scene.obstacles, strict=True):
+        assert _same_solid(o, r), f"{name}: obstacle {o.name} is not the paper's"
+
+    # The scenario's model is the paper's: robot against these obstacles, no self-collision.
+    Q = _configurations(sc.robot, extra=(sc.start, sc.goal))
     v_ours, id_ours = sc.sdf(Q)
     v_ref, id_ref = SignedDistance(ref_robot, ref_scene, self_collision=False).sdf(Q)
     err = np.max(np.abs(v_ours - v_ref))
     assert err <= 1e-12, f"{name}: sdf differs from the paper's by up to {err:.3g} m"
-    bad = np.count_nonzero(to_ref[id_ours] != id_ref)
+    bad = np.count_nonzero(id_ours != id_ref)
     assert bad == 0, f"{name}: nearest obstacle differs on {bad} of {len(Q)} configurations"
     assert np.any(v_ours <= 0) and np.any(v_ours > 0), f"{name}: samples never cross C_obs"
 
 
+def test_universal_alternative_goal_collides():
+    """Why there is no ``universal-alt``: with the Universal row's alternative robot (the paper's
+    Universal.urdf, rebuilt as tests/data/universal_arm_alt.urdf: an extra fixed joint doubles
+    the shoulder-elbow offset) the goal collides, while the start stays free."""
+    f = _fact("left_out", "universal-alt")
+    u = _fact("scenarios", "universal")
+    assert "universal-alt" not in builtin_names()
+    assert (f["row"], f["scene"], f["start"], f["goal"]) == (
+        u["row"],
+        u["scene"],
+        u["start"],
+        u["goal"],
+    ), "universal-alt should differ from universal by its robot only"
+    robot = Robot.from_urdf(ROBOT_FILES[f["robot"]])
+    scene = _scene_from_facts(f["scene"])
+    values, ids = SignedDistance(robot, scene, self_collision=False).sdf(
+        np.array([f["start"], f["goal"]])
+    )
+    assert values[0] > 0 and values[1] < 0, f"expected a free start and a colliding goal: {values}"
+    assert scene.names[ids[1]] == "gate_post_right", f"goal hits {scene.names[ids[1]]}"
+    # The built-in universal robot reaches the same goal without collision.
+    assert load_scenario("universal").sdf(np.array([u["goal"]]))[0][0] > 0
+
+
+@needs_reference
+def test_paper_facts_are_rebuilt_from_the_reference():
+    """tests/data/paper_facts.json and universal_arm_alt.urdf are what the tool writes today."""
+    if not FACTS_TOOL.is_file():
+        pytest.fail(f"{FACTS_TOOL} is missing: cannot compare the facts with the reference")
+    run = subprocess.run(
+        [sys.executable, str(FACTS_TOOL), "--check", "--reference", str(REFERENCE)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert run.returncode == 0, (
+        f"tests/data differs from the reference ({run.stderr.strip()}); "
+        "rerun tools/make_paper_facts.py and review the diff"
+    )
+
+
+@needs_reference
+@pytest.mark.parametrize("name", sorted(PAPER))
+def test_paper_facts_match_the_reference(name):
+    """The facts file against the reference read independently of the tool: the robot with
+    ``Robot.from_urdf(geometry="visual")`` (first visual per link), the scene JSON literally."""
+    row_name, urdf_key, goal_key = PAPER[name]
+    row = _row(name)
+    f = _fact("scenarios", name)
+    assert f["row"] == row_name, name
+    assert _fact("robots", f["robot"])["reference"] == row[urdf_key], f"{name}: robot file"
+    assert _fact("scenes", f["scene"])["reference"] == row["scene"], f"{name}: scene file"
+    assert f["base_xyz"] == row["base_xyz"], f"{name}: base"
+    assert f["start"] == row["start"], f"{name}: start"
+    assert f["goal"] == row[goal_key], f"{name}: goal"
+
+    ref_robot = Robot.from_urdf(REFERENCE / row[urdf_key], geometry="visual")
+    _assert_same_robot(_robot_from_facts(f["robot"]), ref_robot, name, names=False)
+
+    ours, ref = _scene_from_facts(f["scene"]), _scene_from_paper_json(REFERENCE / row["scene"])
+    assert len(ours) == len(ref), f"{name}: obstacle count"
+    for o, r in zip(ours.obstacles, ref.obstacles, strict=True):
+        assert _same_solid(o, r), f"{name}: obstacle {o.name} is not the paper's {r.name}"
+        hits = [k for k, x in enumerate(ref.obstacles) if _same_solid(o, x)]
+        assert len(hits) == 1, f"{name}: obstacle {o.name} matches reference {hits}"
+
+
 @needs_reference
 def test_universal_alternative_urdf_is_left_out(tmp_path):
-    """Why there is no ``universal-alt``: with the row's alternative robot (Universal.urdf, whose
-    extra fixed joint doubles the shoulder-elbow offset) the goal collides."""
+    """The paper's Universal.urdf itself: its goal collides, and our rebuild of it is the same
+    robot (so test_universal_alternative_goal_collides checks the paper's fact)."""
     assert "universal-alt" not in builtin_names()
     row = next(
         r
@@ -235,3 +440,5 @@ def test_universal_alternative_urdf_is_left_out(tmp_path):
         np.array([row["start"], row["goal"]])
     )
     assert values[0] > 0 and values[1] < 0, f"expected a free start and a colliding goal: {values}"
+    rebuilt = Robot.from_urdf(ROBOT_FILES["universal_arm_alt"])
+    _assert_same_robot(rebuilt, robot, "universal_arm_alt.urdf", names=False)
