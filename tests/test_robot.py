@@ -12,21 +12,39 @@ import pytest
 from nopath.errors import InputError
 from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE
 from nopath.robot import Robot
+from nopath.scenario import SCENARIO_DIR
 from nopath.transforms import pose_from_xyz_rpy
 
 DATA = Path(__file__).resolve().parent / "data"
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_scenes"
 PAPER_ROBOTS = PAPER / "robots"
-needs_paper = pytest.mark.skipif(not PAPER_ROBOTS.is_dir(), reason="paper_scenes not available")
+needs_paper = pytest.mark.skipif(
+    not PAPER_ROBOTS.is_dir(),
+    reason=f"reference-only check: the paper's robot folder {PAPER_ROBOTS} is absent",
+)
 
-#: DOF and joint limits of the newest paper robot files, copied from paper_scenes/NOTES.md.
+#: Realistic robots: our rebuilds of the paper's robot files (the built-ins' URDFs, and the
+#: Universal row's alternative robot, rebuilt for the tests), with the reference file's stem.
+PAPER_ROBOT_FILES = {
+    "box_arm_4dof.urdf": SCENARIO_DIR / "box_arm_4dof.urdf",  # 4DOFBoxRoboticArm
+    "shoulder_joint_arm.urdf": SCENARIO_DIR / "shoulder_joint_arm.urdf",  # ShoulderJointdummy
+    "scara_arm.urdf": SCENARIO_DIR / "scara_arm.urdf",  # SCARA_like_1
+    "universal_arm.urdf": SCENARIO_DIR / "universal_arm.urdf",  # Universaldummy
+    "packbot_arm.urdf": SCENARIO_DIR / "packbot_arm.urdf",  # PackBotdummy
+    "packbot_arm_tight_limits.urdf": SCENARIO_DIR / "packbot_arm_tight_limits.urdf",  # PackBot
+    "universal_arm_alt.urdf": DATA / "universal_arm_alt.urdf",  # Universal
+}
+
+_PACKBOT_TIGHT = [(-1.57, 1.57), (-1.27, 1.27), (-2.57, 2.57), (-2.57, 2.57), (-0.1, 0.1)]
+#: DOF and joint limits of the newest paper robot files, copied from the table in
+#: paper_scenes/NOTES.md, keyed by our rebuild of each (see PAPER_ROBOT_FILES).
 PAPER_TABLE = {
-    "4DOFBoxRoboticArm.urdf": [(-1.57, 1.57), (0, 1.57), (-1.57, 1.57), (-1.57, 1.57)],
-    "ShoulderJointdummy.urdf": [(0, 1.57), (0, 1.57), (-0.785, 0.785), (0, 1.57)],
-    "SCARA_like_1.urdf": [(-1.8326, 1.8326), (-2.7489, 2.7489), (-3, 3), (-0.06, 0.1)],
-    "Universaldummy.urdf": [(-1.57, 1.57), (-1.57, 1.57), (0, 1.57), (-3, 3), (-3, 3)],
-    "PackBotdummy.urdf": [(-3, 3)] * 4 + [(-1, 1)],
-    "PackBot.urdf": [(-1.57, 1.57), (-1.27, 1.27), (-2.57, 2.57), (-2.57, 2.57), (-0.1, 0.1)],
+    "box_arm_4dof.urdf": [(-1.57, 1.57), (0, 1.57), (-1.57, 1.57), (-1.57, 1.57)],
+    "shoulder_joint_arm.urdf": [(0, 1.57), (0, 1.57), (-0.785, 0.785), (0, 1.57)],
+    "scara_arm.urdf": [(-1.8326, 1.8326), (-2.7489, 2.7489), (-3, 3), (-0.06, 0.1)],
+    "universal_arm.urdf": [(-1.57, 1.57), (-1.57, 1.57), (0, 1.57), (-3, 3), (-3, 3)],
+    "packbot_arm.urdf": [(-3, 3)] * 4 + [(-1, 1)],
+    "packbot_arm_tight_limits.urdf": _PACKBOT_TIGHT,
 }
 
 
@@ -176,7 +194,10 @@ def test_fk_validates_shape():
 
 def _pin_fk(path: Path, robot: Robot, Q: np.ndarray) -> np.ndarray:
     """Link poses (N, L, 4, 4) from pinocchio, for our configuration ordering."""
-    pin = pytest.importorskip("pinocchio")
+    try:
+        import pinocchio as pin
+    except ImportError as exc:
+        pytest.fail(f"the FK oracle needs pinocchio (pip package 'pin', in the test extra): {exc}")
     model = pin.buildModelFromUrdf(str(path))
     data = model.createData()
     frame_ids = [model.getFrameId(name, pin.BODY) for name in robot.link_names]
@@ -214,31 +235,44 @@ def test_tree_fk_matches_pinocchio():
     np.testing.assert_allclose(ours, ref, atol=1e-12, err_msg="tree FK vs pinocchio")
 
 
-@needs_paper
-@pytest.mark.parametrize("name", sorted(PAPER_TABLE))
+@pytest.mark.parametrize("name", sorted(PAPER_ROBOT_FILES))
 def test_paper_robot_fk_matches_pinocchio(name):
-    path = PAPER_ROBOTS / name
-    robot = Robot.from_urdf(path, geometry="visual")
+    path = PAPER_ROBOT_FILES[name]
+    robot = Robot.from_urdf(path)
     rng = np.random.default_rng(3)
     Q = rng.uniform(robot.lower, robot.upper, (30, robot.dof))
     np.testing.assert_allclose(robot.fk(Q), _pin_fk(path, robot, Q), atol=1e-12, err_msg=name)
 
 
-@needs_paper
 @pytest.mark.parametrize("name", sorted(PAPER_TABLE))
 def test_paper_robot_dof_and_limits_match_notes(name):
-    robot = Robot.from_urdf(PAPER_ROBOTS / name, geometry="visual")
+    robot = Robot.from_urdf(PAPER_ROBOT_FILES[name])
     expect = np.array(PAPER_TABLE[name], dtype=float)
     assert robot.dof == len(expect), name
     np.testing.assert_allclose(robot.lower, expect[:, 0], err_msg=name)
     np.testing.assert_allclose(robot.upper, expect[:, 1], err_msg=name)
-    assert len(robot.primitives) == len(robot.link_names), "one visual per link"
+    assert len(robot.primitives) == len(robot.link_names), "one collision per link"
+
+
+def test_every_paper_rebuild_loads():
+    # Our side of the reference-only test below: every built-in URDF but the planar arm is a
+    # rebuild of a paper robot, is in PAPER_ROBOT_FILES (so the oracles above cover it), and
+    # loads with one solid per link (the paper's first visual) and unique joint names.
+    builtin = {p.name for p in SCENARIO_DIR.glob("*.urdf")} - {"planar_2dof.urdf"}
+    listed = {n for n, p in PAPER_ROBOT_FILES.items() if p.parent == SCENARIO_DIR}
+    assert builtin == listed, f"built-in URDFs {sorted(builtin)}, listed {sorted(listed)}"
+    for name, path in PAPER_ROBOT_FILES.items():
+        robot = Robot.from_urdf(path)
+        assert robot.dof >= 4, name
+        assert len(robot.primitives) == len(robot.link_names), f"{name}: one solid per link"
+        assert len(set(robot.joint_names)) == robot.dof, f"{name}: joint names"
 
 
 @needs_paper
 def test_every_current_paper_urdf_loads_with_visual_geometry():
     # Files with a __<commit> suffix are older versions; some are malformed (empty limit).
-    # Universal.urdf repeats the joint name "joint3", which URDF forbids.
+    # Universal.urdf repeats the joint name "joint3", which URDF forbids (the same rejection
+    # is checked on our own text by URDF_ERRORS["duplicate_joint"]).
     for path in sorted(PAPER_ROBOTS.glob("*.urdf")):
         if "__" in path.name or path.name == "Universal.urdf":
             continue
@@ -308,10 +342,9 @@ def test_sigma_max_bounds_jacobian_tree():
     assert sub <= sigma, "a smaller box has a smaller prismatic travel"
 
 
-@needs_paper
-@pytest.mark.parametrize("name", sorted(PAPER_TABLE))
+@pytest.mark.parametrize("name", sorted(PAPER_ROBOT_FILES))
 def test_sigma_max_bounds_jacobian_paper(name):
-    robot = Robot.from_urdf(PAPER_ROBOTS / name, geometry="visual")
+    robot = Robot.from_urdf(PAPER_ROBOT_FILES[name])
     sigma = robot.sigma_max()
     fd = _max_fd_jacobian_norm(robot, 15, 6)
     assert sigma >= fd * (1 + 1e-6), f"{name}: sigma_max {sigma} below measured {fd}"
@@ -428,6 +461,17 @@ URDF_ERRORS = {
         r"link a <collision>: missing <geometry> shape",
     ),
     "duplicate_link": ('<link name="a"/><link name="a"/>', r"link a: duplicate link name"),
+    "duplicate_joint": (
+        # The paper's Universal.urdf names both a fixed joint and the next revolute one joint3.
+        _LINKS
+        + '<link name="c"/>'
+        + '<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>'
+        + '<joint name="j" type="revolute"><parent link="b"/><child link="c"/>'
+        + '<axis xyz="0 1 0"/>'
+        + _LIM
+        + "</joint>",
+        r"joint j: duplicate joint name",
+    ),
     "zero_axis": (
         _LINKS
         + '<joint name="j" type="revolute"><parent link="a"/><child link="b"/>'
