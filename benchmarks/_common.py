@@ -11,7 +11,7 @@ import datetime as _dt
 import json
 from pathlib import Path
 
-from nopath.bench import stamp  # the one machine/version stamp (also used by `nopath bench`)
+from nopath.bench.table1 import stamp  # the one machine/version stamp (also used by `nopath bench`)
 
 __all__ = ["RESULTS_DIR", "stamp", "write_result"]
 

@@ -26,10 +26,10 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import stamp, write_result
 
-from nopath.cspace import SERIAL_MAX, SignedDistance
-from nopath.robot import Robot
-from nopath.scenario import load_scenario
-from nopath.scene import Scene
+from nopath.cspace.signed_distance import SERIAL_MAX, SignedDistance
+from nopath.model.robot import Robot
+from nopath.scenarios.loader import load_scenario
+from nopath.model.scene import Scene
 
 CASES = ["4dof-link2", "shoulder-joint", "scara-big", "universal", "packbot-far"]
 

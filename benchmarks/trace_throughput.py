@@ -39,8 +39,8 @@ def sphere(X: np.ndarray) -> np.ndarray:
 
 
 def run_once(d: int, lam: float, full_visited: bool = False):
-    from nopath.lattice import Lattice
-    from nopath.trace import TraceConfig, trace_components
+    from nopath.triangulation.lattice import Lattice
+    from nopath.triangulation.trace import TraceConfig, trace_components
 
     lat = Lattice.create(d, lam, seed=0)
     seed = np.zeros((1, d))

@@ -8,7 +8,7 @@ import json
 import pytest
 
 from nopath import InputError, builtin_names
-from nopath.bench import (
+from nopath.bench.table1 import (
     ARTEFACT_FLAG,
     GRID_FLAG,
     PAPER_TABLE1,

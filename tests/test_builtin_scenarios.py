@@ -23,11 +23,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nopath.cspace import SignedDistance
+from nopath.cspace.signed_distance import SignedDistance
 from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE
-from nopath.robot import Joint, Primitive, Robot
-from nopath.scenario import SCENARIO_DIR, builtin_names, load_scenario
-from nopath.scene import Scene
+from nopath.model.robot import Joint, Primitive, Robot
+from nopath.scenarios.loader import SCENARIO_DIR, builtin_names, load_scenario
+from nopath.model.scene import Scene
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).resolve().parent / "data"

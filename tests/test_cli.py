@@ -8,8 +8,8 @@ import sys
 
 import pytest
 
-from nopath import __version__
-from nopath.cli import main
+from nopath._version import __version__
+from nopath.cli.main import main
 
 
 def test_version(capsys):
@@ -78,7 +78,7 @@ def test_unknown_scenario_lists_builtins(capsys):
 
 def test_console_script_exit_code_and_no_traceback():
     proc = subprocess.run(
-        [sys.executable, "-m", "nopath.cli", "certify", "missing.yaml"],
+        [sys.executable, "-m", "nopath.cli.main", "certify", "missing.yaml"],
         capture_output=True,
         text=True,
         check=False,

@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nopath.cspace import SignedDistance
+from nopath.cspace.signed_distance import SignedDistance
 from nopath.errors import InputError
 from nopath.geometry import BOX, CAPSULE, CYLINDER, HALFSPACE, SPHERE, pair_separation
-from nopath.robot import Robot
-from nopath.scene import Scene
+from nopath.model.robot import Robot
+from nopath.model.scene import Scene
 
 coal = pytest.importorskip("coal")
 

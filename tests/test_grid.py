@@ -1,4 +1,4 @@
-"""Dense-lattice flood fill (nopath.grid) against independent oracles.
+"""Dense-lattice flood fill (nopath.evidence.grid) against independent oracles.
 
 * Enumeration: the evaluated vertices are exactly the lattice points of a generous integer cube
   whose Cartesian point lies in the closed box (brute force, no bounding-box arithmetic).
@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 from nopath.errors import InputError
-from nopath.grid import GridResult, grid_connectivity
-from nopath.lattice import Lattice
-from nopath.scenario import load_scenario
+from nopath.evidence.grid import GridResult, grid_connectivity
+from nopath.triangulation.lattice import Lattice
+from nopath.scenarios.loader import load_scenario
 
 DATA = Path(__file__).parent / "data"
 OPEN = DATA / "plan_planar_open.yaml"

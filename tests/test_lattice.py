@@ -1,4 +1,4 @@
-"""Tests of nopath.lattice: normalisation, coordinates, point location, keys, triangle tables.
+"""Tests of nopath.triangulation.lattice: normalisation, coordinates, point location, keys, triangle tables.
 
 Oracles are independent of the code under test: the Gram matrix and edge lengths are checked
 against DESIGN.md §2's formulas, point location against barycentric coordinates, and the
@@ -15,9 +15,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from nopath import _trace_kernels
+from nopath.triangulation import _kernels as _trace_kernels
 from nopath.errors import InputError
-from nopath.lattice import (
+from nopath.triangulation.lattice import (
     Lattice,
     LatticeBox,
     coxeter_matrix,

@@ -1,7 +1,7 @@
 """The 4-DOF paper scenarios: the certificate against the dense-lattice flood fill.
 
 Both answers are computed here, at the same resolution and lattice offset; nothing is stored.
-The flood fill (``nopath.grid``) evaluates every lattice vertex of a box and connects free
+The flood fill (``nopath.evidence.grid``) evaluates every lattice vertex of a box and connects free
 vertices along lattice edges; it shares the lattice with the tracer but not the tracing,
 seeding or parity logic, so agreement is a cross-check of those. It is run on the very domain
 the certificate traces: the joint-limit box grown by one simplex diameter, with the signed
@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 
 import nopath
-from nopath.certificate import CertifyConfig
+from nopath.certify.pipeline import CertifyConfig
 from nopath.errors import InputError
-from nopath.grid import grid_connectivity
+from nopath.evidence.grid import grid_connectivity
 
 FOUR_DOF = ["4dof-link2", "4dof-link3", "shoulder-joint", "scara-small", "scara-big"]
 

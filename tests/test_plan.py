@@ -1,4 +1,4 @@
-"""Witness planner (nopath.plan): OMPL finds paths, the dense re-check proves or rejects them.
+"""Witness planner (nopath.evidence.witness): OMPL finds paths, the dense re-check proves or rejects them.
 
 Oracles: scenarios whose feasibility is known by construction (planar-2dof is enclosed by two
 disks; removing one frees it), analytic walls with and without a window, and an independent
@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from nopath.errors import InputError
-from nopath.plan import (
+from nopath.evidence.witness import (
     OMPL_MISSING,
     PLANNERS,
     PlanConfig,
@@ -25,7 +25,7 @@ from nopath.plan import (
     plan,
     plan_function,
 )
-from nopath.scenario import load_scenario
+from nopath.scenarios.loader import load_scenario
 
 requires_ompl = pytest.mark.skipif(
     importlib.util.find_spec("ompl") is None, reason="OMPL is not installed (nopath[plan])"
@@ -211,7 +211,7 @@ def test_open_scenario_mirrors_the_builtin():
     """plan_planar_open.yaml must stay planar-2dof with disk_upper removed."""
     import yaml
 
-    from nopath.scenario import SCENARIO_DIR
+    from nopath.scenarios.loader import SCENARIO_DIR
 
     builtin = yaml.safe_load((SCENARIO_DIR / "planar-2dof.yaml").read_text())
     mine = yaml.safe_load(OPEN.read_text())

@@ -19,11 +19,11 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from nopath.certificate import certify_function
-from nopath.cspace import SignedDistance
-from nopath.robot import Robot
-from nopath.scenario import SCENARIO_DIR
-from nopath.scene import Scene
+from nopath.certify.pipeline import certify_function
+from nopath.cspace.signed_distance import SignedDistance
+from nopath.model.robot import Robot
+from nopath.scenarios.loader import SCENARIO_DIR
+from nopath.model.scene import Scene
 
 N_GRID = 400
 RESOLUTION = 0.05
@@ -121,7 +121,7 @@ def test_planar_disks_never_false_infeasible():
 
 @pytest.mark.parametrize("drop", [None, "disk_upper", "disk_lower"])
 def test_builtin_planar_matches_grid(drop):
-    from nopath.scenario import load_scenario
+    from nopath.scenarios.loader import load_scenario
 
     sc = load_scenario("planar-2dof")
     scene = Scene(tuple(o for o in sc.scene.obstacles if o.name != drop))

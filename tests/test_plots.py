@@ -10,7 +10,7 @@ import pytest
 
 import nopath
 from nopath import InputError
-from nopath.plots import (
+from nopath.viz.plots import (
     CULPRIT_COLOR,
     OBSTACLE_COLOR,
     add_plot_arguments,

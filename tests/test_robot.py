@@ -11,9 +11,9 @@ import pytest
 
 from nopath.errors import InputError
 from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE
-from nopath.robot import Robot
-from nopath.scenario import SCENARIO_DIR
-from nopath.transforms import pose_from_xyz_rpy
+from nopath.model.robot import Robot
+from nopath.scenarios.loader import SCENARIO_DIR
+from nopath.model.transforms import pose_from_xyz_rpy
 
 DATA = Path(__file__).resolve().parent / "data"
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_scenes"

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 import nopath
-from nopath.scenario import SCENARIO_DIR, builtin_names, load_scenario
+from nopath.scenarios.loader import SCENARIO_DIR, builtin_names, load_scenario
 
 URDF = str(SCENARIO_DIR / "planar_2dof.urdf")
 

@@ -12,8 +12,8 @@ import yaml
 
 from nopath.errors import InputError
 from nopath.geometry import BOX, CAPSULE, CYLINDER, HALFSPACE, SPHERE
-from nopath.scene import Obstacle, Scene
-from nopath.transforms import quaternion_to_matrix, rpy_to_matrix
+from nopath.model.scene import Obstacle, Scene
+from nopath.model.transforms import quaternion_to_matrix, rpy_to_matrix
 
 EXAMPLE = {
     "obstacles": [

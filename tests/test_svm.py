@@ -1,4 +1,4 @@
-"""SVM-manifold proof (nopath.svm): proves analytic infeasible cases, never a feasible one.
+"""SVM-manifold proof (nopath.evidence.svm): proves analytic infeasible cases, never a feasible one.
 
 Known answers by construction: a closed shell or a wall across the box separates its two sides;
 a wide hole or window reconnects them.
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from nopath.errors import InputError
-from nopath.svm import SKLEARN_MISSING, SVMConfig, SVMResult, svm_proof, svm_proof_function
+from nopath.evidence.svm import SKLEARN_MISSING, SVMConfig, SVMResult, svm_proof, svm_proof_function
 
 requires_sklearn = pytest.mark.skipif(
     importlib.util.find_spec("sklearn") is None,

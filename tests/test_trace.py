@@ -1,4 +1,4 @@
-"""Tests of nopath.trace against independent oracles.
+"""Tests of nopath.triangulation.trace against independent oracles.
 
 The main oracle enumerates *every* lattice vertex of a small box by brute force, builds all
 triangles as 2-faces of the Freudenthal–Kuhn simplices of every cube (permutation chains
@@ -22,8 +22,8 @@ from hypothesis import strategies as st
 from scipy.sparse.csgraph import connected_components
 
 from nopath.errors import InputError
-from nopath.lattice import Lattice, LatticeBox, triangle_count
-from nopath.trace import (
+from nopath.triangulation.lattice import Lattice, LatticeBox, triangle_count
+from nopath.triangulation.trace import (
     LayerStats,
     TraceConfig,
     TraceProgress,

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import nopath
-from nopath.certificate import CertifyConfig, certify_function
+from nopath.certify.pipeline import CertifyConfig, certify_function
 from nopath.notes import codes
 
 pytest.importorskip("ompl")

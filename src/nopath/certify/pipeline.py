@@ -1,7 +1,7 @@
 """The certificate: seeds, tracing, crossing parity, culprits and the verdict (DESIGN §4-§5, §10).
 
 ``certify_function`` is the whole pipeline for any ``fn(Q) -> values | (values, ids)`` on a box;
-``nopath.certify`` (in :mod:`nopath.scenario`) wraps it for robot scenarios.
+``nopath.certify`` (in :mod:`nopath.scenarios.loader`) wraps it for robot scenarios.
 
 Verdicts:
 
@@ -41,9 +41,9 @@ import numpy as np
 
 from nopath._validate import as_vector
 from nopath.errors import InputError
-from nopath.lattice import Lattice
+from nopath.triangulation.lattice import Lattice
 from nopath.notes import Note
-from nopath.seeds import (
+from nopath.certify.seeds import (
     evaluate,
     inside_midpoints,
     pl_segment_walk,
@@ -51,7 +51,7 @@ from nopath.seeds import (
     segment_crossings,
 )
 from nopath.tolerances import DOMAIN_MARGIN_FACTOR, FREE_ANCHOR_SAMPLES
-from nopath.trace import TraceConfig, TraceProgress, TraceResult, trace_components
+from nopath.triangulation.trace import TraceConfig, TraceProgress, TraceResult, trace_components
 
 VERDICTS = ("infeasible", "feasible", "not_separated", "unknown")
 PARITY_MODES = ("pl", "sampled")
@@ -93,7 +93,7 @@ class CertifyConfig:
     runs before tracing (feasible problems are often solved in milliseconds), the rest only after
     an ``infeasible`` trace. Needs a Lipschitz bound (given by ``nopath.certify``) and OMPL."""
     witness_planner: str = "rrtconnect"
-    """Planner of the witness search (see ``nopath.plan.PLANNERS``)."""
+    """Planner of the witness search (see ``nopath.evidence.witness.PLANNERS``)."""
     witness_first: float = 0.5
     """Seconds of the witness slice run before tracing (capped at a fifth of witness_time);
     0 traces first and searches only after an ``infeasible`` trace."""
@@ -904,7 +904,7 @@ def _separating_set(vectors: list[int], wraps: list[bool]) -> list[int]:
 
 
 class _Witness:
-    """Witness-path search in time slices (OMPL via :mod:`nopath.plan`), if available."""
+    """Witness-path search in time slices (OMPL via :mod:`nopath.evidence.witness`), if available."""
 
     def __init__(self, prob: _Problem, config: CertifyConfig, seed: int, notes: list[Note]):
         self.prob = prob
@@ -935,7 +935,7 @@ class _Witness:
     def run(self, seconds: float) -> None:
         if self.disabled or seconds <= 1e-3 or self.found:
             return
-        from nopath.plan import plan_function
+        from nopath.evidence.witness import plan_function
 
         p = self.prob
         t0 = time.perf_counter()
@@ -978,7 +978,7 @@ def _free_anchor(fn, lattice: Lattice, q: np.ndarray, prob: _Problem, lower, upp
     """A free vertex of the simplex containing ``q`` joined to ``q`` by a free segment.
 
     With a Lipschitz bound the segment is certified by the dense check of
-    :func:`nopath.plan.check_path` (on the clearance function); without it,
+    :func:`nopath.evidence.witness.check_path` (on the clearance function); without it,
     ``FREE_ANCHOR_SAMPLES`` samples along the segment must all be free (a heuristic: such an
     anchor is reported as sampled and never decides a verdict). Returns (vertex or None,
     evaluations, verified).
@@ -998,7 +998,7 @@ def _free_anchor(fn, lattice: Lattice, q: np.ndarray, prob: _Problem, lower, upp
         target = np.clip(verts[j], prob.lower, prob.upper)
         seg = np.stack([q, target])
         if prob.lipschitz is not None:
-            from nopath.plan import check_path
+            from nopath.evidence.witness import check_path
 
             chk = check_path(check_fn, seg, float(prob.lipschitz))
             evals += int(chk.checked)

@@ -6,14 +6,14 @@ be compared vertex for vertex:
 
 1. Enumerate every lattice vertex ``y`` whose Cartesian point ``λ·M·y + b`` lies in the closed box
    ``[lower, upper]`` (the integer bounding box of the box's image in lattice coordinates, masked
-   by the same rule as :class:`nopath.lattice.LatticeBox`), and evaluate ``fn`` at all of them in
+   by the same rule as :class:`nopath.triangulation.lattice.LatticeBox`), and evaluate ``fn`` at all of them in
    memory-bounded chunks.
 2. A vertex is *free* iff ``fn > 0`` (the sign rule of DESIGN §2; NaN is not free).
 3. Two free vertices are adjacent iff they span a lattice edge, ``y' = y ± 1_S`` for a nonempty
    ``S ⊆ {0..d−1}`` (2(2^d − 1) neighbours), both in the box. Edges are not checked between their
    endpoints: this is connectivity of the sampled free set, not a proof either way.
 4. **Start and goal vertices**: the free vertices of the lattice simplex containing the start
-   (:meth:`nopath.lattice.Lattice.locate`), likewise for the goal. ``connected`` is True iff some
+   (:meth:`nopath.triangulation.lattice.Lattice.locate`), likewise for the goal. ``connected`` is True iff some
    start vertex and some goal vertex lie in the same free component. If every vertex of that
    simplex is blocked (or outside the box), the query is undecided at this resolution and
    :class:`InputError` says so (refine the resolution).
@@ -35,7 +35,7 @@ from numba import njit
 
 from nopath._validate import as_vector
 from nopath.errors import InputError
-from nopath.lattice import Lattice
+from nopath.triangulation.lattice import Lattice
 
 #: Default bound on enumerated lattice points (one byte each: 200 MB).
 DEFAULT_MAX_VERTICES = 200_000_000
@@ -97,7 +97,7 @@ class GridResult:
 
 def _resolve(scenario_or_fn, lower, upper, start, goal):
     """(fn, lower, upper, start, goal) from a scenario (name, path, Scenario) or a function."""
-    from nopath.scenario import Scenario, load_scenario
+    from nopath.scenarios.loader import Scenario, load_scenario
 
     if isinstance(scenario_or_fn, Scenario | str | Path):
         sc = load_scenario(scenario_or_fn)
@@ -224,7 +224,7 @@ def _evaluate_lattice(fn, lattice, lower, upper, ymin, shape, status):
     (:meth:`Lattice.to_cartesian`, closed box) decides, so only about the in-box vertices are
     generated.
     """
-    from nopath.seeds import evaluate
+    from nopath.cspace.evaluate import evaluate
 
     d = lattice.dim
     strides = np.ones(d, dtype=np.int64)
@@ -299,7 +299,7 @@ def grid_connectivity(
     """Flood-fill the free lattice vertices of a box and answer start–goal connectivity.
 
     Args:
-        scenario_or_fn: a scenario (built-in name, path or :class:`~nopath.scenario.Scenario`)
+        scenario_or_fn: a scenario (built-in name, path or :class:`~nopath.scenarios.loader.Scenario`)
             or a function ``fn(Q)`` returning values (N,) or ``(values, ids)``.
         resolution: lattice resolution λ.
         seed: seed of the lattice offset (the same lattice as ``certify(..., seed=seed)``).

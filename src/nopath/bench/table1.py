@@ -7,11 +7,11 @@ For each scenario ``bench_scenario`` measures, in one process and one run:
   mean ± std, edges traced, ``fn`` evaluations, verdict and culprits. The first ``certify``
   call on a scenario is timed separately as *cold* (in the first scenario of a process it
   includes numba's compilation or cache loading) and excluded from the statistics;
-* the witness planner (OMPL, ``nopath.plan``) on its own budget: path found or not, time and the
+* the witness planner (OMPL, ``nopath.evidence.witness``) on its own budget: path found or not, time and the
   minimum clearance along the re-checked path;
-* the dense lattice flood fill (``nopath.grid``) at the same λ and seed 0: connected or not,
+* the dense lattice flood fill (``nopath.evidence.grid``) at the same λ and seed 0: connected or not,
   time, vertices;
-* the SVM-manifold proof (``nopath.svm``, the paper's baseline [Li & Dantam]) on its own budget.
+* the SVM-manifold proof (``nopath.evidence.svm``, the paper's baseline [Li & Dantam]) on its own budget.
 
 ``run_bench`` collects these into a JSON-ready payload stamped with the CPU model, thread count and
 package versions; ``format_markdown`` renders it as a table beside the paper's Table I (RTX 4060
@@ -92,7 +92,7 @@ def paper_row(name: str) -> PaperRow | None:
 
 def default_scenarios() -> list[str]:
     """The paper's eight scenarios that are built in, each followed by its ``-alt`` variants."""
-    from nopath.scenario import builtin_names
+    from nopath.scenarios.loader import builtin_names
 
     names = builtin_names()
     out: list[str] = []
@@ -131,7 +131,7 @@ class BenchConfig:
     plan: bool = True
     """Run the witness planner."""
     planner: str = "rrtconnect"
-    """Witness planner name (``nopath.plan.PLANNERS``)."""
+    """Witness planner name (``nopath.evidence.witness.PLANNERS``)."""
     self_collision: bool | None = None
     """Force self-collision on (True) or off (False); None keeps each scenario's model (the
     paper's scenarios: off)."""
@@ -285,8 +285,8 @@ class _Heartbeat:
 
 
 def _trial(sc, resolution, rays, seed, config, log, label) -> tuple[TrialResult, float]:
-    from nopath.certificate import CertifyConfig
-    from nopath.scenario import certify
+    from nopath.certify.pipeline import CertifyConfig
+    from nopath.scenarios.loader import certify
 
     cfg = CertifyConfig(
         witness_time=0.0,
@@ -317,7 +317,7 @@ def _trial(sc, resolution, rays, seed, config, log, label) -> tuple[TrialResult,
 
 
 def _witness(sc, config: BenchConfig) -> dict:
-    from nopath.plan import plan
+    from nopath.evidence.witness import plan
 
     try:
         res = plan(sc, planner=config.planner, time=config.witness_time, seed=0)
@@ -337,7 +337,7 @@ def _witness(sc, config: BenchConfig) -> dict:
 
 
 def _grid(sc, resolution: float) -> dict:
-    from nopath.grid import grid_connectivity
+    from nopath.evidence.grid import grid_connectivity
 
     t0 = _time.perf_counter()
     try:
@@ -359,7 +359,7 @@ def _grid(sc, resolution: float) -> dict:
 
 
 def _svm(sc, resolution: float, config: BenchConfig) -> dict:
-    from nopath.svm import svm_proof
+    from nopath.evidence.svm import svm_proof
 
     try:
         res = svm_proof(sc, resolution=resolution, time=config.svm_time, seed=0)
@@ -403,7 +403,7 @@ def bench_scenario(
     name_or_scenario, config: BenchConfig, log: Callable[[str], None] | None = None
 ) -> ScenarioBench:
     """Measure one scenario (see the module docstring); ``log`` receives progress lines."""
-    from nopath.scenario import load_scenario
+    from nopath.scenarios.loader import load_scenario
 
     sc = load_scenario(name_or_scenario)
     res = sc.resolution if config.resolution is None else float(config.resolution)
@@ -472,7 +472,7 @@ def _cpu_model() -> str:
 def _versions() -> dict[str, str]:
     from importlib import metadata
 
-    from nopath import __version__
+    from nopath._version import __version__
 
     out = {"python": sys.version.split()[0], "nopath": __version__}
     for dist in ("numpy", "numba", "llvmlite", "scipy", "coal", "pin", "ompl", "scikit-learn"):
@@ -493,14 +493,14 @@ def run_bench(
 
     All scenarios are loaded before anything is timed, so an unknown name fails at once.
     """
-    from nopath.scenario import load_scenario
+    from nopath.scenarios.loader import load_scenario
 
     config = config or BenchConfig()
     names = list(dict.fromkeys(names)) if names else default_scenarios()
     if not names:
         raise InputError("no scenarios to benchmark")
     if config.plan:
-        from nopath.plan import PLANNERS, planner_names
+        from nopath.evidence.witness import PLANNERS, planner_names
 
         if config.planner not in PLANNERS:
             raise InputError(

@@ -10,7 +10,7 @@ import json
 import sys
 import time
 
-from nopath import __version__
+from nopath._version import __version__
 from nopath.errors import InputError
 
 
@@ -87,7 +87,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(handler=_cmd_plan)
 
-    from nopath.plots import add_plot_arguments, run_plot_command
+    from nopath.viz.plots import add_plot_arguments, run_plot_command
 
     p = sub.add_parser(
         "plot",
@@ -98,7 +98,7 @@ def _build_parser() -> argparse.ArgumentParser:
     add_plot_arguments(p)
     p.set_defaults(handler=run_plot_command)
 
-    from nopath.bench import add_bench_arguments, run_bench_command
+    from nopath.bench.table1 import add_bench_arguments, run_bench_command
 
     p = sub.add_parser(
         "bench",
@@ -145,9 +145,9 @@ class _Progress:
 
 
 def _cmd_certify(args) -> int:
-    from nopath.certificate import CertifyConfig
-    from nopath.report import format_certificate
-    from nopath.scenario import certify, load_scenario
+    from nopath.certify.pipeline import CertifyConfig
+    from nopath.cli.report import format_certificate
+    from nopath.scenarios.loader import certify, load_scenario
 
     if args.max_edges < 1:
         raise InputError(f"--max-edges must be >= 1, got {args.max_edges}")
@@ -159,11 +159,11 @@ def _cmd_certify(args) -> int:
     if args.plot and sc.dof != 2:
         raise InputError(f"--plot draws the C-space of 2-DOF scenarios; {sc.name} has {sc.dof} DOF")
     if args.plot:
-        from nopath.plots import require_matplotlib
+        from nopath.viz.plots import require_matplotlib
 
         require_matplotlib()
     progress = None if (args.json or args.quiet) else _Progress()
-    from nopath.plan import PLANNERS, planner_names
+    from nopath.evidence.witness import PLANNERS, planner_names
 
     if args.planner not in PLANNERS:
         raise InputError(
@@ -184,7 +184,7 @@ def _cmd_certify(args) -> int:
     if progress is not None:
         progress.close()
     if args.plot:
-        from nopath.plots import plot_cspace_2d
+        from nopath.viz.plots import plot_cspace_2d
 
         plot_cspace_2d(sc, cert, args.plot)
     if args.json:
@@ -197,7 +197,7 @@ def _cmd_certify(args) -> int:
 
 
 def _cmd_plan(args) -> int:
-    from nopath.plan import plan
+    from nopath.evidence.witness import plan
 
     res = plan(args.scenario, planner=args.planner, time=args.time, seed=args.seed)
     if args.json:
@@ -217,7 +217,7 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_scenarios(args) -> int:
-    from nopath.scenario import builtin_names, load_scenario
+    from nopath.scenarios.loader import builtin_names, load_scenario
 
     for name in builtin_names():
         sc = load_scenario(name)

@@ -1,4 +1,4 @@
-"""Compiled kernel of the configuration-space signed distance (private; see :mod:`nopath.cspace`).
+"""Compiled kernel of the configuration-space signed distance (private; see :mod:`nopath.cspace.signed_distance`).
 
 One fused Numba kernel: ``prange`` over blocks of configurations; per configuration, forward
 kinematics into small per-block arrays, then every *collision pair* of the model. A pair joins a
@@ -56,7 +56,7 @@ from nopath.geometry import (
     pair_separation_above,
     sphere_box_sd,
 )
-from nopath.robot import _fk_into
+from nopath.model.robot import _fk_into
 
 
 @njit(cache=True, inline="always")
@@ -240,7 +240,7 @@ def sdf_kernel(
 ):  # fmt: skip
     """Signed distance out_val (N,) and argmin name id out_id (N,) for configurations Q (N, dof).
 
-    Robot tables as in :class:`nopath.robot._Tables`; ``r_*`` (R, ...) describe the robot
+    Robot tables as in :class:`nopath.model.robot._Tables`; ``r_*`` (R, ...) describe the robot
     primitives that appear in some q-dependent pair (link index, kind, params (4,), local pose
     R (3, 3) / t (3,), inflated bounding radius); ``o_*`` (O, ...) the obstacles (kind, params,
     pose, inflated bounding radius, halfspace normal (3,) and offset). The pair lists are

@@ -12,7 +12,7 @@ The collision model (what a certificate is about):
 * every (robot primitive, obstacle) pair, except the ``allowed`` (link, obstacle) contacts (a
   base standing on its table) and obstacles removed with :meth:`SignedDistance.without`;
 * with ``self_collision`` (the default), every pair of primitives on two links that are not
-  adjacent (:meth:`nopath.robot.Robot.adjacent_links`: same rigid body, or parent and child of
+  adjacent (:meth:`nopath.model.robot.Robot.adjacent_links`: same rigid body, or parent and child of
   one moving joint) and not ``allowed`` (e.g. an SRDF's ``disable_collisions``); its name is
   ``self:<link_a>/<link_b>`` (links in file order), so it can be a culprit like an obstacle.
 
@@ -29,11 +29,11 @@ from functools import cached_property
 
 import numpy as np
 
-from nopath._cspace_kernels import pair_values, sdf_kernel, sdf_kernel_serial
+from nopath.cspace._kernels import pair_values, sdf_kernel, sdf_kernel_serial
 from nopath.errors import InputError
 from nopath.geometry import HALFSPACE, bounding_radius
-from nopath.robot import Robot
-from nopath.scene import Scene
+from nopath.model.robot import Robot
+from nopath.model.scene import Scene
 from nopath.tolerances import CULL_RADIUS_ABS_M, CULL_RADIUS_REL
 
 #: Configurations per parallel work item: big enough to amortise the per-block scratch arrays
@@ -159,11 +159,11 @@ class SignedDistance:
 
     @cached_property
     def lipschitz(self) -> float:
-        """Lipschitz bound of :meth:`clearance` in ``q`` (Euclidean norm), for path checks.
+        """Lipschitz bound of :meth:`clearance_bound` in ``q`` (Euclidean norm), for path checks.
 
         A pair's distance changes no faster than the relative speed of its two solids: at most
         ``s_a`` against an obstacle and ``s_a + s_b`` between two robot links, with ``s`` the
-        per-primitive bounds of :meth:`nopath.robot.Robot.primitive_speed_bounds`. The maximum
+        per-primitive bounds of :meth:`nopath.model.robot.Robot.primitive_speed_bounds`. The maximum
         over the model's pairs is returned (0 when nothing moves).
         """
         return self._tables["lipschitz"]
@@ -198,7 +198,7 @@ class SignedDistance:
 
     __call__ = sdf
 
-    def clearance(self, Q) -> tuple[np.ndarray, np.ndarray]:
+    def clearance_bound(self, Q) -> tuple[np.ndarray, np.ndarray]:
         """Like :meth:`sdf`, but every positive value is a guaranteed lower bound of the
         distance between the closest pair (:func:`nopath.geometry.pair_clearance`), as the
         witness path re-check needs. The sign can only differ from :meth:`sdf` inside the

@@ -213,8 +213,8 @@ def plot_workspace(
     are drawn as a top view (x-y shadows of the solids), others in 3D.
 
     Args:
-        scenario: a :class:`~nopath.scenario.Scenario` (or a built-in name / file path).
-        cert_or_culprits: a :class:`~nopath.certificate.Certificate` (verdict and culprits in
+        scenario: a :class:`~nopath.scenarios.loader.Scenario` (or a built-in name / file path).
+        cert_or_culprits: a :class:`~nopath.certify.pipeline.Certificate` (verdict and culprits in
             the title), an iterable of culprit obstacle names, or ``None``.
         path: output file (PNG; the extension picks the format).
         elev, azim: 3D view angles in degrees; ``azim=None`` looks at the arm from 30 degrees
@@ -224,7 +224,7 @@ def plot_workspace(
     Raises:
         InputError: matplotlib missing, or an unknown culprit name.
     """
-    from nopath.scenario import load_scenario
+    from nopath.scenarios.loader import load_scenario
 
     plt = require_matplotlib()
     sc = load_scenario(scenario)
@@ -663,8 +663,8 @@ def _output_paths(args, scenario_name: str) -> dict[str, Path]:
 
 def run_plot_command(args) -> int:
     """``nopath plot``: certify once (streamed, no witness search) and write the picture(s)."""
-    from nopath.certificate import CertifyConfig
-    from nopath.scenario import certify, load_scenario
+    from nopath.certify.pipeline import CertifyConfig
+    from nopath.scenarios.loader import certify, load_scenario
 
     kind = getattr(args, "kind", "both")
     if kind not in PLOT_KINDS:

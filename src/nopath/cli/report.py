@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from nopath.certificate import Certificate
+from nopath.certify.pipeline import Certificate
 
 _HEADLINE = {
     "infeasible": "INFEASIBLE: no collision-free path from start to goal (at this resolution)",

@@ -7,7 +7,7 @@ does and does not guarantee. In short, per iteration:
 
 1. **Samples.** Uniform samples of the box plus Gaussian (boundary) samples; the free ones
    (``sdf > 0``) join a roadmap whose edges join k nearest neighbours and are *certified* free by
-   the dense check of :func:`nopath.plan.check_segments`. Free samples in the start's roadmap
+   the dense check of :func:`nopath.evidence.witness.check_segments`. Free samples in the start's roadmap
    component are labelled +1, every other free sample −1 (Li & Dantam's "reachable from the
    start or not"). If the roadmap joins start and goal, a path exists and nothing is proved.
 2. **Classifier.** An RBF SVC (``gamma = 1``, ``C = 100`` as in their code) on the labelled
@@ -137,7 +137,7 @@ def _import_sklearn():
 
 
 def _values(fn, Q: np.ndarray) -> np.ndarray:
-    from nopath.seeds import evaluate
+    from nopath.cspace.evaluate import evaluate
 
     if Q.shape[0] == 0:
         return np.zeros(0)
@@ -159,7 +159,7 @@ class _Roadmap:
 
     def add(self, P: np.ndarray) -> None:
         """Add free configurations ``P`` and certify edges to their nearest neighbours."""
-        from nopath.plan import check_segments
+        from nopath.evidence.witness import check_segments
 
         if P.shape[0] == 0:
             return
@@ -230,10 +230,10 @@ def svm_proof_function(
         config: further options (:class:`SVMConfig`).
     """
     from nopath._validate import as_vector
-    from nopath.lattice import Lattice
-    from nopath.plan import _check_sigma
-    from nopath.seeds import segment_crossings
-    from nopath.trace import TraceConfig, trace_components
+    from nopath.triangulation.lattice import Lattice
+    from nopath.evidence.witness import _check_sigma
+    from nopath.certify.seeds import segment_crossings
+    from nopath.triangulation.trace import TraceConfig, trace_components
 
     t0 = _time.perf_counter()
     cfg = config or SVMConfig()
@@ -399,7 +399,7 @@ def svm_proof(
     ``SignedDistance.lipschitz``; see :func:`svm_proof_function`. Continuous joints are not
     modelled (InputError).
     """
-    from nopath.scenario import load_scenario
+    from nopath.scenarios.loader import load_scenario
 
     sc = load_scenario(scenario)
     if sc.periodic.any():

@@ -1,0 +1,78 @@
+"""Options of a certification: :class:`CertifyConfig` (every field documents its default)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from nopath.errors import InputError
+from nopath.triangulation.trace import TraceProgress
+
+PARITY_MODES = ("pl", "sampled")
+
+
+@dataclass(frozen=True)
+class CertifyConfig:
+    """Options of :func:`certify_function` beyond the main keyword arguments."""
+
+    line_samples: int = 1000
+    """Minimum number of samples on the start→goal segment (paper: 1000). More are taken when
+    needed so that consecutive samples are closer than half the resolution."""
+    parity: str = "pl"
+    """Parity query: ``"pl"`` counts sign changes of the piecewise-linear interpolant along the
+    segment (every change is attributed to exactly one traced component: the verdict's query);
+    ``"sampled"`` also reports the regula-falsi crossings of the sampled segment (the paper's
+    query, for reproduction). A ``"sampled"`` separation that the PL query does not confirm
+    is never reported as ``infeasible`` (it is ``unknown``)."""
+    max_edges: int = 50_000_000
+    """Tracing budget in crossing edges; when exceeded the verdict is ``"unknown"``."""
+    max_seconds: float = math.inf
+    """Tracing budget in seconds; when exceeded the verdict is ``"unknown"``."""
+    max_memory_bytes: int | None = None
+    """Tracing budget in bytes of the tracer's tables and frontier (None: the tracer's default,
+    half of the physical memory); when it would be exceeded the verdict is ``"unknown"``
+    (``max_memory``), never an out-of-memory error."""
+    refine: bool = False
+    """Refine traced crossing points by regula falsi on ``fn`` (costs evaluations)."""
+    stream: bool = False
+    """Keep every traced crossing edge and point in ``Certificate.trace`` (for plots/export)."""
+    progress: Callable[[TraceProgress], None] | None = None
+    """Called once per traced layer with the edges so far and the frontier size."""
+    early_stop: bool = True
+    """Stop tracing as soon as every component the segment crosses has even parity: components
+    only merge as tracing goes on, and a sum of even components is even, so the answer
+    (``not_separated``) cannot change. The components are then reported partially traced."""
+    witness_time: float = 3.0
+    """Seconds of witness-path search (OMPL); 0 disables it. A short slice (``witness_first``)
+    runs before tracing (feasible problems are often solved in milliseconds), the rest only after
+    an ``infeasible`` trace. Needs a Lipschitz bound (given by ``nopath.certify``) and OMPL."""
+    witness_planner: str = "rrtconnect"
+    """Planner of the witness search (see ``nopath.evidence.witness.PLANNERS``)."""
+    witness_first: float = 0.5
+    """Seconds of the witness slice run before tracing (capped at a fifth of witness_time);
+    0 traces first and searches only after an ``infeasible`` trace."""
+    domain_margin: bool = True
+    """Trace in the joint-limit box grown by one simplex diameter in every bounded coordinate,
+    evaluating fn at the nearest point of the box: crossings next to a joint limit are then
+    always attributed, and the grown box has exactly the free-space connectivity of the
+    joint-limit box. False traces in the box itself (crossings in simplices that cross a limit
+    then make the answer ``unknown``). Continuous coordinates are never grown."""
+
+    def __post_init__(self) -> None:
+        if int(self.line_samples) < 2:
+            raise InputError(f"line_samples must be >= 2, got {self.line_samples}")
+        if self.parity not in PARITY_MODES:
+            raise InputError(f"parity must be one of {PARITY_MODES}, got {self.parity!r}")
+        if int(self.max_edges) < 1:
+            raise InputError(f"max_edges must be >= 1, got {self.max_edges}")
+        if not self.max_seconds > 0:
+            raise InputError(f"max_seconds must be > 0, got {self.max_seconds}")
+        if self.max_memory_bytes is not None and not int(self.max_memory_bytes) > 0:
+            raise InputError(f"max_memory_bytes must be > 0, got {self.max_memory_bytes}")
+        if not (math.isfinite(self.witness_time) and self.witness_time >= 0):
+            raise InputError(
+                f"witness_time must be a number of seconds >= 0, got {self.witness_time}"
+            )
+        if not (math.isfinite(self.witness_first) and self.witness_first >= 0):
+            raise InputError(f"witness_first must be seconds >= 0, got {self.witness_first}")

@@ -1,0 +1,8 @@
+"""The configuration space: the signed distance of a robot among obstacles as a function of the
+joint vector, and :class:`Problem`, the validated question every later stage answers."""
+
+from nopath.cspace.evaluate import evaluate
+from nopath.cspace.problem import Problem
+from nopath.cspace.signed_distance import CollidingPair, SignedDistance
+
+__all__ = ["CollidingPair", "Problem", "SignedDistance", "evaluate"]

@@ -1,0 +1,305 @@
+"""Scenario files: a robot, a scene, a collision model, a start and a goal.
+
+A scenario file (YAML or JSON) reads::
+
+    name: planar-2dof
+    description: Two-link planar arm; the goal lies behind two disks.
+    robot:
+      urdf: planar_2dof.urdf        # relative to the scenario file
+      geometry: collision           # or "visual" (first <visual> of each link)
+      base_xyz: [0, 0, 0]           # optional base pose
+      base_rpy: [0, 0, 0]
+      srdf: planar_2dof.srdf        # optional: its <disable_collisions> pairs are not checked
+    scene: obstacles.yaml           # a scene file, or inline: {obstacles: [...]}
+    self_collision: true            # default true; false is the paper's model
+    allowed_collisions:             # optional: pairs never checked (link, obstacle or link)
+      - [base_link, table]
+    joint_limits:                   # optional overrides; a continuous joint becomes bounded
+      shoulder: [-1.0, 1.0]
+    start: [0.0, 0.0]               # radians / metres, one entry per moving joint ...
+    goal: {shoulder: 1.2, elbow: 0.4}   # ... or a map by joint name (every moving joint)
+    resolution: 0.1                 # optional defaults for certify
+    rays: 100
+
+Continuous joints (no limits in the URDF, none in ``joint_limits``) wrap: their coordinate is an
+angle, start and goal are taken modulo 2 pi into [-pi, pi), and certificates account for paths
+that go round (see :mod:`nopath.certify`).
+
+Built-in scenarios ship inside this package (``nopath/scenarios/*.yaml``); ``load_scenario``
+accepts a built-in name or a path.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from nopath._validate import read_mapping_file
+from nopath.errors import InputError
+from nopath.model.robot import Robot
+from nopath.model.scene import Scene
+from nopath.model.srdf import read_srdf_disabled
+from nopath.notes import Note
+from nopath.scenarios.scenario import Scenario
+
+SCENARIO_DIR = Path(__file__).resolve().parent
+
+_TOP_FIELDS = {
+    "name",
+    "description",
+    "robot",
+    "scene",
+    "start",
+    "goal",
+    "resolution",
+    "rays",
+    "self_collision",
+    "allowed_collisions",
+    "joint_limits",
+}
+_ROBOT_FIELDS = {"urdf", "geometry", "base_xyz", "base_rpy", "srdf"}
+
+
+def builtin_names() -> list[str]:
+    """Names of the scenarios shipped with nopath."""
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
+
+
+def _err(source: str, where: str, msg: str) -> InputError:
+    return InputError(f"{source}: {where}: {msg}")
+
+
+def _read_mapping(path: Path) -> dict:
+    data = read_mapping_file(path, "scenario")
+    if not isinstance(data, dict):
+        raise InputError(f"{path}: top level must be a mapping")
+    return data
+
+
+def _numbers(source: str, where: str, v, n: int | None = None) -> np.ndarray:
+    ok = isinstance(v, list) and all(
+        isinstance(x, int | float) and not isinstance(x, bool) for x in v
+    )
+    if not ok or (n is not None and len(v) != n):
+        want = f"{n} numbers" if n is not None else "a list of numbers"
+        raise _err(source, where, f"must be {want}, got {v!r}")
+    arr = np.asarray(v, dtype=np.float64)
+    if not np.all(np.isfinite(arr)):
+        raise _err(source, where, f"must be finite, got {v!r}")
+    return arr
+
+
+def scenario_from_file(path: str | Path, name: str | None = None) -> Scenario:
+    """Read a scenario file (see the module docstring); raises InputError naming file and field."""
+    path = Path(path)
+    src = str(path)
+    data = _read_mapping(path)
+    extra = sorted(set(data) - _TOP_FIELDS)
+    if extra:
+        raise InputError(f"{src}: unknown field(s): {', '.join(map(str, extra))}")
+    for key in ("robot", "scene", "start", "goal"):
+        if key not in data:
+            raise _err(src, key, "missing")
+    robot, geometry, allowed, notes = _robot_section(src, path, data)
+    scene = _scene_section(src, path, data["scene"])
+    allowed |= _allowed_collisions(src, data.get("allowed_collisions", []), robot, scene)
+    self_collision = data.get("self_collision", True)
+    if not isinstance(self_collision, bool):
+        raise _err(src, "self_collision", f"must be true or false, got {self_collision!r}")
+    start = _endpoint(src, "start", data["start"], robot)
+    goal = _endpoint(src, "goal", data["goal"], robot)
+    resolution, rays, desc, nm = _defaults(src, data, name or path.stem)
+    return Scenario(
+        name=name or nm,
+        robot=robot,
+        scene=scene,
+        start=start,
+        goal=goal,
+        description=" ".join(desc.split()),
+        resolution=resolution,
+        rays=rays,
+        source=src,
+        self_collision=self_collision,
+        allowed=frozenset(allowed),
+        notes=tuple(notes),
+        robot_geometry=geometry,
+    )
+
+
+def _robot_section(src: str, path: Path, data: dict):
+    """(robot with the scenario's joint limits, geometry, SRDF pairs, notes)."""
+    rob = data["robot"]
+    if not isinstance(rob, dict):
+        raise _err(src, "robot", "must be a mapping with 'urdf'")
+    extra = sorted(set(rob) - _ROBOT_FIELDS)
+    if extra:
+        raise _err(src, "robot", f"unknown field(s): {', '.join(map(str, extra))}")
+    if not isinstance(rob.get("urdf"), str):
+        raise _err(src, "robot.urdf", "missing or not a path string")
+    geometry = rob.get("geometry", "collision")
+    if geometry not in ("collision", "visual"):
+        raise _err(src, "robot.geometry", f"must be 'collision' or 'visual', got {geometry!r}")
+    xyz = _numbers(src, "robot.base_xyz", rob.get("base_xyz", [0.0, 0.0, 0.0]), 3)
+    rpy = _numbers(src, "robot.base_rpy", rob.get("base_rpy", [0.0, 0.0, 0.0]), 3)
+    urdf = (path.parent / rob["urdf"]).resolve()
+    if not urdf.is_file():
+        raise _err(src, "robot.urdf", f"file not found: {urdf}")
+    robot = Robot.from_urdf(urdf, geometry=geometry, base_pose=(xyz, rpy))
+    notes: list[Note] = []
+    limits = _joint_limits(src, data.get("joint_limits", {}), robot)
+    if limits:
+        for jname, (lo, hi) in limits.items():
+            if next(j for j in robot.joints if j.name == jname).periodic:
+                notes.append(
+                    Note(
+                        "continuous_joint_bounded",
+                        f"continuous joint {jname} is bounded to [{lo:g}, {hi:g}] by the "
+                        "scenario's joint_limits: its coordinate does not wrap",
+                    )
+                )
+        robot = robot.with_joint_limits(limits)
+    allowed: set[tuple[str, str]] = set()
+    if "srdf" in rob:
+        if not isinstance(rob["srdf"], str):
+            raise _err(src, "robot.srdf", "must be a path string")
+        srdf = (path.parent / rob["srdf"]).resolve()
+        if not srdf.is_file():
+            raise _err(src, "robot.srdf", f"file not found: {srdf}")
+        allowed |= read_srdf_disabled(srdf, robot)
+    return robot, geometry, allowed, notes
+
+
+def _scene_section(src: str, path: Path, sc) -> Scene:
+    if isinstance(sc, str):
+        scene_path = (path.parent / sc).resolve()
+        if not scene_path.is_file():
+            raise _err(src, "scene", f"file not found: {scene_path}")
+        return Scene.from_file(scene_path)
+    if isinstance(sc, dict):
+        return Scene.from_dict(sc, source=f"{src}: scene")
+    raise _err(src, "scene", "must be a scene file path or a mapping with 'obstacles'")
+
+
+def _allowed_collisions(src: str, ac, robot: Robot, scene: Scene) -> set[tuple[str, str]]:
+    names_now = set(robot.link_names) | set(scene.names)
+    if not isinstance(ac, list):
+        raise _err(src, "allowed_collisions", "must be a list of [link, obstacle_or_link] pairs")
+    out = set()
+    for i, pair in enumerate(ac):
+        ok = isinstance(pair, list) and len(pair) == 2 and all(isinstance(x, str) and x for x in pair)
+        if not ok:
+            raise _err(src, f"allowed_collisions[{i}]", f"must be [link, name], got {pair!r}")
+        for x in pair:
+            if x not in names_now:
+                raise _err(
+                    src,
+                    f"allowed_collisions[{i}]",
+                    f"{x!r} is neither a link ({', '.join(robot.link_names)}) nor an obstacle",
+                )
+        if not any(x in robot.link_names for x in pair):
+            raise _err(src, f"allowed_collisions[{i}]", "one of the two must be a robot link")
+        out.add((pair[0], pair[1]))
+    return out
+
+
+def _endpoint(src: str, key: str, v, robot: Robot) -> np.ndarray:
+    """A start/goal: list or joint map, continuous coordinates wrapped, inside the limits."""
+    q = _configuration(src, key, v, robot)
+    per = robot.periodic
+    q[per] = wrap_angles(q[per])
+    bad = np.nonzero((q < robot.lower) | (q > robot.upper))[0]
+    if len(bad):
+        i = int(bad[0])
+        raise _err(
+            src,
+            f"{key}[{i}]",
+            f"{q[i]} is outside the joint limits [{robot.lower[i]}, {robot.upper[i]}] "
+            f"of joint {robot.joint_names[i]}",
+        )
+    return q
+
+
+def _defaults(src: str, data: dict, default_name: str):
+    """(resolution, rays, description, name) of a scenario file."""
+    resolution = data.get("resolution", 0.1)
+    if not (isinstance(resolution, int | float) and not isinstance(resolution, bool)) or not (
+        math.isfinite(resolution) and resolution > 0
+    ):
+        raise _err(src, "resolution", f"must be a number > 0, got {resolution!r}")
+    rays = data.get("rays", 100)
+    if not isinstance(rays, int) or isinstance(rays, bool) or rays < 0:
+        raise _err(src, "rays", f"must be an integer >= 0, got {rays!r}")
+    desc = data.get("description", "")
+    if not isinstance(desc, str):
+        raise _err(src, "description", "must be a string")
+    nm = data.get("name", default_name)
+    if not isinstance(nm, str) or not nm:
+        raise _err(src, "name", "must be a non-empty string")
+    return float(resolution), int(rays), desc, nm
+
+
+def wrap_angles(x: np.ndarray) -> np.ndarray:
+    """Angles taken modulo 2 pi into [-pi, pi)."""
+    return (np.asarray(x, dtype=np.float64) + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def _configuration(source: str, where: str, v, robot: Robot) -> np.ndarray:
+    """A start/goal given as a list (configuration order) or a map by joint name."""
+    if isinstance(v, dict):
+        names = robot.joint_names
+        unknown = sorted(str(k) for k in v if k not in names)
+        if unknown:
+            raise _err(
+                source,
+                where,
+                f"unknown joint(s) {', '.join(unknown)}; moving joints: {', '.join(names)}",
+            )
+        missing = [n for n in names if n not in v]
+        if missing:
+            raise _err(source, where, f"missing joint(s) {', '.join(missing)}")
+        v = [v[n] for n in names]
+        for n, x in zip(names, v, strict=True):
+            if not (isinstance(x, int | float) and not isinstance(x, bool)):
+                raise _err(source, f"{where}.{n}", f"must be a number, got {x!r}")
+    return _numbers(source, where, v, robot.dof).copy()
+
+
+def _joint_limits(source: str, v, robot: Robot) -> dict[str, tuple[float, float]]:
+    if not isinstance(v, dict):
+        raise _err(source, "joint_limits", "must be a map {joint_name: [lower, upper]}")
+    out = {}
+    for name, lim in v.items():
+        arr = _numbers(source, f"joint_limits.{name}", lim, 2)
+        if not arr[0] < arr[1]:
+            raise _err(source, f"joint_limits.{name}", f"needs lower < upper, got {lim!r}")
+        out[str(name)] = (float(arr[0]), float(arr[1]))
+    known = {j.name: j for j in robot.joints}
+    for name in out:
+        if name not in known:
+            raise _err(
+                source,
+                f"joint_limits.{name}",
+                f"unknown joint; moving joints: {', '.join(robot.joint_names)}",
+            )
+        if not known[name].moving:
+            raise _err(source, f"joint_limits.{name}", "is a fixed joint")
+    return out
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Load a built-in scenario by name (see :func:`builtin_names`) or a scenario file by path."""
+    if isinstance(name_or_path, Scenario):
+        return name_or_path
+    key = str(name_or_path)
+    builtin = SCENARIO_DIR / f"{key}.yaml"
+    if "/" not in key and "\\" not in key and builtin.is_file():
+        return scenario_from_file(builtin, name=key)
+    p = Path(key)
+    if p.is_file():
+        return scenario_from_file(p)
+    raise InputError(
+        f"unknown scenario {key!r}: not a built-in name and no such file. "
+        f"Built-in scenarios: {', '.join(builtin_names())}"
+    )

@@ -1,0 +1,179 @@
+"""A robot scenario as a value: robot, obstacles, collision model, start and goal."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nopath.cspace.problem import Problem
+from nopath.cspace.signed_distance import SignedDistance
+from nopath.errors import InputError
+from nopath.model.robot import Robot
+from nopath.model.scene import Scene
+from nopath.notes import Note
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A certification problem: robot, named obstacles, start and goal."""
+
+    name: str
+    """Scenario name (the built-in name, or the file's ``name`` field)."""
+    robot: Robot
+    """The robot (kinematic tree with primitive solids)."""
+    scene: Scene
+    """The named obstacles."""
+    start: np.ndarray
+    """(dof,) start configuration."""
+    goal: np.ndarray
+    """(dof,) goal configuration."""
+    description: str = ""
+    """One-paragraph description for humans."""
+    resolution: float = 0.1
+    """Default lattice resolution λ for :func:`certify`."""
+    rays: int = 100
+    """Default number of rays per inside midpoint for :func:`certify`."""
+    source: str = "<scenario>"
+    """Where the scenario came from."""
+    self_collision: bool = True
+    """Check pairs of non-adjacent robot links (see :mod:`nopath.cspace.signed_distance`)."""
+    allowed: frozenset[tuple[str, str]] = field(default_factory=frozenset)
+    """Pairs never checked: the scenario's ``allowed_collisions`` and the SRDF's
+    ``disable_collisions``, by name."""
+    notes: tuple[Note, ...] = ()
+    """Remarks on how the file was read (e.g. a continuous joint bounded by ``joint_limits``)."""
+    robot_geometry: str = "collision"
+    """Which URDF geometry was read: ``"collision"`` or ``"visual"`` (first visual)."""
+    _sdf: list = field(default_factory=list, repr=False, compare=False)
+
+    @property
+    def dof(self) -> int:
+        return self.robot.dof
+
+    @property
+    def lower(self) -> np.ndarray:
+        return self.robot.lower
+
+    @property
+    def upper(self) -> np.ndarray:
+        return self.robot.upper
+
+    @property
+    def periodic(self) -> np.ndarray:
+        """(dof,) bool: continuous joints, whose coordinate wraps."""
+        return self.robot.periodic
+
+    @property
+    def sdf(self) -> SignedDistance:
+        """The batched signed distance ``sdf(Q) -> (values, ids)`` of the model (built once)."""
+        if not self._sdf:
+            self._sdf.append(
+                SignedDistance(
+                    self.robot, self.scene, self_collision=self.self_collision, allowed=self.allowed
+                )
+            )
+        return self._sdf[0]
+
+    def with_model(self, self_collision: bool | None = None, allowed=None) -> Scenario:
+        """This scenario with another collision model (self-collision on/off, allowed pairs)."""
+        return dataclasses.replace(
+            self,
+            self_collision=self.self_collision if self_collision is None else bool(self_collision),
+            allowed=self.allowed if allowed is None else frozenset(map(tuple, allowed)),
+            _sdf=[],
+        )
+
+    def check_endpoints(self) -> None:
+        """Raise InputError when the start or the goal is in collision, naming the pairs.
+
+        When a link that never moves touches an obstacle (a base on its table) every
+        configuration collides; the message then suggests the ``allowed_collisions`` entry.
+        """
+        for which, q in (("start", self.start), ("goal", self.goal)):
+            pairs = self.sdf.colliding_pairs(q)
+            if not pairs:
+                continue
+            desc = "; ".join(
+                f"{p.link} and {'link ' if p.self_collision else ''}{p.other} "
+                f"({'touching' if p.value == 0 else f'{-p.value:.3g} m deep'})"
+                for p in pairs[:4]
+            )
+            more = f" and {len(pairs) - 4} more" if len(pairs) > 4 else ""
+            msg = f"{self.source}: {which} is in collision: {desc}{more}"
+            static = [p for p in pairs if p.static]
+            if static:
+                entries = ", ".join(f"[{p.link}, {p.other}]" for p in static)
+                msg += (
+                    f". {', '.join(sorted({p.link for p in static}))} never moves, so every "
+                    "configuration collides; if this contact is intended (a base on its "
+                    f"mounting surface), add  allowed_collisions: [{entries}]"
+                )
+            elif any(p.self_collision for p in pairs):
+                msg += (
+                    ". If those links may touch, list them in allowed_collisions or the "
+                    "robot's SRDF (disable_collisions)"
+                )
+            raise InputError(msg)
+
+    def problem(self) -> Problem:
+        """The configuration-space :class:`~nopath.cspace.Problem` of this scenario.
+
+        Raises InputError naming the colliding pairs when the start or goal collides (see
+        :meth:`check_endpoints`). ``Problem.without(names)`` removes obstacles through the
+        signed distance's mask (no recompilation).
+        """
+        self.check_endpoints()
+        return self._problem(self.sdf)
+
+    def _problem(self, sd: SignedDistance) -> Problem:
+        names = self.robot.joint_names
+        model = dict(
+            sd.model,
+            geometry=self.robot_geometry,
+            continuous_joints=[n for n, p in zip(names, self.periodic, strict=True) if p],
+        )
+        notes = list(self.notes)
+        if not self.self_collision:
+            notes.insert(
+                0,
+                Note(
+                    "self_collision_off",
+                    "self-collision was not checked (the scenario turns it off)",
+                ),
+            )
+        return Problem.from_function(
+            sd,
+            self.lower,
+            self.upper,
+            self.start,
+            self.goal,
+            periodic=self.periodic,
+            names=sd.obstacle_names,
+            lipschitz=sd.lipschitz,
+            clearance_bound=sd.clearance_bound,
+            lambda_max=self.lambda_max(),
+            joint_names=names,
+            model=model,
+            notes=notes,
+            name=self.name,
+            resolution=self.resolution,
+            rays=self.rays,
+            without=lambda removed: self._problem(sd.without(removed)),
+        )
+
+    def lambda_max(self) -> float:
+        """Heuristic largest safe resolution ρ_min / (c σ_max) (paper §VI-A, DESIGN §5).
+
+        ρ_min is the thinnest obstacle width, σ_max a bound on the speed of any robot point per
+        unit joint motion, c = R/λ the circumradius factor of the lattice.
+        """
+        d = self.dof
+        c = math.sqrt(d * (d + 2) / (6.0 * (d + 1)))
+        sigma = float(self.robot.sigma_max())
+        rho = float(self.scene.rho_min)
+        if not math.isfinite(rho) or sigma <= 0:
+            return math.inf
+        return rho / (c * sigma)
