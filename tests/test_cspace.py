@@ -236,11 +236,9 @@ def test_paper_scenes_against_coal(urdf, scene):
     assert stats["apart"] > 20 and stats["inside"] > 20, f"weak sample {stats}"
 
 
-# Known geometry issue (reported): box-box SAT divides a negative edge-edge gap by |u|^2 instead
-# of |u|, so penetrations decided by an edge-edge axis are too deep and the argmin obstacle among
-# several penetrated ones can differ from coal's exact depths. Sign is unaffected.
+# Inside, box-box values are the SAT penetration depth (edge-edge axes normalised, as coal's EPA
+# depth), so the obstacle of the deepest penetration is coal's too.
 @needs_paper
-@pytest.mark.xfail(reason="geometry: box-box edge-edge penetration scaled by 1/|u|^2", strict=False)
 @pytest.mark.parametrize(("urdf", "scene"), PAPER_CASES)
 def test_paper_scenes_argmin_in_collision_matches_coal(urdf, scene):
     robot = Robot.from_urdf(PAPER / "robots" / urdf, geometry="visual")

@@ -551,6 +551,29 @@ def test_hand_cases(case):
     assert abs(v1 - v2) <= 1e-9, f"{name} ({why}): asymmetric {v1} vs {v2}"
 
 
+def _ry(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+@pytest.mark.parametrize("yaw", [math.pi / 3, math.pi / 5, 1.4])
+def test_box_box_edge_edge_penetration_depth(yaw):
+    # Two unit-half-extent boxes standing on ridges: A's lowest edge runs along y at
+    # z = -sqrt(2), B's highest edge along (cos yaw, sin yaw, 0) at tb_z + sqrt(2). Pushed into
+    # each other by delta along z, the penetration depth is delta (the edge-edge axis is z, of
+    # length |e_y x e_B| = |cos yaw| < 1 before normalisation); the face axes give more.
+    p = [1.0, 1.0, 1.0, 0.0]
+    Ra = _ry(math.pi / 4)
+    Rb = _rz(yaw) @ _rx(math.pi / 4)
+    for delta in (1e-6, 0.01, 0.1, 0.2):
+        tb = [0.0, 0.0, -2 * SQ2 + delta]
+        v = _sep(B, p, [0, 0, 0], B, p, tb, Ra, Rb)
+        assert abs(v + delta) <= 1e-12, f"yaw {yaw}, depth {delta}: SAT value {v}"
+        # apart by delta: the positive edge-edge gap is a lower bound (scaled by |u| <= 1)
+        v = _sep(B, p, [0, 0, 0], B, p, [0.0, 0.0, -2 * SQ2 - delta], Ra, Rb)
+        assert 0 < v <= delta + 1e-12, f"yaw {yaw}, gap {delta}: SAT value {v}"
+
+
 def test_penetrating_gjk_pairs_are_negative():
     # deep symmetric overlaps: GJK's origin lands exactly on a lower-dimensional simplex here
     for ka, pa, kb, pb, tb in [

@@ -377,7 +377,12 @@ def _box_box_above(pa, Ra, ta, pb, Rb, tb, bound):
 @njit(cache=True, fastmath=False, inline="always")
 def _sat_edge(T0, T1, T2, a0, a1, a2, bk1, k1x, k1y, k1z, bk2, k2x, k2y, k2z, ux, uy, uz):
     """Gap along the edge-edge axis u = e_i x c_j (A frame; (bk1, k1), (bk2, k2): B's other two
-    half extents and axes), or -inf when u is degenerate (parallel edges: face axes complete)."""
+    half extents and axes), or -inf when u is degenerate (parallel edges: face axes complete).
+
+    s = |T.u| - h_A(u) - h_B(u) is the gap along u scaled by |u| <= 1. A positive s is returned
+    unscaled: s <= s / |u| is still a lower bound of the distance, and dividing a rounding-level
+    positive s by a tiny |u| could invent a gap. A negative s is divided by |u|: the penetration
+    along the unit axis (-> -inf as the edges become parallel)."""
     uu = ux * ux + uy * uy + uz * uz
     if uu <= SAT_AXIS_MIN_SQ:
         return -np.inf
@@ -386,7 +391,7 @@ def _sat_edge(T0, T1, T2, a0, a1, a2, bk1, k1x, k1y, k1z, bk2, k2x, k2y, k2z, ux
     rb += bk1 * abs(ux * k1x + uy * k1y + uz * k1z)
     rb += bk2 * abs(ux * k2x + uy * k2y + uz * k2z)
     s = abs(T0 * ux + T1 * uy + T2 * uz) - ra - rb
-    return s if s > 0.0 else s / uu
+    return s if s > 0.0 else s / math.sqrt(uu)
 
 
 @njit(cache=True, fastmath=False, inline="always")
