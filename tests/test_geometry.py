@@ -9,11 +9,24 @@ inside the band, the pose is not counted (and the count of such poses is reporte
 
 Default run: ``N_RANDOM`` random poses plus ``N_NEAR`` constructed near-contact poses (separations
 of 1e-6..1e-3 m either side) per ordered pair; ``-m slow`` runs 100,000 of each.
+
+Every coal query runs in a fresh interpreter, one per batch (``tests/data/coal_oracle.py``):
+coal is not a pure function within a process. After a single earlier query of a capsule-box pair
+at a rotated pose, most later box-cylinder ``coal.distance`` values differ from a fresh process's
+in the last bits (1803 of 2000 measured), EPA normals of penetrating poses differ completely and
+EPA failures (-DBL_MAX) appear or vanish, for the rest of the process. The near-contact poses are
+built from coal's witness normals, so the pose set of a pair (and its oracle values) depended on
+which pairs had run before it: ``[box-cylinder]`` failed after the other pairs and passed alone.
+In a fresh interpreter a batch's answer depends on the batch only (checked by
+``test_coal_oracle_is_history_free``); our kernels are pure.
 """
 
 from __future__ import annotations
 
+import hashlib
+import importlib.util
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -25,10 +38,17 @@ from nopath import geometry as g
 
 coal = pytest.importorskip("coal")
 
+DATA = Path(__file__).resolve().parent / "data"
+_spec = importlib.util.spec_from_file_location("coal_oracle", DATA / "coal_oracle.py")
+ORACLE = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(ORACLE)
+
 ROBOT_KINDS = (g.SPHERE, g.CAPSULE, g.BOX, g.CYLINDER)
 OBSTACLE_KINDS = (g.SPHERE, g.CAPSULE, g.BOX, g.CYLINDER, g.HALFSPACE)
 PAIRS = [(a, b) for a in ROBOT_KINDS for b in OBSTACLE_KINDS]
 NAMES = g.KIND_NAMES
+S, C, B, Y, H = g.SPHERE, g.CAPSULE, g.BOX, g.CYLINDER, g.HALFSPACE
+I3 = np.eye(3)
 
 #: Sign agreement is required outside this band around zero (metres).
 BAND = 1e-9
@@ -48,6 +68,7 @@ GJK_DIST_REL = 1e-7
 #: coal's GJK/EPA tolerance for the oracle. (At 1e-13 coal's GJK returns wrong distances for some
 #: cylinder pairs -- 0.16 for a true 0.8345 -- so we stay at 1e-11, far inside the band.)
 COAL_TOL = 1e-11
+COAL_MAX_ITERS = 2000
 
 N_RANDOM = 20_000
 N_NEAR = 20_000
@@ -113,55 +134,24 @@ def random_params(kind, rng):
     return p
 
 
-def coal_geometry(kind, p):
-    if kind == g.SPHERE:
-        return coal.Sphere(p[0])
-    if kind == g.CAPSULE:
-        return coal.Capsule(p[0], 2 * p[1])
-    if kind == g.BOX:
-        return coal.Box(2 * p[0], 2 * p[1], 2 * p[2])
-    if kind == g.CYLINDER:
-        return coal.Cylinder(p[0], 2 * p[1])
-    return coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
-
-
-def _dist_request():
-    req = coal.DistanceRequest()
-    req.enable_signed_distance = True
-    req.gjk_tolerance = COAL_TOL
-    req.epa_tolerance = COAL_TOL
-    req.gjk_max_iterations = 2000
-    req.epa_max_iterations = 2000
-    return req
-
-
-def _col_request():
-    req = coal.CollisionRequest()
-    req.gjk_tolerance = COAL_TOL
-    req.epa_tolerance = COAL_TOL
-    req.gjk_max_iterations = 2000
-    req.epa_max_iterations = 2000
-    return req
-
-
-def coal_eval(ga, Ra, ta, gb, Rb, tb):
-    """coal signed distance, normal (1 -> 2) and collision flag for each pose."""
-    n = Ra.shape[0]
-    d = np.empty(n)
-    nrm = np.empty((n, 3))
-    hit = np.empty(n, dtype=bool)
-    dreq = _dist_request()
-    creq = _col_request()
-    for i in range(n):
-        T1 = coal.Transform3s(Ra[i], ta[i])
-        T2 = coal.Transform3s(Rb[i], tb[i])
-        dres = coal.DistanceResult()
-        d[i] = coal.distance(ga, T1, gb, T2, dreq, dres)
-        nrm[i] = dres.normal
-        cres = coal.CollisionResult()
-        coal.collide(ga, T1, gb, T2, creq, cres)
-        hit[i] = cres.isCollision()
-    return d, nrm, hit
+def coal_eval(ka, pa, Ra, ta, kb, pb, Rb, tb, target=None):
+    """coal's answer for each pose (dict of tb, d, normal, p1, p2, hit; see
+    ``tests/data/coal_oracle.py``), computed in a fresh interpreter so that it is a function of
+    the batch alone. Rows with a finite ``target`` are first moved onto that separation."""
+    return ORACLE.coal_batch(
+        ka,
+        pa,
+        Ra,
+        ta,
+        kb,
+        pb,
+        Rb,
+        tb,
+        kind_names=g.KIND_NAMES,
+        tol=COAL_TOL,
+        max_iter=COAL_MAX_ITERS,
+        target=target,
+    )
 
 
 def random_poses(n, rng, spread=1.6):
@@ -172,14 +162,18 @@ def random_poses(n, rng, spread=1.6):
     return Ra, ta, Rb, tb
 
 
-def near_contact_poses(ga, Ra, ta, gb, Rb, tb, rng):
-    """Translate B along coal's witness normal so that the separation becomes a target value
-    of magnitude 1e-6..1e-3 (either sign); returns the new tb and the targets."""
-    d, nrm, _ = coal_eval(ga, Ra, ta, gb, Rb, tb)
-    target = 10.0 ** rng.uniform(-6, -3, size=d.shape) * rng.choice([-1.0, 1.0], size=d.shape)
-    ok = np.abs(d) < 1e300  # coal returns -DBL_MAX when its GJK/EPA fails
-    tb2 = tb + np.where(ok, target - d, 0.0)[:, None] * nrm
-    return tb2, target
+def near_contact_targets(n, rng):
+    """Target separations of magnitude 1e-6..1e-3 (either sign): the oracle moves B along its
+    witness normal onto them (near-contact poses)."""
+    return 10.0 ** rng.uniform(-6, -3, size=n) * rng.choice([-1.0, 1.0], size=n)
+
+
+def digest(*arrays) -> str:
+    """Short hash of arrays' bytes (to compare pose sets and oracle values across runs)."""
+    h = hashlib.sha256()
+    for a in arrays:
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()[:12]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -264,22 +258,19 @@ def arbiter(ka, pa, Ra, ta, kb, pb, Rb, tb, x0s, u0s):
     return best, gbest
 
 
-def arbitrate(ka, pa, kb, pb, Ra, ta, Rb, tb, idx):
-    """For each pose index: +1 proven apart, -1 proven interpenetrating, 0 undecided."""
-    ga, gb = coal_geometry(ka, pa), coal_geometry(kb, pb)
+def arbitrate(ka, pa, kb, pb, Ra, ta, Rb, tb, idx, oracle):
+    """For each pose index: +1 proven apart, -1 proven interpenetrating, 0 undecided. The
+    searches start from coal's witness points and normal (``oracle``, from :func:`coal_eval`)."""
     out = np.zeros(len(idx), dtype=int)
     for m, i in enumerate(idx):
-        req = _dist_request()
-        res = coal.DistanceResult()
-        coal.distance(
-            ga, coal.Transform3s(Ra[i], ta[i]), gb, coal.Transform3s(Rb[i], tb[i]), req, res
-        )
-        p1 = np.array(res.getNearestPoint1())
-        p2 = np.array(res.getNearestPoint2())
+        p1 = oracle["p1"][i]
+        p2 = oracle["p2"][i]
         x0 = 0.5 * (p1 + p2)
         jitter = np.random.default_rng(i).normal(size=(8, 3)) * 1e-3
         xs = [p1, p2, x0, 0.5 * (ta[i] + tb[i]), *(x0 + jitter)]
-        us = [np.array(res.normal), tb[i] - ta[i] + 1e-9, *jitter[:4] * 1e3]
+        us = [oracle["normal"][i], tb[i] - ta[i] + 1e-9, *jitter[:4] * 1e3]
+        xs = [x for x in xs if np.all(np.isfinite(x))]
+        us = [u for u in us if np.all(np.isfinite(u)) and np.any(u != 0)]
         ov, sep = arbiter(ka, pa, Ra[i], ta[i], kb, pb, Rb[i], tb[i], xs, us)
         out[m] = -1 if ov < 0 else (1 if sep > 0 else 0)
     return out
@@ -290,45 +281,59 @@ def arbitrate(ka, pa, kb, pb, Ra, ta, Rb, tb, idx):
 # ----------------------------------------------------------------------------------------------
 
 
-def _coal_d(ga, ta, gb, tb, Ra=None, Rb=None):
-    Ra = np.eye(3) if Ra is None else Ra
-    Rb = np.eye(3) if Rb is None else Rb
-    d, _, hit = coal_eval(
-        ga, Ra[None], np.asarray(ta, float)[None], gb, Rb[None], np.asarray(tb, float)[None]
-    )
-    return d[0], hit[0]
-
-
 def test_coal_conventions():
-    s = coal.Sphere(1.0)
-    d, hit = _coal_d(s, [0, 0, 0], s, [3, 0, 0])
-    assert abs(d - 1.0) < 1e-9 and not hit, f"two unit spheres 3 m apart: coal says {d}"
-    d, hit = _coal_d(s, [0, 0, 0], s, [1.5, 0, 0])
-    assert abs(d + 0.5) < 1e-9 and hit, f"overlapping unit spheres: coal says {d}"
-    # full sizes: a 2x2x2 box (half extent 1) 3 m from another is 1 m away
-    b = coal.Box(2.0, 2.0, 2.0)
-    d, _ = _coal_d(b, [0, 0, 0], b, [3, 0, 0])
-    assert abs(d - 1.0) < 1e-9, f"Box takes full sizes: {d}"
-    # capsule full length: Capsule(0.5, 2) tip at z = 1.5
-    c = coal.Capsule(0.5, 2.0)
-    d, _ = _coal_d(c, [0, 0, 0], s, [0, 0, 3.5])
-    assert abs(d - 1.0) < 1e-9, f"Capsule takes the full segment length: {d}"
-    cy = coal.Cylinder(1.0, 2.0)
-    d, _ = _coal_d(cy, [0, 0, 0], s, [0, 0, 3.0])
-    assert abs(d - 1.0) < 1e-9, f"Cylinder takes the full height: {d}"
-    # halfspace {z <= 0}: a unit sphere at height 3 is 2 away; at height 0.5 it penetrates 0.5
-    h = coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
-    d, hit = _coal_d(s, [0, 0, 3.0], h, [0, 0, 0])
-    assert abs(d - 2.0) < 1e-9 and not hit, f"halfspace distance: {d}"
-    d, hit = _coal_d(s, [0, 0, 0.5], h, [0, 0, 0])
-    assert abs(d + 0.5) < 1e-9 and hit, f"halfspace penetration: {d}"
+    # (kind a, params a, centre a, kind b, params b, centre b, expected d, expected hit, why)
+    cases = [
+        (S, [1, 0, 0, 0], [0, 0, 0], S, [1, 0, 0, 0], [3, 0, 0], 1.0, False, "spheres 3 m apart"),
+        (S, [1, 0, 0, 0], [0, 0, 0], S, [1, 0, 0, 0], [1.5, 0, 0], -0.5, True, "spheres overlap"),
+        # full sizes: a 2x2x2 box (half extent 1) 3 m from another is 1 m away
+        (B, [1, 1, 1, 0], [0, 0, 0], B, [1, 1, 1, 0], [3, 0, 0], 1.0, False, "Box full sizes"),
+        # capsule full length: Capsule(0.5, 2) tip at z = 1.5
+        (C, [0.5, 1, 0, 0], [0, 0, 0], S, [1, 0, 0, 0], [0, 0, 3.5], 1.0, False, "Capsule length"),
+        (Y, [1, 1, 0, 0], [0, 0, 0], S, [1, 0, 0, 0], [0, 0, 3.0], 1.0, False, "Cylinder height"),
+        # halfspace {z <= 0}: a unit sphere at height 3 is 2 away; at height 0.5 it penetrates 0.5
+        (S, [1, 0, 0, 0], [0, 0, 3.0], H, [0, 0, 0, 0], [0, 0, 0], 2.0, False, "halfspace gap"),
+        (S, [1, 0, 0, 0], [0, 0, 0.5], H, [0, 0, 0, 0], [0, 0, 0], -0.5, True, "halfspace depth"),
+    ]
+    ka, pa, ta, kb, pb, tb, want_d, want_hit, why = (list(c) for c in zip(*cases, strict=True))
+    r = coal_eval(np.array(ka), np.array(pa, float), I3, np.array(ta, float),
+                  np.array(kb), np.array(pb, float), I3, np.array(tb, float))  # fmt: skip
+    for i, w in enumerate(why):
+        assert abs(r["d"][i] - want_d[i]) < 1e-9, f"{w}: coal says {r['d'][i]}"
+        assert r["hit"][i] == want_hit[i], f"{w}: coal collide says {r['hit'][i]}"
+    # the normal points from object 1 to object 2
+    np.testing.assert_allclose(r["normal"][0], [1.0, 0.0, 0.0], atol=1e-9)
+
+
+def test_coal_oracle_is_history_free():
+    """The same batch gives bit-identical answers whatever the caller's coal history (the reason
+    the oracle runs in a subprocess: in-process coal keeps history, see the module docstring)."""
+    rng = np.random.default_rng(1023)
+    pa, pb = random_params(B, rng), random_params(Y, rng)
+    Ra, ta, Rb, tb = random_poses(500, rng)
+    target = np.where(np.arange(500) % 2 == 0, near_contact_targets(500, rng), np.nan)
+    first = coal_eval(B, pa, Ra, ta, Y, pb, Rb, tb, target=target)
+    # pollute this process: a capsule-box query at a rotated pose, in-process, then another
+    # oracle batch of a different pair
+    req = coal.DistanceRequest()
+    req.enable_signed_distance = True
+    coal.distance(
+        coal.Capsule(0.2, 0.6),
+        coal.Transform3s(random_rotations(1, rng)[0], np.array([0.3, 0.1, 0.2])),
+        coal.Box(0.6, 0.4, 0.2),
+        coal.Transform3s(),
+        req,
+        coal.DistanceResult(),
+    )
+    coal_eval(C, [0.2, 0.3, 0, 0], Ra[:50], ta[:50], B, [0.3, 0.2, 0.1, 0], Rb[:50], tb[:50])
+    again = coal_eval(B, pa, Ra, ta, Y, pb, Rb, tb, target=target)
+    for k in first:
+        np.testing.assert_array_equal(first[k], again[k], err_msg=f"oracle output {k!r} changed")
 
 
 # ----------------------------------------------------------------------------------------------
 # hand-derived closed-form values
 # ----------------------------------------------------------------------------------------------
-
-I3 = np.eye(3)
 
 
 def _rz(a):
@@ -354,7 +359,6 @@ def _sep(ka, pa, ta, kb, pb, tb, Ra=I3, Rb=I3):
     )
 
 
-S, C, B, Y, H = g.SPHERE, g.CAPSULE, g.BOX, g.CYLINDER, g.HALFSPACE
 SQ2 = math.sqrt(2.0)
 
 HAND_CASES = [
@@ -614,11 +618,10 @@ def test_degenerate_inputs_never_nan():
 
 
 def _agreement(ka, kb, n_random, n_near, seed):
+    """Random and near-contact poses of one ordered pair, coal's answer and ours."""
     rng = np.random.default_rng(seed)
     pa = random_params(ka, rng)
     pb = random_params(kb, rng)
-    ga = coal_geometry(ka, pa)
-    gb = coal_geometry(kb, pb)
     Ra, ta, Rb, tb = random_poses(n_random, rng)
     if kb == g.HALFSPACE:
         tb = ta + rng.uniform(-1.0, 1.0, size=ta.shape)
@@ -628,19 +631,22 @@ def _agreement(ka, kb, n_random, n_near, seed):
         Ra2, ta2, Rb2, tb2 = random_poses(n2, rng)
         if kb == g.HALFSPACE:
             tb2 = ta2 + rng.uniform(-1.0, 1.0, size=ta2.shape)
-    tb2, _target = near_contact_poses(ga, Ra2, ta2, gb, Rb2, tb2, rng)
+    target = np.concatenate([np.full(n_random, np.nan), near_contact_targets(n2, rng)])
     Ra = np.concatenate([Ra, Ra2])
     ta = np.concatenate([ta, ta2])
     Rb = np.concatenate([Rb, Rb2])
     tb = np.concatenate([tb, tb2])
-    d, _, hit = coal_eval(ga, Ra, ta, gb, Rb, tb)
+    # one batch per pair, in a fresh interpreter: near-contact poses and oracle values
+    oracle = coal_eval(ka, pa, Ra, ta, kb, pb, Rb, tb, target=target)
+    tb = oracle["tb"]
+    d, hit = oracle["d"].copy(), oracle["hit"]
     ours = g.separation(ka, pa, Ra, ta, kb, pb, Rb, tb)
-    return pa, pb, d, hit, ours, n_random, (Ra, ta, Rb, tb)
+    return pa, pb, d, hit, ours, n_random, (Ra, ta, Rb, tb), oracle
 
 
 def _check_pair(ka, kb, n_random, n_near, seed):
     name = pair_name(ka, kb)
-    pa, pb, d, hit, ours, n_rand, poses = _agreement(ka, kb, n_random, n_near, seed)
+    pa, pb, d, hit, ours, n_rand, poses, oracle = _agreement(ka, kb, n_random, n_near, seed)
     assert np.all(np.isfinite(ours)), f"{name}: non-finite values"
     # coal's own consistency: collide vs signed distance
     coal_consistent = ((d > 0) != hit) & (np.abs(d) < 1e300)  # coal returns -DBL_MAX on failure
@@ -652,7 +658,7 @@ def _check_pair(ka, kb, n_random, n_near, seed):
     idx = np.flatnonzero(bad)
     n_coal_wrong = 0
     if idx.size:
-        verdict = arbitrate(ka, pa, kb, pb, *poses, idx)
+        verdict = arbitrate(ka, pa, kb, pb, *poses, idx, oracle)
         ours_sign = np.where(ours[idx] > 0, 1, -1)
         proven_ours = verdict == ours_sign
         n_coal_wrong = int(proven_ours.sum())
@@ -660,7 +666,12 @@ def _check_pair(ka, kb, n_random, n_near, seed):
         counted[idx[proven_ours]] = False  # coal's value is wrong there: no distance check
     n_bad = int(np.count_nonzero(bad))
     STATS[pair_name(ka, kb)] = dict(
-        counted=int(counted.sum()), excluded=n_ambiguous, coal_wrong=n_coal_wrong, disagree=n_bad
+        counted=int(counted.sum()),
+        excluded=n_ambiguous,
+        coal_wrong=n_coal_wrong,
+        disagree=n_bad,
+        poses=digest(*poses),
+        coal=digest(oracle["d"], oracle["hit"]),
     )
     worst = ""
     if n_bad:
@@ -747,17 +758,31 @@ def test_print_agreement_stats():
 def test_reverse_order_with_coal():
     """Obstacle first, robot second: same sign as coal."""
     rng = np.random.default_rng(7)
+    rows = []
     for ka in OBSTACLE_KINDS:
         for kb in ROBOT_KINDS:
             pa, pb = random_params(ka, rng), random_params(kb, rng)
             Ra, ta, Rb, tb = random_poses(2000, rng)
             if ka == g.HALFSPACE:
                 ta = tb + rng.uniform(-1.0, 1.0, size=tb.shape)
-            d, _, hit = coal_eval(coal_geometry(ka, pa), Ra, ta, coal_geometry(kb, pb), Rb, tb)
-            ours = g.separation(ka, pa, Ra, ta, kb, pb, Rb, tb)
-            ok = (np.abs(d) > BAND) & (np.abs(d) < 1e300) & ((d > 0) != hit)
-            bad = ok & ((ours > 0) != ~hit)
-            assert not bad.any(), f"{pair_name(ka, kb)}: {int(bad.sum())} sign disagreements"
+            rows.append((ka, pa, Ra, ta, kb, pb, Rb, tb))
+    # all pairs in one oracle batch (a fresh interpreter, the rows always in this order)
+    n = [len(r[2]) for r in rows]
+
+    def per_row(x, m):  # kinds and params are per pair: one copy per pose
+        x = np.asarray(x)
+        return np.broadcast_to(x, (m, *x.shape)) if x.ndim <= 1 else x
+
+    cols = zip(*[[per_row(x, m) for x in r] for r, m in zip(rows, n, strict=True)], strict=True)
+    oracle = coal_eval(*(np.concatenate(c) for c in cols))
+    lo = 0
+    for (ka, pa, Ra, ta, kb, pb, Rb, tb), m in zip(rows, n, strict=True):
+        d, hit = oracle["d"][lo : lo + m], oracle["hit"][lo : lo + m]
+        lo += m
+        ours = g.separation(ka, pa, Ra, ta, kb, pb, Rb, tb)
+        ok = (np.abs(d) > BAND) & (np.abs(d) < 1e300) & ((d > 0) != hit)
+        bad = ok & ((ours > 0) != ~hit)
+        assert not bad.any(), f"{pair_name(ka, kb)}: {int(bad.sum())} sign disagreements"
 
 
 # ----------------------------------------------------------------------------------------------
