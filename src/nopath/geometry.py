@@ -29,6 +29,14 @@ Method per pair (argument order does not matter; the pair is put in kind order f
 * capsule-cylinder, box-cylinder, cylinder-cylinder: GJK on exact support functions (see
   :func:`_gjk_separation` for the guarantee).
 
+Two entry points share these methods. :func:`pair_separation` is the value for tracing C_obs:
+where GJK leaves the sign undecided (a band of width <= GJK_TOL + GJK_REL_TOL*|value| when it
+converges) it errs toward "apart", so a traced obstacle is truly an obstacle.
+:func:`pair_clearance` is the value for certifying a path: ``c > 0`` implies the solids are apart
+by at least ``c`` (the exact distance for the closed-form pairs, the SAT gap for box-box, the
+proven GJK/EPA lower bound for the GJK pairs), and ``c <= pair_separation`` everywhere; the
+rounding allowance :data:`nopath.tolerances.CLEARANCE_ROUNDING_M` is the caller's to subtract.
+
 All functions are ``@njit(cache=True)`` and allocate at most a few tiny fixed-size arrays; they are
 meant to be called from a ``prange`` loop of another kernel.
 """
@@ -44,6 +52,7 @@ from nopath.tolerances import (
     EPA_REL_TOL,
     EPA_TOL,
     GJK_MAX_ITERS,
+    GJK_MAX_RESTARTS,
     GJK_REL_TOL,
     GJK_TOL,
     SAT_AXIS_MIN_SQ,
@@ -877,34 +886,29 @@ def _epa_depth(ka, pa, Ra, ta, kb, pb, Rb, tb, W, n):
 
 
 @njit(cache=True, fastmath=False)
-def _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, rs):
-    """Signed separation of (core A ⊕ ball rs_a) and (core B ⊕ ball rs_b), rs = rs_a + rs_b, by
-    GJK on the Minkowski difference D = core A - core B with exact support functions.
+def _gjk_bounds(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, W):
+    """GJK on the Minkowski difference D = core A - core B with exact support functions.
 
-    Every simplex vertex is a point of D, so |v| (v the closest point of the simplex hull) is an
-    upper bound U of the core distance d; every support query gives the lower bound
-    L = max v.w/|v| (a separating plane). The loop stops when
+    Returns ``(lower, (ux, uy, uz), upper, n, inside, restarts, stalled)`` and leaves the final
+    simplex, n points of D, in ``W[0:n]`` (W: (4, 3) scratch). ``u`` is the direction that
+    proved ``lower`` (unnormalised: the v of that iteration), the certificate of the bound:
+    D lies in {x : u.x >= lower |u|}, i.e. core B is at least ``lower`` beyond core A along -u.
+
+    Every simplex vertex is a point of D: a support point, or after a restart the closest point
+    v of an earlier simplex (a convex combination of its vertices). So ``upper`` = |v| (v the
+    closest point of the current simplex hull, never increasing) is an upper bound U of the core
+    distance d; every support query w along -v gives the lower bound ``lower`` = max v.w/|v| (a
+    separating plane: D lies in {x : v.x >= v.w}). The loop stops when
     U - L <= GJK_TOL + GJK_REL_TOL * |U - rs|,
-    or when a tetrahedron of D-points strictly contains the origin, or after GJK_MAX_ITERS.
+    or when a tetrahedron of D-points contains the origin (``inside``; U is then meaningless),
+    or after GJK_MAX_ITERS support queries.
 
-    Guarantee (up to floating-point rounding of the support points, ~1e-16 x the pose scale):
-
-    * a value > 0 is returned only as L - rs > 0: the solids are *proven* apart, and the value is
-      a lower bound of their distance within the final duality gap;
-    * a value < 0 is returned only when the solids are *proven* to interpenetrate: either
-      U - rs < 0 (a point of D closer than rs), or the expanding polytope (:func:`_epa_depth`,
-      run when GJK encloses the origin or stalls undecided) holds the origin at depth rho > 0
-      (value -(rs + rho): rho <= the true core depth, a conservative, too-shallow measure);
-    * otherwise (undecided: |d - rs| <= U - max(L, EPA's separating-plane bound)) the value is
-      U - rs >= 0, or -rs when GJK enclosed the origin but EPA could prove no depth: inside the
-      band the function errs toward "apart" / "touching", never toward "interpenetrating".
-
-    So the sign is exact outside a band of width U - L (<= GJK_TOL + GJK_REL_TOL*|value| when GJK
-    converges; a stall on a sliver simplex is resolved by EPA's proofs) and, within the band,
-    a pair is never reported as interpenetrating unless it is. The positive value is a lower
-    bound of the distance; after a stall it can be ~1 % low near contact (sign unaffected).
+    When a new simplex brings no progress (its closest point is not strictly closer than v:
+    rounding in the barycentric solve of a sliver simplex next to the origin), the simplex is
+    restarted from the single point v, keeping both bounds; a segment solve from there is well
+    conditioned. At most GJK_MAX_RESTARTS restarts; ``stalled`` is True when GJK gave up on no
+    progress (a restarted simplex that again made none, or the restarts spent).
     """
-    W = np.empty((4, 3))
     dx = ta[0] - tb[0]
     dy = ta[1] - tb[1]
     dz = ta[2] - tb[2]
@@ -921,7 +925,13 @@ def _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, rs):
     W[0, 2] = vz
     n = 1
     lower = -np.inf
+    ux = vx
+    uy = vy
+    uz = vz
     inside = False
+    restarts = 0
+    fresh = False  # True from a restart until the next progress
+    stalled = False
     for _ in range(GJK_MAX_ITERS):
         vv = vx * vx + vy * vy + vz * vz
         if vv <= 0.0:
@@ -936,6 +946,9 @@ def _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, rs):
         lb = (vx * wx + vy * wy + vz * wz) / vn
         if lb > lower:
             lower = lb
+            ux = vx
+            uy = vy
+            uz = vz
         if vn - lower <= GJK_TOL + GJK_REL_TOL * abs(vn - rs):
             break
         W[n, 0] = wx
@@ -954,21 +967,68 @@ def _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, rs):
         n = _compact(W, n, mask)
         nv = x * x + y * y + z * z
         if nv >= vv:
-            # no progress (rounding): v stays the best upper bound found
-            break
+            # No progress (rounding). Right after a restart the same step would repeat exactly
+            # (same v, same support point), so give up; otherwise restart from v.
+            if fresh or restarts >= GJK_MAX_RESTARTS:
+                stalled = True
+                break
+            W[0, 0] = vx
+            W[0, 1] = vy
+            W[0, 2] = vz
+            n = 1
+            restarts += 1
+            fresh = True
+            continue
+        fresh = False
         vx = x
         vy = y
         vz = z
     upper = math.sqrt(vx * vx + vy * vy + vz * vz)
+    return lower, (ux, uy, uz), upper, n, inside, restarts, stalled
+
+
+@njit(cache=True, fastmath=False)
+def _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, clearance):
+    """Signed separation (``clearance`` False) or proven clearance (``clearance`` True) of
+    (core A ⊕ ball rs_a) and (core B ⊕ ball rs_b), rs = rs_a + rs_b, from :func:`_gjk_bounds`
+    (bounds L <= d <= U of the core distance d) and, where GJK leaves the sign undecided, the
+    expanding polytope :func:`_epa_depth` (which adds a separating-plane bound S <= d).
+
+    Guarantee (up to floating-point rounding of the support points, ~1e-16 x the pose scale):
+
+    * *proven apart*: when max(L, S) - rs > 0 that is the value (both modes), a lower bound of
+      the distance (within the final duality gap U - L of it when GJK converged);
+    * *proven interpenetrating*: when U - rs < 0 (a point of D closer than rs) that is the
+      value; when the expanding polytope (run when GJK encloses the origin or stops undecided)
+      holds the origin at depth rho > 0 the value is -(rs + rho) (rho <= the true core depth, a
+      conservative, too-shallow measure); when GJK enclosed the origin but EPA could prove no
+      depth, -rs (the cores touch);
+    * *undecided* (max(L, S) - rs <= 0 <= U - rs, the true value lies in between): the
+      separation is U - rs >= 0, erring toward "apart" / "touching", never toward
+      "interpenetrating" (the right side for tracing C_obs: a traced obstacle is truly one);
+      the clearance is the proven bound max(L, S) - rs <= 0 (L - rs when GJK converged inside
+      the band, EPA not run), never U - rs: it errs toward "not apart", the right side for
+      certifying a path.
+
+    So a separation <= 0 and a clearance > 0 are always proofs, clearance <= separation, and the
+    sign of both is exact outside the band [max(L, S) - rs, U - rs]. Its width is <= GJK_TOL +
+    GJK_REL_TOL*|value| when GJK converges; after a stall that the restarts of
+    :func:`_gjk_bounds` do not cure it was measured <= 1.3e-8 m (tests/test_geometry.py,
+    GJK_STALL_REL).
+    """
+    W = np.empty((4, 3))
+    lower, _, upper, n, inside, _, _ = _gjk_bounds(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, W)
     if not inside:
         if lower - rs > 0.0:
             return lower - rs  # proven apart
         if upper - rs < 0.0:
             return upper - rs  # proven interpenetrating (a point of D closer than rs)
         if upper - lower <= GJK_TOL + GJK_REL_TOL * abs(upper - rs):
-            return upper - rs  # converged inside the band: err toward "apart"
-    # GJK enclosed the origin, or stalled (rounding on sliver simplices next to the origin)
-    # with an undecided gap: the expanding polytope decides with a proof either way.
+            # converged inside the band: the separation errs toward "apart", the clearance
+            # keeps the proven bound (<= 0 here)
+            return lower - rs if clearance else upper - rs
+    # GJK enclosed the origin, or stopped (stall, iteration limit) with an undecided gap: the
+    # expanding polytope decides with a proof either way.
     rho, sep = _epa_depth(ka, pa, Ra, ta, kb, pb, Rb, tb, W, n)
     if rho > 0.0:
         return -(rs + rho)
@@ -977,7 +1037,7 @@ def _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, rs):
         return sep - rs
     if inside:
         return -rs
-    return upper - rs
+    return sep - rs if clearance else upper - rs
 
 
 # ----------------------------------------------------------------------------------------------
@@ -996,8 +1056,8 @@ def pair_separation(ka, pa, Ra, ta, kb, pb, Rb, tb):
     """
     if ka > kb:
         # re-dispatch rather than swap locals: the two poses may have different array layouts
-        return _pair_ordered(kb, pb, Rb, tb, ka, pa, Ra, ta)
-    return _pair_ordered(ka, pa, Ra, ta, kb, pb, Rb, tb)
+        return _pair_ordered(kb, pb, Rb, tb, ka, pa, Ra, ta, False)
+    return _pair_ordered(ka, pa, Ra, ta, kb, pb, Rb, tb, False)
 
 
 @njit(cache=True, fastmath=False, inline="always")
@@ -1015,8 +1075,39 @@ def pair_separation_above(ka, pa, Ra, ta, kb, pb, Rb, tb, bound):
 
 
 @njit(cache=True, fastmath=False)
-def _pair_ordered(ka, pa, Ra, ta, kb, pb, Rb, tb):
-    """pair_separation for ka <= kb."""
+def pair_clearance(ka, pa, Ra, ta, kb, pb, Rb, tb):
+    """Proven clearance of two primitives: a value ``c > 0`` implies that the solids are apart
+    with Euclidean distance ``>= c``; ``c <= 0`` proves nothing (the solids may touch or overlap).
+
+    Same arguments as :func:`pair_separation`, and ``c <= pair_separation(...)`` always. For the
+    closed-form pairs and box-box it *is* :func:`pair_separation` (the exact distance, or the
+    separating-axis gap, a lower bound when positive). The GJK pairs (capsule-cylinder,
+    box-cylinder, cylinder-cylinder) differ inside GJK's undecided band: there the separation is
+    an upper bound (it errs toward "apart", right for tracing C_obs) while the clearance is the
+    proven lower bound max(L, EPA's separating-plane bound) - radii, then ``<= 0`` (see
+    :func:`_gjk_separation`). Use it to certify a path's clearance.
+
+    The guarantee is up to floating-point rounding of the poses and support points; a caller
+    certifying a clearance subtracts :data:`nopath.tolerances.CLEARANCE_ROUNDING_M`.
+    """
+    if ka > kb:
+        return _pair_ordered(kb, pb, Rb, tb, ka, pa, Ra, ta, True)
+    return _pair_ordered(ka, pa, Ra, ta, kb, pb, Rb, tb, True)
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def pair_clearance_above(ka, pa, Ra, ta, kb, pb, Rb, tb, bound):
+    """:func:`pair_clearance`, or some value ``> bound`` when the pair's clearance is above it
+    (bit-identical to :func:`pair_clearance` whenever that is ``<= bound``; see
+    :func:`pair_separation_above`)."""
+    if ka == BOX and kb == BOX:
+        return _box_box_above(pa, Ra, ta, pb, Rb, tb, bound)
+    return pair_clearance(ka, pa, Ra, ta, kb, pb, Rb, tb)
+
+
+@njit(cache=True, fastmath=False)
+def _pair_ordered(ka, pa, Ra, ta, kb, pb, Rb, tb, clearance):
+    """pair_separation (``clearance`` False) or pair_clearance (True) for ka <= kb."""
     if ka == SPHERE:
         return _sphere_vs(pa, ta, kb, pb, Rb, tb)
     if kb == HALFSPACE:
@@ -1026,11 +1117,11 @@ def _pair_ordered(ka, pa, Ra, ta, kb, pb, Rb, tb):
             return _capsule_capsule(pa, Ra, ta, pb, Rb, tb)
         if kb == BOX:
             return _capsule_box(pa, Ra, ta, pb, Rb, tb)
-        return _gjk_separation(CAPSULE, pa, Ra, ta, kb, pb, Rb, tb, pa[0])
+        return _gjk_separation(CAPSULE, pa, Ra, ta, kb, pb, Rb, tb, pa[0], clearance)
     if ka == BOX and kb == BOX:
         return _box_box(pa, Ra, ta, pb, Rb, tb)
     # box-cylinder, cylinder-cylinder
-    return _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, 0.0)
+    return _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, 0.0, clearance)
 
 
 @njit(cache=True, fastmath=False)
@@ -1048,30 +1139,24 @@ def bounding_radius(kind, params):
 
 
 @njit(cache=True, fastmath=False)
-def _separation_batch(ka, pa, Ra, ta, kb, pb, Rb, tb, out):
+def _pair_batch(ka, pa, Ra, ta, kb, pb, Rb, tb, out, clearance):
     n = out.shape[0]
     ia = Ra.shape[0] > 1
     ib = Rb.shape[0] > 1
     ja = ta.shape[0] > 1
     jb = tb.shape[0] > 1
     for i in range(n):
-        out[i] = pair_separation(
-            ka,
-            pa,
-            Ra[i if ia else 0],
-            ta[i if ja else 0],
-            kb,
-            pb,
-            Rb[i if ib else 0],
-            tb[i if jb else 0],
-        )
+        a = Ra[i if ia else 0]
+        b = Rb[i if ib else 0]
+        u = ta[i if ja else 0]
+        w = tb[i if jb else 0]
+        if clearance:
+            out[i] = pair_clearance(ka, pa, a, u, kb, pb, b, w)
+        else:
+            out[i] = pair_separation(ka, pa, a, u, kb, pb, b, w)
 
 
-def separation(ka, pa, Ra, ta, kb, pb, Rb, tb) -> np.ndarray:
-    """Batched :func:`pair_separation` for NumPy callers (tests, benchmarks).
-
-    Ra, Rb: (N, 3, 3) or (3, 3); ta, tb: (N, 3) or (3,); params (4,). Returns (N,) float64.
-    """
+def _batched(ka, pa, Ra, ta, kb, pb, Rb, tb, clearance: bool) -> np.ndarray:
     pa = np.ascontiguousarray(pa, dtype=np.float64).reshape(4)
     pb = np.ascontiguousarray(pb, dtype=np.float64).reshape(4)
     Ra = np.ascontiguousarray(Ra, dtype=np.float64).reshape(-1, 3, 3)
@@ -1083,5 +1168,59 @@ def separation(ka, pa, Ra, ta, kb, pb, Rb, tb) -> np.ndarray:
         raise ValueError(f"inconsistent batch sizes {sorted(sizes)}")
     n = sizes.pop() if sizes else 1
     out = np.empty(n, dtype=np.float64)
-    _separation_batch(int(ka), pa, Ra, ta, int(kb), pb, Rb, tb, out)
+    _pair_batch(int(ka), pa, Ra, ta, int(kb), pb, Rb, tb, out, bool(clearance))
     return out
+
+
+def separation(ka, pa, Ra, ta, kb, pb, Rb, tb) -> np.ndarray:
+    """Batched :func:`pair_separation` for NumPy callers (tests, benchmarks).
+
+    Ra, Rb: (N, 3, 3) or (3, 3); ta, tb: (N, 3) or (3,); params (4,). Returns (N,) float64.
+    """
+    return _batched(ka, pa, Ra, ta, kb, pb, Rb, tb, False)
+
+
+def clearance(ka, pa, Ra, ta, kb, pb, Rb, tb) -> np.ndarray:
+    """Batched :func:`pair_clearance` (arguments as :func:`separation`). Returns (N,) float64."""
+    return _batched(ka, pa, Ra, ta, kb, pb, Rb, tb, True)
+
+
+@njit(cache=True, fastmath=False)
+def _gjk_direction_batch(ka, pa, Ra, ta, kb, pb, Rb, tb, out):
+    W = np.empty((4, 3))
+    rs = pa[0] if ka == CAPSULE else 0.0
+    for i in range(out.shape[0]):
+        _, u, _, _, _, _, _ = _gjk_bounds(ka, pa, Ra[i], ta[i], kb, pb, Rb[i], tb[i], rs, W)
+        out[i, 0] = u[0]
+        out[i, 1] = u[1]
+        out[i, 2] = u[2]
+
+
+def _gjk_lower_bound_directions(ka, pa, Ra, ta, kb, pb, Rb, tb) -> np.ndarray:
+    """For tests and diagnostics: per pose, the unit direction u, from solid A to solid B (the
+    argument order), along which GJK proved its lower bound for a GJK pair (capsule-cylinder,
+    box-cylinder, cylinder-cylinder; ValueError otherwise). The bound is
+    ``min_{y in B} u.y - max_{x in A} u.x``, so anyone with support functions can check a
+    positive :func:`pair_clearance` (when it came from GJK rather than EPA) independently.
+
+    Ra, Rb: (N, 3, 3); ta, tb: (N, 3); params (4,). Returns (N, 3) float64.
+    """
+    ka = int(ka)
+    kb = int(kb)
+    flip = ka > kb
+    if flip:
+        ka, pa, Ra, ta, kb, pb, Rb, tb = kb, pb, Rb, tb, ka, pa, Ra, ta
+    if not ((ka == CAPSULE and kb == CYLINDER) or (ka in (BOX, CYLINDER) and kb == CYLINDER)):
+        raise ValueError(f"not a GJK pair: {KIND_NAMES[ka]}-{KIND_NAMES[kb]}")
+    pa = np.ascontiguousarray(pa, dtype=np.float64).reshape(4)
+    pb = np.ascontiguousarray(pb, dtype=np.float64).reshape(4)
+    Ra = np.ascontiguousarray(Ra, dtype=np.float64).reshape(-1, 3, 3)
+    Rb = np.ascontiguousarray(Rb, dtype=np.float64).reshape(-1, 3, 3)
+    ta = np.ascontiguousarray(ta, dtype=np.float64).reshape(-1, 3)
+    tb = np.ascontiguousarray(tb, dtype=np.float64).reshape(-1, 3)
+    out = np.empty((len(Ra), 3))
+    _gjk_direction_batch(ka, pa, Ra, ta, kb, pb, Rb, tb, out)
+    # D = A - B in kind order lies in {x : v.x >= lower |v|}: B is beyond A along -v
+    nrm = np.linalg.norm(out, axis=1, keepdims=True)
+    u = -out / np.where(nrm > 0, nrm, 1.0)
+    return -u if flip else u

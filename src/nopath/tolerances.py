@@ -17,6 +17,14 @@ GJK_TOL = 1e-12
 
 #: Maximum GJK / support-function iterations before the conservative fallback is used.
 GJK_MAX_ITERS = 128
+#: GJK restarts its simplex from the current closest point when a step makes no progress
+#: (rounding on a sliver simplex next to the origin: about a quarter of the near-contact
+#: box-cylinder and cylinder-cylinder poses); at most this many times per call. Each restart
+#: costs at least one support query (within GJK_MAX_ITERS), and a restart that again makes no
+#: progress ends the loop, so this only bounds a case that keeps stalling after progress.
+#: Measured over 600,000 near-contact GJK-pair poses: 9 restarts or fewer but for 2 poses, which
+#: reached 10 with their duality gap already ~1e-12 m.
+GJK_MAX_RESTARTS = 10
 
 #: GJK also stops when the duality gap is below this fraction of the current separation: far
 #: from contact only the value (not the sign) is at stake, and 1e-9 relative is plenty for the
@@ -33,3 +41,11 @@ SAT_AXIS_MIN_SQ = 1e-200
 #: the magnitude of a negative value depends on it, never the sign.
 EPA_TOL = 1e-9
 EPA_REL_TOL = 1e-6
+
+#: Rounding allowance of a proven clearance (metres). ``geometry.pair_clearance`` proves
+#: "apart by >= c" for the poses and support points *as computed*; those carry floating-point
+#: rounding: at poses within ~1 km of the origin a coordinate's unit of rounding is <= 1.2e-13 m,
+#: and forward kinematics plus a support query take some tens of rounded operations, so the
+#: computed geometry is within a few 1e-13 m of the true one. A caller certifying a clearance
+#: uses c - CLEARANCE_ROUNDING_M (this module only defines it; the kernels do not subtract it).
+CLEARANCE_ROUNDING_M = 1e-12
