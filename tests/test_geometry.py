@@ -57,13 +57,26 @@ DIST_TOL = 1e-9
 #: GJK pairs: agreement of positive distances with coal, |ours - coal| <= ABS + REL * d (ours is a
 #: lower bound that may lag by ~1e-9 near contact when GJK_MAX_ITERS cuts a slow curved case).
 GJK_DIST_ABS = 1e-8
-#: KNOWN LIMITATION: on a fraction of near-contact box/cylinder poses GJK stalls and the value is
-#: the looser expanding-polytope bound (up to ~2 % low at 1e-4 m); the sign is unaffected.
-GJK_STALL_REL = 2e-2
-#: ...checked beyond this distance only: closer than that, a GJK stall on a sliver simplex ends in
-#: the expanding-polytope proof, whose separation value is a valid but looser lower bound.
+#: On near-contact box/cylinder poses GJK often makes no progress on a sliver simplex (rounding);
+#: it then restarts from its closest point (GJK_MAX_RESTARTS), and a final stall leaves a duality
+#: gap of at most ~1e-8 m (measured), so the lower bound is a little low. Measured worst
+#: |ours - coal| / coal beyond GJK_ACCURATE_BEYOND, default sets (20,000 near-contact poses per
+#: pair) / -m slow sets (100,000), before -> after the restarts: box-cylinder 7.7e-3 -> 7.3e-5 /
+#: 5.9e-3 -> 5.0e-5, cylinder-box 1.2e-3 -> 3.6e-5 / 1.2e-1 -> 5.6e-5, cylinder-cylinder
+#: 5.5e-4 -> 4.9e-5 / 8.4e-3 -> 5.8e-5, capsule-cylinder 1.7e-7 -> 1.1e-7 / 1.2e-6 -> 1.0e-6,
+#: cylinder-capsule 3.4e-6 -> 3.9e-7 / 2.9e-7 -> 2.9e-7 (part of it is coal's own error: our
+#: duality gap bounds ours to 7.4e-5 and below). Was 2e-2; 1e-3 keeps a 17x margin.
+GJK_STALL_REL = 1e-3
+#: ...checked beyond this distance only: closer than that coal itself is off by up to ~3e-7
+#: (seen: coal 1.4065e-6 where a point of our simplex proves the distance <= 1.1048e-6).
 GJK_ACCURATE_BEYOND = 1e-4
+#: The largest duality gap U - L seen after a final GJK stall (1.24e-8 m over 1.2 million
+#: random and near-contact GJK-pair poses), with margin.
+GJK_GAP_MAX = 2e-8
 GJK_DIST_REL = 1e-7
+#: A positive clearance c must be proven: true distance >= c - this (the allowance for the
+#: rounding of the oracles' own arithmetic; nopath's CLEARANCE_ROUNDING_M is the caller's).
+CLEARANCE_CHECK_TOL = 1e-12
 
 #: coal's GJK/EPA tolerance for the oracle. (At 1e-13 coal's GJK returns wrong distances for some
 #: cylinder pairs -- 0.16 for a true 0.8345 -- so we stay at 1e-11, far inside the band.)
@@ -215,9 +228,75 @@ def h_np(kind, p, R, t, u):
     return np.inf if abs(l[2] - 1) > 0 else base
 
 
-def arbiter(ka, pa, Ra, ta, kb, pb, Rb, tb, x0s, u0s):
-    """(min_x max(sd_A, sd_B), max_u gap(u)) found from the given starts: < 0 first value proves
-    overlap, > 0 second value proves separation."""
+def h_batch(kind, p, R, t, u):
+    """Vectorised :func:`h_np`: support values max_{x in solid} u_i.x for unit rows u (N, 3)
+    (bounded kinds only)."""
+    l = np.einsum("nji,nj->ni", R, u)
+    base = np.einsum("ni,ni->n", t, u)
+    if kind == g.SPHERE:
+        return base + p[0]
+    if kind == g.CAPSULE:
+        return base + p[1] * np.abs(l[:, 2]) + p[0]
+    if kind == g.BOX:
+        return base + np.abs(l) @ p[:3]
+    if kind == g.CYLINDER:
+        return base + p[1] * np.abs(l[:, 2]) + p[0] * np.hypot(l[:, 0], l[:, 1])
+    raise AssertionError(kind)
+
+
+def sat_axes(Ra, Rb):
+    """The 15 separating-axis candidates of two boxes (face normals of each, cross products of
+    their edge directions), (15, N, 3); parallel-edge crosses come out zero and are skipped."""
+    axes = [Ra[:, :, i] for i in range(3)] + [Rb[:, :, j] for j in range(3)]
+    axes += [np.cross(Ra[:, :, i], Rb[:, :, j]) for i in range(3) for j in range(3)]
+    return np.stack(axes)
+
+
+def proven_gap(ka, pa, Ra, ta, kb, pb, Rb, tb, U):
+    """Separating-direction certificates: for each pose the gap -h_B(-u) - h_A(u) (u from A to
+    B) along the best of the candidate directions +-U (K, N, 3), normalised here. A gap g > 0
+    proves the solids apart by at least g (exact closed-form support functions; rounding
+    ~1e-15). For a halfspace B the only finite direction is -n: the gap is then the height of A
+    above it."""
+    if kb == g.HALFSPACE:
+        n = Rb[:, :, 2]
+        return -np.einsum("ni,ni->n", n, tb) - h_batch(ka, pa, Ra, ta, -n)
+    best = np.full(len(ta), -np.inf)
+    for u in U:
+        nrm = np.linalg.norm(u, axis=1, keepdims=True)
+        good = np.all(np.isfinite(u), axis=1) & (nrm[:, 0] > 0)
+        u = np.where(good[:, None], u / np.where(nrm > 0, nrm, 1.0), [[1.0, 0.0, 0.0]])
+        for sg in (1.0, -1.0):  # candidates of either orientation (SAT axes have none)
+            gap = -h_batch(kb, pb, Rb, tb, -sg * u) - h_batch(ka, pa, Ra, ta, sg * u)
+            best = np.maximum(best, np.where(good, gap, -np.inf))
+    return best
+
+
+def certified_gap(ka, pa, kb, pb, poses, oracle, idx, enough):
+    """Proven distance lower bounds at the poses ``idx``: the best separating-direction gap
+    (:func:`proven_gap`) over coal's normal and witness direction, the 15 SAT axes (box-box)
+    and the direction GJK's lower bound came from (GJK pairs: a candidate like any other, the
+    gap along it is computed here with our own support functions); where that is still below
+    ``enough`` (array), a Nelder-Mead search from those starts. Returns (gaps, searches)."""
+    Ra, ta, Rb, tb = (p[idx] for p in poses)
+    U = [oracle["normal"][idx], oracle["p2"][idx] - oracle["p1"][idx]]
+    if _key(ka, kb) == (B, B):
+        U += list(sat_axes(Ra, Rb))
+    elif _key(ka, kb) not in EXACT_PAIRS:
+        U.append(g._gjk_lower_bound_directions(ka, pa, Ra, ta, kb, pb, Rb, tb))
+    gap = proven_gap(ka, pa, Ra, ta, kb, pb, Rb, tb, np.stack(U))
+    searched = np.flatnonzero(gap < enough)
+    for m in searched:
+        starts = [u[m] for u in U if np.all(np.isfinite(u[m])) and np.any(u[m] != 0)]
+        starts.append(tb[m] - ta[m] + 1e-9)
+        args = (ka, pa, Ra[m], ta[m], kb, pb, Rb[m], tb[m])
+        gap[m] = max(gap[m], search_gap(*args, starts, enough=enough[m]))
+    return gap, len(searched)
+
+
+def search_overlap(ka, pa, Ra, ta, kb, pb, Rb, tb, x0s):
+    """min_x max(sd_A(x), sd_B(x)) found from the starts x0s (stopping at the first start that
+    reaches < 0): a value < 0 proves interpenetration (x is inside both solids)."""
 
     def F(x):
         return max(sd_np(ka, pa, Ra, ta, x), sd_np(kb, pb, Rb, tb, x))
@@ -236,6 +315,14 @@ def arbiter(ka, pa, Ra, ta, kb, pb, Rb, tb, x0s, u0s):
             ),
         )
         best = min(best, r.fun)
+        if best < 0:
+            break
+    return best
+
+
+def search_gap(ka, pa, Ra, ta, kb, pb, Rb, tb, u0s, enough=0.0):
+    """max_u gap(u) = -h_B(-u) - h_A(u) found from the starts u0s (stopping at the first start
+    whose gap exceeds ``enough``): a value > 0 proves the solids apart by at least that much."""
 
     def G(u):
         u = u / np.linalg.norm(u)
@@ -255,12 +342,16 @@ def arbiter(ka, pa, Ra, ta, kb, pb, Rb, tb, x0s, u0s):
             ),
         )
         gbest = max(gbest, -r.fun)
-    return best, gbest
+        if gbest > enough:
+            break
+    return gbest
 
 
-def arbitrate(ka, pa, kb, pb, Ra, ta, Rb, tb, idx, oracle):
+def arbitrate(ka, pa, kb, pb, Ra, ta, Rb, tb, idx, oracle, claim):
     """For each pose index: +1 proven apart, -1 proven interpenetrating, 0 undecided. The
-    searches start from coal's witness points and normal (``oracle``, from :func:`coal_eval`)."""
+    searches start from coal's witness points and normal (``oracle``, from :func:`coal_eval`);
+    the proof of ``claim`` (our sign, +-1 per index) is looked for first, the other only when
+    that fails (the two cannot both exist)."""
     out = np.zeros(len(idx), dtype=int)
     for m, i in enumerate(idx):
         p1 = oracle["p1"][i]
@@ -271,8 +362,14 @@ def arbitrate(ka, pa, kb, pb, Ra, ta, Rb, tb, idx, oracle):
         us = [oracle["normal"][i], tb[i] - ta[i] + 1e-9, *jitter[:4] * 1e3]
         xs = [x for x in xs if np.all(np.isfinite(x))]
         us = [u for u in us if np.all(np.isfinite(u)) and np.any(u != 0)]
-        ov, sep = arbiter(ka, pa, Ra[i], ta[i], kb, pb, Rb[i], tb[i], xs, us)
-        out[m] = -1 if ov < 0 else (1 if sep > 0 else 0)
+        args = (ka, pa, Ra[i], ta[i], kb, pb, Rb[i], tb[i])
+        for side in (claim[m], -claim[m]):
+            if side > 0 and search_gap(*args, us) > 0:
+                out[m] = 1
+                break
+            if side < 0 and search_overlap(*args, xs) < 0:
+                out[m] = -1
+                break
     return out
 
 
@@ -578,6 +675,60 @@ def test_box_box_edge_edge_penetration_depth(yaw):
         assert 0 < v <= delta + 1e-12, f"yaw {yaw}, gap {delta}: SAT value {v}"
 
 
+#: Line and face contacts with a known signed distance delta (GJK's hardest near-contact cases):
+#: (ka, pa, Ra, ta, kb, pb, Rb, tb(delta), why). Cylinder / capsule axes along x: rotation _ry.
+ANALYTIC_CONTACTS = [
+    (Y, [0.3, 0.5, 0, 0], I3, [0, 0, 0], Y, [0.2, 0.6, 0, 0], "ry",
+     lambda e: [0.1, 0.5 + e, 0.05], "crossed cylinders, side to side"),
+    (B, [0.4, 0.3, 0.2, 0], I3, [0, 0, 0], Y, [0.15, 0.25, 0, 0], "ry",
+     lambda e: [0.05, -0.02, 0.35 + e], "cylinder lying on a box face (line contact)"),
+    (B, [0.4, 0.3, 0.2, 0], I3, [0, 0, 0], Y, [0.15, 0.2, 0, 0], "ryz",
+     lambda e: [0.0, 0.05, 0.35 + e], "cylinder lying on a box face, axis at 30 degrees"),
+    (Y, [0.25, 0.4, 0, 0], I3, [0, 0, 0], C, [0.1, 0.3, 0, 0], "ry",
+     lambda e: [0.05, 0.35 + e, 0.1], "capsule across a cylinder side"),
+    (Y, [0.3, 0.2, 0, 0], I3, [0, 0, 0], Y, [0.2, 0.3, 0, 0], "I",
+     lambda e: [0.05, 0.0, 0.5 + e], "cylinder cap on cylinder cap (face contact)"),
+    (Y, [0.3, 0.2, 0, 0], I3, [0, 0, 0], B, [0.2, 0.1, 0.15, 0], "I",
+     lambda e: [0.02, 0.04, 0.35 + e], "box face on a cylinder cap (face contact)"),
+]  # fmt: skip
+DELTAS = [s * 10.0**k for k in (-13, -11, -9, -7, -5, -3) for s in (1.0, -1.0)] + [0.0]
+
+
+@pytest.mark.parametrize("case", ANALYTIC_CONTACTS, ids=[c[-1] for c in ANALYTIC_CONTACTS])
+def test_separation_and_clearance_at_known_distances(case):
+    """Under random common rigid motions (true signed distance delta, to rounding ~1e-16):
+    separation <= 0 only when delta <= 0, clearance > 0 only when delta >= clearance, the
+    clearance never above the separation, and inside GJK's undecided band (separation >= 0 >=
+    clearance) the true value lies in [clearance, separation]. Positive clearances are at most
+    GJK_GAP_MAX below delta (the measured worst duality gap after a final stall)."""
+    ka, pa, Ra, ta, kb, pb, rot, tb_of, why = case
+    Rb = {"I": I3, "ry": _ry(math.pi / 2), "ryz": _rz(math.pi / 6) @ _ry(math.pi / 2)}[rot]
+    pa, pb = np.asarray(pa, float), np.asarray(pb, float)
+    rng = np.random.default_rng(31)
+    tol = CLEARANCE_CHECK_TOL
+    n_band = 0
+    for delta in DELTAS:
+        for M, m in zip(random_rotations(20, rng), rng.uniform(-2, 2, (20, 3)), strict=True):
+            A = (M @ Ra, M @ np.asarray(ta, float) + m)
+            Bp = (M @ Rb, M @ np.asarray(tb_of(delta), float) + m)
+            for (k1, p1, P1), (k2, p2, P2) in (
+                ((ka, pa, A), (kb, pb, Bp)),
+                ((kb, pb, Bp), (ka, pa, A)),
+            ):
+                s = g.pair_separation(k1, p1, *P1, k2, p2, *P2)
+                c = g.pair_clearance(k1, p1, *P1, k2, p2, *P2)
+                where = f"{why}, delta {delta:g}: separation {s!r}, clearance {c!r}"
+                assert c <= s, where
+                assert s > 0 or delta <= tol, f"{where}: separation <= 0 for solids apart"
+                assert c <= 0 or c <= delta + tol, f"{where}: clearance above the distance"
+                if c <= 0 <= s:
+                    n_band += 1
+                    assert c <= delta + tol and delta <= s + tol, f"{where}: outside the band"
+                if delta >= 1e-7:
+                    assert c >= delta - GJK_GAP_MAX, f"{where}: clearance loose"  # fmt: skip
+    print(f"{why}: {n_band} evaluations in the undecided band")
+
+
 def test_penetrating_gjk_pairs_are_negative():
     # deep symmetric overlaps: GJK's origin lands exactly on a lower-dimensional simplex here
     for ka, pa, kb, pb, tb in [
@@ -610,6 +761,27 @@ def test_degenerate_inputs_never_nan():
                     for tb in ([0, 0, 0], [0, 0, 1e-300], [1, 0, 0]):
                         v = _sep(ka, pa, [0, 0, 0], kb, pb, tb)
                         assert not math.isnan(v), f"{pair_name(ka, kb)} NaN for {pa}, {pb}, {tb}"
+                        c = g.clearance(ka, pa, I3, np.zeros(3), kb, pb, I3, np.asarray(tb, float))
+                        assert not math.isnan(c[0]) and c[0] <= v, f"{pair_name(ka, kb)}: {c} {v}"
+
+
+@pytest.mark.parametrize(("ka", "kb"), PAIRS, ids=[pair_name(a, b) for a, b in PAIRS])
+def test_above_variants(ka, kb):
+    """pair_{separation,clearance}_above: bit-identical to the full value whenever that is
+    <= bound, otherwise some value > bound."""
+    rng = np.random.default_rng(3 + 10 * ka + kb)
+    pa, pb = random_params(ka, rng), random_params(kb, rng)
+    Ra, ta, Rb, tb = random_poses(300, rng)
+    for full, above in (
+        (g.pair_separation, g.pair_separation_above),
+        (g.pair_clearance, g.pair_clearance_above),
+    ):
+        for i in range(300):
+            args = (ka, pa, Ra[i], ta[i], kb, pb, Rb[i], tb[i])
+            v = full(*args)
+            for bound in (v, v - 1e-3, v + 1e-3, 0.0, np.inf):
+                w = above(*args, bound)
+                assert (w == v) if v <= bound else (w > bound), (full.__name__, i, v, bound, w)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -658,8 +830,8 @@ def _check_pair(ka, kb, n_random, n_near, seed):
     idx = np.flatnonzero(bad)
     n_coal_wrong = 0
     if idx.size:
-        verdict = arbitrate(ka, pa, kb, pb, *poses, idx, oracle)
         ours_sign = np.where(ours[idx] > 0, 1, -1)
+        verdict = arbitrate(ka, pa, kb, pb, *poses, idx, oracle, ours_sign)
         proven_ours = verdict == ours_sign
         n_coal_wrong = int(proven_ours.sum())
         bad[idx[proven_ours]] = False
@@ -697,12 +869,10 @@ def _check_pair(ka, kb, n_random, n_near, seed):
         # segment inside the box, which is a lower bound) -> sign only, checked above.
     elif key == (g.BOX, g.BOX):
         ap = np.flatnonzero(apart)
-        for i in ap[ours[ap] - d[ap] > DIST_TOL]:  # coal can be low by ~1e-6: check as below
-            Ra_, ta_, Rb_, tb_ = (p[i] for p in poses)
-            _, sep = arbiter(
-                ka, pa, Ra_, ta_, kb, pb, Rb_, tb_, [0.5 * (ta_ + tb_)], [tb_ - ta_ + 1e-9]
-            )
-            d[i] = max(d[i], sep)
+        over = ap[ours[ap] - d[ap] > DIST_TOL]  # coal can be low by ~1e-6: check as below
+        if over.size:
+            sep, _ = certified_gap(ka, pa, kb, pb, poses, oracle, over, ours[over] - DIST_TOL)
+            d[over] = np.maximum(d[over], sep)
         over = ours[apart] - d[apart]
         assert over.size == 0 or over.max() <= DIST_TOL, (
             f"{name}: SAT value exceeds the true distance by {over.max():.3e}"
@@ -712,6 +882,8 @@ def _check_pair(ka, kb, n_random, n_near, seed):
         rel = np.abs(ours[far] - d[far]) / (GJK_DIST_ABS + GJK_STALL_REL * d[far])
         n_loose = int(np.count_nonzero(np.abs(ours[far] - d[far]) > GJK_DIST_REL * d[far]))
         STATS[name]["gjk_loose"] = n_loose
+        worst = np.abs(ours[far] - d[far]) / d[far]
+        STATS[name]["gjk_worst_rel"] = float(f"{worst.max():.2e}") if worst.size else 0.0
         j = int(np.argmax(rel)) if rel.size else 0
         assert rel.size == 0 or rel.max() <= 1.0, (
             f"{name}: GJK distance differs from coal by {rel.max():.3e} x tolerance "
@@ -723,20 +895,55 @@ def _check_pair(ka, kb, n_random, n_near, seed):
         ap = np.flatnonzero(apart)
         over = ap[ours[ap] - d[ap] > DIST_TOL]
         n_coal_low = 0
-        for i in over:
-            Ra_, ta_, Rb_, tb_ = (p[i] for p in poses)
-            _, sep = arbiter(
-                ka, pa, Ra_, ta_, kb, pb, Rb_, tb_, [0.5 * (ta_ + tb_)], [tb_ - ta_ + 1e-9]
-            )
-            if ours[i] <= sep + DIST_TOL:
-                d[i] = sep
-                n_coal_low += 1
+        if over.size:
+            sep, _ = certified_gap(ka, pa, kb, pb, poses, oracle, over, ours[over] - DIST_TOL)
+            proven = ours[over] <= sep + DIST_TOL
+            d[over[proven]] = sep[proven]
+            n_coal_low = int(proven.sum())
         STATS[name]["coal_low"] = n_coal_low
         below = ours[apart] - d[apart]
         assert below.size == 0 or below.max() <= DIST_TOL, (
             f"{name}: GJK value exceeds coal's distance by {below.max():.3e}"
         )
+    _check_clearance(ka, pa, kb, pb, ours, poses, oracle, d_coal=oracle["d"], name=name)
     return int(counted.sum()), n_ambiguous
+
+
+def _check_clearance(ka, pa, kb, pb, ours, poses, oracle, d_coal, name):
+    """pair_clearance on the same poses: c <= separation everywhere, and c > 0 only where the
+    true distance is >= c - CLEARANCE_CHECK_TOL: coal's distance, or where coal is lower (or
+    failed, or says hit), a proven separating-direction gap (:func:`certified_gap`)."""
+    Ra, ta, Rb, tb = poses
+    c = g.clearance(ka, pa, Ra, ta, kb, pb, Rb, tb)
+    assert np.all(np.isfinite(c)), f"{name}: non-finite clearance"
+    above = c > ours
+    assert not above.any(), (
+        f"{name}: clearance above separation at {int(above.sum())} poses, e.g. "
+        f"{c[above][0]!r} > {ours[above][0]!r}"
+    )
+    hit = oracle["hit"]
+    need = (c > 0) & (hit | ~(np.abs(d_coal) < 1e300) | (d_coal < c - CLEARANCE_CHECK_TOL))
+    idx = np.flatnonzero(need)
+    n_search = 0
+    if idx.size:
+        gap, n_search = certified_gap(
+            ka, pa, kb, pb, poses, oracle, idx, c[idx] - CLEARANCE_CHECK_TOL
+        )
+        bad = gap < c[idx] - CLEARANCE_CHECK_TOL
+        if bad.any():
+            m = int(np.argmax(np.where(bad, c[idx] - gap, -1)))
+            i = idx[m]
+            raise AssertionError(
+                f"{name}: {int(bad.sum())} positive clearances not proven; worst: clearance "
+                f"{c[i]!r}, coal d={d_coal[i]!r} hit={hit[i]}, best separating-direction gap "
+                f"{gap[m]!r} (index {i})"
+            )
+    STATS[name].update(
+        clearance_pos=int((c > 0).sum()),
+        clearance_lt_sep=int((c < ours).sum()),
+        clearance_by_direction=int(idx.size) - n_search,
+        clearance_by_search=n_search,
+    )
 
 
 @pytest.mark.parametrize(("ka", "kb"), PAIRS, ids=[pair_name(a, b) for a, b in PAIRS])
