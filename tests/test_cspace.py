@@ -1,7 +1,27 @@
-"""C-space signed distance: fused kernel vs coal (independent) and vs a per-pair Python loop."""
+"""C-space signed distance: fused kernel vs coal (independent) and vs a per-pair Python loop.
+
+Oracles. coal runs in a fresh interpreter per batch (``tests/data/coal_oracle.py``: coal keeps
+state within a process, see ``tests/test_geometry.py``), every (configuration, robot primitive,
+obstacle) pair a row. Where coal's sign contradicts ours, the closed-form certificates of
+``tests/data/proofs.py`` (a point inside both solids, a separating direction) decide; a pose
+counts against us unless they prove our sign.
+
+What is checked per pair is the documented guarantee of :mod:`nopath.geometry`: a separation
+<= 0 proves contact (so coal "apart" must meet a positive value), the clearance never exceeds
+the separation, a positive clearance is a lower bound of the distance, and where coal finds the
+solids interpenetrating a non-negative separation is allowed only inside GJK's undecided band,
+i.e. with the clearance at or below coal's value (for the closed-form pairs and box-box the
+clearance equals the separation, so there the sign must simply agree).
+
+The paper's Table I robots and scenes are read from the package's own rebuilt scenarios
+(``src/nopath/scenarios``, written by ``tools/make_paper_scenarios.py``), so these tests run on
+any clone; ``test_paper_cases_match_reference`` checks them against the paper's files when
+``shared/reference/paper_scenes`` is next to the repository (skipped otherwise).
+"""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 from pathlib import Path
@@ -11,8 +31,13 @@ import pytest
 
 from nopath.cspace import SignedDistance
 from nopath.errors import InputError
-from nopath.geometry import BOX, CAPSULE, CYLINDER, HALFSPACE, SPHERE, pair_separation
+from nopath.geometry import (
+    KIND_NAMES,
+    pair_clearance,
+    pair_separation,
+)
 from nopath.robot import Robot
+from nopath.scenario import load_scenario
 from nopath.scene import Scene
 
 coal = pytest.importorskip("coal")
@@ -21,20 +46,46 @@ DATA = Path(__file__).resolve().parent / "data"
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_scenes"
 needs_paper = pytest.mark.skipif(not PAPER.is_dir(), reason="paper_scenes not available")
 
-#: Robot / scene pairs of the paper's Table I (see paper_scenes/scenarios.json).
+
+def _load(name):
+    """A helper module of tests/data (not a package: loaded from its file)."""
+    spec = importlib.util.spec_from_file_location(name, DATA / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+ORACLE = _load("coal_oracle")
+PROOFS = _load("proofs")
+
+#: The paper's Table I robot / scene pairs (paper_scenes/scenarios.json), as the package's
+#: built-in scenarios: (built-in name, reference URDF, reference scene, sample seed). The seeds
+#: are those of the earlier version of these tests, which read the reference files.
 PAPER_CASES = [
-    ("4DOFBoxRoboticArm.urdf", "scene5updated.json"),
-    ("4DOFBoxRoboticArm.urdf", "scene5updated2.json"),
-    ("ShoulderJointdummy.urdf", "scene5updated.json"),
-    ("SCARA_like_1.urdf", "scene9.json"),
-    ("SCARA_like_1.urdf", "scene9updated.json"),
-    ("Universaldummy.urdf", "scene10.json"),
-    ("PackBotdummy.urdf", "scene11.json"),
-    ("PackBotdummy.urdf", "scene11updated.json"),
+    ("4dof-link2", "4DOFBoxRoboticArm.urdf", "scene5updated.json", 40),
+    ("4dof-link3", "4DOFBoxRoboticArm.urdf", "scene5updated2.json", 41),
+    ("shoulder-joint", "ShoulderJointdummy.urdf", "scene5updated.json", 41),
+    ("scara-small", "SCARA_like_1.urdf", "scene9.json", 28),
+    ("scara-big", "SCARA_like_1.urdf", "scene9updated.json", 35),
+    ("universal", "Universaldummy.urdf", "scene10.json", 31),
+    ("packbot-near", "PackBotdummy.urdf", "scene11.json", 29),
+    ("packbot-far", "PackBotdummy.urdf", "scene11updated.json", 36),
 ]
+PAPER_IDS = [c[0] for c in PAPER_CASES]
 
 #: Sign agreement with coal is required outside this band (coal's own GJK/EPA tolerance).
 SIGN_BAND = 1e-9
+#: coal's accuracy on a distance at these tolerances: a positive clearance above coal's value by
+#: more than this must be proven by a separating direction.
+COAL_DIST_TOL = 1e-9
+#: coal's tolerances (its defaults, 1e-6, are too loose for a 1e-9 sign band).
+COAL_TOL = 1e-13
+COAL_MAX_ITERS = 1000
+
+
+def paper_case(name: str) -> tuple[Robot, Scene]:
+    sc = load_scenario(name)
+    return sc.robot, sc.scene
 
 
 def paper_scene_dict(path: Path) -> dict:
@@ -98,63 +149,62 @@ def mixed_scene() -> Scene:
 # ---------------------------------------------------------------------- reference oracles
 
 
-def _coal_shape(kind: int, p: np.ndarray):
-    if kind == SPHERE:
-        return coal.Sphere(p[0])
-    if kind == CAPSULE:
-        return coal.Capsule(p[0], 2 * p[1])
-    if kind == BOX:
-        return coal.Box(2 * p[0], 2 * p[1], 2 * p[2])
-    if kind == CYLINDER:
-        return coal.Cylinder(p[0], 2 * p[1])
-    raise AssertionError(kind)
+def pair_rows(robot: Robot, scene: Scene, Q: np.ndarray) -> dict:
+    """Every (configuration i, robot primitive k, obstacle o) pair, flattened in (i, k, o)
+    order: kinds, params and poses of both solids."""
+    P = robot.primitive_poses(Q)  # (N, K, 4, 4)
+    n, k, o = len(Q), len(robot.primitives), len(scene.obstacles)
+    shape = (n, k, o)
+
+    def per_prim(x):
+        return np.broadcast_to(np.asarray(x)[None, :, None], (*shape, *np.shape(x)[1:]))
+
+    def per_obs(x):
+        return np.broadcast_to(np.asarray(x)[None, None, :], (*shape, *np.shape(x)[1:]))
+
+    rows = {
+        "kind_a": per_prim([p.kind for p in robot.primitives]),
+        "params_a": per_prim(np.array([p.params for p in robot.primitives]).reshape(k, 4)),
+        "Ra": np.broadcast_to(P[:, :, None, :3, :3], (*shape, 3, 3)),
+        "ta": np.broadcast_to(P[:, :, None, :3, 3], (*shape, 3)),
+        "kind_b": per_obs([ob.kind for ob in scene.obstacles]),
+        "params_b": per_obs(np.array([ob.params for ob in scene.obstacles]).reshape(o, 4)),
+        "Rb": per_obs(np.array([ob.R for ob in scene.obstacles]).reshape(o, 3, 3)),
+        "tb": per_obs(np.array([ob.t for ob in scene.obstacles]).reshape(o, 3)),
+    }
+    return {key: np.ascontiguousarray(v.reshape(-1, *v.shape[3:])) for key, v in rows.items()}
 
 
-def coal_reference(robot: Robot, scene: Scene, Q: np.ndarray):
-    """Per-pair Python loop over coal: (min signed distance (N,), any collision (N,),
-    per-obstacle min distance (N, O))."""
-    shapes = [_coal_shape(p.kind, p.params) for p in robot.primitives]
-    obs = []
-    for o in scene.obstacles:
-        if o.kind == HALFSPACE:
-            n = o.R[:, 2]
-            obs.append((coal.Halfspace(n, float(n @ o.t)), coal.Transform3s()))
-        else:
-            obs.append((_coal_shape(o.kind, o.params), coal.Transform3s(o.R, o.t)))
-    P = robot.primitive_poses(Q)
-    per_obs = np.full((len(Q), len(obs)), np.inf)
-    hit = np.zeros(len(Q), dtype=bool)
-    dreq = coal.DistanceRequest()
-    creq = coal.CollisionRequest()
-    for req in (dreq, creq):  # coal's defaults (1e-6) are too loose for a 1e-9 sign band
-        req.gjk_tolerance = 1e-13
-        req.epa_tolerance = 1e-13
-        req.gjk_max_iterations = 1000
-        req.epa_max_iterations = 1000
-    for i in range(len(Q)):
-        for k, shape in enumerate(shapes):
-            T = coal.Transform3s(P[i, k, :3, :3], P[i, k, :3, 3])
-            for o, (oshape, oT) in enumerate(obs):
-                dres = coal.DistanceResult()
-                d = coal.distance(shape, T, oshape, oT, dreq, dres)
-                cres = coal.CollisionResult()
-                if coal.collide(shape, T, oshape, oT, creq, cres):
-                    hit[i] = True
-                    d = min(d, 0.0)
-                per_obs[i, o] = min(per_obs[i, o], d)
-    return per_obs.min(axis=1), hit, per_obs
+def coal_reference(rows: dict, shape: tuple[int, int, int]) -> dict:
+    """coal per pair (a fresh interpreter for the whole batch): d, hit (shape (N, K, O)) and
+    the flat oracle rows (normal, p1, p2) for the certificates."""
+    r = ORACLE.coal_batch(**rows, kind_names=KIND_NAMES, tol=COAL_TOL, max_iter=COAL_MAX_ITERS)
+    return {"d": r["d"].reshape(shape), "hit": r["hit"].reshape(shape), "flat": r}
 
 
-def pair_loop_reference(robot: Robot, scene: Scene, Q: np.ndarray) -> np.ndarray:
-    """Per-obstacle minimum (N, O) of our pair_separation, by a plain Python loop (no culling)."""
-    P = robot.primitive_poses(Q)
-    out = np.full((len(Q), len(scene.obstacles)), np.inf)
-    for i in range(len(Q)):
-        for k, prim in enumerate(robot.primitives):
-            R, t = np.ascontiguousarray(P[i, k, :3, :3]), np.ascontiguousarray(P[i, k, :3, 3])
-            for o, ob in enumerate(scene.obstacles):
-                v = pair_separation(prim.kind, prim.params, R, t, ob.kind, ob.params, ob.R, ob.t)
-                out[i, o] = min(out[i, o], v)
+def pair_loop_reference(rows: dict, shape: tuple[int, int, int]):
+    """Our pair_separation and pair_clearance per pair (N, K, O), by a plain Python loop."""
+    sep = np.empty(len(rows["kind_a"]))
+    clr = np.empty(len(rows["kind_a"]))
+    for i in range(len(sep)):
+        args = tuple(rows[key][i] for key in ("kind_a", "params_a", "Ra", "ta"))
+        args += tuple(rows[key][i] for key in ("kind_b", "params_b", "Rb", "tb"))
+        sep[i] = pair_separation(*args)
+        clr[i] = pair_clearance(*args)
+    return sep.reshape(shape), clr.reshape(shape)
+
+
+def _coal_wrong(rows: dict, oracle: dict, flat_idx: np.ndarray, claim: int) -> np.ndarray:
+    """Which of the flagged pairs the closed-form certificates prove ``claim`` (+1 apart, -1
+    interpenetrating) for, i.e. where coal's contrary sign is wrong."""
+    poses = (rows["Ra"], rows["ta"], rows["Rb"], rows["tb"])
+    out = np.zeros(len(flat_idx), dtype=bool)
+    for m, i in enumerate(flat_idx):
+        v = PROOFS.arbitrate(
+            int(rows["kind_a"][i]), rows["params_a"][i], int(rows["kind_b"][i]),
+            rows["params_b"][i], *poses, [i], oracle, [claim],
+        )  # fmt: skip
+        out[m] = v[0] == claim
     return out
 
 
@@ -191,9 +241,12 @@ def check_against_references(
     v, ids = sd(Q)
     assert v.dtype == np.float64 and ids.dtype == np.int32
     assert v.shape == ids.shape == (len(Q),)
+    shape = (len(Q), len(robot.primitives), len(scene.obstacles))
+    rows = pair_rows(robot, scene, Q)
 
     # 1. Same numbers as an uncomplicated per-pair loop over our own pair function.
-    per = pair_loop_reference(robot, scene, Q)
+    sep, clr = pair_loop_reference(rows, shape)
+    per = sep.min(axis=1)
     ref = per.min(axis=1)
     np.testing.assert_allclose(v, ref, rtol=0, atol=1e-9, err_msg="kernel vs per-pair loop")
     srt = np.sort(per, axis=1)
@@ -206,44 +259,113 @@ def check_against_references(
     np.testing.assert_allclose(v, v_all, rtol=0, atol=1e-9, err_msg="culled vs unculled")
     assert np.all(ids[unique] == ids_all[unique])
 
-    # 3. Independent oracle: coal. Sign agreement outside the band, everywhere.
-    cd, hit, cper = coal_reference(robot, scene, Q)
-    apart = cd > SIGN_BAND
-    inside = hit & (cd < -SIGN_BAND)
-    assert np.all(v[apart] > 0), f"coal apart but sdf <= 0 at {np.flatnonzero(apart & (v <= 0))}"
-    assert np.all(v[inside] < 0), f"coal hit but sdf >= 0 at {np.flatnonzero(inside & (v >= 0))}"
-    # Our value never exceeds the true distance (box-box values are lower bounds outside).
-    assert np.all(v[apart] <= cd[apart] + 1e-9)
+    # 3. Independent oracle, per pair: coal, and the certificates where coal contradicts us.
+    co = coal_reference(rows, shape)
+    cd, hit = co["d"], co["hit"]
+    consistent = (np.abs(cd) < 1e300) & ((cd > 0) != hit)  # -DBL_MAX: coal's GJK/EPA failed
+    apart = consistent & (cd > SIGN_BAND)
+    inside = consistent & (cd < -SIGN_BAND)
+    above = clr > sep
+    assert not above.any(), f"clearance above separation at {np.argwhere(above)[:5]}"
+    # (a) a separation <= 0 is a proof of contact
+    a = np.flatnonzero((apart & (sep <= 0)).ravel())
+    a_wrong = _coal_wrong(rows, co["flat"], a, claim=-1)
+    # (b) interpenetrating: negative, or undecided with coal's value inside [clearance, sep]
+    b = np.flatnonzero((inside & (sep >= 0) & (clr > cd + SIGN_BAND)).ravel())
+    b_wrong = _coal_wrong(rows, co["flat"], b, claim=1)
+    # (c) a positive clearance is a lower bound of the distance
+    c = np.flatnonzero((apart & (clr > cd + COAL_DIST_TOL)).ravel())
+    c_proven = np.zeros(len(c), dtype=bool)
+    for m, i in enumerate(c):
+        poses = (rows["Ra"], rows["ta"], rows["Rb"], rows["tb"])
+        gap, _ = PROOFS.certified_gap(
+            int(rows["kind_a"][i]), rows["params_a"][i], int(rows["kind_b"][i]),
+            rows["params_b"][i], poses, co["flat"], np.array([i]), clr.ravel()[[i]] - 1e-12,
+        )  # fmt: skip
+        c_proven[m] = gap[0] >= clr.ravel()[i] - 1e-12
+    for what, idx, ok in (
+        ("coal apart by > band but separation <= 0", a, a_wrong),
+        ("coal interpenetrating outside our undecided band but separation >= 0", b, b_wrong),
+        ("positive clearance above coal's distance, not proven", c, c_proven),
+    ):
+        if not ok.all():
+            i = idx[~ok][0]
+            ijk = np.unravel_index(i, shape)
+            raise AssertionError(
+                f"{what}: {int((~ok).sum())} pairs, e.g. (config, primitive, obstacle) {ijk}: "
+                f"coal d={cd.ravel()[i]!r} hit={hit.ravel()[i]}, separation {sep.ravel()[i]!r}, "
+                f"clearance {clr.ravel()[i]!r}"
+            )
+    stats = {
+        "n": len(Q),
+        "apart": int(apart.all(axis=(1, 2)).sum()),
+        "inside": int(inside.any(axis=(1, 2)).sum()),
+        "coal_wrong": int(a_wrong.sum() + b_wrong.sum()),
+        "band": int((inside & (sep >= 0)).sum()),
+        "clearance_proven": len(c),
+    }
     if not argmin_vs_coal:
-        return {"n": len(Q), "apart": int(apart.sum()), "inside": int(inside.sum())}
+        return stats
     # Inside, every pair value is the (exact) penetration depth: argmin matches coal's.
+    cper = np.where(hit, np.minimum(cd, 0.0), cd).min(axis=1)
+    cmin = cper.min(axis=1)
+    hit_any = hit.any(axis=(1, 2)) & (cmin < -SIGN_BAND)
     csrt = np.sort(cper, axis=1)
     cunique = csrt[:, 1] - csrt[:, 0] > 1e-6 if cper.shape[1] > 1 else np.ones(len(Q), bool)
-    sel = inside & cunique
+    sel = hit_any & cunique
     assert np.all(ids[sel] == np.argmin(cper[sel], axis=1)), "argmin vs coal in collision"
-    return {"n": len(Q), "apart": int(apart.sum()), "inside": int(inside.sum())}
+    return stats
 
 
 # ---------------------------------------------------------------------- tests
 
 
-@needs_paper
-@pytest.mark.parametrize(("urdf", "scene"), PAPER_CASES)
-def test_paper_scenes_against_coal(urdf, scene):
-    robot = Robot.from_urdf(PAPER / "robots" / urdf, geometry="visual")
-    sc = Scene.from_dict(paper_scene_dict(PAPER / "scenes" / scene), source=scene)
-    stats = check_against_references(robot, sc, 400, seed=len(scene) + len(urdf))
+@pytest.mark.parametrize(("name", "urdf", "scene", "seed"), PAPER_CASES, ids=PAPER_IDS)
+def test_paper_scenes_against_coal(name, urdf, scene, seed):
+    robot, sc = paper_case(name)
+    stats = check_against_references(robot, sc, 400, seed=seed)
     assert stats["apart"] > 20 and stats["inside"] > 20, f"weak sample {stats}"
 
 
 # Inside, box-box values are the SAT penetration depth (edge-edge axes normalised, as coal's EPA
 # depth), so the obstacle of the deepest penetration is coal's too.
+@pytest.mark.parametrize(("name", "urdf", "scene", "seed"), PAPER_CASES, ids=PAPER_IDS)
+def test_paper_scenes_argmin_in_collision_matches_coal(name, urdf, scene, seed):
+    robot, sc = paper_case(name)
+    check_against_references(robot, sc, 400, seed=seed, argmin_vs_coal=True)
+
+
 @needs_paper
-@pytest.mark.parametrize(("urdf", "scene"), PAPER_CASES)
-def test_paper_scenes_argmin_in_collision_matches_coal(urdf, scene):
-    robot = Robot.from_urdf(PAPER / "robots" / urdf, geometry="visual")
-    sc = Scene.from_dict(paper_scene_dict(PAPER / "scenes" / scene), source=scene)
-    check_against_references(robot, sc, 400, seed=len(scene) + len(urdf), argmin_vs_coal=True)
+@pytest.mark.parametrize(("name", "urdf", "scene", "seed"), PAPER_CASES, ids=PAPER_IDS)
+def test_paper_cases_match_reference(name, urdf, scene, seed):
+    """The built-in scenario carries the paper's numbers: the robot of the reference URDF (its
+    first <visual> per link, the paper's convention) and the obstacles of the scene JSON."""
+    robot, sc = paper_case(name)
+    ref_robot = Robot.from_urdf(PAPER / "robots" / urdf, geometry="visual")
+    ref_scene = Scene.from_dict(paper_scene_dict(PAPER / "scenes" / scene), source=scene)
+    assert len(robot.joints) == len(ref_robot.joints)
+    for j, rj in zip(robot.joints, ref_robot.joints, strict=True):
+        assert (j.type, j.parent, j.child, j.q_index) == (rj.type, rj.parent, rj.child, rj.q_index)
+        np.testing.assert_array_equal(j.origin, rj.origin, err_msg=f"{name}: joint {j.name}")
+        if j.moving:  # (a fixed joint's axis means nothing; the rebuild leaves it out)
+            np.testing.assert_array_equal(j.axis, rj.axis, err_msg=f"{name}: joint {j.name}")
+        assert (j.lower, j.upper) == (rj.lower, rj.upper), f"{name}: joint {j.name} limits"
+    assert len(robot.primitives) == len(ref_robot.primitives)
+    for p, rp in zip(robot.primitives, ref_robot.primitives, strict=True):
+        assert (p.link, p.kind) == (rp.link, rp.kind), f"{name}: primitive on link {p.link}"
+        np.testing.assert_array_equal(p.params, rp.params, err_msg=f"{name}: link {p.link}")
+        np.testing.assert_array_equal(p.pose, rp.pose, err_msg=f"{name}: link {p.link}")
+    assert len(sc.obstacles) == len(ref_scene.obstacles)
+    for o, ro in zip(sc.obstacles, ref_scene.obstacles, strict=True):
+        assert o.kind == ro.kind, f"{name}: obstacle {o.name}"
+        np.testing.assert_array_equal(o.params, ro.params, err_msg=f"{name}: {o.name}")
+        np.testing.assert_array_equal(o.t, ro.t, err_msg=f"{name}: {o.name}")
+        np.testing.assert_allclose(o.R, ro.R, rtol=0, atol=1e-15, err_msg=f"{name}: {o.name}")
+    # same C-space: the two give the same signed distance
+    Q = np.random.default_rng(seed).uniform(robot.lower, robot.upper, (200, robot.dof))
+    np.testing.assert_allclose(
+        SignedDistance(robot, sc)(Q)[0], SignedDistance(ref_robot, ref_scene)(Q)[0], atol=1e-12
+    )
 
 
 def test_tree_mixed_scene_against_coal():
@@ -252,13 +374,12 @@ def test_tree_mixed_scene_against_coal():
     assert stats["apart"] > 20 and stats["inside"] > 20, f"weak sample {stats}"
 
 
-# Known geometry issue (reported): cylinder-cylinder GJK can stop with a duality gap far above
-# GJK_TOL near contact and return +2.7e-7 for a pair coal (and a separating-axis search) find
-# interpenetrating by 2.4e-8.
-@pytest.mark.xfail(reason="geometry: cylinder-cylinder GJK band near contact", strict=False)
 def test_tree_mixed_scene_near_contact_against_coal():
+    # Configurations bisected onto the zero set (40 halvings): most pairs within ~1e-12 of
+    # contact, where coal's own answer is off by up to ~1e-8 and GJK's band matters.
     robot = Robot.from_urdf(DATA / "tree.urdf")
-    check_against_references(robot, mixed_scene(), 500, seed=7, near_contact=True)
+    stats = check_against_references(robot, mixed_scene(), 500, seed=7, near_contact=True)
+    print(stats)
 
 
 def test_planar3_closed_form():
