@@ -12,13 +12,20 @@ of 1e-6..1e-3 m either side) per ordered pair; ``-m slow`` runs 100,000 of each.
 
 Every coal query runs in a fresh interpreter, one per batch (``tests/data/coal_oracle.py``):
 coal is not a pure function within a process. After a single earlier query of a capsule-box pair
-at a rotated pose, most later box-cylinder ``coal.distance`` values differ from a fresh process's
-in the last bits (1803 of 2000 measured), EPA normals of penetrating poses differ completely and
-EPA failures (-DBL_MAX) appear or vanish, for the rest of the process. The near-contact poses are
-built from coal's witness normals, so the pose set of a pair (and its oracle values) depended on
-which pairs had run before it: ``[box-cylinder]`` failed after the other pairs and passed alone.
-In a fresh interpreter a batch's answer depends on the batch only (checked by
-``test_coal_oracle_is_history_free``); our kernels are pure.
+at a rotated pose, most later box-cylinder ``coal.distance`` values differ from a fresh
+process's in the last bits (1789 and 1803 of 2000 in two measurements), EPA normals of
+penetrating poses differ completely and EPA failures (-DBL_MAX) appear or vanish, for the rest
+of the process. The near-contact poses are built from coal's witness normals, so the pose set of
+a pair (and its oracle values) depended on which pairs had run before it: ``[box-cylinder]``
+failed after the other pairs ("GJK distance differs from coal by 2.8x tolerance") and passed
+alone. In a fresh interpreter a batch's answer depends on the batch only (checked by
+``test_coal_oracle_is_history_free``; the pose and oracle digests of every pair are printed by
+``test_print_agreement_stats`` with ``-s``); our kernels are pure.
+
+Where coal and we disagree, the closed-form certificates of ``tests/data/proofs.py`` (a point
+inside both solids, a separating direction) decide. ``pair_clearance`` is checked on the same
+poses: never above the separation, and every positive clearance c proven, true distance
+>= c - 1e-12, by coal's distance or, where coal is lower, by a separating-direction gap.
 """
 
 from __future__ import annotations

@@ -1,11 +1,12 @@
 """The coal oracle of the geometry tests, run in a fresh interpreter per batch of queries.
 
 Why a subprocess: coal is not a pure function within a process. Measured with coal 3.0.3: after
-one earlier ``coal.distance`` query of a capsule-box pair at a rotated pose, 1789 of 2000 later
-box-cylinder distances differ from a fresh process's in the last bits, EPA normals on penetrating
-poses differ completely and EPA failures (``-DBL_MAX``) appear or vanish -- for the rest of the
-process (repeating a query in the same state gives the same answer; shuffling the queries of one
-pair changes nothing). The tests build near-contact poses from coal's witness normals, so both
+one earlier ``coal.distance`` query of a capsule-box pair at a rotated pose, most later
+box-cylinder distances (1789 and 1803 of 2000 in two measurements) differ from a fresh process's
+in the last bits, EPA normals on penetrating poses differ completely and EPA failures
+(``-DBL_MAX``) appear or vanish -- for the rest of the process (repeating a query in that state
+gives the same answer, and so does shuffling the queries of one pair; the floating-point
+environment is unchanged). The tests build near-contact poses from coal's witness normals, so both
 the pose set and the oracle values of a pair depended on which pairs had run before it in the
 pytest process. Our own kernels are pure (same poses, bit-identical values in any process).
 
