@@ -1001,8 +1001,8 @@ def _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, clearance):
     * *proven interpenetrating*: when U - rs < 0 (a point of D closer than rs) that is the
       value; when the expanding polytope (run when GJK encloses the origin or stops undecided)
       holds the origin at depth rho > 0 the value is -(rs + rho) (rho <= the true core depth, a
-      conservative, too-shallow measure); when GJK enclosed the origin but EPA could prove no
-      depth, -rs (the cores touch);
+      conservative, too-shallow measure); when GJK enclosed the origin (the cores meet) but EPA
+      could prove no depth, -rs;
     * *undecided* (max(L, S) - rs <= 0 <= U - rs, the true value lies in between): the
       separation is U - rs >= 0, erring toward "apart" / "touching", never toward
       "interpenetrating" (the right side for tracing C_obs: a traced obstacle is truly one);
