@@ -582,6 +582,20 @@ def test_penetrating_gjk_pairs_are_negative():
         assert v < 0, f"{pair_name(ka, kb)} overlapping at offset {tb}: value {v}"
 
 
+def test_deep_overlap_with_the_origin_on_the_simplex():
+    # Found by test_rigid_motion_invariance: coincident centres, rotations keeping every support
+    # point in one plane through the origin. GJK's closest point shrinks to ~1e-32; restarting
+    # the simplex from it (before the |v| > GJK_TOL condition) left a vertex at the origin for
+    # the expanding polytope, which then proved no depth: -0.0 for a 0.69 m deep overlap.
+    rng = np.random.default_rng(49742)  # the falsifying example, exactly
+    pa, pb = random_params(Y, rng), random_params(Y, rng)
+    Ra, Rb = _rot((0.0, 0.125, 8.769038630403534e-140, -0.09375)), _rot((0.0, 1.0, 0.0, 0.25))
+    t = np.array([1.5, 1.5, 0.1875])
+    v = g.pair_separation(Y, pa, Ra, t, Y, pb, Rb, t)
+    c = g.pair_clearance(Y, pa, Ra, t, Y, pb, Rb, t)
+    assert v < -0.5 and c == v, f"deep overlap reported as {v} (clearance {c})"
+
+
 def test_bounding_radius():
     assert g.bounding_radius(S, np.array([0.3, 0, 0, 0.0])) == 0.3
     assert g.bounding_radius(C, np.array([0.3, 1, 0, 0.0])) == 1.3

@@ -906,8 +906,10 @@ def _gjk_bounds(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, W):
     When a new simplex brings no progress (its closest point is not strictly closer than v:
     rounding in the barycentric solve of a sliver simplex next to the origin), the simplex is
     restarted from the single point v, keeping both bounds; a segment solve from there is well
-    conditioned. At most GJK_MAX_RESTARTS restarts; ``stalled`` is True when GJK gave up on no
-    progress (a restarted simplex that again made none, or the restarts spent).
+    conditioned. No restart when |v| <= GJK_TOL (the origin lies on the simplex to rounding; the
+    expanding polytope decides). At most GJK_MAX_RESTARTS restarts; ``stalled`` is True when GJK
+    gave up on no progress (a restarted simplex that again made none, |v| <= GJK_TOL, or the
+    restarts spent).
     """
     dx = ta[0] - tb[0]
     dy = ta[1] - tb[1]
@@ -968,8 +970,10 @@ def _gjk_bounds(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, W):
         nv = x * x + y * y + z * z
         if nv >= vv:
             # No progress (rounding). Right after a restart the same step would repeat exactly
-            # (same v, same support point), so give up; otherwise restart from v.
-            if fresh or restarts >= GJK_MAX_RESTARTS:
+            # (same v, same support point), so give up; likewise when v is within GJK_TOL of the
+            # origin (the origin is on the simplex to rounding: no bound to tighten, and such a
+            # v would be a degenerate vertex for the expanding polytope). Else restart from v.
+            if fresh or restarts >= GJK_MAX_RESTARTS or vv <= GJK_TOL * GJK_TOL:
                 stalled = True
                 break
             W[0, 0] = vx
