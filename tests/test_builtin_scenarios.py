@@ -26,7 +26,7 @@ import pytest
 from nopath.cspace.signed_distance import SignedDistance
 from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE
 from nopath.model.robot import Joint, Primitive, Robot
-from nopath.scenarios.loader import SCENARIO_DIR, builtin_names, load_scenario
+from nopath.scenarios import SCENARIO_DIR, builtin_names, load_scenario
 from nopath.model.scene import Scene
 
 REPO = Path(__file__).resolve().parents[1]

@@ -9,26 +9,61 @@ inside the band, the pose is not counted (and the count of such poses is reporte
 
 Default run: ``N_RANDOM`` random poses plus ``N_NEAR`` constructed near-contact poses (separations
 of 1e-6..1e-3 m either side) per ordered pair; ``-m slow`` runs 100,000 of each.
+
+Every coal query runs in a fresh interpreter, one per batch (``tests/data/coal_oracle.py``):
+coal is not a pure function within a process. After a single earlier query of a capsule-box pair
+at a rotated pose, most later box-cylinder ``coal.distance`` values differ from a fresh
+process's in the last bits (1789 and 1803 of 2000 in two measurements), EPA normals of
+penetrating poses differ completely and EPA failures (-DBL_MAX) appear or vanish, for the rest
+of the process. The near-contact poses are built from coal's witness normals, so the pose set of
+a pair (and its oracle values) depended on which pairs had run before it: ``[box-cylinder]``
+failed after the other pairs ("GJK distance differs from coal by 2.8x tolerance") and passed
+alone. In a fresh interpreter a batch's answer depends on the batch only (checked by
+``test_coal_oracle_is_history_free``; the pose and oracle digests of every pair are printed by
+``test_print_agreement_stats`` with ``-s``); our kernels are pure.
+
+Where coal and we disagree, the closed-form certificates of ``tests/data/proofs.py`` (a point
+inside both solids, a separating direction) decide. ``pair_clearance`` is checked on the same
+poses: never above the separation, and every positive clearance c proven, true distance
+>= c - 1e-12, by coal's distance or, where coal is lower, by a separating-direction gap.
 """
 
 from __future__ import annotations
 
+import hashlib
+import importlib.util
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.optimize import minimize
 
 from nopath import geometry as g
 
 coal = pytest.importorskip("coal")
 
+DATA = Path(__file__).resolve().parent / "data"
+
+
+def _load(name):
+    """A helper module of tests/data (not a package: loaded from its file)."""
+    spec = importlib.util.spec_from_file_location(name, DATA / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+ORACLE = _load("coal_oracle")
+PROOFS = _load("proofs")
+
 ROBOT_KINDS = (g.SPHERE, g.CAPSULE, g.BOX, g.CYLINDER)
 OBSTACLE_KINDS = (g.SPHERE, g.CAPSULE, g.BOX, g.CYLINDER, g.HALFSPACE)
 PAIRS = [(a, b) for a in ROBOT_KINDS for b in OBSTACLE_KINDS]
 NAMES = g.KIND_NAMES
+S, C, B, Y, H = g.SPHERE, g.CAPSULE, g.BOX, g.CYLINDER, g.HALFSPACE
+I3 = np.eye(3)
 
 #: Sign agreement is required outside this band around zero (metres).
 BAND = 1e-9
@@ -37,17 +72,31 @@ DIST_TOL = 1e-9
 #: GJK pairs: agreement of positive distances with coal, |ours - coal| <= ABS + REL * d (ours is a
 #: lower bound that may lag by ~1e-9 near contact when GJK_MAX_ITERS cuts a slow curved case).
 GJK_DIST_ABS = 1e-8
-#: KNOWN LIMITATION: on a fraction of near-contact box/cylinder poses GJK stalls and the value is
-#: the looser expanding-polytope bound (up to ~2 % low at 1e-4 m); the sign is unaffected.
-GJK_STALL_REL = 2e-2
-#: ...checked beyond this distance only: closer than that, a GJK stall on a sliver simplex ends in
-#: the expanding-polytope proof, whose separation value is a valid but looser lower bound.
+#: On near-contact box/cylinder poses GJK often makes no progress on a sliver simplex (rounding);
+#: it then restarts from its closest point (GJK_MAX_RESTARTS), and a final stall leaves a duality
+#: gap of at most ~1e-8 m (measured), so the lower bound is a little low. Measured worst
+#: |ours - coal| / coal beyond GJK_ACCURATE_BEYOND, default sets (20,000 near-contact poses per
+#: pair) / -m slow sets (100,000), before -> after the restarts: box-cylinder 7.7e-3 -> 7.3e-5 /
+#: 5.9e-3 -> 5.0e-5, cylinder-box 1.2e-3 -> 3.6e-5 / 1.2e-1 -> 5.6e-5, cylinder-cylinder
+#: 5.5e-4 -> 4.9e-5 / 8.4e-3 -> 5.8e-5, capsule-cylinder 1.7e-7 -> 1.1e-7 / 1.2e-6 -> 1.0e-6,
+#: cylinder-capsule 3.4e-6 -> 3.9e-7 / 2.9e-7 -> 2.9e-7 (part of it is coal's own error: our
+#: duality gap bounds ours to 7.4e-5 and below). Was 2e-2; 1e-3 keeps a 17x margin.
+GJK_STALL_REL = 1e-3
+#: ...checked beyond this distance only: closer than that coal itself is off by up to ~3e-7
+#: (seen: coal 1.4065e-6 where a point of our simplex proves the distance <= 1.1048e-6).
 GJK_ACCURATE_BEYOND = 1e-4
+#: The largest duality gap U - L seen after a final GJK stall (1.24e-8 m over 1.2 million
+#: random and near-contact GJK-pair poses), with margin.
+GJK_GAP_MAX = 2e-8
 GJK_DIST_REL = 1e-7
+#: A positive clearance c must be proven: true distance >= c - this (the allowance for the
+#: rounding of the oracles' own arithmetic; nopath's CLEARANCE_ROUNDING_M is the caller's).
+CLEARANCE_CHECK_TOL = 1e-12
 
 #: coal's GJK/EPA tolerance for the oracle. (At 1e-13 coal's GJK returns wrong distances for some
 #: cylinder pairs -- 0.16 for a true 0.8345 -- so we stay at 1e-11, far inside the band.)
 COAL_TOL = 1e-11
+COAL_MAX_ITERS = 2000
 
 N_RANDOM = 20_000
 N_NEAR = 20_000
@@ -113,55 +162,24 @@ def random_params(kind, rng):
     return p
 
 
-def coal_geometry(kind, p):
-    if kind == g.SPHERE:
-        return coal.Sphere(p[0])
-    if kind == g.CAPSULE:
-        return coal.Capsule(p[0], 2 * p[1])
-    if kind == g.BOX:
-        return coal.Box(2 * p[0], 2 * p[1], 2 * p[2])
-    if kind == g.CYLINDER:
-        return coal.Cylinder(p[0], 2 * p[1])
-    return coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
-
-
-def _dist_request():
-    req = coal.DistanceRequest()
-    req.enable_signed_distance = True
-    req.gjk_tolerance = COAL_TOL
-    req.epa_tolerance = COAL_TOL
-    req.gjk_max_iterations = 2000
-    req.epa_max_iterations = 2000
-    return req
-
-
-def _col_request():
-    req = coal.CollisionRequest()
-    req.gjk_tolerance = COAL_TOL
-    req.epa_tolerance = COAL_TOL
-    req.gjk_max_iterations = 2000
-    req.epa_max_iterations = 2000
-    return req
-
-
-def coal_eval(ga, Ra, ta, gb, Rb, tb):
-    """coal signed distance, normal (1 -> 2) and collision flag for each pose."""
-    n = Ra.shape[0]
-    d = np.empty(n)
-    nrm = np.empty((n, 3))
-    hit = np.empty(n, dtype=bool)
-    dreq = _dist_request()
-    creq = _col_request()
-    for i in range(n):
-        T1 = coal.Transform3s(Ra[i], ta[i])
-        T2 = coal.Transform3s(Rb[i], tb[i])
-        dres = coal.DistanceResult()
-        d[i] = coal.distance(ga, T1, gb, T2, dreq, dres)
-        nrm[i] = dres.normal
-        cres = coal.CollisionResult()
-        coal.collide(ga, T1, gb, T2, creq, cres)
-        hit[i] = cres.isCollision()
-    return d, nrm, hit
+def coal_eval(ka, pa, Ra, ta, kb, pb, Rb, tb, target=None):
+    """coal's answer for each pose (dict of tb, d, normal, p1, p2, hit; see
+    ``tests/data/coal_oracle.py``), computed in a fresh interpreter so that it is a function of
+    the batch alone. Rows with a finite ``target`` are first moved onto that separation."""
+    return ORACLE.coal_batch(
+        ka,
+        pa,
+        Ra,
+        ta,
+        kb,
+        pb,
+        Rb,
+        tb,
+        kind_names=g.KIND_NAMES,
+        tol=COAL_TOL,
+        max_iter=COAL_MAX_ITERS,
+        target=target,
+    )
 
 
 def random_poses(n, rng, spread=1.6):
@@ -172,117 +190,26 @@ def random_poses(n, rng, spread=1.6):
     return Ra, ta, Rb, tb
 
 
-def near_contact_poses(ga, Ra, ta, gb, Rb, tb, rng):
-    """Translate B along coal's witness normal so that the separation becomes a target value
-    of magnitude 1e-6..1e-3 (either sign); returns the new tb and the targets."""
-    d, nrm, _ = coal_eval(ga, Ra, ta, gb, Rb, tb)
-    target = 10.0 ** rng.uniform(-6, -3, size=d.shape) * rng.choice([-1.0, 1.0], size=d.shape)
-    ok = np.abs(d) < 1e300  # coal returns -DBL_MAX when its GJK/EPA fails
-    tb2 = tb + np.where(ok, target - d, 0.0)[:, None] * nrm
-    return tb2, target
+def near_contact_targets(n, rng):
+    """Target separations of magnitude 1e-6..1e-3 (either sign): the oracle moves B along its
+    witness normal onto them (near-contact poses)."""
+    return 10.0 ** rng.uniform(-6, -3, size=n) * rng.choice([-1.0, 1.0], size=n)
+
+
+def digest(*arrays) -> str:
+    """Short hash of arrays' bytes (to compare pose sets and oracle values across runs)."""
+    h = hashlib.sha256()
+    for a in arrays:
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()[:12]
 
 
 # ----------------------------------------------------------------------------------------------
-# a second oracle for the poses where ours and coal disagree
+# a second oracle for the poses where ours and coal disagree (tests/data/proofs.py)
 # ----------------------------------------------------------------------------------------------
-# Both certificates below are checked with exact closed-form point signed distances / support
-# functions written here: a point x with sd_A(x) < 0 and sd_B(x) < 0 proves interpenetration;
-# a unit u with max_A u.x < min_B u.x proves separation. Nelder-Mead only searches for them.
 
-
-def sd_np(kind, p, R, t, x):
-    l = R.T @ (np.asarray(x, float) - t)
-    if kind == g.SPHERE:
-        return np.linalg.norm(l) - p[0]
-    if kind == g.CAPSULE:
-        s = np.clip(l[2], -p[1], p[1])
-        return np.linalg.norm(l - np.array([0, 0, s])) - p[0]
-    if kind == g.BOX:
-        q = np.abs(l) - p[:3]
-        return np.linalg.norm(np.maximum(q, 0)) + min(q.max(), 0.0)
-    if kind == g.CYLINDER:
-        q = np.array([np.hypot(l[0], l[1]) - p[0], abs(l[2]) - p[1]])
-        return np.linalg.norm(np.maximum(q, 0)) + min(q.max(), 0.0)
-    return l[2]
-
-
-def h_np(kind, p, R, t, u):
-    """support value max_{x in solid} u.x (u unit)"""
-    l = R.T @ u
-    base = t @ u
-    if kind == g.SPHERE:
-        return base + p[0]
-    if kind == g.CAPSULE:
-        return base + p[1] * abs(l[2]) + p[0]
-    if kind == g.BOX:
-        return base + np.abs(l) @ p[:3]
-    if kind == g.CYLINDER:
-        return base + p[1] * abs(l[2]) + p[0] * np.hypot(l[0], l[1])
-    return np.inf if abs(l[2] - 1) > 0 else base
-
-
-def arbiter(ka, pa, Ra, ta, kb, pb, Rb, tb, x0s, u0s):
-    """(min_x max(sd_A, sd_B), max_u gap(u)) found from the given starts: < 0 first value proves
-    overlap, > 0 second value proves separation."""
-
-    def F(x):
-        return max(sd_np(ka, pa, Ra, ta, x), sd_np(kb, pb, Rb, tb, x))
-
-    best = np.inf
-    for x0 in x0s:
-        r = minimize(
-            F,
-            x0,
-            method="Nelder-Mead",
-            options=dict(
-                xatol=1e-13,
-                fatol=1e-15,
-                maxiter=4000,
-                initial_simplex=x0 + 1e-4 * np.vstack([np.zeros(3), np.eye(3)]),
-            ),
-        )
-        best = min(best, r.fun)
-
-    def G(u):
-        u = u / np.linalg.norm(u)
-        return -(-h_np(kb, pb, Rb, tb, -u) - h_np(ka, pa, Ra, ta, u))
-
-    gbest = -np.inf
-    for u0 in u0s:
-        r = minimize(
-            G,
-            u0,
-            method="Nelder-Mead",
-            options=dict(
-                xatol=1e-13,
-                fatol=1e-15,
-                maxiter=4000,
-                initial_simplex=u0 + 1e-3 * np.vstack([np.zeros(3), np.eye(3)]),
-            ),
-        )
-        gbest = max(gbest, -r.fun)
-    return best, gbest
-
-
-def arbitrate(ka, pa, kb, pb, Ra, ta, Rb, tb, idx):
-    """For each pose index: +1 proven apart, -1 proven interpenetrating, 0 undecided."""
-    ga, gb = coal_geometry(ka, pa), coal_geometry(kb, pb)
-    out = np.zeros(len(idx), dtype=int)
-    for m, i in enumerate(idx):
-        req = _dist_request()
-        res = coal.DistanceResult()
-        coal.distance(
-            ga, coal.Transform3s(Ra[i], ta[i]), gb, coal.Transform3s(Rb[i], tb[i]), req, res
-        )
-        p1 = np.array(res.getNearestPoint1())
-        p2 = np.array(res.getNearestPoint2())
-        x0 = 0.5 * (p1 + p2)
-        jitter = np.random.default_rng(i).normal(size=(8, 3)) * 1e-3
-        xs = [p1, p2, x0, 0.5 * (ta[i] + tb[i]), *(x0 + jitter)]
-        us = [np.array(res.normal), tb[i] - ta[i] + 1e-9, *jitter[:4] * 1e3]
-        ov, sep = arbiter(ka, pa, Ra[i], ta[i], kb, pb, Rb[i], tb[i], xs, us)
-        out[m] = -1 if ov < 0 else (1 if sep > 0 else 0)
-    return out
+certified_gap = PROOFS.certified_gap
+arbitrate = PROOFS.arbitrate
 
 
 # ----------------------------------------------------------------------------------------------
@@ -290,45 +217,59 @@ def arbitrate(ka, pa, kb, pb, Ra, ta, Rb, tb, idx):
 # ----------------------------------------------------------------------------------------------
 
 
-def _coal_d(ga, ta, gb, tb, Ra=None, Rb=None):
-    Ra = np.eye(3) if Ra is None else Ra
-    Rb = np.eye(3) if Rb is None else Rb
-    d, _, hit = coal_eval(
-        ga, Ra[None], np.asarray(ta, float)[None], gb, Rb[None], np.asarray(tb, float)[None]
-    )
-    return d[0], hit[0]
-
-
 def test_coal_conventions():
-    s = coal.Sphere(1.0)
-    d, hit = _coal_d(s, [0, 0, 0], s, [3, 0, 0])
-    assert abs(d - 1.0) < 1e-9 and not hit, f"two unit spheres 3 m apart: coal says {d}"
-    d, hit = _coal_d(s, [0, 0, 0], s, [1.5, 0, 0])
-    assert abs(d + 0.5) < 1e-9 and hit, f"overlapping unit spheres: coal says {d}"
-    # full sizes: a 2x2x2 box (half extent 1) 3 m from another is 1 m away
-    b = coal.Box(2.0, 2.0, 2.0)
-    d, _ = _coal_d(b, [0, 0, 0], b, [3, 0, 0])
-    assert abs(d - 1.0) < 1e-9, f"Box takes full sizes: {d}"
-    # capsule full length: Capsule(0.5, 2) tip at z = 1.5
-    c = coal.Capsule(0.5, 2.0)
-    d, _ = _coal_d(c, [0, 0, 0], s, [0, 0, 3.5])
-    assert abs(d - 1.0) < 1e-9, f"Capsule takes the full segment length: {d}"
-    cy = coal.Cylinder(1.0, 2.0)
-    d, _ = _coal_d(cy, [0, 0, 0], s, [0, 0, 3.0])
-    assert abs(d - 1.0) < 1e-9, f"Cylinder takes the full height: {d}"
-    # halfspace {z <= 0}: a unit sphere at height 3 is 2 away; at height 0.5 it penetrates 0.5
-    h = coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
-    d, hit = _coal_d(s, [0, 0, 3.0], h, [0, 0, 0])
-    assert abs(d - 2.0) < 1e-9 and not hit, f"halfspace distance: {d}"
-    d, hit = _coal_d(s, [0, 0, 0.5], h, [0, 0, 0])
-    assert abs(d + 0.5) < 1e-9 and hit, f"halfspace penetration: {d}"
+    # (kind a, params a, centre a, kind b, params b, centre b, expected d, expected hit, why)
+    cases = [
+        (S, [1, 0, 0, 0], [0, 0, 0], S, [1, 0, 0, 0], [3, 0, 0], 1.0, False, "spheres 3 m apart"),
+        (S, [1, 0, 0, 0], [0, 0, 0], S, [1, 0, 0, 0], [1.5, 0, 0], -0.5, True, "spheres overlap"),
+        # full sizes: a 2x2x2 box (half extent 1) 3 m from another is 1 m away
+        (B, [1, 1, 1, 0], [0, 0, 0], B, [1, 1, 1, 0], [3, 0, 0], 1.0, False, "Box full sizes"),
+        # capsule full length: Capsule(0.5, 2) tip at z = 1.5
+        (C, [0.5, 1, 0, 0], [0, 0, 0], S, [1, 0, 0, 0], [0, 0, 3.5], 1.0, False, "Capsule length"),
+        (Y, [1, 1, 0, 0], [0, 0, 0], S, [1, 0, 0, 0], [0, 0, 3.0], 1.0, False, "Cylinder height"),
+        # halfspace {z <= 0}: a unit sphere at height 3 is 2 away; at height 0.5 it penetrates 0.5
+        (S, [1, 0, 0, 0], [0, 0, 3.0], H, [0, 0, 0, 0], [0, 0, 0], 2.0, False, "halfspace gap"),
+        (S, [1, 0, 0, 0], [0, 0, 0.5], H, [0, 0, 0, 0], [0, 0, 0], -0.5, True, "halfspace depth"),
+    ]
+    ka, pa, ta, kb, pb, tb, want_d, want_hit, why = (list(c) for c in zip(*cases, strict=True))
+    r = coal_eval(np.array(ka), np.array(pa, float), I3, np.array(ta, float),
+                  np.array(kb), np.array(pb, float), I3, np.array(tb, float))  # fmt: skip
+    for i, w in enumerate(why):
+        assert abs(r["d"][i] - want_d[i]) < 1e-9, f"{w}: coal says {r['d'][i]}"
+        assert r["hit"][i] == want_hit[i], f"{w}: coal collide says {r['hit'][i]}"
+    # the normal points from object 1 to object 2
+    np.testing.assert_allclose(r["normal"][0], [1.0, 0.0, 0.0], atol=1e-9)
+
+
+def test_coal_oracle_is_history_free():
+    """The same batch gives bit-identical answers whatever the caller's coal history (the reason
+    the oracle runs in a subprocess: in-process coal keeps history, see the module docstring)."""
+    rng = np.random.default_rng(1023)
+    pa, pb = random_params(B, rng), random_params(Y, rng)
+    Ra, ta, Rb, tb = random_poses(500, rng)
+    target = np.where(np.arange(500) % 2 == 0, near_contact_targets(500, rng), np.nan)
+    first = coal_eval(B, pa, Ra, ta, Y, pb, Rb, tb, target=target)
+    # pollute this process: a capsule-box query at a rotated pose, in-process, then another
+    # oracle batch of a different pair
+    req = coal.DistanceRequest()
+    req.enable_signed_distance = True
+    coal.distance(
+        coal.Capsule(0.2, 0.6),
+        coal.Transform3s(random_rotations(1, rng)[0], np.array([0.3, 0.1, 0.2])),
+        coal.Box(0.6, 0.4, 0.2),
+        coal.Transform3s(),
+        req,
+        coal.DistanceResult(),
+    )
+    coal_eval(C, [0.2, 0.3, 0, 0], Ra[:50], ta[:50], B, [0.3, 0.2, 0.1, 0], Rb[:50], tb[:50])
+    again = coal_eval(B, pa, Ra, ta, Y, pb, Rb, tb, target=target)
+    for k in first:
+        np.testing.assert_array_equal(first[k], again[k], err_msg=f"oracle output {k!r} changed")
 
 
 # ----------------------------------------------------------------------------------------------
 # hand-derived closed-form values
 # ----------------------------------------------------------------------------------------------
-
-I3 = np.eye(3)
 
 
 def _rz(a):
@@ -354,7 +295,6 @@ def _sep(ka, pa, ta, kb, pb, tb, Ra=I3, Rb=I3):
     )
 
 
-S, C, B, Y, H = g.SPHERE, g.CAPSULE, g.BOX, g.CYLINDER, g.HALFSPACE
 SQ2 = math.sqrt(2.0)
 
 HAND_CASES = [
@@ -551,6 +491,83 @@ def test_hand_cases(case):
     assert abs(v1 - v2) <= 1e-9, f"{name} ({why}): asymmetric {v1} vs {v2}"
 
 
+def _ry(a):
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+@pytest.mark.parametrize("yaw", [math.pi / 3, math.pi / 5, 1.4])
+def test_box_box_edge_edge_penetration_depth(yaw):
+    # Two unit-half-extent boxes standing on ridges: A's lowest edge runs along y at
+    # z = -sqrt(2), B's highest edge along (cos yaw, sin yaw, 0) at tb_z + sqrt(2). Pushed into
+    # each other by delta along z, the penetration depth is delta (the edge-edge axis is z, of
+    # length |e_y x e_B| = |cos yaw| < 1 before normalisation); the face axes give more.
+    p = [1.0, 1.0, 1.0, 0.0]
+    Ra = _ry(math.pi / 4)
+    Rb = _rz(yaw) @ _rx(math.pi / 4)
+    for delta in (1e-6, 0.01, 0.1, 0.2):
+        tb = [0.0, 0.0, -2 * SQ2 + delta]
+        v = _sep(B, p, [0, 0, 0], B, p, tb, Ra, Rb)
+        assert abs(v + delta) <= 1e-12, f"yaw {yaw}, depth {delta}: SAT value {v}"
+        # apart by delta: the positive edge-edge gap is a lower bound (scaled by |u| <= 1)
+        v = _sep(B, p, [0, 0, 0], B, p, [0.0, 0.0, -2 * SQ2 - delta], Ra, Rb)
+        assert 0 < v <= delta + 1e-12, f"yaw {yaw}, gap {delta}: SAT value {v}"
+
+
+#: Line and face contacts with a known signed distance delta (GJK's hardest near-contact cases):
+#: (ka, pa, Ra, ta, kb, pb, Rb, tb(delta), why). Cylinder / capsule axes along x: rotation _ry.
+ANALYTIC_CONTACTS = [
+    (Y, [0.3, 0.5, 0, 0], I3, [0, 0, 0], Y, [0.2, 0.6, 0, 0], "ry",
+     lambda e: [0.1, 0.5 + e, 0.05], "crossed cylinders, side to side"),
+    (B, [0.4, 0.3, 0.2, 0], I3, [0, 0, 0], Y, [0.15, 0.25, 0, 0], "ry",
+     lambda e: [0.05, -0.02, 0.35 + e], "cylinder lying on a box face (line contact)"),
+    (B, [0.4, 0.3, 0.2, 0], I3, [0, 0, 0], Y, [0.15, 0.2, 0, 0], "ryz",
+     lambda e: [0.0, 0.05, 0.35 + e], "cylinder lying on a box face, axis at 30 degrees"),
+    (Y, [0.25, 0.4, 0, 0], I3, [0, 0, 0], C, [0.1, 0.3, 0, 0], "ry",
+     lambda e: [0.05, 0.35 + e, 0.1], "capsule across a cylinder side"),
+    (Y, [0.3, 0.2, 0, 0], I3, [0, 0, 0], Y, [0.2, 0.3, 0, 0], "I",
+     lambda e: [0.05, 0.0, 0.5 + e], "cylinder cap on cylinder cap (face contact)"),
+    (Y, [0.3, 0.2, 0, 0], I3, [0, 0, 0], B, [0.2, 0.1, 0.15, 0], "I",
+     lambda e: [0.02, 0.04, 0.35 + e], "box face on a cylinder cap (face contact)"),
+]  # fmt: skip
+DELTAS = [s * 10.0**k for k in (-13, -11, -9, -7, -5, -3) for s in (1.0, -1.0)] + [0.0]
+
+
+@pytest.mark.parametrize("case", ANALYTIC_CONTACTS, ids=[c[-1] for c in ANALYTIC_CONTACTS])
+def test_separation_and_clearance_at_known_distances(case):
+    """Under random common rigid motions (true signed distance delta, to rounding ~1e-16):
+    separation <= 0 only when delta <= 0, clearance > 0 only when delta >= clearance, the
+    clearance never above the separation, and inside GJK's undecided band (separation >= 0 >=
+    clearance) the true value lies in [clearance, separation]. Positive clearances are at most
+    GJK_GAP_MAX below delta (the measured worst duality gap after a final stall)."""
+    ka, pa, Ra, ta, kb, pb, rot, tb_of, why = case
+    Rb = {"I": I3, "ry": _ry(math.pi / 2), "ryz": _rz(math.pi / 6) @ _ry(math.pi / 2)}[rot]
+    pa, pb = np.asarray(pa, float), np.asarray(pb, float)
+    rng = np.random.default_rng(31)
+    tol = CLEARANCE_CHECK_TOL
+    n_band = 0
+    for delta in DELTAS:
+        for M, m in zip(random_rotations(20, rng), rng.uniform(-2, 2, (20, 3)), strict=True):
+            A = (M @ Ra, M @ np.asarray(ta, float) + m)
+            Bp = (M @ Rb, M @ np.asarray(tb_of(delta), float) + m)
+            for (k1, p1, P1), (k2, p2, P2) in (
+                ((ka, pa, A), (kb, pb, Bp)),
+                ((kb, pb, Bp), (ka, pa, A)),
+            ):
+                s = g.pair_separation(k1, p1, *P1, k2, p2, *P2)
+                c = g.pair_clearance(k1, p1, *P1, k2, p2, *P2)
+                where = f"{why}, delta {delta:g}: separation {s!r}, clearance {c!r}"
+                assert c <= s, where
+                assert s > 0 or delta <= tol, f"{where}: separation <= 0 for solids apart"
+                assert c <= 0 or c <= delta + tol, f"{where}: clearance above the distance"
+                if c <= 0 <= s:
+                    n_band += 1
+                    assert c <= delta + tol and delta <= s + tol, f"{where}: outside the band"
+                if delta >= 1e-7:
+                    assert c >= delta - GJK_GAP_MAX, f"{where}: clearance loose"  # fmt: skip
+    print(f"{why}: {n_band} evaluations in the undecided band")
+
+
 def test_penetrating_gjk_pairs_are_negative():
     # deep symmetric overlaps: GJK's origin lands exactly on a lower-dimensional simplex here
     for ka, pa, kb, pb, tb in [
@@ -563,6 +580,20 @@ def test_penetrating_gjk_pairs_are_negative():
     ]:
         v = _sep(ka, pa, [0, 0, 0], kb, pb, tb)
         assert v < 0, f"{pair_name(ka, kb)} overlapping at offset {tb}: value {v}"
+
+
+def test_deep_overlap_with_the_origin_on_the_simplex():
+    # Found by test_rigid_motion_invariance: coincident centres, rotations keeping every support
+    # point in one plane through the origin. GJK's closest point shrinks to ~1e-32; restarting
+    # the simplex from it (before the |v| > GJK_TOL condition) left a vertex at the origin for
+    # the expanding polytope, which then proved no depth: -0.0 for a 0.69 m deep overlap.
+    rng = np.random.default_rng(49742)  # the falsifying example, exactly
+    pa, pb = random_params(Y, rng), random_params(Y, rng)
+    Ra, Rb = _rot((0.0, 0.125, 8.769038630403534e-140, -0.09375)), _rot((0.0, 1.0, 0.0, 0.25))
+    t = np.array([1.5, 1.5, 0.1875])
+    v = g.pair_separation(Y, pa, Ra, t, Y, pb, Rb, t)
+    c = g.pair_clearance(Y, pa, Ra, t, Y, pb, Rb, t)
+    assert v < -0.5 and c == v, f"deep overlap reported as {v} (clearance {c})"
 
 
 def test_bounding_radius():
@@ -583,6 +614,27 @@ def test_degenerate_inputs_never_nan():
                     for tb in ([0, 0, 0], [0, 0, 1e-300], [1, 0, 0]):
                         v = _sep(ka, pa, [0, 0, 0], kb, pb, tb)
                         assert not math.isnan(v), f"{pair_name(ka, kb)} NaN for {pa}, {pb}, {tb}"
+                        c = g.clearance(ka, pa, I3, np.zeros(3), kb, pb, I3, np.asarray(tb, float))
+                        assert not math.isnan(c[0]) and c[0] <= v, f"{pair_name(ka, kb)}: {c} {v}"
+
+
+@pytest.mark.parametrize(("ka", "kb"), PAIRS, ids=[pair_name(a, b) for a, b in PAIRS])
+def test_above_variants(ka, kb):
+    """pair_{separation,clearance}_above: bit-identical to the full value whenever that is
+    <= bound, otherwise some value > bound."""
+    rng = np.random.default_rng(3 + 10 * ka + kb)
+    pa, pb = random_params(ka, rng), random_params(kb, rng)
+    Ra, ta, Rb, tb = random_poses(300, rng)
+    for full, above in (
+        (g.pair_separation, g.pair_separation_above),
+        (g.pair_clearance, g.pair_clearance_above),
+    ):
+        for i in range(300):
+            args = (ka, pa, Ra[i], ta[i], kb, pb, Rb[i], tb[i])
+            v = full(*args)
+            for bound in (v, v - 1e-3, v + 1e-3, 0.0, np.inf):
+                w = above(*args, bound)
+                assert (w == v) if v <= bound else (w > bound), (full.__name__, i, v, bound, w)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -591,11 +643,10 @@ def test_degenerate_inputs_never_nan():
 
 
 def _agreement(ka, kb, n_random, n_near, seed):
+    """Random and near-contact poses of one ordered pair, coal's answer and ours."""
     rng = np.random.default_rng(seed)
     pa = random_params(ka, rng)
     pb = random_params(kb, rng)
-    ga = coal_geometry(ka, pa)
-    gb = coal_geometry(kb, pb)
     Ra, ta, Rb, tb = random_poses(n_random, rng)
     if kb == g.HALFSPACE:
         tb = ta + rng.uniform(-1.0, 1.0, size=ta.shape)
@@ -605,19 +656,22 @@ def _agreement(ka, kb, n_random, n_near, seed):
         Ra2, ta2, Rb2, tb2 = random_poses(n2, rng)
         if kb == g.HALFSPACE:
             tb2 = ta2 + rng.uniform(-1.0, 1.0, size=ta2.shape)
-    tb2, _target = near_contact_poses(ga, Ra2, ta2, gb, Rb2, tb2, rng)
+    target = np.concatenate([np.full(n_random, np.nan), near_contact_targets(n2, rng)])
     Ra = np.concatenate([Ra, Ra2])
     ta = np.concatenate([ta, ta2])
     Rb = np.concatenate([Rb, Rb2])
     tb = np.concatenate([tb, tb2])
-    d, _, hit = coal_eval(ga, Ra, ta, gb, Rb, tb)
+    # one batch per pair, in a fresh interpreter: near-contact poses and oracle values
+    oracle = coal_eval(ka, pa, Ra, ta, kb, pb, Rb, tb, target=target)
+    tb = oracle["tb"]
+    d, hit = oracle["d"].copy(), oracle["hit"]
     ours = g.separation(ka, pa, Ra, ta, kb, pb, Rb, tb)
-    return pa, pb, d, hit, ours, n_random, (Ra, ta, Rb, tb)
+    return pa, pb, d, hit, ours, n_random, (Ra, ta, Rb, tb), oracle
 
 
 def _check_pair(ka, kb, n_random, n_near, seed):
     name = pair_name(ka, kb)
-    pa, pb, d, hit, ours, n_rand, poses = _agreement(ka, kb, n_random, n_near, seed)
+    pa, pb, d, hit, ours, n_rand, poses, oracle = _agreement(ka, kb, n_random, n_near, seed)
     assert np.all(np.isfinite(ours)), f"{name}: non-finite values"
     # coal's own consistency: collide vs signed distance
     coal_consistent = ((d > 0) != hit) & (np.abs(d) < 1e300)  # coal returns -DBL_MAX on failure
@@ -629,15 +683,20 @@ def _check_pair(ka, kb, n_random, n_near, seed):
     idx = np.flatnonzero(bad)
     n_coal_wrong = 0
     if idx.size:
-        verdict = arbitrate(ka, pa, kb, pb, *poses, idx)
         ours_sign = np.where(ours[idx] > 0, 1, -1)
+        verdict = arbitrate(ka, pa, kb, pb, *poses, idx, oracle, ours_sign)
         proven_ours = verdict == ours_sign
         n_coal_wrong = int(proven_ours.sum())
         bad[idx[proven_ours]] = False
         counted[idx[proven_ours]] = False  # coal's value is wrong there: no distance check
     n_bad = int(np.count_nonzero(bad))
     STATS[pair_name(ka, kb)] = dict(
-        counted=int(counted.sum()), excluded=n_ambiguous, coal_wrong=n_coal_wrong, disagree=n_bad
+        counted=int(counted.sum()),
+        excluded=n_ambiguous,
+        coal_wrong=n_coal_wrong,
+        disagree=n_bad,
+        poses=digest(*poses),
+        coal=digest(oracle["d"], oracle["hit"]),
     )
     worst = ""
     if n_bad:
@@ -663,12 +722,10 @@ def _check_pair(ka, kb, n_random, n_near, seed):
         # segment inside the box, which is a lower bound) -> sign only, checked above.
     elif key == (g.BOX, g.BOX):
         ap = np.flatnonzero(apart)
-        for i in ap[ours[ap] - d[ap] > DIST_TOL]:  # coal can be low by ~1e-6: check as below
-            Ra_, ta_, Rb_, tb_ = (p[i] for p in poses)
-            _, sep = arbiter(
-                ka, pa, Ra_, ta_, kb, pb, Rb_, tb_, [0.5 * (ta_ + tb_)], [tb_ - ta_ + 1e-9]
-            )
-            d[i] = max(d[i], sep)
+        over = ap[ours[ap] - d[ap] > DIST_TOL]  # coal can be low by ~1e-6: check as below
+        if over.size:
+            sep, _ = certified_gap(ka, pa, kb, pb, poses, oracle, over, ours[over] - DIST_TOL)
+            d[over] = np.maximum(d[over], sep)
         over = ours[apart] - d[apart]
         assert over.size == 0 or over.max() <= DIST_TOL, (
             f"{name}: SAT value exceeds the true distance by {over.max():.3e}"
@@ -678,6 +735,8 @@ def _check_pair(ka, kb, n_random, n_near, seed):
         rel = np.abs(ours[far] - d[far]) / (GJK_DIST_ABS + GJK_STALL_REL * d[far])
         n_loose = int(np.count_nonzero(np.abs(ours[far] - d[far]) > GJK_DIST_REL * d[far]))
         STATS[name]["gjk_loose"] = n_loose
+        worst = np.abs(ours[far] - d[far]) / d[far]
+        STATS[name]["gjk_worst_rel"] = float(f"{worst.max():.2e}") if worst.size else 0.0
         j = int(np.argmax(rel)) if rel.size else 0
         assert rel.size == 0 or rel.max() <= 1.0, (
             f"{name}: GJK distance differs from coal by {rel.max():.3e} x tolerance "
@@ -689,20 +748,55 @@ def _check_pair(ka, kb, n_random, n_near, seed):
         ap = np.flatnonzero(apart)
         over = ap[ours[ap] - d[ap] > DIST_TOL]
         n_coal_low = 0
-        for i in over:
-            Ra_, ta_, Rb_, tb_ = (p[i] for p in poses)
-            _, sep = arbiter(
-                ka, pa, Ra_, ta_, kb, pb, Rb_, tb_, [0.5 * (ta_ + tb_)], [tb_ - ta_ + 1e-9]
-            )
-            if ours[i] <= sep + DIST_TOL:
-                d[i] = sep
-                n_coal_low += 1
+        if over.size:
+            sep, _ = certified_gap(ka, pa, kb, pb, poses, oracle, over, ours[over] - DIST_TOL)
+            proven = ours[over] <= sep + DIST_TOL
+            d[over[proven]] = sep[proven]
+            n_coal_low = int(proven.sum())
         STATS[name]["coal_low"] = n_coal_low
         below = ours[apart] - d[apart]
         assert below.size == 0 or below.max() <= DIST_TOL, (
             f"{name}: GJK value exceeds coal's distance by {below.max():.3e}"
         )
+    _check_clearance(ka, pa, kb, pb, ours, poses, oracle, d_coal=oracle["d"], name=name)
     return int(counted.sum()), n_ambiguous
+
+
+def _check_clearance(ka, pa, kb, pb, ours, poses, oracle, d_coal, name):
+    """pair_clearance on the same poses: c <= separation everywhere, and c > 0 only where the
+    true distance is >= c - CLEARANCE_CHECK_TOL: coal's distance, or where coal is lower (or
+    failed, or says hit), a proven separating-direction gap (:func:`certified_gap`)."""
+    Ra, ta, Rb, tb = poses
+    c = g.clearance(ka, pa, Ra, ta, kb, pb, Rb, tb)
+    assert np.all(np.isfinite(c)), f"{name}: non-finite clearance"
+    above = c > ours
+    assert not above.any(), (
+        f"{name}: clearance above separation at {int(above.sum())} poses, e.g. "
+        f"{c[above][0]!r} > {ours[above][0]!r}"
+    )
+    hit = oracle["hit"]
+    need = (c > 0) & (hit | ~(np.abs(d_coal) < 1e300) | (d_coal < c - CLEARANCE_CHECK_TOL))
+    idx = np.flatnonzero(need)
+    n_search = 0
+    if idx.size:
+        gap, n_search = certified_gap(
+            ka, pa, kb, pb, poses, oracle, idx, c[idx] - CLEARANCE_CHECK_TOL
+        )
+        bad = gap < c[idx] - CLEARANCE_CHECK_TOL
+        if bad.any():
+            m = int(np.argmax(np.where(bad, c[idx] - gap, -1)))
+            i = idx[m]
+            raise AssertionError(
+                f"{name}: {int(bad.sum())} positive clearances not proven; worst: clearance "
+                f"{c[i]!r}, coal d={d_coal[i]!r} hit={hit[i]}, best separating-direction gap "
+                f"{gap[m]!r} (index {i})"
+            )
+    STATS[name].update(
+        clearance_pos=int((c > 0).sum()),
+        clearance_lt_sep=int((c < ours).sum()),
+        clearance_by_direction=int(idx.size) - n_search,
+        clearance_by_search=n_search,
+    )
 
 
 @pytest.mark.parametrize(("ka", "kb"), PAIRS, ids=[pair_name(a, b) for a, b in PAIRS])
@@ -724,17 +818,31 @@ def test_print_agreement_stats():
 def test_reverse_order_with_coal():
     """Obstacle first, robot second: same sign as coal."""
     rng = np.random.default_rng(7)
+    rows = []
     for ka in OBSTACLE_KINDS:
         for kb in ROBOT_KINDS:
             pa, pb = random_params(ka, rng), random_params(kb, rng)
             Ra, ta, Rb, tb = random_poses(2000, rng)
             if ka == g.HALFSPACE:
                 ta = tb + rng.uniform(-1.0, 1.0, size=tb.shape)
-            d, _, hit = coal_eval(coal_geometry(ka, pa), Ra, ta, coal_geometry(kb, pb), Rb, tb)
-            ours = g.separation(ka, pa, Ra, ta, kb, pb, Rb, tb)
-            ok = (np.abs(d) > BAND) & (np.abs(d) < 1e300) & ((d > 0) != hit)
-            bad = ok & ((ours > 0) != ~hit)
-            assert not bad.any(), f"{pair_name(ka, kb)}: {int(bad.sum())} sign disagreements"
+            rows.append((ka, pa, Ra, ta, kb, pb, Rb, tb))
+    # all pairs in one oracle batch (a fresh interpreter, the rows always in this order)
+    n = [len(r[2]) for r in rows]
+
+    def per_row(x, m):  # kinds and params are per pair: one copy per pose
+        x = np.asarray(x)
+        return np.broadcast_to(x, (m, *x.shape)) if x.ndim <= 1 else x
+
+    cols = zip(*[[per_row(x, m) for x in r] for r, m in zip(rows, n, strict=True)], strict=True)
+    oracle = coal_eval(*(np.concatenate(c) for c in cols))
+    lo = 0
+    for (ka, pa, Ra, ta, kb, pb, Rb, tb), m in zip(rows, n, strict=True):
+        d, hit = oracle["d"][lo : lo + m], oracle["hit"][lo : lo + m]
+        lo += m
+        ours = g.separation(ka, pa, Ra, ta, kb, pb, Rb, tb)
+        ok = (np.abs(d) > BAND) & (np.abs(d) < 1e300) & ((d > 0) != hit)
+        bad = ok & ((ours > 0) != ~hit)
+        assert not bad.any(), f"{pair_name(ka, kb)}: {int(bad.sum())} sign disagreements"
 
 
 # ----------------------------------------------------------------------------------------------

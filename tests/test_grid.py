@@ -20,7 +20,7 @@ import pytest
 from nopath.errors import InputError
 from nopath.evidence.grid import GridResult, grid_connectivity
 from nopath.triangulation.lattice import Lattice
-from nopath.scenarios.loader import load_scenario
+from nopath.scenarios import load_scenario
 
 DATA = Path(__file__).parent / "data"
 OPEN = DATA / "plan_planar_open.yaml"

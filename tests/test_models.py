@@ -21,7 +21,7 @@ import nopath
 from nopath.certify.pipeline import CertifyConfig, certify_function
 from nopath.errors import InputError
 from nopath.notes import codes
-from nopath.scenarios.loader import load_scenario
+from nopath.scenarios import load_scenario
 
 DATA = Path(__file__).resolve().parent / "data"
 HAS_OMPL = importlib.util.find_spec("ompl") is not None
@@ -138,7 +138,7 @@ def test_without_self_collision_the_same_arm_is_feasible_and_the_report_says_so(
     cert = nopath.certify(path)
     assert cert.verdict == "feasible"
     assert "self_collision_off" in codes(cert.notes)
-    from nopath.cli.report import format_certificate
+    from nopath.cli.main.report import format_certificate
 
     assert "self-collision was not checked" in format_certificate(cert)
 

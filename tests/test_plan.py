@@ -25,7 +25,7 @@ from nopath.evidence.witness import (
     plan,
     plan_function,
 )
-from nopath.scenarios.loader import load_scenario
+from nopath.scenarios import load_scenario
 
 requires_ompl = pytest.mark.skipif(
     importlib.util.find_spec("ompl") is None, reason="OMPL is not installed (nopath[plan])"
@@ -211,7 +211,7 @@ def test_open_scenario_mirrors_the_builtin():
     """plan_planar_open.yaml must stay planar-2dof with disk_upper removed."""
     import yaml
 
-    from nopath.scenarios.loader import SCENARIO_DIR
+    from nopath.scenarios import SCENARIO_DIR
 
     builtin = yaml.safe_load((SCENARIO_DIR / "planar-2dof.yaml").read_text())
     mine = yaml.safe_load(OPEN.read_text())

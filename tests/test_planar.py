@@ -22,7 +22,7 @@ from scipy import ndimage
 from nopath.certify.pipeline import certify_function
 from nopath.cspace.signed_distance import SignedDistance
 from nopath.model.robot import Robot
-from nopath.scenarios.loader import SCENARIO_DIR
+from nopath.scenarios import SCENARIO_DIR
 from nopath.model.scene import Scene
 
 N_GRID = 400
@@ -121,7 +121,7 @@ def test_planar_disks_never_false_infeasible():
 
 @pytest.mark.parametrize("drop", [None, "disk_upper", "disk_lower"])
 def test_builtin_planar_matches_grid(drop):
-    from nopath.scenarios.loader import load_scenario
+    from nopath.scenarios import load_scenario
 
     sc = load_scenario("planar-2dof")
     scene = Scene(tuple(o for o in sc.scene.obstacles if o.name != drop))

@@ -12,7 +12,7 @@ import pytest
 from nopath.errors import InputError
 from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE
 from nopath.model.robot import Robot
-from nopath.scenarios.loader import SCENARIO_DIR
+from nopath.scenarios import SCENARIO_DIR
 from nopath.model.transforms import pose_from_xyz_rpy
 
 DATA = Path(__file__).resolve().parent / "data"

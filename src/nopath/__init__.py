@@ -30,7 +30,7 @@ from nopath.evidence.witness import PlanResult
 # (the module stays importable as nopath.evidence.witness through sys.modules).
 from nopath.evidence.witness import plan as plan
 from nopath.model.robot import Robot
-from nopath.scenarios.loader import Scenario, builtin_names, certify, load_scenario
+from nopath.scenarios import Scenario, builtin_names, certify, load_scenario
 from nopath.model.scene import Obstacle, Scene
 from nopath.evidence.svm import SVMResult, svm_proof
 from nopath.triangulation.trace import TraceConfig, TraceResult, trace_components

@@ -92,7 +92,7 @@ def paper_row(name: str) -> PaperRow | None:
 
 def default_scenarios() -> list[str]:
     """The paper's eight scenarios that are built in, each followed by its ``-alt`` variants."""
-    from nopath.scenarios.loader import builtin_names
+    from nopath.scenarios import builtin_names
 
     names = builtin_names()
     out: list[str] = []
@@ -286,7 +286,7 @@ class _Heartbeat:
 
 def _trial(sc, resolution, rays, seed, config, log, label) -> tuple[TrialResult, float]:
     from nopath.certify.pipeline import CertifyConfig
-    from nopath.scenarios.loader import certify
+    from nopath.scenarios import certify
 
     cfg = CertifyConfig(
         witness_time=0.0,
@@ -403,7 +403,7 @@ def bench_scenario(
     name_or_scenario, config: BenchConfig, log: Callable[[str], None] | None = None
 ) -> ScenarioBench:
     """Measure one scenario (see the module docstring); ``log`` receives progress lines."""
-    from nopath.scenarios.loader import load_scenario
+    from nopath.scenarios import load_scenario
 
     sc = load_scenario(name_or_scenario)
     res = sc.resolution if config.resolution is None else float(config.resolution)
@@ -493,7 +493,7 @@ def run_bench(
 
     All scenarios are loaded before anything is timed, so an unknown name fails at once.
     """
-    from nopath.scenarios.loader import load_scenario
+    from nopath.scenarios import load_scenario
 
     config = config or BenchConfig()
     names = list(dict.fromkeys(names)) if names else default_scenarios()

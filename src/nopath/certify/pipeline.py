@@ -1,7 +1,7 @@
 """The certificate: seeds, tracing, crossing parity, culprits and the verdict (DESIGN §4-§5, §10).
 
 ``certify_function`` is the whole pipeline for any ``fn(Q) -> values | (values, ids)`` on a box;
-``nopath.certify`` (in :mod:`nopath.scenarios.loader`) wraps it for robot scenarios.
+``nopath.certify`` (in :mod:`nopath.scenarios`) wraps it for robot scenarios.
 
 Verdicts:
 

@@ -147,7 +147,7 @@ class _Progress:
 def _cmd_certify(args) -> int:
     from nopath.certify.pipeline import CertifyConfig
     from nopath.cli.report import format_certificate
-    from nopath.scenarios.loader import certify, load_scenario
+    from nopath.scenarios import certify, load_scenario
 
     if args.max_edges < 1:
         raise InputError(f"--max-edges must be >= 1, got {args.max_edges}")
@@ -217,7 +217,7 @@ def _cmd_plan(args) -> int:
 
 
 def _cmd_scenarios(args) -> int:
-    from nopath.scenarios.loader import builtin_names, load_scenario
+    from nopath.scenarios import builtin_names, load_scenario
 
     for name in builtin_names():
         sc = load_scenario(name)

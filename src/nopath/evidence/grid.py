@@ -97,7 +97,7 @@ class GridResult:
 
 def _resolve(scenario_or_fn, lower, upper, start, goal):
     """(fn, lower, upper, start, goal) from a scenario (name, path, Scenario) or a function."""
-    from nopath.scenarios.loader import Scenario, load_scenario
+    from nopath.scenarios import Scenario, load_scenario
 
     if isinstance(scenario_or_fn, Scenario | str | Path):
         sc = load_scenario(scenario_or_fn)
@@ -299,7 +299,7 @@ def grid_connectivity(
     """Flood-fill the free lattice vertices of a box and answer start–goal connectivity.
 
     Args:
-        scenario_or_fn: a scenario (built-in name, path or :class:`~nopath.scenarios.loader.Scenario`)
+        scenario_or_fn: a scenario (built-in name, path or :class:`~nopath.scenarios.Scenario`)
             or a function ``fn(Q)`` returning values (N,) or ``(values, ids)``.
         resolution: lattice resolution λ.
         seed: seed of the lattice offset (the same lattice as ``certify(..., seed=seed)``).

@@ -399,7 +399,7 @@ def svm_proof(
     ``SignedDistance.lipschitz``; see :func:`svm_proof_function`. Continuous joints are not
     modelled (InputError).
     """
-    from nopath.scenarios.loader import load_scenario
+    from nopath.scenarios import load_scenario
 
     sc = load_scenario(scenario)
     if sc.periodic.any():

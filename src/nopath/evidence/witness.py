@@ -480,7 +480,7 @@ def plan(
     clearance (``SignedDistance.clearance``) as validity checker and its Lipschitz bound
     (``SignedDistance.lipschitz``) for the dense re-check. See :func:`plan_function`.
     """
-    from nopath.scenarios.loader import load_scenario
+    from nopath.scenarios import load_scenario
 
     sc = load_scenario(scenario)
     sc.check_endpoints()
