@@ -15,12 +15,11 @@ from nopath.bench.table1 import (
     BenchConfig,
     TrialResult,
     _flags,
-    add_bench_arguments,
     default_scenarios,
     format_markdown,
     paper_row,
-    run_bench_command,
 )
+from nopath.cli.bench import add_bench_arguments, run_bench_command
 
 
 def _args(argv: list[str]) -> argparse.Namespace:
@@ -53,7 +52,7 @@ def test_bench_end_to_end_planar(tmp_path, capsys):
         assert row[key]["n"] == 1 and row[key]["mean"] >= 0, (key, row[key])
     assert row["edges"]["mean"] > 0 and row["cold_s"] > 0
     assert len(row["trials"]) == 1 and row["trials"][0]["seed"] == 0
-    assert {"found", "time", "min_clearance"} <= set(row["witness"]), row["witness"]
+    assert {"found", "time", "min_clearance_bound"} <= set(row["witness"]), row["witness"]
     assert row["grid"]["connected"] is False, row["grid"]
     assert {"proved", "time"} <= set(row["svm"]), row["svm"]
     assert row["paper"] is None and row["ratio_paper_total_over_ours"] is None
@@ -107,7 +106,7 @@ def test_paper_rows_and_default_scenarios():
 
 
 def test_flags_make_disagreements_visible():
-    path = {"found": True, "time": 0.1, "min_clearance": 0.01}
+    path = {"found": True, "time": 0.1, "min_clearance_bound": 0.01}
     assert ARTEFACT_FLAG in _flags([_trial("infeasible")], path, None, None)
     grid = {"connected": True, "time": 0.1, "vertices": 10}
     assert any(GRID_FLAG in f for f in _flags([_trial("infeasible")], None, grid, None))
@@ -135,7 +134,7 @@ def test_markdown_marks_flags_and_paper_columns():
         "fn_evals": stat,
         "cold_s": 3.0,
         "cold_process_first": True,
-        "witness": {"found": True, "time": 0.5, "min_clearance": 0.002},
+        "witness": {"found": True, "time": 0.5, "min_clearance_bound": 0.002},
         "grid": {"connected": None, "time": 0.0, "vertices": None, "error": "too large"},
         "svm": {"proved": False, "time": 5.0, "path_found": False},
         "flags": [ARTEFACT_FLAG],

@@ -26,8 +26,8 @@ import pytest
 from nopath.cspace.signed_distance import SignedDistance
 from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE
 from nopath.model.robot import Joint, Primitive, Robot
-from nopath.scenarios import SCENARIO_DIR, builtin_names, load_scenario
 from nopath.model.scene import Scene
+from nopath.scenarios import SCENARIO_DIR, builtin_names, load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).resolve().parent / "data"

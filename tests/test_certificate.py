@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import nopath
-from nopath.certify.pipeline import CertifyConfig, certify_function
+from nopath.certificate import CertifyConfig, certify_function
 from nopath.notes import codes
 
 # Resolution per dimension: every feature below is at least 0.3 thick, which is wider than the

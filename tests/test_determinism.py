@@ -21,7 +21,7 @@ _SCRIPT = """
 import json, sys
 import numba
 import nopath
-from nopath.certify.pipeline import CertifyConfig
+from nopath.certificate import CertifyConfig
 assert numba.get_num_threads() == int(sys.argv[2]), numba.get_num_threads()
 cert = nopath.certify(sys.argv[1], seed=3, config=CertifyConfig(witness_time=0))
 d = cert.to_dict()

@@ -19,8 +19,8 @@ import pytest
 
 from nopath.errors import InputError
 from nopath.evidence.grid import GridResult, grid_connectivity
-from nopath.triangulation.lattice import Lattice
 from nopath.scenarios import load_scenario
+from nopath.triangulation.lattice import Lattice
 
 DATA = Path(__file__).parent / "data"
 OPEN = DATA / "plan_planar_open.yaml"
@@ -200,10 +200,19 @@ def test_refuses_above_max_vertices():
 
 def test_start_cell_blocked_is_an_error():
     d = 2
-    # Free only in a tiny disk around the start: every vertex of its simplex is blocked.
+
+    # Free only in tiny disks around the start and the goal: every vertex of the start's
+    # simplex is blocked.
+    def fn(X):
+        near = np.minimum(
+            np.linalg.norm(X - [0.5, 0.0], axis=1),
+            np.linalg.norm(X - np.array([-0.5, 0.0]), axis=1),
+        )
+        return np.where(near < 0.01, 1.0, -1.0)
+
     with pytest.raises(InputError, match="simplex containing the start"):
         grid_connectivity(
-            lambda X: np.where(np.linalg.norm(X - [0.5, 0.0], axis=1) < 0.01, 1.0, -1.0),
+            fn,
             resolution=0.3,
             lower=-np.ones(d),
             upper=np.ones(d),
@@ -215,7 +224,7 @@ def test_start_cell_blocked_is_an_error():
 def test_function_needs_box_and_ends():
     with pytest.raises(InputError, match="lower is required"):
         grid_connectivity(wall(), resolution=0.1)
-    with pytest.raises(InputError, match="outside the box"):
+    with pytest.raises(InputError, match="outside the joint limits"):
         grid_connectivity(wall(), 0.1, lower=[-1, -1], upper=[1, 1], start=[2, 0], goal=[0, 0.5])
     with pytest.raises(InputError, match="scenario"):
         grid_connectivity(42)

@@ -1,4 +1,4 @@
-"""Tests of nopath.triangulation.lattice: normalisation, coordinates, point location, keys, triangle tables.
+"""The lattice (nopath.triangulation): normalisation, coordinates, point location, keys, triangles.
 
 Oracles are independent of the code under test: the Gram matrix and edge lengths are checked
 against DESIGN.md §2's formulas, point location against barycentric coordinates, and the
@@ -15,8 +15,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from nopath.triangulation import _kernels as _trace_kernels
 from nopath.errors import InputError
+from nopath.triangulation import _kernels as _trace_kernels
 from nopath.triangulation.lattice import (
     Lattice,
     LatticeBox,

@@ -25,8 +25,8 @@ LEVELS = {
     "cspace": 3,
     "scenarios": 4,
     "evidence": 5,
-    "certify": 6,
-    "explain": 7,
+    "certificate": 6,
+    "removal": 7,
     "bench": 8,
     "viz": 8,
     "cli": 9,
@@ -71,11 +71,9 @@ def _imports(path: Path) -> list[tuple[str, int]]:
             else:
                 target = node.module or ""
             if target.startswith("nopath"):
-                if target == "nopath" or target.count(".") == 0:
-                    # "from nopath import x": the room of x (a subpackage or base module)
-                    out += [(f"nopath.{a.name}", node.lineno) for a in node.names]
-                else:
-                    out.append((target, node.lineno))
+                # "from nopath.a import b": b may be a module (nopath.a.b) or a name in nopath.a;
+                # the cycle check resolves which, the room check reads either the same way
+                out += [(f"{target}.{a.name}", node.lineno) for a in node.names]
     return out
 
 
@@ -111,7 +109,7 @@ def test_no_import_cycle_between_modules():
         src = _module_name(p)
         deps = set()
         for target, _ in _imports(p):
-            # "from nopath.a.b import c" may name the module nopath.a.b.c or a member of nopath.a.b
+            # "nopath.a.b.c" is the module nopath.a.b.c, or a member c of the module nopath.a.b
             deps.add(target if target in names else target.rsplit(".", 1)[0])
         graph[src] = {d for d in deps if d in names and d != src}
     # The package faces (__init__) re-export their room; a cycle through a face is still one.
@@ -123,7 +121,7 @@ def test_no_import_cycle_between_modules():
         stack.append(n)
         for m in sorted(graph.get(n, ())):
             if state.get(m) == 1:
-                cyc = stack[stack.index(m) :] + [m]
+                cyc = [*stack[stack.index(m) :], m]
                 pytest.fail("import cycle: " + " -> ".join(cyc))
             if m not in state:
                 visit(m)

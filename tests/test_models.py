@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 import nopath
-from nopath.certify.pipeline import CertifyConfig, certify_function
+from nopath.certificate import CertifyConfig, certify_function
 from nopath.errors import InputError
 from nopath.notes import codes
 from nopath.scenarios import load_scenario
@@ -138,7 +138,7 @@ def test_without_self_collision_the_same_arm_is_feasible_and_the_report_says_so(
     cert = nopath.certify(path)
     assert cert.verdict == "feasible"
     assert "self_collision_off" in codes(cert.notes)
-    from nopath.cli.main.report import format_certificate
+    from nopath.cli.report import format_certificate
 
     assert "self-collision was not checked" in format_certificate(cert)
 
@@ -146,7 +146,7 @@ def test_without_self_collision_the_same_arm_is_feasible_and_the_report_says_so(
 @requires_ompl
 def test_plan_never_drives_a_link_through_another():
     sc = load_scenario(DATA / "self_post.yaml")
-    res = nopath.evidence.witness(sc, time=2.0, seed=1)
+    res = nopath.plan(sc, time=2.0, seed=1)
     assert not res.found
 
 

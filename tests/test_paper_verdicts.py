@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import nopath
-from nopath.certify.pipeline import CertifyConfig
+from nopath.certificate import CertifyConfig
 from nopath.errors import InputError
 from nopath.evidence.grid import grid_connectivity
 

@@ -1,4 +1,4 @@
-"""Witness planner (nopath.evidence.witness): OMPL finds paths, the dense re-check proves or rejects them.
+"""Witness planner (nopath.evidence): OMPL finds paths, the dense re-check proves or rejects them.
 
 Oracles: scenarios whose feasibility is known by construction (planar-2dof is enclosed by two
 disks; removing one frees it), analytic walls with and without a window, and an independent
@@ -134,26 +134,26 @@ def test_recheck_rejects_a_path_that_clips_an_obstacle():
     # Both waypoints are free; the straight segment between them crosses the wall.
     path = [[-0.5, 0.6], [0.5, 0.6]]
     assert np.all(fn(np.array(path)) > 0)
-    res = check_path(fn, path, sigma_max=1.0)
+    res = check_path(fn, path, lipschitz=1.0)
     assert not res.valid and "collision" in res.reason
     assert fn(res.witness[None])[0] <= 0, "the witness must be in collision"
 
 
 def test_recheck_catches_an_obstacle_thinner_than_the_waypoint_spacing():
     fn = lambda X: np.abs(X[:, 0] - 0.123) - 1e-4  # noqa: E731
-    res = check_path(fn, [[-1.0, 0.0], [1.0, 0.0]], sigma_max=1.0)
+    res = check_path(fn, [[-1.0, 0.0], [1.0, 0.0]], lipschitz=1.0)
     assert not res.valid
 
 
 def test_recheck_refuses_a_grazing_path():
     disk = lambda X: np.linalg.norm(X, axis=1) - 0.5  # noqa: E731
     # Tangent to the disk: sdf reaches 0 (or the certified step vanishes) — not validated.
-    res = check_path(disk, [[-1.0, 0.5], [1.0, 0.5]], sigma_max=1.0)
+    res = check_path(disk, [[-1.0, 0.5], [1.0, 0.5]], lipschitz=1.0)
     assert not res.valid
     # A clearance of 1e-6 is still provable; it just takes more checks.
-    ok = check_path(disk, [[-1.0, 0.5 + 1e-6], [1.0, 0.5 + 1e-6]], sigma_max=1.0)
+    ok = check_path(disk, [[-1.0, 0.5 + 1e-6], [1.0, 0.5 + 1e-6]], lipschitz=1.0)
     assert ok.valid and ok.min_value > 0
-    far = check_path(disk, [[-1.0, 0.6], [1.0, 0.6]], sigma_max=1.0)
+    far = check_path(disk, [[-1.0, 0.6], [1.0, 0.6]], lipschitz=1.0)
     assert far.valid and far.checked < ok.checked
 
 
@@ -201,7 +201,7 @@ def test_missing_ompl_gives_a_clear_message(monkeypatch):
 def test_bad_arguments():
     with pytest.raises(InputError, match="time"):
         plan("planar-2dof", time=0)
-    with pytest.raises(InputError, match="sigma_max"):
+    with pytest.raises(InputError, match="lipschitz"):
         plan_function(wall(), [-1, -1], [1, 1], [-0.5, 0], [0.5, 0], -1.0)
     with pytest.raises(InputError, match="path"):
         check_path(wall(), np.zeros((0, 2)), 1.0)

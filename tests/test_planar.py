@@ -19,11 +19,11 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from nopath.certify.pipeline import certify_function
+from nopath.certificate import certify_function
 from nopath.cspace.signed_distance import SignedDistance
 from nopath.model.robot import Robot
-from nopath.scenarios import SCENARIO_DIR
 from nopath.model.scene import Scene
+from nopath.scenarios import SCENARIO_DIR
 
 N_GRID = 400
 RESOLUTION = 0.05

@@ -10,14 +10,13 @@ import pytest
 
 import nopath
 from nopath import InputError
+from nopath.cli.plot import add_plot_arguments, run_plot_command
 from nopath.viz.plots import (
     CULPRIT_COLOR,
     OBSTACLE_COLOR,
-    add_plot_arguments,
     default_projection_joints,
     plot_workspace,
     require_matplotlib,
-    run_plot_command,
 )
 
 pytest.importorskip("matplotlib")

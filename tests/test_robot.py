@@ -12,8 +12,8 @@ import pytest
 from nopath.errors import InputError
 from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE
 from nopath.model.robot import Robot
-from nopath.scenarios import SCENARIO_DIR
 from nopath.model.transforms import pose_from_xyz_rpy
+from nopath.scenarios import SCENARIO_DIR
 
 DATA = Path(__file__).resolve().parent / "data"
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_scenes"

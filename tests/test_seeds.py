@@ -14,8 +14,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from nopath.certificate.seeds import _breakpoints, pl_segment_walk
 from nopath.triangulation.lattice import Lattice
-from nopath.certify.seeds import _breakpoints, pl_segment_walk
 
 
 def _dense_pl(lattice: Lattice, fn, start, goal, n):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import nopath
-from nopath.certify.pipeline import CertifyConfig, certify_function
+from nopath.certificate import CertifyConfig, certify_function
 from nopath.notes import codes
 
 pytest.importorskip("ompl")
@@ -51,7 +51,7 @@ def test_passage_narrower_than_resolution_gives_feasible_with_explanation():
         resolution=0.1,
         rays=5,
         seed=0,
-        sigma_max=1.0,
+        lipschitz=1.0,
         obstacle_names=["wall"],
         config=cfg,
     )

@@ -2,38 +2,38 @@
 
 The method traces the configuration-space obstacle boundary (zero set of a signed distance
 function) with a Coxeter triangulation, decides separation by crossing parity and attributes
-the separating boundary to named obstacles. See the README and ``docs/``.
+the separating boundary to named obstacles. See the README and ``docs/architecture.md``.
 
 Public API::
 
     cert = nopath.certify("planar-2dof", resolution=0.05, rays=20, seed=0)
     cert = nopath.certify_function(fn, lower, upper, start, goal, resolution=0.1)
     cert.verdict, cert.culprits, cert.components, cert.timings, cert.to_dict()
-    nopath.evidence.witness("planar-2dof", planner="rrtconnect", time=10.0)   # OMPL witness (nopath[plan])
-    nopath.grid_connectivity("planar-2dof", resolution=0.05)      # dense-lattice flood fill
-    nopath.svm_proof("planar-2dof", resolution=0.05, time=60.0)   # SVM baseline (nopath[svm])
+    problem = nopath.load_scenario("planar-2dof").problem()   # a validated nopath.Problem
+    nopath.plan(problem, planner="rrtconnect", time=10.0)      # OMPL witness (nopath[plan])
+    nopath.grid_connectivity(problem, resolution=0.05)         # dense-lattice flood fill
+    nopath.svm_proof(problem, resolution=0.05, time=60.0)      # SVM baseline (nopath[svm])
 
-``nopath.evidence.witness`` is the planning function; its module is ``nopath.evidence.witness`` in ``sys.modules``
-(``from nopath.evidence.witness import check_path`` works as usual).
+The rooms, low to high: ``geometry``, ``model``, ``triangulation``, ``cspace``, ``scenarios``,
+``evidence``, ``certify``, ``bench``/``viz``, ``cli`` (``docs/architecture.md``).
 """
 
-__version__ = "0.1.0"
-
-from nopath.certify.pipeline import Certificate, CertifyConfig, Component, certify_function
-from nopath.cspace.signed_distance import SignedDistance
+from nopath._version import __version__
+from nopath.certificate import Certificate, CertifyConfig, Component, certify, certify_function
+from nopath.cspace import Problem, SignedDistance
 from nopath.errors import InputError
-from nopath.evidence.grid import GridResult, grid_connectivity
-from nopath.triangulation.lattice import Lattice, LatticeBox
-from nopath.evidence.witness import PlanResult
-
-# The issue's API names the planning function nopath.evidence.witness: it shadows the submodule attribute
-# (the module stays importable as nopath.evidence.witness through sys.modules).
-from nopath.evidence.witness import plan as plan
-from nopath.model.robot import Robot
-from nopath.scenarios import Scenario, builtin_names, certify, load_scenario
-from nopath.model.scene import Obstacle, Scene
-from nopath.evidence.svm import SVMResult, svm_proof
-from nopath.triangulation.trace import TraceConfig, TraceResult, trace_components
+from nopath.evidence import (
+    GridResult,
+    PlanResult,
+    SVMResult,
+    grid_connectivity,
+    plan,
+    svm_proof,
+)
+from nopath.model import Obstacle, Robot, Scene
+from nopath.notes import Note
+from nopath.scenarios import Scenario, builtin_names, load_scenario
+from nopath.triangulation import Lattice, LatticeBox, TraceConfig, TraceResult, trace_components
 
 __all__ = [
     "Certificate",
@@ -43,8 +43,10 @@ __all__ = [
     "InputError",
     "Lattice",
     "LatticeBox",
+    "Note",
     "Obstacle",
     "PlanResult",
+    "Problem",
     "Robot",
     "SVMResult",
     "Scenario",

@@ -7,11 +7,12 @@ For each scenario ``bench_scenario`` measures, in one process and one run:
   mean ± std, edges traced, ``fn`` evaluations, verdict and culprits. The first ``certify``
   call on a scenario is timed separately as *cold* (in the first scenario of a process it
   includes numba's compilation or cache loading) and excluded from the statistics;
-* the witness planner (OMPL, ``nopath.evidence.witness``) on its own budget: path found or not, time and the
+* the witness planner (OMPL, ``evidence.witness``) on its own budget: path found or not, time
+  and the
   minimum clearance along the re-checked path;
-* the dense lattice flood fill (``nopath.evidence.grid``) at the same λ and seed 0: connected or not,
+* the dense lattice flood fill (``evidence.grid``) at the same λ and seed 0: connected or not,
   time, vertices;
-* the SVM-manifold proof (``nopath.evidence.svm``, the paper's baseline [Li & Dantam]) on its own budget.
+* the SVM-manifold proof (``evidence.svm``, the paper's baseline [Li & Dantam]) on its own budget.
 
 ``run_bench`` collects these into a JSON-ready payload stamped with the CPU model, thread count and
 package versions; ``format_markdown`` renders it as a table beside the paper's Table I (RTX 4060
@@ -22,14 +23,12 @@ reported as such. Timings are measurements, never test assertions (DESIGN §8).
 
 from __future__ import annotations
 
-import argparse
 import datetime as _dt
 import json
 import math
 import os
 import platform
 import re
-import shlex
 import sys
 import time as _time
 from collections.abc import Callable, Sequence
@@ -208,7 +207,8 @@ class ScenarioBench:
     process_first: bool
     """True iff the cold call was the first certify call of the process (compilation)."""
     witness: dict | None
-    """Planner result (``found``, ``time``, ``min_clearance``, ``reason``), or None if skipped."""
+    """Planner result (``found``, ``time``, ``min_clearance_bound``, ``reason``), or None if
+    skipped."""
     grid: dict | None
     """Dense-lattice result (``connected``, ``time``, ``vertices``; or ``error``), or None."""
     svm: dict | None
@@ -285,8 +285,7 @@ class _Heartbeat:
 
 
 def _trial(sc, resolution, rays, seed, config, log, label) -> tuple[TrialResult, float]:
-    from nopath.certify.pipeline import CertifyConfig
-    from nopath.scenarios import certify
+    from nopath.certificate import CertifyConfig, certify
 
     cfg = CertifyConfig(
         witness_time=0.0,
@@ -304,7 +303,7 @@ def _trial(sc, resolution, rays, seed, config, log, label) -> tuple[TrialResult,
             seed=seed,
             verdict=cert.traced_verdict or cert.verdict,
             culprits=list(cert.culprits),
-            seed_s=float(tm["seed"]),
+            seed_s=float(tm["seeding"]),
             trace_s=float(tm["trace"]),
             total_s=float(tm["total"]),
             edges=int(cert.edges),
@@ -322,11 +321,13 @@ def _witness(sc, config: BenchConfig) -> dict:
     try:
         res = plan(sc, planner=config.planner, time=config.witness_time, seed=0)
     except InputError as exc:  # OMPL missing, start/goal rejected
-        return {"found": False, "time": None, "min_clearance": None, "reason": str(exc)}
+        return {"found": False, "time": None, "min_clearance_bound": None, "reason": str(exc)}
     return {
         "found": bool(res.found),
         "time": float(res.time),
-        "min_clearance": None if res.min_clearance is None else float(res.min_clearance),
+        "min_clearance_bound": None
+        if res.min_clearance_bound is None
+        else float(res.min_clearance_bound),
         "waypoints": None if res.path is None else len(res.path),
         "reason": res.reason,
         "planner": res.planner,
@@ -555,7 +556,7 @@ def _fmt_witness(w: dict | None) -> str:
     if w is None:
         return "—"
     if w.get("found"):
-        return f"path in {w['time']:.2f} s, clearance {w['min_clearance']:.3g} m"
+        return f"path in {w['time']:.2f} s, clearance >= {w['min_clearance_bound']:.3g} m"
     if w.get("time") is None:  # the planner did not run (OMPL missing, ...)
         return f"not run ({w.get('reason')})"
     return f"no path in {w['time']:.1f} s"
@@ -678,88 +679,3 @@ def write_outputs(payload: dict, out_dir: str | Path) -> tuple[Path, Path]:
 
 
 # --- command line --------------------------------------------------------------------------
-
-
-def add_bench_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the ``nopath bench`` arguments to ``parser`` (see :func:`run_bench_command`)."""
-    parser.add_argument(
-        "scenarios",
-        metavar="SCENARIO",
-        nargs="*",
-        help="built-in names or scenario files (default: the paper's eight and their -alt "
-        "variants)",
-    )
-    parser.add_argument("--trials", type=int, default=5, help="warm trials per scenario (5)")
-    parser.add_argument(
-        "--resolution", type=float, default=None, help="lattice resolution (default: scenario's)"
-    )
-    parser.add_argument("--rays", type=int, default=None, help="rays (default: scenario's)")
-    parser.add_argument(
-        "--out", default=".", help="directory for table1.json and table1.md (default: .)"
-    )
-    parser.add_argument("--threads", type=int, default=None, help="numba threads")
-    parser.add_argument(
-        "--witness-time", type=float, default=10.0, help="witness planner budget, s (10)"
-    )
-    parser.add_argument("--planner", default="rrtconnect", help="witness planner (rrtconnect)")
-    parser.add_argument("--svm-time", type=float, default=60.0, help="SVM-proof budget, s (60)")
-    parser.add_argument(
-        "--max-seconds", type=float, default=900.0, help="tracing budget per certify, s (900)"
-    )
-    parser.add_argument(
-        "--max-edges", type=int, default=50_000_000, help="edge budget per certify (5e7)"
-    )
-    parser.add_argument("--no-grid", action="store_true", help="skip the dense-lattice check")
-    parser.add_argument("--no-svm", action="store_true", help="skip the SVM-proof baseline")
-    parser.add_argument("--no-plan", action="store_true", help="skip the witness planner")
-    parser.add_argument(
-        "--self-collision",
-        choices=("on", "off"),
-        default=None,
-        help="force self-collision on or off (default: each scenario's model)",
-    )
-
-
-def _set_threads(threads: int | None) -> None:
-    if threads is None:
-        return
-    import numba
-
-    top = numba.config.NUMBA_NUM_THREADS
-    if isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= top:
-        raise InputError(f"--threads must be an integer in 1..{top}, got {threads!r}")
-    numba.set_num_threads(threads)
-
-
-def run_bench_command(args) -> int:
-    """Handler of ``nopath bench``: run, write table1.json/.md, print the table; returns 0."""
-    config = BenchConfig(
-        trials=args.trials,
-        resolution=args.resolution,
-        rays=args.rays,
-        witness_time=args.witness_time,
-        svm_time=args.svm_time,
-        max_seconds=args.max_seconds,
-        max_edges=args.max_edges,
-        grid=not args.no_grid,
-        svm=not args.no_svm,
-        plan=not args.no_plan,
-        planner=getattr(args, "planner", "rrtconnect"),
-        self_collision=None
-        if getattr(args, "self_collision", None) is None
-        else args.self_collision == "on",
-        threads=args.threads,
-    )
-    _set_threads(config.threads)
-
-    def log(msg: str) -> None:
-        print(msg, file=sys.stderr, flush=True)  # noqa: T201
-
-    command = getattr(args, "command_line", None) or shlex.join(
-        ["nopath", *sys.argv[1:]] if Path(sys.argv[0]).name == "nopath" else sys.argv
-    )
-    payload = run_bench(args.scenarios, config, log=log, command=command)
-    jpath, mpath = write_outputs(payload, args.out)
-    print(format_markdown(payload))  # noqa: T201
-    log(f"wrote {jpath} and {mpath}")
-    return 0

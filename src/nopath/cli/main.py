@@ -87,7 +87,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(handler=_cmd_plan)
 
-    from nopath.viz.plots import add_plot_arguments, run_plot_command
+    from nopath.cli.plot import add_plot_arguments, run_plot_command
 
     p = sub.add_parser(
         "plot",
@@ -98,7 +98,7 @@ def _build_parser() -> argparse.ArgumentParser:
     add_plot_arguments(p)
     p.set_defaults(handler=run_plot_command)
 
-    from nopath.bench.table1 import add_bench_arguments, run_bench_command
+    from nopath.cli.bench import add_bench_arguments, run_bench_command
 
     p = sub.add_parser(
         "bench",
@@ -145,9 +145,9 @@ class _Progress:
 
 
 def _cmd_certify(args) -> int:
-    from nopath.certify.pipeline import CertifyConfig
+    from nopath.certificate import CertifyConfig, certify
     from nopath.cli.report import format_certificate
-    from nopath.scenarios import certify, load_scenario
+    from nopath.scenarios import load_scenario
 
     if args.max_edges < 1:
         raise InputError(f"--max-edges must be >= 1, got {args.max_edges}")
@@ -206,7 +206,7 @@ def _cmd_plan(args) -> int:
         print(
             f"FEASIBLE: {res.planner} found a path of {len(res.path)} waypoints in "
             f"{res.time:.2f} s\nThe dense re-check with nopath's signed distance passed "
-            f"({res.checked:,} configurations, minimum clearance {res.min_clearance:.4g} m)."
+            f"({res.checked:,} configurations, clearance at least {res.min_clearance_bound:.4g} m)."
         )
     else:
         print(

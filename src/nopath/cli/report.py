@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from nopath.certify.pipeline import Certificate
+from nopath.certificate.result import Certificate
 
 _HEADLINE = {
     "infeasible": "INFEASIBLE: no collision-free path from start to goal (at this resolution)",
@@ -53,7 +53,7 @@ def format_certificate(cert: Certificate, title: str | None = None) -> str:
     if cert.verdict == "feasible":
         lines.append(
             f"Witness: {w.get('planner')} found a path of {w.get('waypoints')} waypoints, "
-            f"re-checked densely (minimum clearance {w.get('min_clearance', 0.0):.4g} m)"
+            f"re-checked densely (clearance at least {w.get('min_clearance_bound', 0.0):.4g} m)"
         )
         if cert.traced_verdict == "infeasible":
             lines.append(
@@ -111,7 +111,7 @@ def format_certificate(cert: Certificate, title: str | None = None) -> str:
             )
     lines.append(
         f"  work            {cert.edges:,} crossing edges traced, {cert.fn_evals:,} "
-        f"configurations evaluated, {cert.seeds} seeds (rays per midpoint: {cert.rays})"
+        f"configurations evaluated, {cert.trace_seeds} seeds (rays per midpoint: {cert.rays})"
     )
     t = cert.timings
     seed_s, trace_s, wit_s, total_s = (

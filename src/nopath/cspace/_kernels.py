@@ -1,4 +1,5 @@
-"""Compiled kernel of the configuration-space signed distance (private; see :mod:`nopath.cspace.signed_distance`).
+"""Compiled kernel of the configuration-space signed distance (private; see
+:mod:`nopath.cspace.signed_distance`).
 
 One fused Numba kernel: ``prange`` over blocks of configurations; per configuration, forward
 kinematics into small per-block arrays, then every *collision pair* of the model. A pair joins a

@@ -6,14 +6,15 @@ be compared vertex for vertex:
 
 1. Enumerate every lattice vertex ``y`` whose Cartesian point ``λ·M·y + b`` lies in the closed box
    ``[lower, upper]`` (the integer bounding box of the box's image in lattice coordinates, masked
-   by the same rule as :class:`nopath.triangulation.lattice.LatticeBox`), and evaluate ``fn`` at all of them in
-   memory-bounded chunks.
+   by the same rule as :class:`nopath.triangulation.LatticeBox`), and evaluate ``fn`` at all of
+   them in memory-bounded chunks.
 2. A vertex is *free* iff ``fn > 0`` (the sign rule of DESIGN §2; NaN is not free).
 3. Two free vertices are adjacent iff they span a lattice edge, ``y' = y ± 1_S`` for a nonempty
    ``S ⊆ {0..d−1}`` (2(2^d − 1) neighbours), both in the box. Edges are not checked between their
    endpoints: this is connectivity of the sampled free set, not a proof either way.
 4. **Start and goal vertices**: the free vertices of the lattice simplex containing the start
-   (:meth:`nopath.triangulation.lattice.Lattice.locate`), likewise for the goal. ``connected`` is True iff some
+   (:meth:`~nopath.triangulation.Lattice.locate`), likewise for the goal. ``connected`` is True iff
+   some
    start vertex and some goal vertex lie in the same free component. If every vertex of that
    simplex is blocked (or outside the box), the query is undecided at this resolution and
    :class:`InputError` says so (refine the resolution).
@@ -33,8 +34,10 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from nopath._validate import as_vector
+from nopath.cspace.evaluate import evaluate
+from nopath.cspace.problem import Problem
 from nopath.errors import InputError
+from nopath.scenarios import Scenario, as_problem
 from nopath.triangulation.lattice import Lattice
 
 #: Default bound on enumerated lattice points (one byte each: 200 MB).
@@ -95,41 +98,35 @@ class GridResult:
         }
 
 
-def _resolve(scenario_or_fn, lower, upper, start, goal):
-    """(fn, lower, upper, start, goal) from a scenario (name, path, Scenario) or a function."""
-    from nopath.scenarios import Scenario, load_scenario
-
-    if isinstance(scenario_or_fn, Scenario | str | Path):
-        sc = load_scenario(scenario_or_fn)
-        if sc.periodic.any():
-            names = [n for n, p in zip(sc.robot.joint_names, sc.periodic, strict=True) if p]
-            raise InputError(
-                f"{sc.name}: the dense lattice does not model continuous joints "
-                f"({', '.join(names)}); bound them with the scenario's joint_limits"
+def _problem(scenario_or_fn, lower, upper, start, goal) -> Problem:
+    """A :class:`Problem` from a problem, a scenario (name, path, Scenario) or a function."""
+    if isinstance(scenario_or_fn, Problem | Scenario | str | Path):
+        prob = as_problem(scenario_or_fn)
+        if any(x is not None for x in (lower, upper, start, goal)):
+            prob = Problem.from_function(
+                prob.fn,
+                prob.lower if lower is None else lower,
+                prob.upper if upper is None else upper,
+                prob.start if start is None else start,
+                prob.goal if goal is None else goal,
+                periodic=prob.periodic,
+                names=prob.names,
+                name=prob.name,
             )
-        fn = sc.sdf
-        lower = sc.lower if lower is None else lower
-        upper = sc.upper if upper is None else upper
-        start = sc.start if start is None else start
-        goal = sc.goal if goal is None else goal
     elif callable(scenario_or_fn):
-        fn = scenario_or_fn
+        prob = Problem.from_function(scenario_or_fn, lower, upper, start, goal)
     else:
         raise InputError(
-            "grid_connectivity needs a scenario (name, path or Scenario) or a function fn(Q), "
-            f"got {type(scenario_or_fn).__name__}"
+            "grid_connectivity needs a problem, a scenario (name, path or Scenario) or a "
+            f"function fn(Q), got {type(scenario_or_fn).__name__}"
         )
-    lower = as_vector("lower", lower, None)
-    d = lower.shape[0]
-    upper = as_vector("upper", upper, d)
-    if not np.all(lower < upper):
-        raise InputError(f"box needs lower < upper per axis, got {lower}, {upper}")
-    start = as_vector("start", start, d)
-    goal = as_vector("goal", goal, d)
-    for name, q in (("start", start), ("goal", goal)):
-        if np.any(q < lower) or np.any(q > upper):
-            raise InputError(f"{name} {q.tolist()} lies outside the box [{lower}, {upper}]")
-    return fn, lower, upper, start, goal
+    if prob.periodic.any():
+        names = [n for n, p in zip(prob.joint_names, prob.periodic, strict=True) if p]
+        raise InputError(
+            f"{prob.name}: the dense lattice does not model continuous joints "
+            f"({', '.join(names)}); bound them with the scenario's joint_limits"
+        )
+    return prob
 
 
 def lattice_bounds(lattice: Lattice, lower: np.ndarray, upper: np.ndarray):
@@ -224,8 +221,6 @@ def _evaluate_lattice(fn, lattice, lower, upper, ymin, shape, status):
     (:meth:`Lattice.to_cartesian`, closed box) decides, so only about the in-box vertices are
     generated.
     """
-    from nopath.cspace.evaluate import evaluate
-
     d = lattice.dim
     strides = np.ones(d, dtype=np.int64)
     for i in range(d - 2, -1, -1):
@@ -286,6 +281,21 @@ def _evaluate_lattice(fn, lattice, lower, upper, ymin, shape, status):
     return n_in, n_free
 
 
+def _cell_vertices(lattice, ymin, shape, status, name: str, q: np.ndarray) -> np.ndarray:
+    """Flat indices of the free vertices of the lattice simplex containing ``q``."""
+    base, order = lattice.locate(q[None, :])
+    V = lattice.simplex_vertices(base, order)[0] - ymin
+    flat = np.ravel_multi_index(tuple(V.T), tuple(int(s) for s in shape))
+    flat = np.unique(flat[status[flat] == _FREE])
+    if flat.size == 0:
+        raise InputError(
+            f"every vertex of the lattice simplex containing the {name} is in collision "
+            f"or outside the box at resolution {lattice.resolution:g}: the grid cannot "
+            "answer; refine the resolution"
+        )
+    return flat.astype(np.int64)
+
+
 def grid_connectivity(
     scenario_or_fn,
     resolution: float = 0.1,
@@ -299,8 +309,9 @@ def grid_connectivity(
     """Flood-fill the free lattice vertices of a box and answer start–goal connectivity.
 
     Args:
-        scenario_or_fn: a scenario (built-in name, path or :class:`~nopath.scenarios.Scenario`)
-            or a function ``fn(Q)`` returning values (N,) or ``(values, ids)``.
+        scenario_or_fn: a :class:`~nopath.cspace.Problem`, a scenario (built-in name, path or
+            :class:`~nopath.scenarios.Scenario`) or a function ``fn(Q)`` returning values
+            (N,) or ``(values, ids)``.
         resolution: lattice resolution λ.
         seed: seed of the lattice offset (the same lattice as ``certify(..., seed=seed)``).
         lower, upper, start, goal: override the scenario's (required for a function).
@@ -310,8 +321,9 @@ def grid_connectivity(
         A :class:`GridResult`; see the module docstring for the exact rules.
     """
     t0 = _time.perf_counter()
-    fn, lower, upper, start, goal = _resolve(scenario_or_fn, lower, upper, start, goal)
-    d = lower.shape[0]
+    prob = _problem(scenario_or_fn, lower, upper, start, goal)
+    fn, lower, upper, start, goal = prob.fn, prob.lower, prob.upper, prob.start, prob.goal
+    d = prob.dim
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
         raise InputError(f"seed must be an integer, got {seed!r}")
     lattice = Lattice.create(d, resolution, seed=int(seed))
@@ -330,21 +342,8 @@ def grid_connectivity(
     n_in, n_free = _evaluate_lattice(fn, lattice, lower, upper, ymin, shape, status)
     t_eval = _time.perf_counter() - t0
 
-    def cell_vertices(name: str, q: np.ndarray) -> np.ndarray:
-        base, order = lattice.locate(q[None, :])
-        V = lattice.simplex_vertices(base, order)[0] - ymin
-        flat = np.ravel_multi_index(tuple(V.T), tuple(int(s) for s in shape))
-        flat = np.unique(flat[status[flat] == _FREE])
-        if flat.size == 0:
-            raise InputError(
-                f"every vertex of the lattice simplex containing the {name} is in collision "
-                f"or outside the box at resolution {lattice.resolution:g}: the grid cannot "
-                "answer; refine the resolution"
-            )
-        return flat.astype(np.int64)
-
-    src = cell_vertices("start", start)
-    dst = cell_vertices("goal", goal)
+    src = _cell_vertices(lattice, ymin, shape, status, "start", start)
+    dst = _cell_vertices(lattice, ymin, shape, status, "goal", goal)
     offsets = _neighbour_offsets(shape)
     queue = np.empty(1 << 12, dtype=np.int64)
     comps = 0

@@ -92,7 +92,7 @@ def _check_intervals(
     Q: np.ndarray,
     fP: np.ndarray,
     fQ: np.ndarray,
-    sigma_max: float,
+    lipschitz: float,
     step_floor: float,
     max_checks: int,
 ) -> PathCheck:
@@ -114,7 +114,7 @@ def _check_intervals(
                     pts[i].copy(),
                 )
         length = np.linalg.norm(Q - P, axis=1)
-        radius = _certified_radius(np.maximum(fP, fQ), sigma_max)
+        radius = _certified_radius(np.maximum(fP, fQ), lipschitz)
         todo = ~(length < radius)
         if not todo.any():
             break
@@ -174,7 +174,7 @@ def check_segments(
     fn,
     A,
     B,
-    sigma_max: float,
+    lipschitz: float,
     step_floor: float = 1e-9,
     max_checks: int = 50_000_000,
 ) -> tuple[np.ndarray, int]:
@@ -187,7 +187,7 @@ def check_segments(
     B = np.ascontiguousarray(B, dtype=np.float64)
     if A.ndim != 2 or A.shape != B.shape:
         raise InputError(f"A and B must have the same shape (S, d), got {A.shape}, {B.shape}")
-    sigma = _check_sigma(sigma_max)
+    sigma = _check_lipschitz(lipschitz)
     counter = _Counter(fn)
     S = A.shape[0]
     ok = np.ones(S, dtype=bool)
@@ -279,7 +279,7 @@ class Wrap:
 def check_path(
     fn,
     path,
-    sigma_max: float,
+    lipschitz: float,
     step_floor: float = 1e-9,
     max_checks: int = 2_000_000,
     *,
@@ -290,7 +290,7 @@ def check_path(
     """Densely re-check the piecewise-linear path ``path`` (K, d) against ``fn`` (see module doc).
 
     ``fn`` is a clearance function (positive values are guaranteed lower bounds of the true
-    clearance) and ``sigma_max`` a Lipschitz bound of it (Euclidean norm in ``q``). ``valid`` is a
+    clearance) and ``lipschitz`` a Lipschitz bound of it (Euclidean norm in ``q``). ``valid`` is a
     proof that every configuration on the path is free. With ``periodic`` (and the box
     ``lower``, ``upper`` whose width is the period), consecutive waypoints are joined the short
     way round those coordinates.
@@ -304,27 +304,27 @@ def check_path(
         wrap = Wrap(lower, upper, np.asarray(periodic, dtype=bool))
         W = wrap.unwrap(W)
         fn = wrap.fn(fn)
-    sigma_max = _check_sigma(sigma_max)
+    lipschitz = _check_lipschitz(lipschitz)
     counter = _Counter(fn)
     fW = counter(W)
     if W.shape[0] == 1:
         ok = bool(fW[0] > CLEARANCE_ROUNDING_M)
         return PathCheck(ok, float(fW[0]), 1, None if ok else "configuration in collision", None)
     res = _check_intervals(
-        counter, W[:-1], W[1:], fW[:-1], fW[1:], sigma_max, float(step_floor), int(max_checks)
+        counter, W[:-1], W[1:], fW[:-1], fW[1:], lipschitz, float(step_floor), int(max_checks)
     )
     return PathCheck(
         res.valid, min(res.min_value, float(fW.min())), counter.count, res.reason, res.witness
     )
 
 
-def _check_sigma(sigma_max) -> float:
+def _check_lipschitz(lipschitz) -> float:
     try:
-        s = float(sigma_max)
+        s = float(lipschitz)
     except (TypeError, ValueError):
-        raise InputError(f"sigma_max must be a number >= 0, got {sigma_max!r}") from None
+        raise InputError(f"lipschitz must be a number >= 0, got {lipschitz!r}") from None
     if not (math.isfinite(s) and s >= 0):
-        raise InputError(f"sigma_max must be a finite number >= 0, got {sigma_max!r}")
+        raise InputError(f"lipschitz must be a finite number >= 0, got {lipschitz!r}")
     return s
 
 

@@ -7,8 +7,9 @@ does and does not guarantee. In short, per iteration:
 
 1. **Samples.** Uniform samples of the box plus Gaussian (boundary) samples; the free ones
    (``sdf > 0``) join a roadmap whose edges join k nearest neighbours and are *certified* free by
-   the dense check of :func:`nopath.evidence.witness.check_segments`. Free samples in the start's roadmap
-   component are labelled +1, every other free sample −1 (Li & Dantam's "reachable from the
+   the dense check of :func:`nopath.evidence.paths.check_segments`. Free samples in the
+   start's roadmap component are labelled +1, every other free sample −1 (Li & Dantam's
+   "reachable from the
    start or not"). If the roadmap joins start and goal, a path exists and nothing is proved.
 2. **Classifier.** An RBF SVC (``gamma = 1``, ``C = 100`` as in their code) on the labelled
    samples; its decision function ``g`` is positive on the start side.
@@ -30,7 +31,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nopath.cspace.evaluate import evaluate
+from nopath.cspace.lines import segment_crossings
+from nopath.cspace.problem import Problem
 from nopath.errors import InputError
+from nopath.evidence.paths import check_segments
+from nopath.scenarios import as_problem
+from nopath.triangulation.lattice import Lattice
+from nopath.triangulation.trace import TraceConfig, trace_components
 
 #: Message of the InputError raised when scikit-learn is not installed.
 SKLEARN_MISSING = "the SVM proof needs scikit-learn: pip install 'nopath[svm]'"
@@ -38,7 +46,7 @@ SKLEARN_MISSING = "the SVM proof needs scikit-learn: pip install 'nopath[svm]'"
 
 @dataclass(frozen=True)
 class SVMConfig:
-    """Options of :func:`svm_proof` / :func:`svm_proof_function`."""
+    """Options of :func:`svm_proof` / :func:`svm_proof_problem`."""
 
     gamma: float = 1.0
     """RBF kernel width of the SVC (Li & Dantam: 1)."""
@@ -137,8 +145,6 @@ def _import_sklearn():
 
 
 def _values(fn, Q: np.ndarray) -> np.ndarray:
-    from nopath.cspace.evaluate import evaluate
-
     if Q.shape[0] == 0:
         return np.zeros(0)
     return evaluate(fn, Q)[0]
@@ -159,8 +165,6 @@ class _Roadmap:
 
     def add(self, P: np.ndarray) -> None:
         """Add free configurations ``P`` and certify edges to their nearest neighbours."""
-        from nopath.evidence.witness import check_segments
-
         if P.shape[0] == 0:
             return
         first = self.X.shape[0]
@@ -203,6 +207,184 @@ def _sample(fn, rng, lower, upper, n_uniform: int, n_gauss: int, sigma_g: float)
     return np.concatenate([U[vu], G])
 
 
+@dataclass
+class _Progress:
+    """Counters of an SVM proof run (what the result reports)."""
+
+    t0: float
+    budget: float
+    iterations: int = 0
+    samples: int = 0
+    support_vectors: int = 0
+    edges: int = 0
+    failing: int = 0
+
+    def left(self) -> float:
+        return self.budget - (_time.perf_counter() - self.t0)
+
+
+def svm_proof_problem(
+    problem: Problem,
+    resolution: float = 0.1,
+    time: float = 60.0,
+    seed: int = 0,
+    *,
+    config: SVMConfig | None = None,
+) -> SVMResult:
+    """Try to prove that the goal is unreachable from the start by an SVM surface in C_obs.
+
+    ``problem.fn`` decides the facet check (its negative values are never deeper than the true
+    penetration); ``problem.check_fn`` with ``problem.lipschitz`` certifies the roadmap's edges.
+    ``resolution`` is the lattice resolution λ of the traced surface, ``time`` the budget in
+    seconds (checked between stages; a stage in progress finishes), ``seed`` the seed of the
+    samples and of the lattice offset. Continuous joints are not modelled (InputError).
+    """
+    cfg = config or SVMConfig()
+    if not (isinstance(time, int | float) and not isinstance(time, bool)) or not (
+        math.isfinite(time) and time > 0
+    ):
+        raise InputError(f"time must be a finite number of seconds > 0, got {time!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise InputError(f"seed must be an integer >= 0, got {seed!r}")
+    if problem.periodic.any():
+        raise InputError(
+            f"{problem.name}: the SVM baseline does not model continuous joints; bound them "
+            "with the scenario's joint_limits"
+        )
+    if problem.lipschitz is None:
+        raise InputError(f"{problem.name}: the SVM baseline needs a Lipschitz bound of fn")
+    libs = _import_sklearn()
+    prog = _Progress(_time.perf_counter(), float(time))
+    lattice = Lattice.create(problem.dim, resolution, seed=int(seed))
+    proved, reason, path = _iterate(problem, lattice, cfg, libs, np.random.default_rng(seed), prog)
+    return SVMResult(
+        proved=proved,
+        time=_time.perf_counter() - prog.t0,
+        iterations=prog.iterations,
+        reason=reason,
+        samples=prog.samples,
+        support_vectors=prog.support_vectors,
+        edges=prog.edges,
+        failing=0 if proved else prog.failing,
+        path_found=path,
+        resolution=lattice.resolution,
+        seed=int(seed),
+    )
+
+
+def _iterate(prob: Problem, lattice, cfg: SVMConfig, libs, rng, prog: _Progress):
+    """The train–trace–check rounds; returns (proved, reason, path found)."""
+    SVC = libs[0]
+    d, lower, upper = prob.dim, prob.lower, prob.upper
+    n0 = int(cfg.samples) if cfg.samples is not None else 400 * d
+    sigma_g = cfg.gaussian_sigma or 0.03 * float(np.linalg.norm(upper - lower))
+    roadmap = _Roadmap(prob.check_fn, float(prob.lipschitz), int(cfg.neighbours), libs)
+    roadmap.add(np.stack([prob.start, prob.goal]))
+    roadmap.add(_sample(prob.fn, rng, lower, upper, n0, n0, sigma_g))
+    while prog.iterations < int(cfg.max_iterations):
+        lab = roadmap.labels()
+        if lab[0] == lab[1]:
+            return (
+                False,
+                "the roadmap joins start and goal with certified edges: a path exists",
+                True,
+            )
+        if prog.left() <= 0:
+            break
+        prog.iterations += 1
+        # Start's component vs every other free sample (goal's and third components alike):
+        # the surface must keep all of them off itself, and a point left unlabelled could
+        # never move it.
+        y = np.where(lab == lab[0], 1, -1)
+        prog.samples = int(roadmap.X.shape[0])
+        svc = SVC(kernel="rbf", gamma=float(cfg.gamma), C=float(cfg.C))
+        svc.fit(roadmap.X, y)
+        prog.support_vectors = int(svc.support_vectors_.shape[0])
+        # decision_function > 0 for classes_[1] == +1, the start side.
+        outcome, new_points = _check_surface(prob, lattice, svc.decision_function, cfg, prog)
+        if outcome is not None:
+            return outcome
+        if new_points.shape[0] > cfg.max_added:
+            pick = rng.choice(new_points.shape[0], size=int(cfg.max_added), replace=False)
+            new_points = new_points[np.sort(pick)]
+        # Fresh samples every round too, so the loop makes progress when the failing points
+        # cannot be labelled (or start/goal were misclassified and nothing separates).
+        extra = _sample(prob.fn, rng, lower, upper, n0 // 10 + 1, n0 // 10 + 1, sigma_g)
+        roadmap.add(np.concatenate([new_points, extra]))
+    reason = (
+        f"time budget of {prog.budget:g} s spent without a proof"
+        if prog.left() <= 0
+        else f"{int(cfg.max_iterations)} iterations without a proof"
+    )
+    return False, reason, False
+
+
+def _check_surface(prob: Problem, lattice, g, cfg: SVMConfig, prog: _Progress):
+    """Trace the zero set of the classifier ``g`` and check its separating components.
+
+    Returns ``((proved, reason, path), new_points)``: an outcome (or None to go on) and the free
+    failing crossing points, which become samples.
+    """
+    empty = np.zeros((0, prob.dim))
+    n_line = max(
+        1000,
+        math.ceil(2.0 * float(np.linalg.norm(prob.goal - prob.start)) / lattice.resolution) + 1,
+    )
+    seg = segment_crossings(g, prob.start, prob.goal, n_line)
+    if prog.left() <= 0 or not len(seg.t):
+        return (None, empty) if prog.left() > 0 else ((False, _spent(prog), False), empty)
+    tr = trace_components(
+        g,
+        lattice,
+        prob.lower,
+        prob.upper,
+        seg.points,
+        TraceConfig(stream=True, max_seconds=max(prog.left(), 1e-3), max_edges=int(cfg.max_edges)),
+    )
+    prog.edges = int(tr.edges)
+    if tr.incomplete is not None:
+        if tr.incomplete == "max_seconds" and prog.left() <= 0:
+            return (False, _spent(prog), False), empty
+        return (False, f"tracing the SVM surface ran out of budget ({tr.incomplete})", False), empty
+    par = np.asarray(tr.seed_component[: len(seg.t)], dtype=np.int64)
+    counts = np.bincount(par[par >= 0], minlength=len(tr.components))
+    bad_pts = []
+    prog.failing = 0
+    for c in np.flatnonzero(counts % 2 == 1):
+        pts = tr.points[tr.edge_component == c]
+        v = _values(prob.fn, pts)
+        bad = v > -cfg.facet_margin
+        if not bad.any():
+            reason = (
+                f"SVM surface component {int(c)} separates start from goal and all its "
+                f"{pts.shape[0]} crossing points are in C_obs"
+            )
+            return (True, reason, False), empty
+        prog.failing += int(bad.sum())
+        bad_pts.append(pts[bad & (v > 0)])  # free ones become samples
+    return None, (np.concatenate(bad_pts) if bad_pts else empty)
+
+
+def _spent(prog: _Progress) -> str:
+    return f"time budget of {prog.budget:g} s spent without a proof"
+
+
+def svm_proof(
+    problem,
+    resolution: float = 0.1,
+    time: float = 60.0,
+    seed: int = 0,
+    *,
+    config: SVMConfig | None = None,
+) -> SVMResult:
+    """SVM-manifold proof of a :class:`~nopath.cspace.Problem`, a scenario, a built-in name or a
+    scenario file (see :func:`svm_proof_problem`). Robot scenarios use the signed distance for
+    the facet check and its clearance bound and Lipschitz bound for the roadmap."""
+    return svm_proof_problem(
+        as_problem(problem), resolution=resolution, time=time, seed=seed, config=config
+    )
+
+
 def svm_proof_function(
     fn,
     lower,
@@ -216,207 +398,7 @@ def svm_proof_function(
     *,
     config: SVMConfig | None = None,
 ) -> SVMResult:
-    """Try to prove that ``goal`` is unreachable from ``start`` in ``{fn > 0}`` by an SVM surface.
-
-    Args:
-        fn: ``fn(Q)`` on (N, d) float64 returns values (N,) or ``(values, ids)``; ``fn <= 0`` is
-            the obstacle region; ``sigma_max``-Lipschitz (it certifies the roadmap's edges).
-        lower, upper: (d,) box, 2 <= d <= 6.
-        start, goal: (d,) free configurations in the box.
-        sigma_max: Lipschitz bound of ``fn``.
-        resolution: lattice resolution λ of the traced surface.
-        time: budget in seconds (checked between stages; a stage in progress finishes).
-        seed: seed of the samples and of the lattice offset.
-        config: further options (:class:`SVMConfig`).
-    """
-    from nopath._validate import as_vector
-    from nopath.triangulation.lattice import Lattice
-    from nopath.evidence.witness import _check_sigma
-    from nopath.certify.seeds import segment_crossings
-    from nopath.triangulation.trace import TraceConfig, trace_components
-
-    t0 = _time.perf_counter()
-    cfg = config or SVMConfig()
-    if not (isinstance(time, int | float) and not isinstance(time, bool)) or not (
-        math.isfinite(time) and time > 0
-    ):
-        raise InputError(f"time must be a finite number of seconds > 0, got {time!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise InputError(f"seed must be an integer >= 0, got {seed!r}")
-    lower = as_vector("lower", lower, None)
-    d = lower.shape[0]
-    upper = as_vector("upper", upper, d)
-    if not 2 <= d <= 6 or not np.all(lower < upper):
-        raise InputError(f"box needs 2 <= d <= 6 and lower < upper, got {lower}, {upper}")
-    start = as_vector("start", start, d)
-    goal = as_vector("goal", goal, d)
-    sigma = _check_sigma(sigma_max)
-    libs = _import_sklearn()
-    SVC = libs[0]
-    lattice = Lattice.create(d, resolution, seed=int(seed))
-    ends = _values(fn, np.stack([start, goal]))
-    for name, v in (("start", ends[0]), ("goal", ends[1])):
-        if not v > 0:
-            raise InputError(f"{name} is in collision: fn({name}) = {v:.6g} <= 0")
-
-    rng = np.random.default_rng(seed)
-    n0 = int(cfg.samples) if cfg.samples is not None else 400 * d
-    sigma_g = cfg.gaussian_sigma or 0.03 * float(np.linalg.norm(upper - lower))
-    roadmap = _Roadmap(fn, sigma, int(cfg.neighbours), libs)
-    roadmap.add(np.stack([start, goal]))
-    roadmap.add(_sample(fn, rng, lower, upper, n0, n0, sigma_g))
-    n_line = max(1000, math.ceil(2.0 * float(np.linalg.norm(goal - start)) / resolution) + 1)
-
-    def left() -> float:
-        return time - (_time.perf_counter() - t0)
-
-    def result(proved, reason, it, n_lab=0, n_sv=0, edges=0, failing=0, path=False):
-        return SVMResult(
-            proved=proved,
-            time=_time.perf_counter() - t0,
-            iterations=it,
-            reason=reason,
-            samples=n_lab,
-            support_vectors=n_sv,
-            edges=edges,
-            failing=failing,
-            path_found=path,
-            resolution=lattice.resolution,
-            seed=int(seed),
-        )
-
-    n_lab = n_sv = edges = failing = 0
-    it = 0
-    while it < int(cfg.max_iterations):
-        lab = roadmap.labels()
-        if lab[0] == lab[1]:
-            return result(
-                False,
-                "the roadmap joins start and goal with certified edges: a path exists",
-                it,
-                n_lab,
-                n_sv,
-                edges,
-                failing,
-                path=True,
-            )
-        if left() <= 0:
-            break
-        it += 1
-        # Start's component vs every other free sample (goal's and third components alike):
-        # the surface must keep all of them off itself, and a point left unlabelled could
-        # never move it.
-        y = np.where(lab == lab[0], 1, -1)
-        X = roadmap.X
-        n_lab = int(X.shape[0])
-        svc = SVC(kernel="rbf", gamma=float(cfg.gamma), C=float(cfg.C))
-        svc.fit(X, y)
-        n_sv = int(svc.support_vectors_.shape[0])
-        # decision_function > 0 for classes_[1] == +1, the start side.
-
-        def g(Q, svc=svc):
-            return svc.decision_function(Q)
-
-        new_points = np.zeros((0, d))
-        seg = segment_crossings(g, start, goal, n_line)
-        if left() <= 0:
-            break
-        if len(seg.t):
-            tr = trace_components(
-                g,
-                lattice,
-                lower,
-                upper,
-                seg.points,
-                TraceConfig(
-                    stream=True, max_seconds=max(left(), 1e-3), max_edges=int(cfg.max_edges)
-                ),
-            )
-            edges = int(tr.edges)
-            if tr.incomplete is not None:
-                if tr.incomplete == "max_seconds" and left() <= 0:
-                    break
-                return result(
-                    False,
-                    f"tracing the SVM surface ran out of budget ({tr.incomplete})",
-                    it,
-                    n_lab,
-                    n_sv,
-                    edges,
-                    failing,
-                )
-            par = np.asarray(tr.seed_component[: len(seg.t)], dtype=np.int64)
-            counts = np.bincount(par[par >= 0], minlength=len(tr.components))
-            odd = np.flatnonzero(counts % 2 == 1)
-            bad_pts = []
-            failing = 0
-            for c in odd:
-                pts = tr.points[tr.edge_component == c]
-                v = _values(fn, pts)
-                bad = v > -cfg.facet_margin
-                if not bad.any():
-                    return result(
-                        True,
-                        f"SVM surface component {int(c)} separates start from goal and all its "
-                        f"{pts.shape[0]} crossing points are in C_obs",
-                        it,
-                        n_lab,
-                        n_sv,
-                        edges,
-                        0,
-                    )
-                failing += int(bad.sum())
-                bad_pts.append(pts[bad & (v > 0)])  # free ones become samples
-            if bad_pts:
-                new_points = np.concatenate(bad_pts)
-        if new_points.shape[0] > cfg.max_added:
-            pick = rng.choice(new_points.shape[0], size=int(cfg.max_added), replace=False)
-            new_points = new_points[np.sort(pick)]
-        # Fresh samples every round too, so the loop makes progress when the failing points
-        # cannot be labelled (or start/goal were misclassified and nothing separates).
-        extra = _sample(fn, rng, lower, upper, n0 // 10 + 1, n0 // 10 + 1, sigma_g)
-        roadmap.add(np.concatenate([new_points, extra]))
-    reason = (
-        f"time budget of {time:g} s spent without a proof"
-        if left() <= 0
-        else f"{int(cfg.max_iterations)} iterations without a proof"
-    )
-    return result(False, reason, it, n_lab, n_sv, edges, failing)
-
-
-def svm_proof(
-    scenario,
-    resolution: float = 0.1,
-    time: float = 60.0,
-    seed: int = 0,
-    *,
-    config: SVMConfig | None = None,
-) -> SVMResult:
-    """SVM-manifold proof for a scenario (a :class:`Scenario`, a built-in name or a file).
-
-    Uses the scenario's ``sdf`` (whose negative values are never deeper than the true
-    penetration, as the collision proof needs) and its Lipschitz bound
-    ``SignedDistance.lipschitz``; see :func:`svm_proof_function`. Continuous joints are not
-    modelled (InputError).
-    """
-    from nopath.scenarios import load_scenario
-
-    sc = load_scenario(scenario)
-    if sc.periodic.any():
-        raise InputError(
-            f"{sc.name}: the SVM baseline does not model continuous joints; bound them with the "
-            "scenario's joint_limits"
-        )
-    sd = sc.sdf
-    return svm_proof_function(
-        sd,
-        sc.lower,
-        sc.upper,
-        sc.start,
-        sc.goal,
-        sd.lipschitz,
-        resolution=resolution,
-        time=time,
-        seed=seed,
-        config=config,
-    )
+    """:func:`svm_proof_problem` for a plain function ``fn`` (values, or ``(values, ids)``) with
+    Lipschitz bound ``sigma_max``; ``fn`` also certifies the roadmap's edges."""
+    prob = Problem.from_function(fn, lower, upper, start, goal, lipschitz=sigma_max, name="fn")
+    return svm_proof_problem(prob, resolution=resolution, time=time, seed=seed, config=config)

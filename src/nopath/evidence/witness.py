@@ -15,7 +15,6 @@ OMPL is an optional dependency (``pip install 'nopath[plan]'``), imported when a
 
 from __future__ import annotations
 
-import contextlib
 import gc
 import math
 import time as _time
@@ -24,16 +23,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nopath._validate import as_vector
+from nopath.cspace.problem import Problem
 from nopath.errors import InputError
-from nopath.tolerances import CLEARANCE_ROUNDING_M, STEP_FACTOR
+from nopath.evidence.paths import PathCheck, Wrap, _check_intervals, _Counter, check_path
+from nopath.scenarios import as_problem
+from nopath.tolerances import CLEARANCE_ROUNDING_M
 
 #: Message of the InputError raised when OMPL is not installed.
 OMPL_MISSING = "the witness planner needs OMPL: pip install 'nopath[plan]'"
-
-#: Batches up to this size are evaluated with one Numba thread: waking a thread pool costs
-#: more than the work for a handful of configurations (OMPL checks states one at a time).
-_SERIAL_BATCH = 256
 
 
 @dataclass(frozen=True)
@@ -69,7 +66,7 @@ def planner_names() -> list[str]:
 
 @dataclass(frozen=True)
 class PlanConfig:
-    """Options of :func:`plan` / :func:`plan_function` beyond the main arguments."""
+    """Options of :func:`plan` / :func:`plan_problem` beyond the main arguments."""
 
     simplify_seconds: float | None = None
     """Time for OMPL's path simplifier; ``None``: ``min(1, 0.1·time)``; 0 disables it."""
@@ -97,7 +94,7 @@ class PlanConfig:
 
 @dataclass(frozen=True)
 class PlanResult:
-    """The answer of :func:`plan` / :func:`plan_function`."""
+    """The answer of :func:`plan` / :func:`plan_problem`."""
 
     found: bool
     """True iff a path was found *and* passed the dense re-check (it is then a proof)."""
@@ -108,8 +105,9 @@ class PlanResult:
     """Wall seconds in total (planning, simplification, re-check)."""
     planner: str
     """Planner name (a key of :data:`PLANNERS`)."""
-    min_clearance: float | None
-    """Smallest ``sdf`` among the configurations of the dense re-check; None unless ``found``."""
+    min_clearance_bound: float | None
+    """Smallest clearance bound among the configurations of the dense re-check (the path keeps
+    at least this clearance, up to the check's rounding allowance); None unless ``found``."""
     checked: int
     """Configurations evaluated by the dense re-check(s) of the reported (or rejected) path."""
     reason: str | None = None
@@ -121,6 +119,11 @@ class PlanResult:
     plan_time: float = 0.0
     """Wall seconds spent in OMPL's ``solve``."""
 
+    @property
+    def min_clearance(self) -> float | None:
+        """Deprecated name of :attr:`min_clearance_bound` (kept for one release)."""
+        return self.min_clearance_bound
+
     def to_dict(self) -> dict:
         """JSON-serialisable form."""
         return {
@@ -128,7 +131,9 @@ class PlanResult:
             "path": None if self.path is None else self.path.tolist(),
             "time": float(self.time),
             "planner": self.planner,
-            "min_clearance": None if self.min_clearance is None else float(self.min_clearance),
+            "min_clearance_bound": None
+            if self.min_clearance_bound is None
+            else float(self.min_clearance_bound),
             "checked": int(self.checked),
             "reason": self.reason,
             "seed": int(self.seed),
@@ -289,45 +294,66 @@ def _states_to_array(path, space: _Space) -> np.ndarray:
     return np.array([space.get(s) for s in path.getStates()], dtype=np.float64).reshape(-1, space.d)
 
 
-def plan_function(
-    fn,
-    lower,
-    upper,
-    start,
-    goal,
-    sigma_max: float,
+def plan_problem(
+    problem: Problem,
     planner: str = "rrtconnect",
     time: float = 10.0,
     seed: int = 0,
     *,
     config: PlanConfig | None = None,
-    periodic=None,
 ) -> PlanResult:
-    """Search for a collision-free path of ``fn > 0`` from ``start`` to ``goal`` in a box.
+    """Search for a collision-free path of a :class:`~nopath.cspace.Problem`.
 
-    Args:
-        fn: ``fn(Q)`` on (N, d) float64 returns values (N,) or ``(values, ids)``; ``fn <= 0`` is
-            the obstacle region. ``fn`` must be a clearance function (positive values are
-            guaranteed lower bounds) with Lipschitz bound ``sigma_max`` (Euclidean norm).
-        lower, upper: (d,) box (joint limits); the planner's state space bounds.
-        start, goal: (d,) free configurations inside the box.
-        sigma_max: Lipschitz bound of ``fn``; it sets the certified step of the dense check.
-        planner: a name of :data:`PLANNERS`.
-        time: planning time budget in seconds (OMPL's ``solve``).
-        seed: seed of OMPL's RNG (``ompl.util.RNG.setSeed(seed + 1)``; OMPL seeds must be
-            positive) and of the Gaussian sampler. Single-threaded planners are then
-            reproducible; OMPL's PRM grows its roadmap in a second thread and is not.
-        config: further options (:class:`PlanConfig`).
-        periodic: (d,) bool, coordinates that wrap with period ``upper - lower`` (continuous
-            joints): planned in SO(2), joined the short way round.
+    The planner works in the box (SO(2) for periodic coordinates) with the problem's clearance
+    bound (``Problem.check_fn``) as validity checker, and every reported path passed the dense
+    re-check with ``Problem.lipschitz``. ``seed`` seeds OMPL's RNG (``setSeed(seed + 1)``: OMPL
+    seeds must be positive) and the Gaussian sampler: single-threaded planners are then
+    reproducible; OMPL's PRM grows its roadmap in a second thread and is not.
 
-    Returns:
-        A :class:`PlanResult`; ``found`` only for an exact solution that passed the dense
-        re-check. Raises :class:`InputError` for invalid input (start or goal in collision,
-        unknown planner) and when OMPL is missing.
+    Returns a :class:`PlanResult`; ``found`` only for an exact solution that passed the dense
+    re-check. Raises :class:`InputError` for invalid options, a problem without a Lipschitz bound
+    and when OMPL is missing.
     """
     t0 = _time.perf_counter()
     cfg = config or PlanConfig()
+    _check_options(planner, time, seed)
+    if problem.lipschitz is None:
+        raise InputError(f"{problem.name}: a witness path needs a Lipschitz bound of fn")
+    ob, og, ou = _import_ompl()
+    wrap = Wrap(problem.lower, problem.upper, problem.periodic)
+    counter = _Counter(wrap.fn(problem.check_fn))
+    ends = counter(np.stack([problem.start, problem.goal]))
+    for name, v in (("start", ends[0]), ("goal", ends[1])):
+        if not v > CLEARANCE_ROUNDING_M:
+            raise InputError(f"{name} has no proven clearance: {v:.6g}")
+    ou.setLogLevel(ou.LOG_NONE)
+    # OMPL 2.0.1 re-seeds its seed generator on every call (it logs a warning after the first,
+    # silenced above), so each run with the same seed replays the same samples.
+    ou.RNG.setSeed(int(seed) % (2**31 - 2) + 1)
+    setup = _Setup(ob, og, problem, wrap, counter, PLANNERS[planner], cfg, seed)
+    try:
+        t_plan = _time.perf_counter()
+        status = setup.ss.solve(float(time))
+        plan_time = _time.perf_counter() - t_plan
+        path, check, reason = _checked_solution(setup, status, time, cfg)
+    finally:
+        setup.close()
+    found = path is not None
+    return PlanResult(
+        found=found,
+        path=path,
+        time=_time.perf_counter() - t0,
+        planner=planner,
+        min_clearance_bound=check.min_value if found else None,
+        checked=0 if check is None else check.checked,
+        reason=reason,
+        seed=int(seed),
+        evaluations=counter.count,
+        plan_time=plan_time,
+    )
+
+
+def _check_options(planner, time, seed) -> None:
     if not isinstance(planner, str) or planner not in PLANNERS:
         raise InputError(
             f"unknown planner {planner!r}; valid planners: {', '.join(planner_names())}"
@@ -338,120 +364,85 @@ def plan_function(
         raise InputError(f"time must be a finite number of seconds > 0, got {time!r}")
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
         raise InputError(f"seed must be an integer >= 0, got {seed!r}")
-    lower = as_vector("lower", lower, None)
-    d = lower.shape[0]
-    upper = as_vector("upper", upper, d)
-    if d < 1 or not np.all(lower < upper):
-        raise InputError(f"box needs lower < upper per axis, got {lower}, {upper}")
-    start = as_vector("start", start, d)
-    goal = as_vector("goal", goal, d)
-    for name, q in (("start", start), ("goal", goal)):
-        if np.any(q < lower) or np.any(q > upper):
-            raise InputError(f"{name} {q.tolist()} lies outside the box [{lower}, {upper}]")
-    sigma = _check_sigma(sigma_max)
-    spec = PLANNERS[planner]
-    ob, og, ou = _import_ompl()
-    wrap = Wrap(lower, upper, None if periodic is None else np.asarray(periodic, dtype=bool))
-    fn = wrap.fn(fn)
 
-    counter = _Counter(fn)
-    ends = counter(np.stack([start, goal]))
-    for name, v in (("start", ends[0]), ("goal", ends[1])):
-        if not v > 0:
-            raise InputError(f"{name} is in collision: fn({name}) = {v:.6g} <= 0")
 
-    ou.setLogLevel(ou.LOG_NONE)
-    # OMPL 2.0.1 re-seeds its seed generator on every call (it logs a warning after the first,
-    # silenced above), so each run with the same seed replays the same samples.
-    ou.RNG.setSeed(int(seed) % (2**31 - 2) + 1)
-    rng = np.random.default_rng(seed)
+class _Setup:
+    """OMPL's SimpleSetup for a problem: space, validity checker, motion validator, sampler."""
 
-    sp = _Space(ob, lower, upper, wrap)
-    space = sp.space
-    ss = og.SimpleSetup(space)
-    si = ss.getSpaceInformation()
+    def __init__(self, ob, og, problem: Problem, wrap: Wrap, counter, spec, cfg, seed):
+        self.problem, self.wrap, self.counter = problem, wrap, counter
+        lower, upper = problem.lower, problem.upper
+        sp = _Space(ob, lower, upper, wrap)
+        self.sp = sp
+        self.ss = og.SimpleSetup(sp.space)
+        si = self.ss.getSpaceInformation()
 
-    def is_valid(state) -> bool:
-        return bool(counter(sp.get(state)[None, :])[0] > CLEARANCE_ROUNDING_M)
+        def is_valid(state) -> bool:
+            return bool(counter(sp.get(state)[None, :])[0] > CLEARANCE_ROUNDING_M)
 
-    ss.setStateValidityChecker(is_valid)
-    keep = [_make_motion_validator(ob, si, counter, sp, sigma, cfg)]
-    si.setMotionValidator(keep[0])
-    if spec.gaussian:
-        gsig = cfg.gaussian_sigma or 0.02 * float(np.linalg.norm(upper - lower))
+        self.ss.setStateValidityChecker(is_valid)
+        self.keep = [_make_motion_validator(ob, si, counter, sp, problem.lipschitz, cfg)]
+        si.setMotionValidator(self.keep[0])
+        if spec.gaussian:
+            gsig = cfg.gaussian_sigma or 0.02 * float(np.linalg.norm(upper - lower))
+            rng = np.random.default_rng(seed)
 
-        def alloc(si_):
-            s = _make_gaussian_sampler(ob, si_, counter, sp, gsig, int(cfg.sampler_batch), rng)
-            keep.append(s)
-            return s
+            def alloc(si_):
+                s = _make_gaussian_sampler(ob, si_, counter, sp, gsig, int(cfg.sampler_batch), rng)
+                self.keep.append(s)
+                return s
 
-        si.setValidStateSamplerAllocator(alloc)
+            si.setValidStateSamplerAllocator(alloc)
+        s_state = sp.space.allocState()
+        g_state = sp.space.allocState()
+        sp.set(s_state, problem.start)
+        sp.set(g_state, problem.goal)
+        self.ss.setStartAndGoalStates(s_state, g_state)
+        self.ss.setPlanner(spec.make(og, si))
 
-    s_state = space.allocState()
-    g_state = space.allocState()
-    sp.set(s_state, start)
-    sp.set(g_state, goal)
-    ss.setStartAndGoalStates(s_state, g_state)
-    ss.setPlanner(spec.make(og, si))
+    def close(self) -> None:
+        """Break the Python <-> C++ reference cycles (our validator and sampler subclasses) now,
+        so nanobind does not report them as leaks at interpreter exit."""
+        self.keep.clear()
+        self.ss = None
+        self.sp = None
+        gc.collect()
 
-    t_plan = _time.perf_counter()
-    status = ss.solve(float(time))
-    plan_time = _time.perf_counter() - t_plan
-    exact = bool(ss.haveExactSolutionPath())
-    result_path = None
-    reason = None
-    check: PathCheck | None = None
-    if not exact:
+
+def _checked_solution(setup: _Setup, status, time: float, cfg: PlanConfig):
+    """(path or None, the last PathCheck or None, reason) of OMPL's answer after the re-check."""
+    ss, sp, prob = setup.ss, setup.sp, setup.problem
+    if not ss.haveExactSolutionPath():
         reason = (
             f"only an approximate solution within {time:g} s"
             if ss.haveSolutionPath()
             else f"no solution within {time:g} s ({status.asString()})"
         )
-    else:
-        raw = _states_to_array(ss.getSolutionPath(), sp)
-        candidates = []
-        simp = cfg.simplify_seconds if cfg.simplify_seconds is not None else min(1.0, 0.1 * time)
-        if simp > 0 and raw.shape[0] > 2:
-            ss.simplifySolution(float(simp))
-            candidates.append(_states_to_array(ss.getSolutionPath(), sp))
-        candidates.append(raw)
-        for cand in candidates:
-            cand = _pin_ends(cand, start, goal)
-            check = check_path(
-                fn,
-                cand,
-                sigma,
-                cfg.step_floor,
-                int(cfg.max_checks),
-                periodic=wrap.mask,
-                lower=lower,
-                upper=upper,
-            )
-            counter.count += check.checked
-            if check.valid:
-                result_path = cand
-                break
-        if result_path is None:
-            reason = f"the dense re-check rejected OMPL's path: {check.reason}"
-    # Break the Python <-> C++ reference cycles (our validator and sampler subclasses) now, so
-    # nanobind does not report them as leaks at interpreter exit.
-    keep.clear()
-    del ss, si, space, s_state, g_state
-    sp = None
-    gc.collect()
-    found = result_path is not None
-    return PlanResult(
-        found=found,
-        path=result_path,
-        time=_time.perf_counter() - t0,
-        planner=planner,
-        min_clearance=check.min_value if found else None,
-        checked=0 if check is None else check.checked,
-        reason=reason,
-        seed=int(seed),
-        evaluations=counter.count,
-        plan_time=plan_time,
-    )
+        return None, None, reason
+    raw = _states_to_array(ss.getSolutionPath(), sp)
+    candidates = []
+    simp = cfg.simplify_seconds if cfg.simplify_seconds is not None else min(1.0, 0.1 * time)
+    if simp > 0 and raw.shape[0] > 2:
+        ss.simplifySolution(float(simp))
+        candidates.append(_states_to_array(ss.getSolutionPath(), sp))
+    candidates.append(raw)
+    check: PathCheck | None = None
+    for cand in candidates:
+        cand = _pin_ends(cand, prob.start, prob.goal)
+        check = check_path(
+            prob.check_fn,
+            cand,
+            float(prob.lipschitz),
+            cfg.step_floor,
+            int(cfg.max_checks),
+            periodic=prob.periodic,
+            lower=prob.lower,
+            upper=prob.upper,
+        )
+        setup.counter.count += check.checked
+        if check.valid:
+            return cand, check, None
+    return None, check, f"the dense re-check rejected OMPL's path: {check.reason}"
 
 
 def _pin_ends(path: np.ndarray, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
@@ -467,34 +458,38 @@ def _pin_ends(path: np.ndarray, start: np.ndarray, goal: np.ndarray) -> np.ndarr
 
 
 def plan(
-    scenario,
+    problem,
     planner: str = "rrtconnect",
     time: float = 10.0,
     seed: int = 0,
     *,
     config: PlanConfig | None = None,
 ) -> PlanResult:
-    """Search for a witness path of a scenario (a :class:`Scenario`, a built-in name or a file).
+    """Search for a witness path: ``problem`` is a :class:`~nopath.cspace.Problem`, a
+    :class:`~nopath.scenarios.Scenario`, a built-in name or a scenario file (see
+    :func:`plan_problem`). Robot scenarios use the model's clearance bound and Lipschitz bound
+    (``SignedDistance.clearance_bound`` and ``.lipschitz``)."""
+    return plan_problem(as_problem(problem), planner=planner, time=time, seed=seed, config=config)
 
-    The planner works in the joint-limit box (SO(2) for continuous joints) with the model's
-    clearance (``SignedDistance.clearance``) as validity checker and its Lipschitz bound
-    (``SignedDistance.lipschitz``) for the dense re-check. See :func:`plan_function`.
-    """
-    from nopath.scenarios import load_scenario
 
-    sc = load_scenario(scenario)
-    sc.check_endpoints()
-    sd = sc.sdf
-    return plan_function(
-        sd.clearance,
-        sc.lower,
-        sc.upper,
-        sc.start,
-        sc.goal,
-        sd.lipschitz,
-        planner=planner,
-        time=time,
-        seed=seed,
-        config=config,
-        periodic=sc.periodic,
+def plan_function(
+    fn,
+    lower,
+    upper,
+    start,
+    goal,
+    sigma_max: float,
+    planner: str = "rrtconnect",
+    time: float = 10.0,
+    seed: int = 0,
+    *,
+    config: PlanConfig | None = None,
+    periodic=None,
+) -> PlanResult:
+    """:func:`plan_problem` for a plain function: ``fn`` is a clearance bound (positive values
+    are guaranteed lower bounds) with Lipschitz bound ``sigma_max``; ``periodic`` as in
+    :class:`~nopath.cspace.Problem`."""
+    prob = Problem.from_function(
+        fn, lower, upper, start, goal, periodic=periodic, lipschitz=sigma_max, name="fn"
     )
+    return plan_problem(prob, planner=planner, time=time, seed=seed, config=config)

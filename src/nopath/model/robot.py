@@ -37,8 +37,8 @@ from numba import njit, prange
 
 from nopath.errors import InputError
 from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE, bounding_radius
-from nopath.tolerances import ROTATION_ORTHONORMAL_TOL
 from nopath.model.transforms import pose_from_xyz_rpy
+from nopath.tolerances import ROTATION_ORTHONORMAL_TOL
 
 #: Joint type codes used in the kinematic tables.
 JOINT_FIXED, JOINT_REVOLUTE, JOINT_PRISMATIC = 0, 1, 2

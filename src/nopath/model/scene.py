@@ -30,8 +30,13 @@ import numpy as np
 from nopath._validate import read_mapping_file
 from nopath.errors import InputError
 from nopath.geometry import BOX, CAPSULE, CYLINDER, HALFSPACE, SPHERE
+from nopath.model.transforms import (
+    frame_with_z_axis,
+    matrix_to_rpy,
+    quaternion_to_matrix,
+    rpy_to_matrix,
+)
 from nopath.tolerances import QUATERNION_NORM_TOL
-from nopath.model.transforms import frame_with_z_axis, matrix_to_rpy, quaternion_to_matrix, rpy_to_matrix
 
 _KIND_BY_TYPE = {
     "box": BOX,

@@ -11,7 +11,6 @@ from nopath.model.robot import Robot
 
 def read_srdf_disabled(path: Path, robot: Robot) -> set[tuple[str, str]]:
     """The ``<disable_collisions link1= link2=>`` pairs of an SRDF file (names checked)."""
-    import xml.etree.ElementTree as ET
 
     try:
         root = ET.fromstring(Path(path).read_bytes())

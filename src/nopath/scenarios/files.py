@@ -23,7 +23,7 @@ A scenario file (YAML or JSON) reads::
 
 Continuous joints (no limits in the URDF, none in ``joint_limits``) wrap: their coordinate is an
 angle, start and goal are taken modulo 2 pi into [-pi, pi), and certificates account for paths
-that go round (see :mod:`nopath.certify`).
+that go round (see :mod:`nopath.certificate`).
 
 Built-in scenarios ship inside this package (``nopath/scenarios/*.yaml``); ``load_scenario``
 accepts a built-in name or a path.
@@ -188,7 +188,11 @@ def _allowed_collisions(src: str, ac, robot: Robot, scene: Scene) -> set[tuple[s
         raise _err(src, "allowed_collisions", "must be a list of [link, obstacle_or_link] pairs")
     out = set()
     for i, pair in enumerate(ac):
-        ok = isinstance(pair, list) and len(pair) == 2 and all(isinstance(x, str) and x for x in pair)
+        ok = (
+            isinstance(pair, list)
+            and len(pair) == 2
+            and all(isinstance(x, str) and x for x in pair)
+        )
         if not ok:
             raise _err(src, f"allowed_collisions[{i}]", f"must be [link, name], got {pair!r}")
         for x in pair:

@@ -7,16 +7,16 @@ from nopath.triangulation.lattice import Lattice, LatticeBox
 from nopath.triangulation.trace import (
     LayerStats,
     TraceConfig,
+    TracedComponent,
     TraceProgress,
     TraceResult,
-    TracedComponent,
     trace_components,
 )
 
 __all__ = [
-    "LayerStats",
     "Lattice",
     "LatticeBox",
+    "LayerStats",
     "TraceConfig",
     "TraceProgress",
     "TraceResult",

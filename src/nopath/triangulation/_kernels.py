@@ -11,7 +11,7 @@ empty slot = key ``-1``; all keys are non-negative packed lattice keys):
 Edge keys are ``(vertex_key << d) | S``; packed coordinates make "add an offset vector" one
 integer addition (``w_dk``, ``near_dk``, ``far_dk``, ``mask_dk`` are precomputed deltas).
 
-Box membership of a vertex repeats :meth:`nopath.triangulation.lattice.Lattice.to_cartesian` operation by
+Box membership of a vertex repeats :meth:`~nopath.triangulation.Lattice.to_cartesian` operation by
 operation (no fastmath, so no contraction or reassociation) so the floats agree bit for bit.
 """
 

@@ -44,8 +44,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from nopath.triangulation import _kernels as _k
 from nopath.errors import InputError
+from nopath.triangulation import _kernels as _k
 from nopath.triangulation.lattice import Lattice, LatticeBox, crosses, simplex_edges, triangle_table
 
 #: Vertex-cache entries unused for more than this many layers may be dropped (only when the
@@ -782,7 +782,9 @@ def trace_components(
     t0 = time.perf_counter()
     cfg = config if config is not None else TraceConfig()
     if not isinstance(lattice, Lattice):
-        raise InputError(f"lattice must be a nopath.triangulation.lattice.Lattice, got {type(lattice)!r}")
+        raise InputError(
+            f"lattice must be a nopath.triangulation.lattice.Lattice, got {type(lattice)!r}"
+        )
     box = LatticeBox.create(lattice, lower, upper)
     d = lattice.dim
     seeds = np.asarray(seeds, dtype=np.float64)

@@ -15,7 +15,6 @@ matplotlib is imported lazily, inside the functions, with the Agg backend; witho
 
 from __future__ import annotations
 
-import argparse
 import itertools
 import textwrap
 from pathlib import Path
@@ -214,7 +213,7 @@ def plot_workspace(
 
     Args:
         scenario: a :class:`~nopath.scenarios.Scenario` (or a built-in name / file path).
-        cert_or_culprits: a :class:`~nopath.certify.pipeline.Certificate` (verdict and culprits in
+        cert_or_culprits: a :class:`~nopath.certificate.Certificate` (verdict and culprits in
             the title), an iterable of culprit obstacle names, or ``None``.
         path: output file (PNG; the extension picks the format).
         elev, azim: 3D view angles in degrees; ``azim=None`` looks at the arm from 30 degrees
@@ -616,77 +615,3 @@ def plot_cspace_projection(
 
 
 # ---------------------------------------------------------------------------------- CLI
-
-
-def add_plot_arguments(parser: argparse.ArgumentParser) -> None:
-    """Arguments of ``nopath plot SCENARIO``."""
-    parser.add_argument("scenario", help="built-in scenario name or scenario file")
-    parser.add_argument(
-        "--out",
-        metavar="FILE",
-        help="output file (default <scenario>-<kind>.png in the current folder); with --kind "
-        "both the kind is inserted before the extension (fig.png -> fig-workspace.png, "
-        "fig-cspace.png)",
-    )
-    parser.add_argument(
-        "--kind", choices=PLOT_KINDS, default="both", help="which picture(s) (default both)"
-    )
-    parser.add_argument(
-        "--joints",
-        nargs=2,
-        type=int,
-        metavar=("I", "J"),
-        help="joint indices of the C-space projection (default: the two along which the "
-        "separating boundary spreads most; 2-DOF scenarios show the whole C-space)",
-    )
-    parser.add_argument(
-        "--resolution",
-        type=float,
-        help="lattice resolution (default: the scenario's own)",
-    )
-    parser.add_argument("--seed", type=int, default=0, help="lattice offset / subsampling seed")
-
-
-def _output_paths(args, scenario_name: str) -> dict[str, Path]:
-    kinds = ("workspace", "cspace") if args.kind == "both" else (args.kind,)
-    if args.out is None:
-        return {k: Path(f"{scenario_name}-{k}.png") for k in kinds}
-    out = Path(args.out)
-    if out.suffix == "":
-        out = out.with_suffix(".png")
-    if out.parent != Path() and not out.parent.is_dir():
-        raise InputError(f"--out: folder {out.parent} does not exist")
-    if len(kinds) == 1:
-        return {kinds[0]: out}
-    return {k: out.with_name(f"{out.stem}-{k}{out.suffix}") for k in kinds}
-
-
-def run_plot_command(args) -> int:
-    """``nopath plot``: certify once (streamed, no witness search) and write the picture(s)."""
-    from nopath.certify.pipeline import CertifyConfig
-    from nopath.scenarios import certify, load_scenario
-
-    kind = getattr(args, "kind", "both")
-    if kind not in PLOT_KINDS:
-        raise InputError(f"--kind must be one of {', '.join(PLOT_KINDS)}, got {kind!r}")
-    resolution = getattr(args, "resolution", None)
-    if resolution is not None and not resolution > 0:
-        raise InputError(f"--resolution must be > 0, got {resolution}")
-    require_matplotlib()
-    sc = load_scenario(args.scenario)
-    joints = _check_joints(getattr(args, "joints", None), sc.dof)
-    paths = _output_paths(args, sc.name)
-    seed = int(getattr(args, "seed", 0) or 0)
-    cert = certify(
-        sc, resolution=resolution, seed=seed, config=CertifyConfig(stream=True, witness_time=0)
-    )
-    if "workspace" in paths:
-        plot_workspace(sc, cert, paths["workspace"])
-        print(f"workspace picture written to {paths['workspace']}")  # noqa: T201
-    if "cspace" in paths:
-        if sc.dof == 2:
-            plot_cspace_2d(sc, cert, paths["cspace"])
-        else:
-            plot_cspace_projection(sc, cert, paths["cspace"], joints=joints, seed=seed)
-        print(f"C-space picture written to {paths['cspace']}")  # noqa: T201
-    return 0

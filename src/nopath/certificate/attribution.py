@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nopath.certify.certificate import Component
-from nopath.certify.parity import ParityWalks
+from nopath.certificate.parity import ParityWalks
+from nopath.certificate.result import Component
 from nopath.cspace.problem import Problem
 from nopath.triangulation.trace import TraceResult
 

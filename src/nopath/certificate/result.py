@@ -135,9 +135,7 @@ class Certificate:
     @property
     def seeds(self) -> int:
         """Deprecated name of :attr:`trace_seeds` (kept for one release)."""
-        warnings.warn(
-            "Certificate.seeds is renamed trace_seeds", DeprecationWarning, stacklevel=2
-        )
+        warnings.warn("Certificate.seeds is renamed trace_seeds", DeprecationWarning, stacklevel=2)
         return self.trace_seeds
 
     def to_dict(self) -> dict:

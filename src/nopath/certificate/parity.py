@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nopath.certify.seeds import pl_segment_walk
+from nopath.certificate.seeds import pl_segment_walk
 from nopath.cspace.evaluate import evaluate
 from nopath.cspace.problem import Problem
 from nopath.evidence.paths import check_path
@@ -51,7 +51,9 @@ def walk_parity(prob: Problem, lattice: Lattice, fn_t, lo_t, hi_t) -> ParityWalk
     evals += walk.fn_evals
     anchor_unverified = False
     if walk.start_inside or walk.goal_inside:
-        walk, n, anchor_unverified = _walk_from_anchors(prob, lattice, fn_t, lo_t, hi_t, walk, notes)
+        walk, n, anchor_unverified = _walk_from_anchors(
+            prob, lattice, fn_t, lo_t, hi_t, walk, notes
+        )
         evals += n
     endpoint_inside = bool(walk.start_inside or walk.goal_inside) or anchor_unverified
     if walk.start_inside or walk.goal_inside:

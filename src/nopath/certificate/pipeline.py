@@ -1,0 +1,365 @@
+"""The certification pipeline: named stages from a :class:`~nopath.cspace.Problem` to a verdict.
+
+:func:`certify_problem` reads top-down (paper Alg. 1-3, DESIGN §4-§5):
+
+1. witness slice — a short path search first (feasible problems are often solved at once);
+2. seeds — the sampled start→goal segment and the ray seeds from its inside midpoints;
+3. domain — the traced function and box (joint limits grown and clamped, cuts kept);
+4. parity walks — PL walks of the segment (free anchors) and of one loop per continuous joint;
+5. trace — frontier tracing of the components those seeds lie on;
+6. attribution — parities, cut faces and obstacles per component, the separating set;
+7. verdict — ``infeasible`` / ``not_separated`` / ``unknown`` and why;
+8. witness rest — after ``infeasible``, the rest of the path-search budget (a path wins).
+
+Continuous joints: the configuration space is a circle in those coordinates and the trace runs
+in the cut box of one period. A set of components separates start from goal *on the torus*
+only if none reaches a cut face and every loop round a continuous coordinate crosses it an even
+number of times (mod-2 duality; see :mod:`nopath.certificate.attribution`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from nopath.certificate.attribution import Attribution, attribute
+from nopath.certificate.config import CertifyConfig
+from nopath.certificate.parity import ParityWalks, walk_parity
+from nopath.certificate.result import Certificate
+from nopath.certificate.seeds import inside_midpoints, ray_seeds
+from nopath.certificate.witness_search import WitnessSearch
+from nopath.cspace.lines import SegmentCrossings, segment_crossings
+from nopath.cspace.problem import Problem
+from nopath.errors import InputError
+from nopath.notes import Note
+from nopath.tolerances import DOMAIN_MARGIN_FACTOR
+from nopath.triangulation.lattice import Lattice
+from nopath.triangulation.trace import TraceConfig, TraceResult, trace_components
+
+
+@dataclass(frozen=True, eq=False)
+class Domain:
+    """The traced function and box (stage 3)."""
+
+    fn: object
+    """fn at the nearest point of the joint-limit box, periodic coordinates wrapped."""
+    lower: np.ndarray
+    """(d,) traced box, grown in the bounded coordinates."""
+    upper: np.ndarray
+    """(d,) traced box."""
+
+
+@dataclass(frozen=True, eq=False)
+class Verdict:
+    """The traced answer (stage 7): verdict and, for ``unknown``, the reason."""
+
+    verdict: str
+    incomplete: str | None = None
+
+
+def certify_problem(
+    problem: Problem,
+    resolution: float | None = None,
+    rays: int | None = None,
+    seed: int = 0,
+    config: CertifyConfig | None = None,
+) -> Certificate:
+    """Certify whether the goal of ``problem`` is separated from its start, and by what.
+
+    ``resolution`` and ``rays`` default to the problem's own. Returns a :class:`Certificate`.
+    """
+    t0 = time.perf_counter()
+    cfg = config or CertifyConfig()
+    res, rays, seed = _options(problem, resolution, rays, seed)
+    run = _Run(problem, cfg, Lattice.create(problem.dim, res, seed=seed), rays, seed, t0)
+    run.note_resolution()
+    run.witness.run(min(cfg.witness_first, 0.2 * cfg.witness_time))  # 1. witness slice
+    if run.witness.found:
+        run.note("witness_before_trace", "the witness planner found a path before tracing")
+        return run.finish(Verdict("feasible"))
+    seg = run.segment()  # 2. seeds
+    if len(seg.t) == 0:
+        run.note(
+            "no_segment_crossing",
+            f"the straight segment start→goal has no sign change of fn at {seg.samples} "
+            "samples: start and goal are not separated",
+        )
+        return run.finish(Verdict("not_separated"))
+    rseeds = run.ray_seeds(seg)
+    dom = run.domain()  # 3. domain
+    walks = run.parity_walks(dom)  # 4. parity walks
+    trace = run.trace(dom, walks, seg, rseeds)  # 5. trace
+    att = attribute(problem, trace, walks)  # 6. attribution
+    run.note_attribution(att)
+    verdict = run.verdict(trace, walks, att, seg)  # 7. verdict
+    return run.finish(verdict, trace, att, walks)  # 8. witness rest
+
+
+def _options(problem: Problem, resolution, rays, seed) -> tuple[float, int, int]:
+    res = problem.resolution if resolution is None else resolution
+    try:
+        res = float(res)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"resolution must be a number, got {res!r}") from exc
+    if not (math.isfinite(res) and res > 0):
+        raise InputError(f"resolution must be a finite number > 0, got {res}")
+    rays = problem.rays if rays is None else rays
+    if isinstance(rays, bool) or not isinstance(rays, int | np.integer) or rays < 0:
+        raise InputError(f"rays must be an integer >= 0, got {rays!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise InputError(f"seed must be an integer, got {seed!r}")
+    return res, int(rays), int(seed)
+
+
+class _Run:
+    """The state one certification carries between its stages (timings, counts, notes)."""
+
+    def __init__(self, prob: Problem, config: CertifyConfig, lattice: Lattice, rays, seed, t0):
+        self.prob, self.config, self.lattice = prob, config, lattice
+        self.rays, self.seed, self.t0 = rays, seed, t0
+        self.notes: list[Note] = list(prob.notes)
+        self.fn_evals = 2  # the endpoint check
+        self.n_seeds = 0
+        self.n_segment = 0
+        self.seg_crossings = 0
+        self.t_seed = time.perf_counter()
+        self.t_seed_end = self.t_seed
+        self.witness = WitnessSearch(prob, config, seed, self.notes)
+
+    def note(self, code: str, message: str) -> None:
+        self.notes.append(Note(code, message))
+
+    def note_resolution(self) -> None:
+        lm, res = self.prob.lambda_max, self.lattice.resolution
+        if lm is not None and res > lm:
+            self.note(
+                "resolution_above_lambda_max",
+                f"resolution {res:g} exceeds the heuristic lambda_max {lm:.3g}: thin obstacles "
+                "may be missed",
+            )
+
+    # -- stages -------------------------------------------------------------------------
+    def segment(self) -> SegmentCrossings:
+        """Sampled crossings of the start→goal segment (Alg. 1, line 1)."""
+        p = self.prob
+        self.t_seed = time.perf_counter()
+        length = float(np.linalg.norm(p.goal - p.start))
+        samples = max(
+            int(self.config.line_samples), math.ceil(2.0 * length / self.lattice.resolution) + 1
+        )
+        seg = segment_crossings(p.fn, p.start, p.goal, samples)
+        self.fn_evals += seg.fn_evals
+        self.seg_crossings = len(seg.t)
+        self.t_seed_end = time.perf_counter()
+        return seg
+
+    def ray_seeds(self, seg: SegmentCrossings) -> np.ndarray:
+        """Ray seeds from the inside midpoints of the sampled segment (Alg. 1, lines 2-6)."""
+        p = self.prob
+        mids = inside_midpoints(seg, p.start, p.goal)
+        rng = np.random.default_rng(self.seed)
+        step = 0.5 * self.lattice.resolution
+        rseeds, n = ray_seeds(p.fn, mids, self.rays, p.lower, p.upper, step, rng)
+        self.fn_evals += n
+        return rseeds
+
+    def domain(self) -> Domain:
+        """The traced function and box.
+
+        With ``domain_margin``, the box is grown by one simplex diameter in every bounded
+        coordinate and fn is evaluated at the nearest point of the joint-limit box (fn o
+        clamp). Every simplex meeting the box is then whole, so crossings next to a joint
+        limit are attributed; and clamping maps free paths of the grown box onto free paths of
+        the box (it is 1-Lipschitz and keeps fn), so the grown box has exactly the connectivity
+        of the joint-limit box. Continuous coordinates keep the cut box (their faces are
+        identified, not limits) and fn sees them wrapped into it.
+        """
+        p = self.prob
+        d = p.dim
+        fn_t = _clamped(p.fn, p.lower, p.upper, p.periodic)
+        if not self.config.domain_margin:
+            return Domain(fn_t, p.lower, p.upper)
+        m = (d + 1) // 2
+        diameter = self.lattice.resolution * math.sqrt(2.0 * m * (d + 1 - m) / (d + 1))
+        grow = np.where(p.periodic, 0.0, diameter * DOMAIN_MARGIN_FACTOR)
+        return Domain(fn_t, p.lower - grow, p.upper + grow)
+
+    def parity_walks(self, dom: Domain) -> ParityWalks:
+        """PL walks of the segment and of the loops (see :mod:`nopath.certificate.parity`)."""
+        walks = walk_parity(self.prob, self.lattice, dom.fn, dom.lower, dom.upper)
+        self.fn_evals += walks.fn_evals
+        self.notes.extend(walks.notes)
+        self.n_segment = walks.n_segment
+        self.t_seed_end = time.perf_counter()
+        return walks
+
+    def trace(self, dom: Domain, walks: ParityWalks, seg, rseeds) -> TraceResult:
+        """Frontier tracing from the parity seeds (segment, loops, the sampled crossings in
+        ``"sampled"`` mode), then the ray seeds; stops early once parity is settled."""
+        cfg = self.config
+        par = walks.seeds
+        if cfg.parity == "sampled":
+            par = np.concatenate([walks.seeds, seg.points])
+        self.n_parity_total = len(par)
+        seeds = np.concatenate([par, rseeds]) if len(rseeds) else par
+        n_seg = walks.n_segment
+
+        def settled(roots: np.ndarray) -> str | None:
+            # components only merge as tracing goes on, and a sum of even ones is even
+            r = roots[:n_seg]
+            if n_seg == 0 or np.any(r < 0) or np.any(np.bincount(r) % 2):
+                return None
+            return "parity_settled"
+
+        memory = {} if cfg.max_memory_bytes is None else {"max_memory_bytes": cfg.max_memory_bytes}
+        trace = trace_components(
+            dom.fn,
+            self.lattice,
+            dom.lower,
+            dom.upper,
+            seeds,
+            TraceConfig(
+                max_edges=int(cfg.max_edges),
+                max_seconds=float(cfg.max_seconds),
+                refine=bool(cfg.refine),
+                stream=bool(cfg.stream),
+                progress=cfg.progress,
+                stop=settled if cfg.early_stop else None,
+                **memory,
+            ),
+        )
+        self.fn_evals += int(trace.fn_evals)
+        self.n_seeds = len(seeds)
+        if trace.stopped == "parity_settled":
+            self.note(
+                "parity_settled",
+                f"tracing stopped after {trace.layers} layers: every component the segment "
+                "crosses already had even parity, and merging components cannot make it odd "
+                "(components are reported partially traced)",
+            )
+        return trace
+
+    def note_attribution(self, att: Attribution) -> None:
+        if att.unattributed:
+            self.note(
+                "unattributed_crossings",
+                f"{att.unattributed} segment crossing(s) fell in simplices without a traced "
+                "crossing edge",
+            )
+        per = np.flatnonzero(self.prob.periodic)
+        if len(per):
+            names = ", ".join(self.prob.joint_names[i] for i in per)
+            self.note(
+                "continuous_joint_loops",
+                f"continuous joint(s) {names}: a loop round each, through the start, was "
+                "walked; a separating set must not reach the cut faces and must be crossed an "
+                "even number of times by every loop",
+            )
+
+    def verdict(self, trace: TraceResult, walks: ParityWalks, att: Attribution, seg) -> Verdict:
+        """The traced verdict; an ``unknown`` says why (the first reason that applies)."""
+        if trace.incomplete is not None:
+            return Verdict("unknown", trace.incomplete)
+        if att.unattributed:
+            return Verdict("unknown", "unattributed_crossings")
+        if walks.endpoint_inside:
+            return Verdict("unknown", "endpoint_within_one_cell")
+        if self.config.parity == "sampled" and self._sampled_disagrees(trace, walks, att):
+            return Verdict("unknown", "sampled_parity_unconfirmed")
+        if att.separating:
+            if att.loops_unattributed:
+                return Verdict("unknown", "unattributed_crossings")
+            return Verdict("infeasible")
+        if att.odd:
+            self.note(
+                "continuous_joint_wrap",
+                "a traced component separates the cut box, but it reaches the cut faces of a "
+                "continuous joint or is crossed an odd number of times by a loop round one: a "
+                "path may go round the other way, so this cannot be certified",
+            )
+            return Verdict("unknown", "continuous_joint_wrap")
+        return Verdict("not_separated")
+
+    def _sampled_disagrees(self, trace, walks, att) -> bool:
+        """The paper's sampled parity claims a separation the PL parity does not confirm."""
+        sc = np.asarray(trace.seed_component, dtype=np.int64)
+        s = sc[len(walks.seeds) : self.n_parity_total]
+        s = s[s >= 0]
+        sampled_odd = bool(np.any(np.bincount(s) % 2 == 1)) if s.size else False
+        if sampled_odd != bool(att.separating):
+            self.note(
+                "sampled_parity_unconfirmed",
+                "the sampled segment crossings (the paper's query) and the PL parity disagree; "
+                "only the PL parity decides a verdict",
+            )
+        return sampled_odd and not att.separating
+
+    def finish(self, verdict: Verdict, trace=None, att=None, walks=None) -> Certificate:
+        """The witness rest (after ``infeasible``), then the certificate."""
+        traced = verdict.verdict
+        t_trace_end = time.perf_counter()
+        if traced == "infeasible":
+            self.witness.run(self.witness.left)
+        final = traced
+        if self.witness.found:
+            if traced == "infeasible":
+                self.note(
+                    "separated_but_path_exists",
+                    f"separated at resolution {self.lattice.resolution:g}, but a path exists: "
+                    "a passage is narrower than the resolution",
+                )
+            final = "feasible"
+        p = self.prob
+        return Certificate(
+            verdict=final,
+            culprits=att.culprits if (final == "infeasible" and att is not None) else [],
+            components=[] if att is None else att.components,
+            timings={
+                "seeding": self.t_seed_end - self.t_seed,
+                "trace": (t_trace_end - self.t_seed_end) if trace is not None else 0.0,
+                "witness": self.witness.seconds,
+                "total": time.perf_counter() - self.t0,
+            },
+            resolution=self.lattice.resolution,
+            circumradius=self.lattice.circumradius,
+            lambda_max=p.lambda_max,
+            edges=0 if trace is None else int(trace.edges),
+            fn_evals=self.fn_evals,
+            incomplete=verdict.incomplete,
+            seed=self.seed,
+            segment_crossings=self.seg_crossings,
+            parity_crossings=self.n_segment,
+            parity=self.config.parity,
+            rays=self.rays,
+            trace_seeds=self.n_seeds,
+            notes=self.notes,
+            dim=p.dim,
+            start=p.start.tolist(),
+            goal=p.goal.tolist(),
+            trace=trace,
+            lattice=self.lattice,
+            path=self.witness.result.path if final == "feasible" else None,
+            witness=self.witness.summary(),
+            traced_verdict=None if trace is None and traced == "feasible" else traced,
+            continuous=np.flatnonzero(p.periodic).tolist(),
+            model=p.model,
+            problem=p.name,
+        )
+
+
+def _clamped(fn, lower: np.ndarray, upper: np.ndarray, periodic: np.ndarray):
+    """``fn`` at the nearest point of the box (bounded coordinates) with the periodic
+    coordinates taken into [lower, upper) (same Lipschitz bound)."""
+    per = np.asarray(periodic, dtype=bool)
+    period = upper - lower
+
+    def fn_clamped(Q):
+        X = np.clip(Q, lower, upper)
+        if per.any():
+            X[:, per] = lower[per] + np.mod(Q[:, per] - lower[per], period[per])
+        return fn(X)
+
+    return fn_clamped

@@ -1,0 +1,85 @@
+"""The witness-path search inside a certification, in time slices (OMPL, the ``plan`` extra).
+
+A short slice runs before tracing (feasible problems are often solved in milliseconds), the
+rest only after an ``infeasible`` trace; a found path makes the verdict ``feasible``.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import time
+
+from nopath.certificate.config import CertifyConfig
+from nopath.cspace.problem import Problem
+from nopath.evidence.witness import plan_problem
+from nopath.notes import Note
+
+
+class WitnessSearch:
+    """Witness-path search for one problem, run in slices of a total budget."""
+
+    def __init__(self, prob: Problem, config: CertifyConfig, seed: int, notes: list[Note]):
+        self.prob = prob
+        self.config = config
+        self.seed = seed
+        self.used = 0.0
+        self.seconds = 0.0
+        self.result = None
+        self.disabled: str | None = None
+        if config.witness_time <= 0:
+            self.disabled = "disabled (witness_time = 0)"
+        elif prob.lipschitz is None:
+            self.disabled = "not run: fn has no Lipschitz bound for the dense re-check"
+        elif importlib.util.find_spec("ompl") is None:
+            self.disabled = "not run: OMPL is not installed (pip install 'nopath[plan]')"
+            notes.append(
+                Note(
+                    "witness_unavailable",
+                    "no witness search ran: OMPL is not installed (pip install 'nopath[plan]')",
+                )
+            )
+
+    @property
+    def found(self) -> bool:
+        """True once a verified path was found."""
+        return self.result is not None and bool(self.result.found)
+
+    @property
+    def left(self) -> float:
+        """Seconds of the budget not spent yet."""
+        return self.config.witness_time - self.used
+
+    def run(self, seconds: float) -> None:
+        """Search for up to ``seconds`` more (nothing when disabled, done or too short)."""
+        if self.disabled or seconds <= 1e-3 or self.found:
+            return
+        t0 = time.perf_counter()
+        res = plan_problem(
+            self.prob,
+            planner=self.config.witness_planner,
+            time=float(seconds),
+            seed=self.seed,
+        )
+        self.used += float(seconds)
+        self.seconds += time.perf_counter() - t0
+        self.result = res
+
+    def summary(self) -> dict:
+        """What the search did, for the certificate."""
+        if self.disabled:
+            return {"ran": False, "reason": self.disabled}
+        if self.result is None:
+            return {"ran": False, "reason": "not needed"}
+        r = self.result
+        bound = None if r.min_clearance_bound is None else float(r.min_clearance_bound)
+        return {
+            "ran": True,
+            "planner": r.planner,
+            "found": bool(r.found),
+            "budget": float(self.used),
+            "min_clearance_bound": bound,
+            "min_clearance": bound,  # old name, kept for one release
+            "waypoints": None if r.path is None else len(r.path),
+            "checked": int(r.checked),
+            "reason": r.reason,
+        }
