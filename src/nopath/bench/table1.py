@@ -18,7 +18,7 @@ For each scenario ``bench_scenario`` measures, in one process and one run:
 package versions; ``format_markdown`` renders it as a table beside the paper's Table I (RTX 4060
 GPU + 16-core CPU). Disagreements are flagged, never hidden: a traced ``infeasible`` with a
 witness path is a resolution artefact, and a dense lattice that disagrees with the tracer is
-reported as such. Timings are measurements, never test assertions (DESIGN §8).
+reported as such. Timings are measurements, never test assertions.
 """
 
 from __future__ import annotations

@@ -1,13 +1,12 @@
 """The parity walks: where the start→goal segment (and each loop round a continuous joint)
 crosses the piecewise-linear boundary, as seeds whose traced components get the counts.
 
-The segment walk is the paper's parity query made robust (DESIGN §4): sign changes of the PL
-interpolant along the segment, each inside one simplex, so each is attributed to exactly one
-traced component. When an endpoint lies within one lattice cell of C_obs the interpolant can be
-negative there; the walk then starts at a *free anchor*, a free lattice vertex of the
-endpoint's simplex joined to it by a verified free segment. Continuous coordinates add one loop
-each, through the start, that coordinate running once round the cut box.
-"""
+The segment walk is the paper's parity query made robust (``docs/architecture.md`` §4): sign
+changes of the PL interpolant along the segment, each inside one simplex, so each is attributed
+to exactly one traced component. When an endpoint lies within one lattice cell of C_obs the
+interpolant can be negative there; the walk then starts at a *free anchor*, a free lattice
+vertex of the endpoint's simplex joined to it by a verified free segment. Continuous coordinates
+add one loop each, through the start, that coordinate running once round the cut box. """
 
 from __future__ import annotations
 

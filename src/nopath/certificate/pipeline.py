@@ -1,6 +1,6 @@
 """The certification pipeline: named stages from a :class:`~nopath.cspace.Problem` to a verdict.
 
-:func:`certify_problem` reads top-down (paper Alg. 1-3, DESIGN §4-§5):
+:func:`certify_problem` reads top-down (paper Alg. 1-3; ``docs/architecture.md`` §4):
 
 1. witness slice — a short path search first (feasible problems are often solved at once);
 2. seeds — the sampled start→goal segment and the ray seeds from its inside midpoints;

@@ -6,11 +6,12 @@ rays from the midpoint of every entry/exit pair and find the first boundary hit 
 with a bisection safeguard (the *ray seeds*). Ray seeds only add parallel fronts; they never
 carry parity.
 
-The robust parity query (DESIGN §4) walks the segment through the lattice simplices it crosses
-and counts the sign changes of the *piecewise-linear interpolant* of ``f`` (the function the
-traced manifold actually represents). Each sign change happens inside one simplex whose vertices
-have mixed signs, so that simplex owns crossing edges and the change is attributed to exactly one
-traced component. Seeds are the interior midpoints of those simplex pieces.
+The robust parity query (``docs/architecture.md`` §4) walks the segment through the lattice
+simplices it crosses and counts the sign changes of the *piecewise-linear interpolant* of ``f``
+(the function the traced manifold actually represents). Each sign change happens inside one
+simplex whose vertices have mixed signs, so that simplex owns crossing edges and the change is
+attributed to exactly one traced component. Seeds are the interior midpoints of those simplex
+pieces.
 
 All functions are pure: arrays in, arrays out; ``fn`` is the only callback.
 """

@@ -1,7 +1,7 @@
 """The configuration-space signed distance ``sdf(q)`` of a robot among named obstacles.
 
 ``sdf(q) = min`` over the *collision pairs* of the model of
-:func:`nopath.geometry.pair_separation`, with the argmin pair's name (DESIGN §1, §6, §10).
+:func:`nopath.geometry.pair_separation`, with the argmin pair's name (``docs/architecture.md`` §2).
 C_obs = {q : sdf(q) <= 0}. The sign is exact (it is the sign of the closest pair, and every
 pair's sign is exact); the value is the exact minimum of the pair values, which for pairs with
 a closed form is the Euclidean distance and for box-box pairs a lower bound of it outside

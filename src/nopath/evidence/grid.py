@@ -8,7 +8,7 @@ be compared vertex for vertex:
    ``[lower, upper]`` (the integer bounding box of the box's image in lattice coordinates, masked
    by the same rule as :class:`nopath.triangulation.LatticeBox`), and evaluate ``fn`` at all of
    them in memory-bounded chunks.
-2. A vertex is *free* iff ``fn > 0`` (the sign rule of DESIGN §2; NaN is not free).
+2. A vertex is *free* iff ``fn > 0`` (the sign rule; NaN is not free).
 3. Two free vertices are adjacent iff they span a lattice edge, ``y' = y ± 1_S`` for a nonempty
    ``S ⊆ {0..d−1}`` (2(2^d − 1) neighbours), both in the box. Edges are not checked between their
    endpoints: this is connectivity of the sampled free set, not a proof either way.

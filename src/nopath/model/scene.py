@@ -102,7 +102,8 @@ class Obstacle:
     def thickness(self) -> float:
         """Smallest full extent (box) or diameter (sphere, capsule, cylinder); inf for a halfspace.
 
-        The thinnest obstacle sets how fine the lattice must be (``rho_min`` in DESIGN §5).
+        The thinnest obstacle sets how fine the lattice must be (``rho_min``, reported as
+        the heuristic lambda_max beside every certificate).
         """
         p = self.params
         if self.kind == BOX:

@@ -165,7 +165,7 @@ class Scenario:
         )
 
     def lambda_max(self) -> float:
-        """Heuristic largest safe resolution ρ_min / (c σ_max) (paper §VI-A, DESIGN §5).
+        """Heuristic largest safe resolution ρ_min / (c σ_max) (paper §VI-A).
 
         ρ_min is the thinnest obstacle width, σ_max a bound on the speed of any robot point per
         unit joint motion, c = R/λ the circumradius factor of the lattice.

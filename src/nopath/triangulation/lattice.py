@@ -1,6 +1,6 @@
 """The Coxeter Ã_d lattice: coordinates, point location, canonical edge keys and triangle tables.
 
-Conventions are fixed in DESIGN.md §2. Vertices are ``y ∈ Z^d`` and the Cartesian point is
+Conventions: ``docs/architecture.md`` §3. Vertices are ``y ∈ Z^d`` and the Cartesian point is
 ``x = λ·M·y + b`` with ``M`` upper triangular and ``Mᵀ M = 2·(I − J/(d+1))`` (GUDHI's
 normalisation). In lattice coordinates the triangulation is the Freudenthal–Kuhn triangulation
 of the unit cubes of ``Z^d``; ``M`` maps it onto the Coxeter triangulation of type Ã_d.
@@ -9,8 +9,8 @@ An edge is ``(u, S)``: base vertex ``u`` (the componentwise minimum endpoint) an
 bitmask ``S ⊆ {0..d−1}``; its endpoints are ``u`` and ``u + 1_S``. Inside a :class:`LatticeBox`
 an edge is packed into one non-negative int64 as ``(vertex_key(u) << d) | S``.
 
-Sign rule (DESIGN.md §2): a vertex is *inside* iff ``f(v) <= 0``; an edge crosses iff its two
-endpoints differ. :func:`crosses` is the one place that rule is written down.
+Sign rule (``docs/architecture.md`` §3): a vertex is *inside* iff ``f(v) <= 0``; an edge crosses
+iff its two endpoints differ. :func:`crosses` is the one place that rule is written down.
 """
 
 from __future__ import annotations
@@ -325,7 +325,8 @@ def _too_big_message(lattice: Lattice, lo, hi, needed: int | None) -> str:
 
 @dataclass(frozen=True, eq=False)
 class TriangleTable:
-    """Per-d triangle offset tables (DESIGN.md §2): the triangles through each edge type.
+    """Per-d triangle offset tables: the triangles through each edge type (``docs/architecture.md``
+    §3).
 
     Triangles through edges of mask ``S`` are rows ``start[S]:start[S+1]``; the third vertex is
     ``w = u + w_offset``; the triangle's other edges are ``(u + near_offset, near_mask)``

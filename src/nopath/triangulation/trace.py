@@ -1,12 +1,12 @@
 """Frontier tracing of the zero set of ``fn`` over the Coxeter triangulation (paper, Alg. 2–3).
 
-Multi-source breadth-first search over *crossing edges* (DESIGN.md §3): two crossing edges are
-adjacent iff they share a triangle. Each seed locates its simplex; that simplex's crossing edges
-form layer 0 under the seed's label. Layer ``k+1`` is every crossing edge adjacent to layer
-``k`` that is not in layers ``k−1`` or ``k`` (the reduced visited set: in a BFS, neighbours of
-layer ``k`` lie in layers ``k−1..k+1``), so memory follows the frontier, not the manifold.
-When two searches meet on an edge (or an edge finds a visited neighbour under another label)
-their labels are united (union-find over seed indices).
+Multi-source breadth-first search over *crossing edges* (``docs/architecture.md`` §3): two
+crossing edges are adjacent iff they share a triangle. Each seed locates its simplex; that
+simplex's crossing edges form layer 0 under the seed's label. Layer ``k+1`` is every crossing
+edge adjacent to layer ``k`` that is not in layers ``k−1`` or ``k`` (the reduced visited set: in
+a BFS, neighbours of layer ``k`` lie in layers ``k−1..k+1``), so memory follows the frontier,
+not the manifold. When two searches meet on an edge (or an edge finds a visited neighbour under
+another label) their labels are united (union-find over seed indices).
 
 Domain rule: a vertex is in the box iff its Cartesian point lies in the closed box
 ``[lower, upper]``; an edge is traced iff both endpoints are in the box. ``fn`` is never
