@@ -269,61 +269,10 @@ class SignedDistance:
     @cached_property
     def _tables(self) -> dict:
         """Solid tables, the pair lists of the model and the precomputed fixed-pair minimum."""
-        robot, scene = self.robot, self.scene
+        robot = self.robot
         k = robot._tables
-        obs = scene.obstacles
-        O = len(obs)
-        o_kind = np.array([o.kind for o in obs], dtype=np.int64).reshape(O)
-        o_params = np.array([o.params for o in obs], dtype=np.float64).reshape(O, 4)
-        o_R = np.array([o.R for o in obs], dtype=np.float64).reshape(O, 3, 3)
-        o_t = np.array([o.t for o in obs], dtype=np.float64).reshape(O, 3)
-        o_rad = np.array([bounding_radius(o.kind, o.params) for o in obs], dtype=np.float64)
-        o_rad = o_rad.reshape(O) * (1.0 + CULL_RADIUS_REL) + CULL_RADIUS_ABS_M
-        o_n = np.ascontiguousarray(o_R[:, :, 2])
-        o_off = np.einsum("oi,oi->o", o_n, o_t)
-        o_off[o_kind != HALFSPACE] = 0.0
-
-        prims = robot.primitives
-        moving = np.asarray(k.prim_moving, dtype=bool)
-        group = robot.rigid_groups
-        adjacent = robot.adjacent_links()
-        allowed = self.allowed
-        removed = self.removed
-        lname = robot.link_names
-        speed = robot.primitive_speed_bounds()
-
-        names = list(scene.names)
-        self_ids: dict[tuple[int, int], int] = {}
-        # (a, b, is_self, static) for every pair of the model; obstacle pairs first, in
-        # (primitive, obstacle) order, then self pairs in (primitive, primitive) order.
-        pairs: list[tuple[int, int, bool, bool]] = []
-        for a, pa in enumerate(prims):
-            for b, ob in enumerate(obs):
-                if ob.name in removed or _pair_key((lname[pa.link], ob.name)) in allowed:
-                    continue
-                pairs.append((a, b, False, not moving[a]))
-        if self.self_collision:
-            for a, pa in enumerate(prims):
-                for b in range(a + 1, len(prims)):
-                    la, lb = pa.link, prims[b].link
-                    key = (min(la, lb), max(la, lb))
-                    if la == lb or key in adjacent or group[la] == group[lb]:
-                        continue
-                    if _pair_key((lname[la], lname[lb])) in allowed:
-                        continue
-                    if key not in self_ids:
-                        self_ids[key] = -1
-                    pairs.append((a, b, True, not (moving[a] or moving[b])))
-            for key in sorted(self_ids):
-                self_ids[key] = len(names)
-                names.append(self_pair_name(robot, *key))
-
-        def pid(a, b, is_self):
-            if not is_self:
-                return b
-            la, lb = prims[a].link, prims[b].link
-            return self_ids[(min(la, lb), max(la, lb))]
-
+        obs = _obstacle_tables(self.scene)
+        pairs, names, pid = self._model_pairs()
         dyn = [(a, b, s) for a, b, s, st in pairs if not st]
         fixed = [(a, b, s) for a, b, s, st in pairs if st]
         # Robot primitives used by the q-dependent pairs, re-indexed densely.
@@ -338,51 +287,14 @@ class SignedDistance:
             ids = np.array([pid(a, b, si) for a, b, si in sel], dtype=np.int64).reshape(J)
             return pa, pb, ids
 
-        op_a, op_b, op_id = lists(False)
-        sp_a, sp_b, sp_id = lists(True)
+        speed = robot.primitive_speed_bounds()
+        lip = max((speed[a] + (speed[b] if s else 0.0) for a, b, s in dyn), default=0.0)
         u = np.array(used, dtype=np.int64)
-
-        lip = 0.0
-        for a, b, s in dyn:
-            lip = max(lip, speed[a] + (speed[b] if s else 0.0))
-
-        static = (math.inf, -1)
-        static_clear = (math.inf, -1)
-        if fixed:
-            T = robot.fk(np.zeros((1, robot.dof)))[0]
-            wR = np.array([T[p.link, :3, :3] @ p.pose[:3, :3] for p in prims])
-            wt = np.array([T[p.link, :3, :3] @ p.pose[:3, 3] + T[p.link, :3, 3] for p in prims])
-            fa = np.array([a for a, _, _ in fixed], dtype=np.int64)
-            side_b = [
-                (k.prim_kind[b], k.prim_params[b], wR[b], wt[b])
-                if s
-                else (o_kind[b], o_params[b], o_R[b], o_t[b])
-                for _, b, s in fixed
-            ]
-            args = (
-                np.ascontiguousarray(k.prim_kind[fa]),
-                np.ascontiguousarray(k.prim_params[fa]),
-                np.ascontiguousarray(wR[fa]),
-                np.ascontiguousarray(wt[fa]),
-                np.array([x[0] for x in side_b], dtype=np.int64),
-                np.array([x[1] for x in side_b], dtype=np.float64),
-                np.array([x[2] for x in side_b], dtype=np.float64),
-                np.array([x[3] for x in side_b], dtype=np.float64),
-            )
-            for clear in (False, True):
-                vals = np.empty(len(fixed))
-                pair_values(*args, clear, vals)
-                j = int(np.argmin(vals))
-                best = (float(vals[j]), int(pid(*fixed[j])))
-                if clear:
-                    static_clear = best
-                else:
-                    static = best
 
         def rows(a):
             return np.ascontiguousarray(a[u]) if u.size else np.ascontiguousarray(a[:0])
 
-        return {
+        tables = {
             "names": tuple(names),
             "all_pairs": tuple(pairs),
             "r_link": rows(k.prim_link),
@@ -391,23 +303,124 @@ class SignedDistance:
             "r_R": rows(k.prim_R),
             "r_t": rows(k.prim_t),
             "r_rad": rows(k.prim_radius * (1.0 + CULL_RADIUS_REL) + CULL_RADIUS_ABS_M),
-            "o_kind": o_kind,
-            "o_params": o_params,
-            "o_R": o_R,
-            "o_t": o_t,
-            "o_rad": o_rad,
-            "o_n": o_n,
-            "o_off": o_off,
-            "op_a": op_a,
-            "op_b": op_b,
-            "op_id": op_id,
-            "sp_a": sp_a,
-            "sp_b": sp_b,
-            "sp_id": sp_id,
-            "static": static,
-            "static_clear": static_clear,
+            **obs,
             "lipschitz": float(lip),
         }
+        for key, lst in (("op", lists(False)), ("sp", lists(True))):
+            tables[f"{key}_a"], tables[f"{key}_b"], tables[f"{key}_id"] = lst
+        tables["static"], tables["static_clear"] = self._fixed_minimum(fixed, obs, pid)
+        return tables
+
+    def _model_pairs(self):
+        """The model's pairs ``(a, b, is_self, static)``, the names and the name of a pair.
+
+        Obstacle pairs first, in (primitive, obstacle) order, then self pairs in (primitive,
+        primitive) order; ``static`` when the pair's relative pose never changes.
+        """
+        robot, obs = self.robot, self.scene.obstacles
+        prims = robot.primitives
+        moving = np.asarray(robot._tables.prim_moving, dtype=bool)
+        lname = robot.link_names
+        names = list(self.scene.names)
+        pairs: list[tuple[int, int, bool, bool]] = []
+        for a, pa in enumerate(prims):
+            for b, ob in enumerate(obs):
+                if ob.name in self.removed or _pair_key((lname[pa.link], ob.name)) in self.allowed:
+                    continue
+                pairs.append((a, b, False, not moving[a]))
+        self_ids: dict[tuple[int, int], int] = {}
+        if self.self_collision:
+            for a, b, key in self._self_prim_pairs():
+                self_ids.setdefault(key, -1)
+                pairs.append((a, b, True, not (moving[a] or moving[b])))
+            for key in sorted(self_ids):
+                self_ids[key] = len(names)
+                names.append(self_pair_name(robot, *key))
+
+        def pid(a, b, is_self):
+            if not is_self:
+                return b
+            la, lb = prims[a].link, prims[b].link
+            return self_ids[(min(la, lb), max(la, lb))]
+
+        return pairs, names, pid
+
+    def _self_prim_pairs(self):
+        """Primitive pairs ``(a, b, (link_a, link_b))`` on links checked for self-collision."""
+        robot = self.robot
+        prims = robot.primitives
+        group = robot.rigid_groups
+        adjacent = robot.adjacent_links()
+        lname = robot.link_names
+        for a, pa in enumerate(prims):
+            for b in range(a + 1, len(prims)):
+                la, lb = pa.link, prims[b].link
+                key = (min(la, lb), max(la, lb))
+                if la == lb or key in adjacent or group[la] == group[lb]:
+                    continue
+                if _pair_key((lname[la], lname[lb])) in self.allowed:
+                    continue
+                yield a, b, key
+
+    def _fixed_minimum(self, fixed, obs: dict, pid):
+        """``((value, id), (clearance, id))`` of the minimum over the pairs that do not depend
+        on q (``(inf, -1)`` when there are none), evaluated once here."""
+        if not fixed:
+            return (math.inf, -1), (math.inf, -1)
+        robot = self.robot
+        k = robot._tables
+        prims = robot.primitives
+        T = robot.fk(np.zeros((1, robot.dof)))[0]
+        wR = np.array([T[p.link, :3, :3] @ p.pose[:3, :3] for p in prims])
+        wt = np.array([T[p.link, :3, :3] @ p.pose[:3, 3] + T[p.link, :3, 3] for p in prims])
+        fa = np.array([a for a, _, _ in fixed], dtype=np.int64)
+        side_b = [
+            (k.prim_kind[b], k.prim_params[b], wR[b], wt[b])
+            if s
+            else (obs["o_kind"][b], obs["o_params"][b], obs["o_R"][b], obs["o_t"][b])
+            for _, b, s in fixed
+        ]
+        args = (
+            np.ascontiguousarray(k.prim_kind[fa]),
+            np.ascontiguousarray(k.prim_params[fa]),
+            np.ascontiguousarray(wR[fa]),
+            np.ascontiguousarray(wt[fa]),
+            np.array([x[0] for x in side_b], dtype=np.int64),
+            np.array([x[1] for x in side_b], dtype=np.float64),
+            np.array([x[2] for x in side_b], dtype=np.float64),
+            np.array([x[3] for x in side_b], dtype=np.float64),
+        )
+        out = []
+        for clear in (False, True):
+            vals = np.empty(len(fixed))
+            pair_values(*args, clear, vals)
+            j = int(np.argmin(vals))
+            out.append((float(vals[j]), int(pid(*fixed[j]))))
+        return out[0], out[1]
+
+
+def _obstacle_tables(scene: Scene) -> dict:
+    """Structure-of-arrays tables of the obstacles (cull radii inflated, halfspace planes)."""
+    obs = scene.obstacles
+    O = len(obs)
+    o_kind = np.array([o.kind for o in obs], dtype=np.int64).reshape(O)
+    o_params = np.array([o.params for o in obs], dtype=np.float64).reshape(O, 4)
+    o_R = np.array([o.R for o in obs], dtype=np.float64).reshape(O, 3, 3)
+    o_t = np.array([o.t for o in obs], dtype=np.float64).reshape(O, 3)
+    o_rad = np.array([bounding_radius(o.kind, o.params) for o in obs], dtype=np.float64)
+    o_rad = o_rad.reshape(O) * (1.0 + CULL_RADIUS_REL) + CULL_RADIUS_ABS_M
+    o_n = np.ascontiguousarray(o_R[:, :, 2])
+    o_off = np.einsum("oi,oi->o", o_n, o_t)
+    o_off[o_kind != HALFSPACE] = 0.0
+    return {
+        "o_kind": o_kind,
+        "o_params": o_params,
+        "o_R": o_R,
+        "o_t": o_t,
+        "o_rad": o_rad,
+        "o_n": o_n,
+        "o_off": o_off,
+    }
 
 
 def _pair_key(p) -> tuple[str, str]:

@@ -27,7 +27,6 @@ Conventions (the paper's, see ``reference/paper_scenes/NOTES.md``):
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -36,112 +35,9 @@ import numpy as np
 from numba import njit, prange
 
 from nopath.errors import InputError
-from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE, bounding_radius
-from nopath.model.transforms import pose_from_xyz_rpy
+from nopath.model.parts import _JOINT_CODES, Joint, Primitive
+from nopath.model.urdf import base_pose_arg, parse_urdf
 from nopath.tolerances import ROTATION_ORTHONORMAL_TOL
-
-#: Joint type codes used in the kinematic tables.
-JOINT_FIXED, JOINT_REVOLUTE, JOINT_PRISMATIC = 0, 1, 2
-
-_JOINT_CODES = {
-    "fixed": JOINT_FIXED,
-    "revolute": JOINT_REVOLUTE,
-    "continuous": JOINT_REVOLUTE,
-    "prismatic": JOINT_PRISMATIC,
-}
-_UNSUPPORTED_JOINTS = ("floating", "planar")
-_KIND_NAMES = {SPHERE: "sphere", CAPSULE: "capsule", BOX: "box", CYLINDER: "cylinder"}
-
-
-@dataclass(frozen=True)
-class Joint:
-    """One URDF joint: the rigid transform from its parent link to its child link."""
-
-    name: str
-    """Joint name from the file."""
-    type: str
-    """``"revolute"``, ``"continuous"``, ``"prismatic"`` or ``"fixed"``."""
-    parent: int
-    """Index of the parent link in :attr:`Robot.link_names`."""
-    child: int
-    """Index of the child link in :attr:`Robot.link_names`."""
-    origin: np.ndarray
-    """Pose (4, 4) of the joint frame in the parent link frame (URDF ``<origin>``)."""
-    axis: np.ndarray
-    """Unit motion axis (3,) in the joint frame (URDF ``<axis>``, default x)."""
-    lower: float
-    """Lower joint limit (rad or m); 0 for fixed joints."""
-    upper: float
-    """Upper joint limit (rad or m); 0 for fixed joints."""
-    q_index: int
-    """Position of this joint in the configuration vector, or -1 for a fixed joint."""
-
-    def __post_init__(self) -> None:
-        if self.type not in _JOINT_CODES:
-            raise InputError(f"joint {self.name}: unknown type {self.type!r}")
-        origin = np.asarray(self.origin, dtype=np.float64)
-        axis = np.asarray(self.axis, dtype=np.float64)
-        if origin.shape != (4, 4) or not np.all(np.isfinite(origin)):
-            raise InputError(f"joint {self.name}: origin must be a finite (4, 4) pose")
-        if axis.shape != (3,) or abs(np.linalg.norm(axis) - 1.0) > 1e-9:
-            raise InputError(f"joint {self.name}: axis must be a unit 3-vector, got {axis}")
-        if not (math.isfinite(self.lower) and math.isfinite(self.upper)) or self.lower > self.upper:
-            raise InputError(
-                f"joint {self.name}: limits must be finite with lower <= upper, "
-                f"got [{self.lower}, {self.upper}]"
-            )
-        origin.setflags(write=False)
-        axis.setflags(write=False)
-        object.__setattr__(self, "origin", origin)
-        object.__setattr__(self, "axis", axis)
-
-    @property
-    def moving(self) -> bool:
-        """True for revolute, continuous and prismatic joints."""
-        return self.type != "fixed"
-
-    @property
-    def periodic(self) -> bool:
-        """True for a continuous joint: its coordinate lives on a circle (period 2 pi)."""
-        return self.type == "continuous"
-
-
-@dataclass(frozen=True)
-class Primitive:
-    """One primitive solid attached to a robot link."""
-
-    link: int
-    """Index of the link (in :attr:`Robot.link_names`) that carries the solid."""
-    kind: int
-    """Primitive kind code from :mod:`nopath.geometry` (SPHERE, CAPSULE, BOX, CYLINDER)."""
-    params: np.ndarray
-    """Shape parameters (4,) in the :mod:`nopath.geometry` convention (box: half extents)."""
-    pose: np.ndarray
-    """Pose (4, 4) of the solid in its link frame (URDF element ``<origin>``)."""
-
-    def __post_init__(self) -> None:
-        if self.kind not in _KIND_NAMES:
-            raise InputError(f"primitive on link {self.link}: unsupported kind {self.kind}")
-        params = np.asarray(self.params, dtype=np.float64)
-        pose = np.asarray(self.pose, dtype=np.float64)
-        if params.shape != (4,) or not np.all(np.isfinite(params)) or np.any(params < 0):
-            raise InputError(f"primitive on link {self.link}: bad params {params}")
-        if pose.shape != (4, 4) or not np.all(np.isfinite(pose)):
-            raise InputError(f"primitive on link {self.link}: pose must be a finite (4, 4)")
-        params.setflags(write=False)
-        pose.setflags(write=False)
-        object.__setattr__(self, "params", params)
-        object.__setattr__(self, "pose", pose)
-
-    @property
-    def kind_name(self) -> str:
-        """Readable kind (``"box"``, ``"sphere"``, ...)."""
-        return _KIND_NAMES[self.kind]
-
-    @property
-    def bounding_radius(self) -> float:
-        """Radius of a ball about the solid's local origin that contains it."""
-        return float(bounding_radius(self.kind, self.params))
 
 
 class _Tables:
@@ -246,7 +142,15 @@ class Robot:
             InputError: unreadable file, XML error, unsupported or malformed element; the
                 message names the file and the joint, link or element.
         """
-        return _parse_urdf(Path(path), geometry, _base_pose_arg(base_pose))
+        name, source, links, joints, prims = parse_urdf(Path(path), geometry)
+        return cls(
+            name=name,
+            source=source,
+            link_names=links,
+            joints=joints,
+            primitives=prims,
+            base_pose=base_pose_arg(base_pose),
+        )
 
     # ------------------------------------------------------------------ properties
 
@@ -584,221 +488,3 @@ def _fk_batch(Q, order, parent, jtype, qidx, origin_R, origin_t, axis, out):
                 out[i, k, a, 3] = t[k, a]
                 out[i, k, 3, a] = 0.0
             out[i, k, 3, 3] = 1.0
-
-
-# ---------------------------------------------------------------------- URDF parsing
-
-
-def _base_pose_arg(base_pose) -> np.ndarray:
-    if base_pose is None:
-        return np.eye(4)
-    if isinstance(base_pose, tuple | list) and len(base_pose) == 2:
-        xyz = np.asarray(base_pose[0], dtype=np.float64)
-        rpy = np.asarray(base_pose[1], dtype=np.float64)
-        if xyz.shape != (3,) or rpy.shape != (3,):
-            raise InputError("base_pose: (xyz, rpy) must be two 3-vectors")
-        if not (np.all(np.isfinite(xyz)) and np.all(np.isfinite(rpy))):
-            raise InputError("base_pose: non-finite value")
-        return pose_from_xyz_rpy(xyz, rpy)
-    T = np.asarray(base_pose, dtype=np.float64)
-    if T.shape != (4, 4):
-        raise InputError(f"base_pose: must be a (4, 4) matrix or (xyz, rpy), got shape {T.shape}")
-    return T
-
-
-class _Ctx:
-    """Error-message context: the file being read."""
-
-    def __init__(self, path: Path) -> None:
-        self.path = path
-
-    def error(self, where: str, msg: str) -> InputError:
-        return InputError(f"{self.path}: {where}: {msg}")
-
-
-def _floats(ctx: _Ctx, where: str, text: str | None, n: int, default=None) -> np.ndarray:
-    if text is None:
-        if default is None:
-            raise ctx.error(where, "missing")
-        return np.asarray(default, dtype=np.float64)
-    parts = text.split()
-    what = "a number" if n == 1 else f"{n} numbers"
-    try:
-        vals = np.array([float(p) for p in parts], dtype=np.float64)
-    except ValueError:
-        raise ctx.error(where, f"must be {what}, got {text!r}") from None
-    if vals.shape != (n,):
-        raise ctx.error(where, f"must be {what}, got {text!r}")
-    if not np.all(np.isfinite(vals)):
-        raise ctx.error(where, f"must be finite, got {text!r}")
-    return vals
-
-
-def _origin(ctx: _Ctx, where: str, elem) -> np.ndarray:
-    o = elem.find("origin")
-    if o is None:
-        return np.eye(4)
-    xyz = _floats(ctx, f"{where} origin xyz", o.get("xyz"), 3, (0.0, 0.0, 0.0))
-    rpy = _floats(ctx, f"{where} origin rpy", o.get("rpy"), 3, (0.0, 0.0, 0.0))
-    return pose_from_xyz_rpy(xyz, rpy)
-
-
-def _size(ctx: _Ctx, where: str, elem, attr: str) -> float:
-    v = _floats(ctx, f"{where} {attr}", elem.get(attr), 1)[0]
-    if v < 0:
-        raise ctx.error(f"{where} {attr}", f"must be >= 0, got {v}")
-    return float(v)
-
-
-def _primitive(ctx: _Ctx, link_name: str, link_index: int, elem, tag: str) -> Primitive:
-    where = f"link {link_name} <{tag}>"
-    geom = elem.find("geometry")
-    if geom is None or len(geom) == 0:
-        raise ctx.error(where, "missing <geometry> shape")
-    if len(geom) > 1:
-        raise ctx.error(where, "<geometry> must hold exactly one shape")
-    shape = geom[0]
-    params = np.zeros(4)
-    if shape.tag == "box":
-        size = _floats(ctx, f"{where} box size", shape.get("size"), 3)
-        if np.any(size < 0):
-            raise ctx.error(f"{where} box size", f"must be >= 0, got {shape.get('size')!r}")
-        kind = BOX
-        params[:3] = 0.5 * size
-    elif shape.tag == "sphere":
-        kind = SPHERE
-        params[0] = _size(ctx, f"{where} sphere", shape, "radius")
-    elif shape.tag == "cylinder":
-        kind = CYLINDER
-        params[0] = _size(ctx, f"{where} cylinder", shape, "radius")
-        params[1] = 0.5 * _size(ctx, f"{where} cylinder", shape, "length")
-    elif shape.tag == "capsule":
-        kind = CAPSULE
-        params[0] = _size(ctx, f"{where} capsule", shape, "radius")
-        params[1] = 0.5 * _size(ctx, f"{where} capsule", shape, "length")
-    elif shape.tag == "mesh":
-        raise InputError(f"{ctx.path}: mesh geometry is not supported yet: link {link_name}")
-    else:
-        raise ctx.error(where, f"unknown geometry <{shape.tag}>")
-    return Primitive(link_index, kind, params, _origin(ctx, where, elem))
-
-
-def _parse_urdf(path: Path, geometry: str, base_pose: np.ndarray) -> Robot:
-    if geometry not in ("collision", "visual"):
-        raise InputError(f"geometry must be 'collision' or 'visual', got {geometry!r}")
-    ctx = _Ctx(path)
-    try:
-        text = path.read_bytes()
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read URDF file ({exc.strerror or exc})") from None
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as exc:
-        raise InputError(f"{path}: XML syntax error: {exc}") from None
-    if root.tag != "robot":
-        raise ctx.error("root element", f"must be <robot>, got <{root.tag}>")
-
-    link_names: list[str] = []
-    link_elems = []
-    for le in root.findall("link"):
-        name = le.get("name")
-        if not name:
-            raise ctx.error(f"<link> #{len(link_names)}", "missing name")
-        if name in link_names:
-            raise ctx.error(f"link {name}", "duplicate link name")
-        link_names.append(name)
-        link_elems.append(le)
-    if not link_names:
-        raise ctx.error("<robot>", "no <link> elements")
-    index = {n: i for i, n in enumerate(link_names)}
-
-    joints: list[Joint] = []
-    seen_joints: set[str] = set()
-    q_index = 0
-    for je in root.findall("joint"):
-        name = je.get("name")
-        if not name:
-            raise ctx.error(f"<joint> #{len(joints)}", "missing name")
-        where = f"joint {name}"
-        if name in seen_joints:
-            raise ctx.error(where, "duplicate joint name")
-        seen_joints.add(name)
-        jtype = je.get("type")
-        if jtype in _UNSUPPORTED_JOINTS:
-            raise ctx.error(where, f"joint type {jtype!r} is not supported")
-        if jtype not in _JOINT_CODES:
-            raise ctx.error(
-                where,
-                f"unknown joint type {jtype!r} (expected revolute, continuous, prismatic, fixed)",
-            )
-        if je.find("mimic") is not None:
-            raise ctx.error(where, "<mimic> joints are not supported")
-        ends = []
-        for tag in ("parent", "child"):
-            e = je.find(tag)
-            lname = None if e is None else e.get("link")
-            if lname is None:
-                raise ctx.error(where, f"missing <{tag} link=...>")
-            if lname not in index:
-                raise ctx.error(where, f"unknown {tag} link {lname!r}")
-            ends.append(index[lname])
-        if ends[0] == ends[1]:
-            raise ctx.error(where, f"parent and child are the same link {link_names[ends[0]]!r}")
-        origin = _origin(ctx, where, je)
-        ax_e = je.find("axis")
-        axis = _floats(
-            ctx, f"{where} axis xyz", None if ax_e is None else ax_e.get("xyz"), 3, (1.0, 0.0, 0.0)
-        )
-        lower = upper = 0.0
-        qi = -1
-        if jtype != "fixed":
-            nrm = float(np.linalg.norm(axis))
-            if nrm == 0.0:
-                raise ctx.error(f"{where} axis xyz", "must be nonzero")
-            axis = axis / nrm
-            lim = je.find("limit")
-            if jtype == "continuous":
-                # URDF: a continuous joint has no limits (lower/upper, if given, are ignored).
-                lower, upper = -math.pi, math.pi
-            else:
-                if lim is None:
-                    raise ctx.error(where, f"missing <limit> (required for {jtype} joints)")
-                lower = float(_floats(ctx, f"{where} limit lower", lim.get("lower"), 1)[0])
-                upper = float(_floats(ctx, f"{where} limit upper", lim.get("upper"), 1)[0])
-                if lower > upper:
-                    raise ctx.error(where, f"limit lower {lower} > upper {upper}")
-            qi = q_index
-            q_index += 1
-        else:
-            nrm = float(np.linalg.norm(axis))
-            axis = axis / nrm if nrm > 0 else np.array([1.0, 0.0, 0.0])
-        joints.append(Joint(name, jtype, ends[0], ends[1], origin, axis, lower, upper, qi))
-
-    # Tree checks with messages naming the file (Robot re-checks without the element names).
-    child_of: dict[int, str] = {}
-    for j in joints:
-        if j.child in child_of:
-            raise ctx.error(
-                f"joint {j.name}",
-                f"link {link_names[j.child]!r} is already the child of joint {child_of[j.child]}",
-            )
-        child_of[j.child] = j.name
-
-    prims: list[Primitive] = []
-    for i, le in enumerate(link_elems):
-        if geometry == "visual":
-            v = le.find("visual")
-            elems = [] if v is None else [v]
-        else:
-            elems = le.findall("collision")
-        for e in elems:
-            prims.append(_primitive(ctx, link_names[i], i, e, geometry))
-
-    return Robot(
-        name=root.get("name", path.stem),
-        source=str(path),
-        link_names=tuple(link_names),
-        joints=tuple(joints),
-        primitives=tuple(prims),
-        base_pose=base_pose,
-    )

@@ -782,30 +782,62 @@ def trace_components(
     t0 = time.perf_counter()
     cfg = config if config is not None else TraceConfig()
     if not isinstance(lattice, Lattice):
-        raise InputError(
-            f"lattice must be a nopath.triangulation.lattice.Lattice, got {type(lattice)!r}"
-        )
+        raise InputError(f"lattice must be a nopath.triangulation.Lattice, got {type(lattice)!r}")
     box = LatticeBox.create(lattice, lower, upper)
-    d = lattice.dim
     seeds = np.asarray(seeds, dtype=np.float64)
-    if seeds.ndim != 2 or seeds.shape[1] != d:
-        raise InputError(f"seeds must have shape (K, {d}), got {seeds.shape}")
+    if seeds.ndim != 2 or seeds.shape[1] != lattice.dim:
+        raise InputError(f"seeds must have shape (K, {lattice.dim}), got {seeds.shape}")
     if not np.all(np.isfinite(seeds)):
         raise InputError("seeds must be finite")
-    K = seeds.shape[0]
-    tr = _Tracer(fn, lattice, box, cfg, K)
+    tr = _Tracer(fn, lattice, box, cfg, seeds.shape[0])
+    run = _run_layers(tr, seeds, cfg, t0)
+    components, seed_component, label_comp = _components(tr)
+    # the tables are no longer needed; the stream's concatenation may need their room
+    tr.vkeys = tr.vval = tr.vobs = tr.vstamp = tr.ekeys = tr.elayer = tr.elabel = None
+    tr._table_sizes()
+    stream_fields: dict[str, np.ndarray | None] = {}
+    if cfg.stream:
+        stream_fields = _stream_fields(tr, label_comp, lattice.dim)
+        if stream_fields is None:  # the streamed edges do not fit twice: give them up
+            stream_fields = {}
+            run.incomplete = run.incomplete or "max_memory"
+    return TraceResult(
+        components=tuple(components),
+        seed_component=seed_component.astype(np.int64),
+        edges=int(run.edges),
+        fn_evals=int(tr.ev.evals),
+        layers=int(run.layers),
+        peak_frontier=int(run.peak),
+        incomplete=run.incomplete,
+        stopped=run.stopped,
+        elapsed=time.perf_counter() - t0,
+        layer_stats=tuple(run.stats),
+        peak_memory_bytes=int(tr.peak),
+        **stream_fields,
+    )
 
-    edges = 0
-    peak = 0
-    n_layers = 0
-    stats: list[LayerStats] = []
+
+@dataclass
+class _LayerRun:
+    """What the layer loop of :func:`trace_components` produced."""
+
+    edges: int = 0
+    peak: int = 0
+    layers: int = 0
+    stats: list = field(default_factory=list)
     incomplete: str | None = None
     stopped: str | None = None
+
+
+def _run_layers(tr: _Tracer, seeds: np.ndarray, cfg: TraceConfig, t0: float) -> _LayerRun:
+    """The BFS: seed layer, then one layer after another until nothing is left, ``stop`` says
+    so, or a budget runs out (checked between chunks of a layer, too)."""
+    run = _LayerRun()
     cut_short = False  # the last layer's production was stopped between chunks
 
     def between_chunks(n_new: int) -> str | None:
         # Called with chunks of the layer still to expand, so there is more to trace.
-        if edges + n_new > cfg.max_edges:
+        if run.edges + n_new > cfg.max_edges:
             return "max_edges"
         if time.perf_counter() - t0 > cfg.max_seconds:
             return "max_seconds"
@@ -816,33 +848,18 @@ def trace_components(
         keys, labels = tr.seed_layer(seeds)
         layer = 0
         while keys.shape[0]:
-            tr.frontier = [keys, labels]
-            fa, fb, oa, ob = tr._endpoint_values(keys, layer)
-            tr.frontier = [keys, labels, fa, fb, oa, ob]
-            tr.record(keys, labels, fa, fb, oa, ob)
-            own = [] if cfg.stream else [keys, labels]  # else the stream holds them
-            tr.frontier = [*own, fa, fb, oa, ob]
-            edges += keys.shape[0]
-            peak = max(peak, keys.shape[0])
-            n_layers = layer + 1
+            fa, fb, oa, ob, own = _record_layer(tr, keys, labels, layer, cfg)
+            run.edges += keys.shape[0]
+            run.peak = max(run.peak, keys.shape[0])
+            run.layers = layer + 1
             elapsed = time.perf_counter() - t0
-            stats.append(
-                LayerStats(
-                    layer=layer,
-                    layer_edges=int(keys.shape[0]),
-                    total_edges=int(edges),
-                    fn_evals=int(tr.ev.evals),
-                    elapsed=elapsed,
-                    memory_bytes=tr.held_bytes(),
-                    complete=not cut_short,
-                )
-            )
+            run.stats.append(_layer_stats(tr, layer, keys, run.edges, elapsed, not cut_short))
             if cfg.progress is not None:
-                cfg.progress(TraceProgress(layer, edges, keys.shape[0], elapsed, tr.ev.evals))
-            if incomplete is not None:  # this layer was the last one produced
+                cfg.progress(TraceProgress(layer, run.edges, keys.shape[0], elapsed, tr.ev.evals))
+            if run.incomplete is not None:  # this layer was the last one produced
                 break
-            if edges > cfg.max_edges:  # only layer 0 can get here: later ones are checked
-                incomplete = "max_edges"  # while they are produced
+            if run.edges > cfg.max_edges:  # only layer 0 can get here: later ones are checked
+                run.incomplete = "max_edges"  # while they are produced
                 break
             fin = fa <= 0
             del fa, fb, oa, ob
@@ -851,24 +868,52 @@ def trace_components(
             tr.frontier = [keys, labels]
             layer += 1
             if reason is not None:
-                incomplete = reason  # count the edges found so far, then stop
+                run.incomplete = reason  # count the edges found so far, then stop
                 cut_short = True
                 continue
             if keys.shape[0] and cfg.stop is not None:
-                stopped = cfg.stop(np.where(tr.seed_has_edge, _k.roots(tr.parent), -1))
-                if stopped is not None:
+                run.stopped = cfg.stop(np.where(tr.seed_has_edge, _k.roots(tr.parent), -1))
+                if run.stopped is not None:
                     break
             # A budget makes the result incomplete only if there is more to trace.
-            if keys.shape[0] and edges + keys.shape[0] > cfg.max_edges:
-                incomplete = "max_edges"
+            if keys.shape[0] and run.edges + keys.shape[0] > cfg.max_edges:
+                run.incomplete = "max_edges"
             elif keys.shape[0] and time.perf_counter() - t0 > cfg.max_seconds:
-                incomplete = "max_seconds"
+                run.incomplete = "max_seconds"
     except (MemoryError, _MemoryBudget):
-        incomplete = "max_memory"
+        run.incomplete = "max_memory"
     tr.frontier = []
     tr.tmp = []
+    return run
 
-    # -- components: roots are the smallest seed index of each set ------------------------
+
+def _record_layer(tr: _Tracer, keys, labels, layer: int, cfg: TraceConfig):
+    """Endpoint values of a produced layer, recorded (counts, obstacles, stream)."""
+    tr.frontier = [keys, labels]
+    fa, fb, oa, ob = tr._endpoint_values(keys, layer)
+    tr.frontier = [keys, labels, fa, fb, oa, ob]
+    tr.record(keys, labels, fa, fb, oa, ob)
+    own = [] if cfg.stream else [keys, labels]  # else the stream holds them
+    tr.frontier = [*own, fa, fb, oa, ob]
+    return fa, fb, oa, ob, own
+
+
+def _layer_stats(tr: _Tracer, layer: int, keys, edges: int, elapsed: float, complete: bool):
+    return LayerStats(
+        layer=layer,
+        layer_edges=int(keys.shape[0]),
+        total_edges=int(edges),
+        fn_evals=int(tr.ev.evals),
+        elapsed=elapsed,
+        memory_bytes=tr.held_bytes(),
+        complete=complete,
+    )
+
+
+def _components(tr: _Tracer):
+    """(components, seed_component (K,), label_comp (K,)): roots are the smallest seed index of
+    each set, components ordered by it."""
+    K = tr.parent.shape[0]
     root = _k.roots(tr.parent)
     comp_roots = np.unique(root[tr.seed_has_edge])
     comp_of_root = np.full(K, -1, np.int64)
@@ -906,43 +951,28 @@ def trace_components(
                 faces=int(comp_faces[c]),
             )
         )
-    # the tables are no longer needed; the stream's concatenation may need their room
-    tr.vkeys = tr.vval = tr.vobs = tr.vstamp = tr.ekeys = tr.elayer = tr.elabel = None
-    tr._table_sizes()
-    stream_fields: dict[str, np.ndarray | None] = {}
-    if cfg.stream:
-        streamed = tr.streamed
-        n_streamed = sum(p[0].shape[0] for p in streamed)
-        tr.peak = max(tr.peak, tr.held_bytes() + (32 + 8 * d) * n_streamed)
-        try:
-            if streamed:
-                cols_ = zip(*streamed, strict=True)
-                s_keys, s_labels, s_pts, s_obst = (np.concatenate(x) for x in cols_)
-            else:
-                s_keys = np.zeros(0, np.int64)
-                s_labels = np.zeros(0, np.int64)
-                s_pts = np.zeros((0, d), np.float64)
-                s_obst = np.zeros(0, np.int64)
-            stream_fields = {
-                "edge_keys": s_keys,
-                "points": s_pts,
-                "point_obstacle": s_obst.astype(np.int64),
-                "edge_component": label_comp[s_labels] if s_labels.size else s_labels,
-            }
-        except MemoryError:  # the streamed edges do not fit twice: give them up, not the rest
-            stream_fields = {}
-            incomplete = incomplete or "max_memory"
-    return TraceResult(
-        components=tuple(components),
-        seed_component=seed_component.astype(np.int64),
-        edges=int(edges),
-        fn_evals=int(tr.ev.evals),
-        layers=int(n_layers),
-        peak_frontier=int(peak),
-        incomplete=incomplete,
-        stopped=stopped,
-        elapsed=time.perf_counter() - t0,
-        layer_stats=tuple(stats),
-        peak_memory_bytes=int(tr.peak),
-        **stream_fields,
-    )
+    return components, seed_component, label_comp
+
+
+def _stream_fields(tr: _Tracer, label_comp: np.ndarray, d: int) -> dict | None:
+    """The streamed edges as arrays (None if they do not fit in memory twice)."""
+    streamed = tr.streamed
+    n_streamed = sum(p[0].shape[0] for p in streamed)
+    tr.peak = max(tr.peak, tr.held_bytes() + (32 + 8 * d) * n_streamed)
+    try:
+        if streamed:
+            cols_ = zip(*streamed, strict=True)
+            s_keys, s_labels, s_pts, s_obst = (np.concatenate(x) for x in cols_)
+        else:
+            s_keys = np.zeros(0, np.int64)
+            s_labels = np.zeros(0, np.int64)
+            s_pts = np.zeros((0, d), np.float64)
+            s_obst = np.zeros(0, np.int64)
+        return {
+            "edge_keys": s_keys,
+            "points": s_pts,
+            "point_obstacle": s_obst.astype(np.int64),
+            "edge_component": label_comp[s_labels] if s_labels.size else s_labels,
+        }
+    except MemoryError:
+        return None
