@@ -6,7 +6,7 @@ changes of the PL interpolant along the segment, each inside one simplex, so eac
 to exactly one traced component. When an endpoint lies within one lattice cell of C_obs the
 interpolant can be negative there; the walk then starts at a *free anchor*, a free lattice
 vertex of the endpoint's simplex joined to it by a verified free segment. Continuous coordinates
-add one loop each, through the start, that coordinate running once round the cut box. """
+add one loop each, through the start, that coordinate running once round the cut box."""
 
 from __future__ import annotations
 

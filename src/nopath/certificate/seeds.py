@@ -68,29 +68,35 @@ def ray_seeds(
     box without a hit give no seed. Returns (seeds (s, d), fn evaluations).
     """
     midpoints = np.asarray(midpoints, dtype=np.float64).reshape(-1, len(lower))
-    if rays <= 0 or len(midpoints) == 0:
-        return np.zeros((0, len(lower))), 0
     d = len(lower)
+    if rays <= 0 or len(midpoints) == 0:
+        return np.zeros((0, d)), 0
     dirs = rng.standard_normal((len(midpoints), rays, d))
     dirs /= np.linalg.norm(dirs, axis=2, keepdims=True)
     origins = np.repeat(midpoints, rays, axis=0)
     dirs = dirs.reshape(-1, d)
-    # Distance along each ray to the box boundary.
+    idx, lo, hi, evals = _march_rays(fn, origins, dirs, lower, upper, step)
+    if len(idx) == 0:
+        return np.zeros((0, d)), evals
+    pts, n = _refine_rays(fn, origins[idx], dirs[idx], lo, hi, step, newton_iters)
+    return pts, evals + n
+
+
+def _march_rays(fn: Fn, origins, dirs, lower, upper, step: float):
+    """March each ray at spacing ``step`` until ``f > 0`` or the box ends; returns (indices of
+    the rays that hit, bracket lower and upper ray parameters (inside, outside), evaluations)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         t_hi = np.where(
             dirs > 0, (upper - origins) / dirs, np.where(dirs < 0, (lower - origins) / dirs, np.inf)
         )
     s_max = np.min(t_hi, axis=1)
     n_steps = int(np.ceil(np.max(s_max) / step)) + 1 if len(s_max) else 0
-    evals = 0
     found = np.zeros(len(origins), dtype=bool)
     s_lo = np.zeros(len(origins))
     s_hi = np.zeros(len(origins))
-    f_lo = np.zeros(len(origins))
-    f_hi = np.zeros(len(origins))
     prev_s = np.zeros(len(origins))
     prev_f, _ = evaluate(fn, origins)
-    evals += len(origins)
+    evals = len(origins)
     active = prev_f <= 0  # a midpoint must be inside; guard against numerical surprises
     for k in range(1, n_steps + 1):
         idx = np.nonzero(active & ~found)[0]
@@ -102,18 +108,21 @@ def ray_seeds(
         hit = f > 0
         hi = idx[hit]
         found[hi] = True
-        s_lo[hi], f_lo[hi] = prev_s[hi], prev_f[hi]
-        s_hi[hi], f_hi[hi] = s[hit], f[hit]
+        s_lo[hi] = prev_s[hi]
+        s_hi[hi] = s[hit]
         prev_s[idx], prev_f[idx] = s, f
         # Rays that reached the box boundary without a hit are finished.
         active[idx[(~hit) & (s >= s_max[idx])]] = False
     idx = np.nonzero(found)[0]
-    if len(idx) == 0:
-        return np.zeros((0, d)), evals
-    lo, hi, flo, fhi = s_lo[idx], s_hi[idx], f_lo[idx], f_hi[idx]
-    o, u = origins[idx], dirs[idx]
+    return idx, s_lo[idx], s_hi[idx], evals
+
+
+def _refine_rays(fn: Fn, o, u, lo, hi, step: float, newton_iters: int):
+    """Newton steps on a finite-difference slope inside each bracket [lo, hi] of the rays
+    ``o + s u``, bisection whenever a step would leave it; (boundary points, evaluations)."""
     s = 0.5 * (lo + hi)
     h = 1e-7 * step
+    evals = 0
     for _ in range(newton_iters):
         pts = np.concatenate([o + s[:, None] * u, o + (s + h)[:, None] * u])
         fv, _ = evaluate(fn, pts)
@@ -121,17 +130,14 @@ def ray_seeds(
         fs, fsh = fv[: len(s)], fv[len(s) :]
         inside = fs <= 0
         lo = np.where(inside, s, lo)
-        flo = np.where(inside, fs, flo)
         hi = np.where(inside, hi, s)
-        fhi = np.where(inside, fhi, fs)
         slope = (fsh - fs) / h
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = s - fs / slope
         ok = np.isfinite(newton) & (newton > lo) & (newton < hi)
         s = np.where(ok, newton, 0.5 * (lo + hi))
-    # Report the outside end of the final bracket's nearer side: a point on the boundary.
-    pts = o + (0.5 * (lo + hi))[:, None] * u
-    return pts, evals
+    # The midpoint of the final bracket: a point on the boundary.
+    return o + (0.5 * (lo + hi))[:, None] * u, evals
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,16 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"nopath {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    _add_certify(sub)
+    _add_plan(sub)
+    _add_plot(sub)
+    _add_bench(sub)
+    p = sub.add_parser("scenarios", help="list the built-in scenarios")
+    p.set_defaults(handler=_cmd_scenarios)
+    return parser
 
+
+def _add_certify(sub) -> None:
     p = sub.add_parser(
         "certify",
         help="decide whether the goal is reachable; if not, name the culprit obstacles",
@@ -71,6 +80,8 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
     p.set_defaults(handler=_cmd_certify)
 
+
+def _add_plan(sub) -> None:
     p = sub.add_parser(
         "plan",
         help="search for a witness path with OMPL (needs nopath[plan])",
@@ -87,6 +98,8 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(handler=_cmd_plan)
 
+
+def _add_plot(sub) -> None:
     from nopath.cli.plot import add_plot_arguments, run_plot_command
 
     p = sub.add_parser(
@@ -98,6 +111,8 @@ def _build_parser() -> argparse.ArgumentParser:
     add_plot_arguments(p)
     p.set_defaults(handler=run_plot_command)
 
+
+def _add_bench(sub) -> None:
     from nopath.cli.bench import add_bench_arguments, run_bench_command
 
     p = sub.add_parser(
@@ -109,10 +124,6 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     add_bench_arguments(p)
     p.set_defaults(handler=run_bench_command)
-
-    p = sub.add_parser("scenarios", help="list the built-in scenarios")
-    p.set_defaults(handler=_cmd_scenarios)
-    return parser
 
 
 class _Progress:

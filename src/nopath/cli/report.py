@@ -44,9 +44,16 @@ def _fmt_s(x: float) -> str:
 
 def format_certificate(cert: Certificate, title: str | None = None) -> str:
     """Multi-line text for a terminal: verdict, culprits, evidence, guarantee."""
-    lines = []
+    lines = _head(cert, title)
+    lines += ["", "Evidence", *_evidence(cert), ""]
+    lines += _guarantee(cert)
+    return "\n".join(lines)
+
+
+def _head(cert: Certificate, title: str | None) -> list[str]:
+    """The verdict, the culprits or the witness, and the reason of an unknown."""
     head = _HEADLINE.get(cert.verdict, cert.verdict.upper())
-    lines.append(f"{title}: {head}" if title else head)
+    lines = [f"{title}: {head}" if title else head]
     if cert.verdict == "infeasible":
         lines.append(f"Culprits: {', '.join(cert.culprits)}")
     w = cert.witness or {}
@@ -62,82 +69,96 @@ def format_certificate(cert: Certificate, title: str | None = None) -> str:
             )
     if cert.incomplete:
         lines.append(f"Reason: {cert.incomplete.replace('_', ' ')}")
-    lines.append("")
-    lines.append("Evidence")
-    lam = f"{cert.resolution:g}"
+    return lines
+
+
+def _evidence(cert: Certificate) -> list[str]:
+    """Resolution, segment, model, components, work, timings, witness, notes."""
     extra = f"circumradius {cert.circumradius:.3g}"
     if cert.lambda_max is not None:
         extra += f", heuristic lambda_max {cert.lambda_max:.3g}"
         if cert.resolution > cert.lambda_max:
             extra += " -- WARNING: resolution above lambda_max, thin obstacles may be missed"
-    lines.append(f"  resolution      {lam}  ({extra})")
-    lines.append(
+    lines = [
+        f"  resolution      {cert.resolution:g}  ({extra})",
         f"  segment         {cert.segment_crossings} crossing(s) of the sampled start-goal "
-        f"segment; parity query '{cert.parity}' counted {cert.parity_crossings}"
-    )
+        f"segment; parity query '{cert.parity}' counted {cert.parity_crossings}",
+    ]
     if cert.model is not None:
-        m = cert.model
-        sc_txt = (
-            f"self-collision on ({m.get('self_pairs', 0)} link pairs)"
-            if m.get("self_collision")
-            else "self-collision NOT checked"
-        )
-        extra = []
-        if m.get("allowed"):
-            extra.append("allowed contacts " + ", ".join("/".join(p) for p in m["allowed"]))
-        if m.get("removed"):
-            extra.append("removed " + ", ".join(m["removed"]))
-        if m.get("continuous_joints"):
-            extra.append("continuous joints " + ", ".join(m["continuous_joints"]))
-        geo = m.get("geometry", "collision")
-        lines.append(
-            f"  model           {geo} geometry, {sc_txt}" + "".join(f"; {e}" for e in extra)
-        )
-    if cert.components:
-        lines.append(f"  components      {len(cert.components)} traced")
-        for c in cert.components:
-            tag = "separating" if c.separating else "not separating"
-            parity = "odd" if c.crossings % 2 else "even"
-            obst = ", ".join(c.obstacles) if c.obstacles else "-"
-            bnd = ", cut by the joint limits" if c.reaches_boundary and not c.wraps else ""
-            if c.wraps:
-                bnd = ", reaches the cut of a continuous joint"
-            loops = ""
-            if c.loop_crossings:
-                loops = ", loops " + "/".join(str(n) for n in c.loop_crossings)
-            lines.append(
-                f"    #{c.id:<3d} {tag:<15s} crossings {c.crossings} ({parity}){loops}, "
-                f"{c.edges:,} edges{bnd}; obstacles: {obst}"
-            )
+        lines.append(_model_line(cert.model))
+    lines += _component_lines(cert)
     lines.append(
         f"  work            {cert.edges:,} crossing edges traced, {cert.fn_evals:,} "
         f"configurations evaluated, {cert.trace_seeds} seeds (rays per midpoint: {cert.rays})"
     )
     t = cert.timings
     seed_s, trace_s, wit_s, total_s = (
-        _fmt_s(t.get(k, 0.0)) for k in ("seed", "trace", "witness", "total")
+        _fmt_s(t.get(k, 0.0)) for k in ("seeding", "trace", "witness", "total")
     )
     lines.append(
-        f"  timings         seed {seed_s}, trace {trace_s}, witness search {wit_s}, total {total_s}"
+        f"  timings         seeding {seed_s}, trace {trace_s}, witness search {wit_s}, "
+        f"total {total_s}"
     )
+    w = cert.witness or {}
     if w.get("ran"):
         found = "path found" if w.get("found") else f"no path ({w.get('reason')})"
         budget = w.get("budget", 0.0)
         lines.append(f"  witness         {w.get('planner')}, budget {budget:.1f} s: {found}")
     elif w:
         lines.append(f"  witness         {w.get('reason')}")
-    for note in cert.notes:
-        lines.append(f"  note            {note}")
-    lines.append("")
+    lines += [f"  note            {note}" for note in cert.notes]
+    return lines
+
+
+def _model_line(m: dict) -> str:
+    n = m.get("self_pairs", 0)
+    sc_txt = (
+        (f"self-collision on ({n} link pairs)" if n else "self-collision on (no link pairs)")
+        if m.get("self_collision")
+        else "self-collision NOT checked"
+    )
+    extra = []
+    if m.get("allowed"):
+        extra.append("allowed contacts " + ", ".join("/".join(p) for p in m["allowed"]))
+    if m.get("removed"):
+        extra.append("removed " + ", ".join(m["removed"]))
+    if m.get("continuous_joints"):
+        extra.append("continuous joints " + ", ".join(m["continuous_joints"]))
+    geo = m.get("geometry", "collision")
+    return f"  model           {geo} geometry, {sc_txt}" + "".join(f"; {e}" for e in extra)
+
+
+def _component_lines(cert: Certificate) -> list[str]:
+    if not cert.components:
+        return []
+    lines = [f"  components      {len(cert.components)} traced"]
+    for c in cert.components:
+        tag = "separating" if c.separating else "not separating"
+        parity = "odd" if c.crossings % 2 else "even"
+        obst = ", ".join(c.obstacles) if c.obstacles else "-"
+        bnd = ", cut by the joint limits" if c.reaches_boundary and not c.wraps else ""
+        if c.wraps:
+            bnd = ", reaches the cut of a continuous joint"
+        loops = ", loops " + "/".join(str(n) for n in c.loop_crossings) if c.loop_crossings else ""
+        lines.append(
+            f"    #{c.id:<3d} {tag:<15s} crossings {c.crossings} ({parity}){loops}, "
+            f"{c.edges:,} edges{bnd}; obstacles: {obst}"
+        )
+    return lines
+
+
+def _guarantee(cert: Certificate) -> list[str]:
+    """What the answer guarantees and what it does not."""
+    w = cert.witness or {}
     wtext = ""
     if w.get("ran") and not w.get("found"):
         wtext = f" The witness planner found no path in {w.get('budget', 0.0):.1f} s."
     key = f"{cert.verdict}:{cert.incomplete}"
     text = _GUARANTEE.get(key, _GUARANTEE.get(cert.verdict, ""))
-    lines.append(text.replace("{witness}", wtext))
+    lines = [text.replace("{witness}", wtext)]
     if cert.model is not None:
         lines.append(
             "It is a statement about the collision model above (the robot's geometry as "
             "described, against the named obstacles)."
         )
-    return "\n".join(lines)
+    return lines

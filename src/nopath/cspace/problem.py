@@ -97,35 +97,9 @@ class Problem:
         in collision."""
         if not callable(fn):
             raise InputError("fn must be callable: fn(Q (N, d)) -> values (N,) or (values, ids)")
-        lower = as_vector("lower", lower, None)
-        d = lower.shape[0]
-        if not MIN_DIM <= d <= MAX_DIM:
-            raise InputError(
-                f"the configuration space must have {MIN_DIM} to {MAX_DIM} dimensions, got {d}"
-            )
-        upper = as_vector("upper", upper, d)
-        bad = np.nonzero(~(lower < upper))[0]
-        if len(bad):
-            i = int(bad[0])
-            raise InputError(
-                f"lower must be < upper in every joint; joint {i}: lower={lower[i]} "
-                f"upper={upper[i]}"
-            )
-        per = np.zeros(d, dtype=bool) if periodic is None else np.asarray(periodic)
-        if per.shape != (d,) or per.dtype != bool:
-            raise InputError(f"periodic must be {d} booleans (one per joint), got {periodic!r}")
-        start = as_vector("start", start, d).copy()
-        goal = as_vector("goal", goal, d).copy()
-        for q in (start, goal):  # continuous coordinates: into [lower, upper)
-            q[per] = lower[per] + np.mod(q[per] - lower[per], (upper - lower)[per])
-        for label, q in (("start", start), ("goal", goal)):
-            out = np.nonzero((q < lower) | (q > upper))[0]
-            if len(out):
-                i = int(out[0])
-                raise InputError(
-                    f"{label} is outside the joint limits: joint {i} = {q[i]} not in "
-                    f"[{lower[i]}, {upper[i]}]"
-                )
+        lower, upper, per = _box(lower, upper, periodic)
+        start = _endpoint("start", start, lower, upper, per)
+        goal = _endpoint("goal", goal, lower, upper, per)
         L = _lipschitz(lipschitz)
         res = float(resolution)
         if not (math.isfinite(res) and res > 0):
@@ -145,7 +119,9 @@ class Problem:
             lipschitz=L,
             clearance_bound=clearance_bound,
             lambda_max=None if lambda_max is None else float(lambda_max),
-            joint_names=tuple(joint_names) if joint_names else tuple(f"q{i}" for i in range(d)),
+            joint_names=tuple(joint_names)
+            if joint_names
+            else tuple(f"q{i}" for i in range(lower.shape[0])),
             model=None if model is None else dict(model),
             notes=tuple(notes),
             name=str(name),
@@ -245,6 +221,41 @@ class Problem:
     def replace(self, **changes) -> Problem:
         """A copy with some fields changed (no re-validation: for the stages' own variants)."""
         return replace(self, **changes)
+
+
+def _box(lower, upper, periodic):
+    """(lower, upper, periodic) validated: 2..6 dimensions, lower < upper, periodic booleans."""
+    lower = as_vector("lower", lower, None)
+    d = lower.shape[0]
+    if not MIN_DIM <= d <= MAX_DIM:
+        raise InputError(
+            f"the configuration space must have {MIN_DIM} to {MAX_DIM} dimensions, got {d}"
+        )
+    upper = as_vector("upper", upper, d)
+    bad = np.nonzero(~(lower < upper))[0]
+    if len(bad):
+        i = int(bad[0])
+        raise InputError(
+            f"lower must be < upper in every joint; joint {i}: lower={lower[i]} upper={upper[i]}"
+        )
+    per = np.zeros(d, dtype=bool) if periodic is None else np.asarray(periodic)
+    if per.shape != (d,) or per.dtype != bool:
+        raise InputError(f"periodic must be {d} booleans (one per joint), got {periodic!r}")
+    return lower, upper, per
+
+
+def _endpoint(label: str, q, lower, upper, per) -> np.ndarray:
+    """A start/goal: periodic coordinates taken into [lower, upper), inside the box."""
+    q = as_vector(label, q, lower.shape[0]).copy()
+    q[per] = lower[per] + np.mod(q[per] - lower[per], (upper - lower)[per])
+    out = np.nonzero((q < lower) | (q > upper))[0]
+    if len(out):
+        i = int(out[0])
+        raise InputError(
+            f"{label} is outside the joint limits: joint {i} = {q[i]} not in "
+            f"[{lower[i]}, {upper[i]}]"
+        )
+    return q
 
 
 def _lipschitz(lipschitz) -> float | None:

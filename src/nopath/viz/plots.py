@@ -228,7 +228,7 @@ def plot_workspace(
     plt = require_matplotlib()
     sc = load_scenario(scenario)
     culprits, subtitle = _culprit_names(cert_or_culprits)
-    names = list(sc.scene.names)
+    names = list(sc.sdf.obstacle_names)  # obstacles, then self-collision pairs (in the title)
     unknown = sorted(culprits - set(names))
     if unknown:
         raise InputError(
@@ -403,7 +403,7 @@ def plot_cspace_2d(scenario, cert, path: str | Path, grid: int = 300) -> Path:
     im = ax.pcolormesh(A, B, V, cmap="RdBu", vmin=-vmax, vmax=vmax, shading="auto", alpha=0.75)
     fig.colorbar(im, ax=ax, label="signed distance sdf(q) [m]")
     ax.contour(A, B, V, levels=[0.0], colors="k", linewidths=0.6)
-    names = list(scenario.scene.names)
+    names = list(scenario.sdf.obstacle_names)
     colors = plt.get_cmap("Dark2")
     tr = cert.trace
     if tr is not None and tr.points is not None and len(tr.points):
@@ -504,6 +504,38 @@ def _slab_mask(P: np.ndarray, start, goal, others: list[int], half_width: float)
     return np.linalg.norm(X - (a + t[:, None] * u), axis=1) <= half_width
 
 
+def _scatter_boundary(plt, ax, cert, shown, joints, others, names):
+    """Draw the traced points: non-separating grey, separating by obstacle (faint), the section
+    through the segment bold. Returns (legend handles, points in the section)."""
+    from matplotlib.lines import Line2D
+
+    jx, jy = joints
+    tr = cert.trace
+    s, g = np.asarray(cert.start), np.asarray(cert.goal)
+    cmap = plt.get_cmap("tab10")
+    handles = []
+    n_section = 0
+    if not len(shown):
+        return handles, n_section
+    Ps, os_ = tr.points[shown], tr.point_obstacle[shown]
+    ss = _separating_mask(cert)[shown]
+    near = _slab_mask(Ps, s, g, others, float(cert.resolution))
+    faint = float(np.clip(3000.0 / max(len(shown), 1), 0.1, 3.0))
+    if np.any(~ss):
+        ax.scatter(Ps[~ss, jx], Ps[~ss, jy], s=faint, color="0.85", lw=0, rasterized=True)
+        handles.append(Line2D([], [], ls="", marker="o", color="0.75", label="not separating"))
+    for o in np.unique(os_[ss]):
+        m = ss & (os_ == o)
+        col = cmap(int(o) % 10)
+        ax.scatter(Ps[m, jx], Ps[m, jy], s=faint, color=col, alpha=0.2, lw=0, rasterized=True)
+        mn = m & near
+        n_section += int(np.count_nonzero(mn))
+        ax.scatter(Ps[mn, jx], Ps[mn, jy], s=4, color=col, lw=0, rasterized=True)
+        label = names[o] if 0 <= o < len(names) else f"obstacle {o}"
+        handles.append(Line2D([], [], ls="", marker="o", color=col, label=label))
+    return handles, n_section
+
+
 def plot_cspace_projection(
     scenario,
     cert,
@@ -532,8 +564,6 @@ def plot_cspace_projection(
             without a streamed trace.
     """
     plt = require_matplotlib()
-    from matplotlib.lines import Line2D
-
     d = scenario.dof
     if d < 2:
         raise InputError(f"a C-space projection needs at least 2 DOF; {scenario.name} has {d}")
@@ -547,8 +577,8 @@ def plot_cspace_projection(
     jx, jy = _check_joints(joints, d) or default_projection_joints(
         cert, d, s, g, scenario.lower, scenario.upper
     )
-    names = list(scenario.scene.names)
-    P, oid = tr.points, tr.point_obstacle
+    names = list(scenario.sdf.obstacle_names)  # obstacles, then self-collision pairs
+    P = tr.points
     shown = np.arange(len(P))
     if len(P) > MAX_PROJECTION_POINTS:
         rng = np.random.default_rng(seed)
@@ -556,26 +586,7 @@ def plot_cspace_projection(
     others = [k for k in range(d) if k not in (jx, jy)]
 
     fig, ax = plt.subplots(figsize=(7.6, 5.4), dpi=dpi)
-    cmap = plt.get_cmap("tab10")
-    handles = []
-    n_section = 0
-    if len(shown):
-        Ps, os_ = P[shown], oid[shown]
-        ss = _separating_mask(cert)[shown]
-        near = _slab_mask(Ps, s, g, others, float(cert.resolution))
-        faint = float(np.clip(3000.0 / max(len(shown), 1), 0.1, 3.0))
-        if np.any(~ss):
-            ax.scatter(Ps[~ss, jx], Ps[~ss, jy], s=faint, color="0.85", lw=0, rasterized=True)
-            handles.append(Line2D([], [], ls="", marker="o", color="0.75", label="not separating"))
-        for o in np.unique(os_[ss]):
-            m = ss & (os_ == o)
-            col = cmap(int(o) % 10)
-            ax.scatter(Ps[m, jx], Ps[m, jy], s=faint, color=col, alpha=0.2, lw=0, rasterized=True)
-            mn = m & near
-            n_section += int(np.count_nonzero(mn))
-            ax.scatter(Ps[mn, jx], Ps[mn, jy], s=4, color=col, lw=0, rasterized=True)
-            label = names[o] if 0 <= o < len(names) else f"obstacle {o}"
-            handles.append(Line2D([], [], ls="", marker="o", color=col, label=label))
+    handles, n_section = _scatter_boundary(plt, ax, cert, shown, (jx, jy), others, names)
     handles.append(
         ax.plot([s[jx], g[jx]], [s[jy], g[jy]], "k--", lw=1.2, label="start-goal segment")[0]
     )
