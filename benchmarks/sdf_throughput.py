@@ -28,8 +28,8 @@ from _common import stamp, write_result
 
 from nopath.cspace.signed_distance import SERIAL_MAX, SignedDistance
 from nopath.model.robot import Robot
-from nopath.scenarios.loader import load_scenario
 from nopath.model.scene import Scene
+from nopath.scenarios import load_scenario
 
 CASES = ["4dof-link2", "shoulder-joint", "scara-big", "universal", "packbot-far"]
 

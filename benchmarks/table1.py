@@ -1,6 +1,6 @@
 """Table I of the paper, measured here: ``nopath bench`` with results in ``benchmarks/results/``.
 
-Same arguments as ``nopath bench`` (see ``nopath.bench.table1``); writes ``table1.json`` (figures with
+Same arguments as ``nopath bench`` (see ``nopath.bench``); writes ``table1.json`` (figures with
 units, machine and version stamp) and ``table1.md`` (our columns beside the paper's).
 
     .venv/bin/python benchmarks/table1.py 4dof-link2 4dof-link3 --trials 3 --threads 2
@@ -13,7 +13,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from nopath.bench.table1 import add_bench_arguments, run_bench_command
+from nopath.cli.bench import add_bench_arguments, run_bench_command
 from nopath.errors import InputError
 
 RESULTS_DIR = Path(__file__).resolve().parent / "results"

@@ -313,7 +313,11 @@ def test_paper_facts_cover_the_builtins():
     for name, f in facts["scenarios"].items():
         assert f["row"] == PAPER[name][0], f"{name}: Table I row {f['row']}"
     for key, f in facts["robots"].items():
-        assert (REPO / f["file"]).resolve() == ROBOT_FILES[key].resolve(), f"{key}: {f['file']}"
+        # the package may be installed (not editable): the same file by name and content
+        ours = ROBOT_FILES[key]
+        assert Path(f["file"]).name == ours.name, f"{key}: {f['file']}"
+        if (REPO / f["file"]).is_file():
+            assert (REPO / f["file"]).read_bytes() == ours.read_bytes(), f"{key}: {f['file']}"
     left_out = sorted(set(facts["left_out"]) & set(builtin_names()))
     assert not left_out, f"left out of the built-ins but shipped: {left_out}"
 

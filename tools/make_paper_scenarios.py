@@ -618,7 +618,7 @@ def scenario_yaml(name: str, spec: ScenarioSpec, row: dict, ref_dir: Path, clear
 def clearance_line(path: Path) -> str:
     """``clearance: start X m (obstacle), goal Y m (obstacle)``; stops on a collision."""
     sys.path.insert(0, str(ROOT / "src"))
-    from nopath.scenarios.loader import scenario_from_file
+    from nopath.scenarios import scenario_from_file
 
     sc = scenario_from_file(path)
     values, ids = sc.sdf(np.stack([sc.start, sc.goal]))

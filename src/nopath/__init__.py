@@ -20,7 +20,7 @@ The rooms, low to high: ``geometry``, ``model``, ``triangulation``, ``cspace``, 
 
 from nopath._version import __version__
 from nopath.certificate import Certificate, CertifyConfig, Component, certify, certify_function
-from nopath.cspace import Problem, SignedDistance
+from nopath.cspace import ObstacleUnion, Problem, SignedDistance
 from nopath.errors import InputError
 from nopath.evidence import (
     GridResult,
@@ -32,6 +32,7 @@ from nopath.evidence import (
 )
 from nopath.model import Obstacle, Robot, Scene
 from nopath.notes import Note
+from nopath.removal import ExplainConfig, Explanation, RemovalClaim, explain
 from nopath.scenarios import Scenario, builtin_names, load_scenario
 from nopath.triangulation import Lattice, LatticeBox, TraceConfig, TraceResult, trace_components
 
@@ -39,14 +40,18 @@ __all__ = [
     "Certificate",
     "CertifyConfig",
     "Component",
+    "ExplainConfig",
+    "Explanation",
     "GridResult",
     "InputError",
     "Lattice",
     "LatticeBox",
     "Note",
     "Obstacle",
+    "ObstacleUnion",
     "PlanResult",
     "Problem",
+    "RemovalClaim",
     "Robot",
     "SVMResult",
     "Scenario",
@@ -58,6 +63,7 @@ __all__ = [
     "builtin_names",
     "certify",
     "certify_function",
+    "explain",
     "grid_connectivity",
     "load_scenario",
     "plan",

@@ -26,6 +26,9 @@ CODES: dict[str, str] = {
     "self_collision_off": "self-collision was not checked",
     "witness_unavailable": "no witness search could run",
     "dimension_cost": "tracing in this many dimensions is expensive",
+    "nothing_to_remove": "the certificate is not infeasible: no removal set is searched",
+    "self_collision_culprit": "a self-collision culprit cannot be removed",
+    "removal_budget": "the removal-set search ran out of time",
 }
 
 

@@ -27,6 +27,7 @@ def _build_parser() -> argparse.ArgumentParser:
     _add_certify(sub)
     _add_plan(sub)
     _add_plot(sub)
+    _add_explain(sub)
     _add_bench(sub)
     p = sub.add_parser("scenarios", help="list the built-in scenarios")
     p.set_defaults(handler=_cmd_scenarios)
@@ -78,6 +79,14 @@ def _add_certify(sub) -> None:
         "--planner", default="rrtconnect", help="witness planner: prm, rrt or rrtconnect"
     )
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
+    p.add_argument(
+        "--explain",
+        action="store_true",
+        help="after an infeasible answer, search the smallest obstacle sets to remove",
+    )
+    p.add_argument(
+        "--explain-time", type=float, default=60.0, help="seconds for that search (default 60)"
+    )
     p.set_defaults(handler=_cmd_certify)
 
 
@@ -110,6 +119,20 @@ def _add_plot(sub) -> None:
     )
     add_plot_arguments(p)
     p.set_defaults(handler=run_plot_command)
+
+
+def _add_explain(sub) -> None:
+    from nopath.cli.explain import add_explain_arguments, run_explain_command
+
+    p = sub.add_parser(
+        "explain",
+        help="which obstacles to remove: the smallest sets that restore a path, each proven",
+        description="Certify SCENARIO, then search the inclusion-minimal obstacle sets whose "
+        "removal restores a path (smallest first, up to --max-size): each sufficient set comes "
+        "with a verified path, each insufficient one with a re-certified separation.",
+    )
+    add_explain_arguments(p)
+    p.set_defaults(handler=run_explain_command)
 
 
 def _add_bench(sub) -> None:
@@ -198,10 +221,22 @@ def _cmd_certify(args) -> int:
         from nopath.viz.plots import plot_cspace_2d
 
         plot_cspace_2d(sc, cert, args.plot)
+    exp = None
+    if args.explain and cert.verdict == "infeasible":
+        from nopath.removal import explain
+
+        exp = explain(sc, certificate=cert, time=args.explain_time, seed=args.seed)
     if args.json:
-        print(json.dumps(cert.to_dict(), indent=2))
+        d = cert.to_dict()
+        if exp is not None:
+            d["explanation"] = exp.to_dict()
+        print(json.dumps(d, indent=2))
     else:
         print(format_certificate(cert, title=sc.name))
+        if exp is not None:
+            from nopath.cli.explain import format_explanation
+
+            print("\nWhat to change\n" + format_explanation(exp))
         if args.plot:
             print(f"\nC-space picture written to {args.plot}")
     return 0

@@ -45,6 +45,11 @@ def add_plot_arguments(parser: argparse.ArgumentParser) -> None:
         help="lattice resolution (default: the scenario's own)",
     )
     parser.add_argument("--seed", type=int, default=0, help="lattice offset / subsampling seed")
+    parser.add_argument(
+        "--explain",
+        action="store_true",
+        help="colour the obstacles whose removal alone restores a verified path (orange)",
+    )
 
 
 def _output_paths(args, scenario_name: str) -> dict[str, Path]:
@@ -78,7 +83,13 @@ def run_plot_command(args) -> int:
         sc, resolution=resolution, seed=seed, config=CertifyConfig(stream=True, witness_time=0)
     )
     if "workspace" in paths:
-        plot_workspace(sc, cert, paths["workspace"])
+        removable = ()
+        if getattr(args, "explain", False) and cert.verdict == "infeasible":
+            from nopath.removal import explain
+
+            exp = explain(sc, certificate=cert, max_size=1, seed=seed)
+            removable = [c.removed[0] for c in exp.sufficient]
+        plot_workspace(sc, cert, paths["workspace"], removable=removable)
         print(f"workspace picture written to {paths['workspace']}")
     if "cspace" in paths:
         if sc.dof == 2:

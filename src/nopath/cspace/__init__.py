@@ -4,5 +4,6 @@ joint vector, and :class:`Problem`, the validated question every later stage ans
 from nopath.cspace.evaluate import evaluate
 from nopath.cspace.problem import Problem
 from nopath.cspace.signed_distance import CollidingPair, SignedDistance
+from nopath.cspace.union import ObstacleUnion
 
-__all__ = ["CollidingPair", "Problem", "SignedDistance", "evaluate"]
+__all__ = ["CollidingPair", "ObstacleUnion", "Problem", "SignedDistance", "evaluate"]

@@ -27,6 +27,8 @@ from nopath.geometry import BOX, CAPSULE, CYLINDER, HALFSPACE, SPHERE
 
 #: Face colours of the workspace picture (RGB in [0, 1]).
 CULPRIT_COLOR = (0.84, 0.15, 0.16)
+#: Obstacles whose removal alone restores a verified path (see :func:`nopath.explain`).
+REMOVABLE_COLOR = (0.95, 0.55, 0.05)
 OBSTACLE_COLOR = (0.62, 0.62, 0.62)
 ROBOT_COLOR = (0.12, 0.38, 0.72)
 #: Opacity of the robot drawn at its goal configuration.
@@ -204,12 +206,14 @@ def plot_workspace(
     azim: float | None = None,
     dpi: int = 100,
     figsize: tuple[float, float] = (6.4, 5.6),
+    removable=(),
 ) -> WorkspacePlot:
     """Write the workspace picture of a scenario to ``path`` (the paper's Fig. 4).
 
     The robot is drawn at its start (solid) and at its goal (ghosted, alpha
-    :data:`GHOST_ALPHA`) among the obstacles: culprits red, the others grey. Planar 2-DOF arms
-    are drawn as a top view (x-y shadows of the solids), others in 3D.
+    :data:`GHOST_ALPHA`) among the obstacles: culprits red, the others grey, and obstacles in
+    ``removable`` (each alone a sufficient removal, see :func:`nopath.explain`) orange. Planar
+    2-DOF arms are drawn as a top view (x-y shadows of the solids), others in 3D.
 
     Args:
         scenario: a :class:`~nopath.scenarios.Scenario` (or a built-in name / file path).
@@ -236,6 +240,10 @@ def plot_workspace(
             f"obstacles: {', '.join(names)}"
         )
     colors = {n: (CULPRIT_COLOR if n in culprits else OBSTACLE_COLOR) for n in names}
+    for n in removable:
+        if n not in colors:
+            raise InputError(f"{sc.name}: unknown obstacle {n!r} to colour as removable")
+        colors[n] = REMOVABLE_COLOR
     if _is_planar(sc):
         fig = _workspace_top(plt, sc, colors, figsize, dpi)
         view = "top"
@@ -260,7 +268,11 @@ def _legend_handles(colors: dict):
         ),
     ]
     red = sorted(n for n, c in colors.items() if c == CULPRIT_COLOR)
-    grey = sorted(n for n, c in colors.items() if c != CULPRIT_COLOR)
+    orange = sorted(n for n, c in colors.items() if c == REMOVABLE_COLOR)
+    grey = sorted(n for n, c in colors.items() if c not in (CULPRIT_COLOR, REMOVABLE_COLOR))
+    if orange:
+        label = textwrap.fill("removing any one opens a path: " + ", ".join(orange), 48)
+        handles.append(Patch(facecolor=REMOVABLE_COLOR, label=label))
     if red:
         label = textwrap.fill("culprit: " + ", ".join(red), 48)
         handles.append(Patch(facecolor=CULPRIT_COLOR, label=label))

@@ -1,0 +1,106 @@
+"""``nopath explain`` (and ``nopath certify --explain``): the removal sets, action first."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from nopath.removal import Explanation, explain
+
+
+def _names(sets, conj: str = "and") -> str:
+    """``A, B and C`` (or ``A``); ``conj`` joins the last two."""
+    items = list(sets)
+    if len(items) <= 1:
+        return "".join(items)
+    return ", ".join(items[:-1]) + f" {conj} " + items[-1]
+
+
+def format_explanation(exp: Explanation) -> str:
+    """What to change, for a terminal: the action first, then the evidence per claim."""
+    lines = []
+    if exp.verdict != "infeasible":
+        lines.append("Nothing to remove: " + (exp.notes[0].message if exp.notes else exp.verdict))
+        return "\n".join(lines)
+    singles = [c.removed[0] for c in exp.sufficient if len(c.removed) == 1]
+    sets = [c.removed for c in exp.sufficient if len(c.removed) > 1]
+    if singles:
+        many = "any one of " if len(singles) > 1 else ""
+        lines.append(
+            f"Remove {many}{_names(singles, 'or')} and a path exists (verified paths attached)."
+        )
+    if sets:
+        lines.append(
+            "Or remove together: " + "; ".join(" + ".join(s) for s in sets) + " (verified paths)."
+        )
+    if not singles and not sets:
+        lines.append(f"No set of up to {exp.max_size} obstacle(s) was shown to restore a path.")
+    lone = [c.removed[0] for c in exp.insufficient if len(c.removed) == 1]
+    culprit_lone = [n for n in lone if n in exp.culprits]
+    if culprit_lone:
+        verb = "is" if len(culprit_lone) == 1 else "are each"
+        lines.append(f"{_names(culprit_lone)} alone {verb} not enough.")
+    lines += ["", f"Evidence (resolution {exp.resolution:g})"]
+    for c in exp.claims:
+        lines.append("  " + _claim_line(c))
+    undecided = [c for c in exp.undecided]
+    lines.append(
+        f"  searched        {len(exp.claims)} set(s) of up to {exp.max_size} of "
+        f"{len(exp.candidates)} obstacles in {exp.timings['search']:.2f} s"
+        + ("" if exp.complete else f" (incomplete: {len(undecided)} undecided or budget)")
+    )
+    for n in exp.notes:
+        lines.append(f"  note            {n.message}")
+    lines += [
+        "",
+        "A sufficient set comes with a path verified by nopath's dense re-check: removing it "
+        "restores feasibility for the collision model. 'not enough' means still separated at "
+        f"resolution {exp.resolution:g} (resolution-dependent, like an infeasible verdict). The "
+        "culprits of the certificate are every obstacle on the separating boundary; they are "
+        "not a removal set.",
+    ]
+    return "\n".join(lines)
+
+
+def _claim_line(c) -> str:
+    names = " + ".join(c.removed)
+    e = c.evidence
+    if c.status == "sufficient":
+        return (
+            f"{names:<30s} sufficient: {e['planner']} path of {e['waypoints']} waypoints, "
+            f"clearance >= {e['min_clearance_bound']:.3g} m ({c.seconds:.2f} s)"
+        )
+    if c.status == "not_sufficient":
+        rest = ", ".join(e.get("culprits", [])) or "-"
+        return f"{names:<30s} not enough: still separated by {rest} ({c.seconds:.2f} s)"
+    return f"{names:<30s} undecided: {e.get('reason')} ({c.seconds:.2f} s)"
+
+
+def add_explain_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scenario", metavar="SCENARIO")
+    parser.add_argument(
+        "--max-size", type=int, default=2, help="largest removal set searched (default 2)"
+    )
+    parser.add_argument(
+        "--time", type=float, default=60.0, help="seconds for the search (default 60)"
+    )
+    parser.add_argument("--resolution", type=float, default=None, help="lattice resolution")
+    parser.add_argument("--seed", type=int, default=0, help="random seed; default 0")
+    parser.add_argument("--json", action="store_true", help="print the explanation as JSON")
+
+
+def run_explain_command(args) -> int:
+    """Handler of ``nopath explain``."""
+    exp = explain(
+        args.scenario,
+        max_size=args.max_size,
+        time=args.time,
+        seed=args.seed,
+        resolution=args.resolution,
+    )
+    if args.json:
+        print(json.dumps(exp.to_dict(), indent=2))
+    else:
+        print(f"{exp.problem}: {exp.verdict.upper()}; culprits: {', '.join(exp.culprits) or '-'}")
+        print(format_explanation(exp))
+    return 0
