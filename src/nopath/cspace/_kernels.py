@@ -161,8 +161,11 @@ def _sdf_block(
     lo, hi, lR, lt, wR, wt, lb, Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
     r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R, o_t, o_rad, o_n, o_off,
     op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, cull, clearance, out_val, out_id,
+    out_pair,
 ):  # fmt: skip
-    """Evaluate configurations ``lo..hi-1`` into ``out_val``/``out_id`` (scratch arrays given).
+    """Evaluate configurations ``lo..hi-1`` into ``out_val``/``out_id``/``out_pair`` (scratch
+    arrays given); ``out_pair`` is the argmin pair's index (obstacle pairs, then self pairs;
+    -1 for a pair that does not depend on q).
 
     Two pair lists: obstacle pairs ``(op_a[j], op_b[j])`` (robot primitive, obstacle) and self
     pairs ``(sp_a[j], sp_b[j])`` (two robot primitives), with name ids ``op_id`` / ``sp_id``.
@@ -230,6 +233,7 @@ def _sdf_block(
             )  # fmt: skip
         out_val[i] = best
         out_id[i] = best_id
+        out_pair[i] = best_j
 
 
 @njit(cache=True, parallel=True)
@@ -237,7 +241,7 @@ def sdf_kernel(
     Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
     r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R, o_t, o_rad, o_n, o_off,
     op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, block, cull, clearance,
-    out_val, out_id,
+    out_val, out_id, out_pair,
 ):  # fmt: skip
     """Signed distance out_val (N,) and argmin name id out_id (N,) for configurations Q (N, dof).
 
@@ -264,7 +268,7 @@ def sdf_kernel(
             blk * block, stop, lR, lt, wR, wt, lb, Q, order, parent, jtype, qidx, origin_R,
             origin_t, axis, r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R,
             o_t, o_rad, o_n, o_off, op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id,
-            cull, clearance, out_val, out_id,
+            cull, clearance, out_val, out_id, out_pair,
         )  # fmt: skip
 
 
@@ -273,7 +277,7 @@ def sdf_kernel_serial(
     Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
     r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R, o_t, o_rad, o_n, o_off,
     op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, block, cull, clearance,
-    out_val, out_id,
+    out_val, out_id, out_pair,
 ):  # fmt: skip
     """Single-threaded :func:`sdf_kernel` for small batches (no thread-pool wake-up)."""
     N = Q.shape[0]
@@ -289,7 +293,7 @@ def sdf_kernel_serial(
         0, N, lR, lt, wR, wt, lb, Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
         r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R, o_t, o_rad, o_n, o_off,
         op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, cull, clearance, out_val,
-        out_id,
+        out_id, out_pair,
     )  # fmt: skip
 
 

@@ -205,7 +205,26 @@ class SignedDistance:
         geometry kernels' undecided band (toward "in collision")."""
         return self._evaluate(Q, cull=True, clearance=True)
 
-    def _evaluate(self, Q, cull: bool, clearance: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    def sdf_with_pairs(self, Q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`sdf` and the argmin pair's index per configuration ((N,) int64: a row of
+        :attr:`pair_reach`; -1 when the closest pair does not depend on q)."""
+        return self._evaluate(Q, cull=True, clearance=False, pairs=True)
+
+    @cached_property
+    def pair_reach(self) -> np.ndarray:
+        """(J, dof) per q-dependent pair (obstacle pairs, then self pairs, as
+        :meth:`sdf_with_pairs` numbers them): how fast the pair's distance can change per unit
+        motion of each joint alone (:meth:`nopath.model.Robot.primitive_reach` of its robot
+        primitive, summed over both primitives of a self pair). A pair's signed distance changes
+        by at most ``sum_j reach[j] |dq_j|`` between two configurations of the box."""
+        t = self._tables
+        reach = self.robot.primitive_reach()
+        used = t["used"]
+        rows = [reach[used[a]] for a in t["op_a"]]
+        rows += [reach[used[a]] + reach[used[b]] for a, b in zip(t["sp_a"], t["sp_b"], strict=True)]
+        return np.array(rows, dtype=np.float64).reshape(-1, self.dof)
+
+    def _evaluate(self, Q, cull: bool, clearance: bool = False, pairs: bool = False):
         Q_arr = np.asarray(Q, dtype=np.float64)
         if Q_arr.ndim != 2 or Q_arr.shape[1] != self.dof:
             raise InputError(f"sdf: Q must have shape (N, {self.dof}), got {np.shape(Q)}")
@@ -215,8 +234,9 @@ class SignedDistance:
         N = Q_arr.shape[0]
         values = np.empty(N, dtype=np.float64)
         ids = np.empty(N, dtype=np.int32)
+        pair = np.empty(N, dtype=np.int64)
         if N == 0:
-            return values, ids
+            return (values, ids, pair) if pairs else (values, ids)
         t = self._tables
         k = self.robot._tables
         kernel = sdf_kernel if N >= SERIAL_MAX else sdf_kernel_serial
@@ -226,9 +246,9 @@ class SignedDistance:
             t["r_link"], t["r_kind"], t["r_params"], t["r_R"], t["r_t"], t["r_rad"],
             t["o_kind"], t["o_params"], t["o_R"], t["o_t"], t["o_rad"], t["o_n"], t["o_off"],
             t["op_a"], t["op_b"], t["op_id"], t["sp_a"], t["sp_b"], t["sp_id"], static[0],
-            static[1], self.block, cull, clearance, values, ids,
+            static[1], self.block, cull, clearance, values, ids, pair,
         )  # fmt: skip
-        return values, ids
+        return (values, ids, pair) if pairs else (values, ids)
 
     def colliding_pairs(self, q) -> list[CollidingPair]:
         """Every pair of the model in contact or interpenetrating at ``q`` (dof,), closest
@@ -297,6 +317,7 @@ class SignedDistance:
         tables = {
             "names": tuple(names),
             "all_pairs": tuple(pairs),
+            "used": u,
             "r_link": rows(k.prim_link),
             "r_kind": rows(k.prim_kind),
             "r_params": rows(k.prim_params),

@@ -385,27 +385,38 @@ class Robot:
         plus the primitive's centre offset ``|t_prim|`` and its bounding radius (triangle
         inequality; rotations preserve length). Primitives on links that do not move get 0.
         """
+        reach = self.primitive_reach(lower, upper)
+        return np.sqrt(np.sum(reach * reach, axis=1))
+
+    def primitive_reach(self, lower=None, upper=None) -> np.ndarray:
+        """(P, dof) per primitive and joint: how far any point of the primitive moves per unit
+        motion of that joint alone, for every configuration in the box (default: the limits).
+
+        ``r_j = 1`` for a prismatic ancestor joint ``j``; for a revolute ancestor, an upper bound
+        on the point's distance to the joint's axis (see :meth:`primitive_speed_bounds`); 0 for
+        joints that do not move the primitive. Moving the joints one at a time (triangle
+        inequality), a point moves at most ``sum_j r_j |dq_j|`` between two configurations of
+        the box: the displacement bound of certified proofs.
+        """
         lo = self.lower if lower is None else np.asarray(lower, dtype=np.float64)
         hi = self.upper if upper is None else np.asarray(upper, dtype=np.float64)
         if lo.shape != (self.dof,) or hi.shape != (self.dof,):
             raise InputError(f"sigma_max: lower/upper must have shape ({self.dof},)")
-        out = np.zeros(len(self.primitives))
+        out = np.zeros((len(self.primitives), self.dof))
         for n, prim in enumerate(self.primitives):
             # Walk from the primitive's link up to the root, accumulating the distance bound.
             reach = float(np.linalg.norm(prim.pose[:3, 3])) + prim.bounding_radius
-            total = 0.0
             link = prim.link
             while (k := self._parent_joint[link]) >= 0:
                 j = self.joints[k]
                 if j.type == "prismatic":
-                    total += 1.0
+                    out[n, j.q_index] = 1.0
                     reach += max(abs(lo[j.q_index]), abs(hi[j.q_index]))
                 elif j.moving:
-                    total += reach * reach
+                    out[n, j.q_index] = reach
                 # The joint frame sits at its origin translation in the parent frame.
                 reach += float(np.linalg.norm(j.origin[:3, 3]))
                 link = j.parent
-            out[n] = math.sqrt(total)
         return out
 
 
