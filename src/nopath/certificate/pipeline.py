@@ -66,15 +66,20 @@ def certify_problem(
     rays: int | None = None,
     seed: int = 0,
     config: CertifyConfig | None = None,
+    *,
+    tracer=None,
 ) -> Certificate:
     """Certify whether the goal of ``problem`` is separated from its start, and by what.
 
-    ``resolution`` and ``rays`` default to the problem's own. Returns a :class:`Certificate`.
+    ``resolution`` and ``rays`` default to the problem's own. ``tracer`` replaces
+    :func:`~nopath.triangulation.trace.trace_components` in stage 5 (same arguments, same
+    result: the batch room's trace cache). Returns a :class:`Certificate`.
     """
     t0 = time.perf_counter()
     cfg = config or CertifyConfig()
     res, rays, seed = _options(problem, resolution, rays, seed)
     run = _Run(problem, cfg, Lattice.create(problem.dim, res, seed=seed), rays, seed, t0)
+    run.tracer = tracer or trace_components
     run.note_resolution()
     run.witness.run(min(cfg.witness_first, 0.2 * cfg.witness_time))  # 1. witness slice
     if run.witness.found:
@@ -128,6 +133,7 @@ class _Run:
         self.t_seed = time.perf_counter()
         self.t_seed_end = self.t_seed
         self.witness = WitnessSearch(prob, config, seed, self.notes)
+        self.tracer = trace_components
 
     def note(self, code: str, message: str) -> None:
         self.notes.append(Note(code, message))
@@ -215,7 +221,7 @@ class _Run:
             return "parity_settled"
 
         memory = {} if cfg.max_memory_bytes is None else {"max_memory_bytes": cfg.max_memory_bytes}
-        trace = trace_components(
+        trace = self.tracer(
             dom.fn,
             self.lattice,
             dom.lower,
