@@ -27,6 +27,7 @@ LEVELS = {
     "evidence": 5,
     "certificate": 6,
     "removal": 7,
+    "batch": 7,
     "bench": 8,
     "viz": 8,
     "cli": 9,

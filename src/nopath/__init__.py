@@ -8,6 +8,7 @@ Public API::
 
     cert = nopath.certify("planar-2dof", resolution=0.05, rays=20, seed=0)
     cert = nopath.certify_function(fn, lower, upper, start, goal, resolution=0.1)
+    certs = nopath.certify_many("4dof-link2", pairs)            # many (start, goal): one trace
     cert.verdict, cert.culprits, cert.components, cert.timings, cert.to_dict()
     problem = nopath.load_scenario("planar-2dof").problem()   # a validated nopath.Problem
     nopath.plan(problem, planner="rrtconnect", time=10.0)      # OMPL witness (nopath[plan])
@@ -15,10 +16,12 @@ Public API::
     nopath.svm_proof(problem, resolution=0.05, time=60.0)      # SVM baseline (nopath[svm])
 
 The rooms, low to high: ``geometry``, ``model``, ``triangulation``, ``cspace``, ``scenarios``,
-``evidence``, ``certify``, ``bench``/``viz``, ``cli`` (``docs/architecture.md``).
+``evidence``, ``certificate``, ``removal``/``batch``, ``bench``/``viz``, ``cli``
+(``docs/architecture.md``).
 """
 
 from nopath._version import __version__
+from nopath.batch import CacheStats, TraceCache, certify_many
 from nopath.certificate import Certificate, CertifyConfig, Component, certify, certify_function
 from nopath.cspace import ObstacleUnion, Problem, SignedDistance
 from nopath.errors import InputError
@@ -37,6 +40,7 @@ from nopath.scenarios import Scenario, builtin_names, load_scenario
 from nopath.triangulation import Lattice, LatticeBox, TraceConfig, TraceResult, trace_components
 
 __all__ = [
+    "CacheStats",
     "Certificate",
     "CertifyConfig",
     "Component",
@@ -57,12 +61,14 @@ __all__ = [
     "Scenario",
     "Scene",
     "SignedDistance",
+    "TraceCache",
     "TraceConfig",
     "TraceResult",
     "__version__",
     "builtin_names",
     "certify",
     "certify_function",
+    "certify_many",
     "explain",
     "grid_connectivity",
     "load_scenario",

@@ -29,6 +29,7 @@ def _build_parser() -> argparse.ArgumentParser:
     _add_plot(sub)
     _add_explain(sub)
     _add_bench(sub)
+    _add_batch(sub)
     p = sub.add_parser("scenarios", help="list the built-in scenarios")
     p.set_defaults(handler=_cmd_scenarios)
     return parser
@@ -147,6 +148,21 @@ def _add_bench(sub) -> None:
     )
     add_bench_arguments(p)
     p.set_defaults(handler=run_bench_command)
+
+
+def _add_batch(sub) -> None:
+    from nopath.cli.batch import add_batch_arguments, run_batch_command
+
+    p = sub.add_parser(
+        "batch",
+        help="many start/goal queries of one scenario: one trace, one certificate per line",
+        description="Certify every query of QUERIES (JSON Lines: id, start, goal) against "
+        "SCENARIO, tracing each boundary component once for all of them; appends one JSON "
+        "certificate per line to RESULTS and skips the ids already there (resumable). "
+        "--dask or --workers spread the queries over a Dask cluster (nopath[dask]).",
+    )
+    add_batch_arguments(p)
+    p.set_defaults(handler=run_batch_command)
 
 
 class _Progress:

@@ -9,6 +9,7 @@ from nopath.scenarios.files import (
     SCENARIO_DIR,
     builtin_names,
     load_scenario,
+    read_configuration,
     scenario_from_file,
     wrap_angles,
 )
@@ -20,6 +21,7 @@ __all__ = [
     "as_problem",
     "builtin_names",
     "load_scenario",
+    "read_configuration",
     "scenario_from_file",
     "wrap_angles",
 ]

@@ -208,6 +208,13 @@ def _allowed_collisions(src: str, ac, robot: Robot, scene: Scene) -> set[tuple[s
     return out
 
 
+def read_configuration(source: str, where: str, value, robot: Robot) -> np.ndarray:
+    """A configuration as scenario files write it: a list (joint order) or a map by joint name
+    (every moving joint), continuous joints wrapped into [-pi, pi), inside the joint limits.
+    InputError ``"<source>: <where>: ..."`` otherwise (batch query files use it per line)."""
+    return _endpoint(source, where, value, robot)
+
+
 def _endpoint(src: str, key: str, v, robot: Robot) -> np.ndarray:
     """A start/goal: list or joint map, continuous coordinates wrapped, inside the limits."""
     q = _configuration(src, key, v, robot)

@@ -1,0 +1,141 @@
+"""Query files and result files of ``nopath batch`` (JSON Lines).
+
+A query file has one JSON object per line (blank lines are skipped)::
+
+    {"id": "grasp-17", "start": [0, 0, 0, 0], "goal": {"base_yaw": 0.1, "shoulder": 1.2, ...}}
+
+``id`` is a string or an integer, unique in the file; ``start`` and ``goal`` are written as in
+scenario files (a list in joint order, or a map by joint name; continuous joints wrap). Every
+line is checked before any work, and a bad one is an InputError naming ``file:line``.
+
+A result file has one JSON certificate per line (``Certificate.to_dict()`` with the query's
+``id`` first). Lines are appended and flushed one by one, so a run that stops leaves every
+finished query in the file; the next run skips the ids already there (a last line cut off by
+the stop is dropped first).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from nopath.certificate import Certificate
+from nopath.cspace.problem import Problem
+from nopath.errors import InputError
+from nopath.scenarios import Scenario, read_configuration
+
+QUERY_FIELDS = ("id", "start", "goal")
+
+
+@dataclass(frozen=True, eq=False)
+class Query:
+    """One (start, goal) question of a batch."""
+
+    id: str | int
+    """The query's id (unique in its file)."""
+    start: np.ndarray
+    """(d,) start configuration (continuous joints wrapped)."""
+    goal: np.ndarray
+    """(d,) goal configuration."""
+    line: int = 0
+    """Line of the query file (1-based; 0 when not read from a file)."""
+
+
+def read_queries(path: str | Path, scenario: Scenario, problem: Problem) -> list[Query]:
+    """Every query of a JSON Lines file, checked against the scenario's joints and limits and
+    against ``problem`` (start and goal free); InputError naming ``file:line`` otherwise."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the query file ({exc.strerror})") from None
+    queries: list[Query] = []
+    seen: dict[str | int, int] = {}
+    for lineno, raw in enumerate(text.splitlines(), 1):
+        if not raw.strip():
+            continue
+        where = f"{path}:{lineno}"
+        q = _query(where, raw, scenario, lineno)
+        if q.id in seen:
+            raise InputError(f"{where}: id {q.id!r} repeats line {seen[q.id]}")
+        seen[q.id] = lineno
+        try:
+            problem.with_endpoints(q.start, q.goal)
+        except InputError as exc:
+            raise InputError(f"{where}: {exc}") from None
+        queries.append(q)
+    return queries
+
+
+def _query(where: str, raw: str, scenario: Scenario, lineno: int) -> Query:
+    try:
+        obj = json.loads(raw)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{where}: not JSON: {exc.msg} (column {exc.colno})") from None
+    if not isinstance(obj, dict):
+        raise InputError(
+            f"{where}: a query is a JSON object with {', '.join(QUERY_FIELDS)}, got "
+            f"{type(obj).__name__}"
+        )
+    extra = sorted(set(obj) - set(QUERY_FIELDS))
+    if extra:
+        raise InputError(
+            f"{where}: unknown field(s) {', '.join(map(str, extra))}; a query has "
+            f"{', '.join(QUERY_FIELDS)}"
+        )
+    missing = [k for k in QUERY_FIELDS if k not in obj]
+    if missing:
+        raise InputError(f"{where}: missing {', '.join(missing)}")
+    qid = obj["id"]
+    if isinstance(qid, bool) or not isinstance(qid, str | int):
+        raise InputError(f"{where}: id must be a string or an integer, got {qid!r}")
+    start = read_configuration(where, "start", obj["start"], scenario.robot)
+    goal = read_configuration(where, "goal", obj["goal"], scenario.robot)
+    return Query(id=qid, start=start, goal=goal, line=lineno)
+
+
+def result_record(query_id: str | int, cert: Certificate) -> dict:
+    """One line of a result file: the query's id, then the certificate."""
+    return {"id": query_id, **cert.to_dict()}
+
+
+def done_ids(path: str | Path) -> set:
+    """Ids already in a result file (empty when it does not exist). A last line cut off by a
+    stop (no newline, not JSON) is removed from the file; any other line that is not a result
+    is an InputError (the file is not appended to)."""
+    path = Path(path)
+    if not path.exists():
+        return set()
+    data = path.read_bytes()
+    lines = data.split(b"\n")
+    tail = lines.pop()  # after the last newline: b"" for a whole file
+    done = set()
+    for lineno, raw in enumerate(lines, 1):
+        if raw.strip():
+            done.add(_result_id(path, lineno, raw))
+    if tail.strip():
+        try:
+            done.add(_result_id(path, len(lines) + 1, tail))
+            with path.open("ab") as fh:  # a whole last line without its newline
+                fh.write(b"\n")
+        except InputError:  # cut off mid-line by a stop: drop it, that query runs again
+            with path.open("r+b") as fh:
+                fh.truncate(len(data) - len(tail))
+    return done
+
+
+def _result_id(path: Path, lineno: int, raw: bytes):
+    try:
+        obj = json.loads(raw)
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        obj = None
+    ok = isinstance(obj, dict) and "verdict" in obj
+    if not ok or isinstance(obj.get("id"), bool) or not isinstance(obj.get("id"), str | int):
+        raise InputError(
+            f"{path}:{lineno}: not a result line of nopath batch; choose another output file "
+            "or remove that line"
+        )
+    return obj["id"]

@@ -1,0 +1,224 @@
+"""``nopath batch``: many queries of one scenario, one JSON certificate per line, resumable."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+from nopath.errors import InputError
+
+
+def add_batch_arguments(p) -> None:
+    p.add_argument("scenario", metavar="SCENARIO", help="built-in name or scenario file")
+    p.add_argument(
+        "queries",
+        metavar="QUERIES",
+        help='JSON Lines file, one {"id": ..., "start": ..., "goal": ...} per line',
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        metavar="RESULTS",
+        help="JSON Lines file of certificates (appended; ids already there are skipped)",
+    )
+    p.add_argument("--resolution", type=float, default=None, help="default: the scenario's")
+    p.add_argument(
+        "--rays",
+        type=int,
+        default=0,
+        help="ray seeds per inside midpoint (default 0: they only add parallel fronts)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="lattice offset seed; default 0")
+    p.add_argument(
+        "--max-edges", type=int, default=50_000_000, help="new-trace edge budget per query"
+    )
+    p.add_argument(
+        "--max-seconds", type=float, default=float("inf"), help="new-trace time budget per query"
+    )
+    p.add_argument(
+        "--max-memory", type=float, default=None, metavar="GB", help="tracer memory budget"
+    )
+    p.add_argument(
+        "--witness",
+        choices=("never", "infeasible", "always"),
+        default="never",
+        help="when to search a witness path: never (default), only after an infeasible trace, "
+        "or always (as certify does)",
+    )
+    p.add_argument(
+        "--witness-time", type=float, default=3.0, help="witness seconds per query (default 3)"
+    )
+    p.add_argument("--planner", default="rrtconnect", help="prm, rrt or rrtconnect (default)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--dask",
+        metavar="ADDRESS",
+        help="run on the Dask scheduler at ADDRESS (tcp://host:8786; needs nopath[dask])",
+    )
+    where.add_argument(
+        "--workers", type=int, metavar="N", help="run on a local Dask cluster of N processes"
+    )
+    p.add_argument(
+        "--chunk", type=int, default=None, help="queries per Dask task (default: automatic)"
+    )
+    p.add_argument(
+        "--retries", type=int, default=2, help="retries of a failed Dask task (default 2)"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
+
+
+class _BatchProgress:
+    """A progress line on stderr: queries done, rate, verdicts, time left (rate-limited)."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.total = total
+        self.done = 0
+        self.verdicts: Counter = Counter()
+        self.t0 = time.perf_counter()
+        self.last = 0.0
+        self.enabled = enabled
+        self.tty = sys.stderr.isatty()
+        self.shown = False
+
+    def __call__(self, verdict: str) -> None:
+        self.done += 1
+        self.verdicts[verdict] += 1
+        now = time.perf_counter() - self.t0
+        final = self.done == self.total
+        if not self.enabled or (final and not self.shown):
+            return  # silent for runs shorter than a second
+        if not final and (now < 1.0 or now - self.last < (0.5 if self.tty else 5.0)):
+            return
+        self.last = now
+        rate = self.done / now if now > 0 else 0.0
+        left = (self.total - self.done) / rate if rate > 0 else float("inf")
+        counts = ", ".join(f"{v} {n}" for v, n in sorted(self.verdicts.items()))
+        msg = (
+            f"batch: {self.done}/{self.total} queries ({100 * self.done / self.total:.0f} %), "
+            f"{rate:.1f}/s, {_duration(left)} left; {counts}"
+        )
+        end = "\r" if self.tty and not final else "\n"
+        print(msg.ljust(100) if self.tty else msg, end=end, file=sys.stderr, flush=True)
+        self.shown = True
+
+
+def _duration(s: float) -> str:
+    if s == float("inf"):
+        return "?"
+    if s < 90:
+        return f"{s:.0f} s"
+    if s < 5400:
+        return f"{s / 60:.0f} min"
+    return f"{s / 3600:.1f} h"
+
+
+def _options(args):
+    from nopath.batch.runner import BatchOptions
+    from nopath.certificate import CertifyConfig
+    from nopath.evidence.witness import PLANNERS, planner_names
+
+    if args.max_edges < 1:
+        raise InputError(f"--max-edges must be >= 1, got {args.max_edges}")
+    if not args.max_seconds > 0:
+        raise InputError(f"--max-seconds must be > 0, got {args.max_seconds}")
+    if args.max_memory is not None and not args.max_memory > 0:
+        raise InputError(f"--max-memory must be > 0 (GB), got {args.max_memory}")
+    if args.rays < 0:
+        raise InputError(f"--rays must be >= 0, got {args.rays}")
+    if args.resolution is not None and not args.resolution > 0:
+        raise InputError(f"--resolution must be > 0, got {args.resolution}")
+    if not args.witness_time >= 0:
+        raise InputError(f"--witness-time must be >= 0, got {args.witness_time}")
+    if args.planner not in PLANNERS:
+        raise InputError(
+            f"unknown planner {args.planner!r}; valid planners: {', '.join(planner_names())}"
+        )
+    if args.chunk is not None and args.chunk < 1:
+        raise InputError(f"--chunk must be >= 1, got {args.chunk}")
+    if args.retries < 0:
+        raise InputError(f"--retries must be >= 0, got {args.retries}")
+    if args.workers is not None and args.workers < 1:
+        raise InputError(f"--workers must be >= 1, got {args.workers}")
+    config = CertifyConfig(
+        max_edges=args.max_edges,
+        max_seconds=args.max_seconds,
+        max_memory_bytes=None if args.max_memory is None else int(args.max_memory * 2**30),
+        witness_time=args.witness_time,
+        witness_planner=args.planner,
+    )
+    return BatchOptions(
+        resolution=args.resolution,
+        rays=args.rays,
+        seed=args.seed,
+        witness=args.witness,
+        config=config,
+    )
+
+
+def run_batch_command(args) -> int:
+    from nopath.batch.cluster import BatchError
+    from nopath.batch.queries import done_ids, read_queries
+    from nopath.scenarios import load_scenario
+
+    options = _options(args)
+    if args.dask is not None or args.workers is not None:
+        from nopath.batch.cluster import require_distributed
+
+        require_distributed()  # before reading thousands of lines
+    sc = load_scenario(args.scenario)
+    problem = sc.problem()
+    queries = read_queries(args.queries, sc, problem)
+    out = Path(args.output)
+    done = done_ids(out)
+    todo = [q for q in queries if q.id not in done]
+    if done and not args.quiet:
+        print(
+            f"batch: {len(queries) - len(todo)} of {len(queries)} queries already in {out}, "
+            "skipped",
+            file=sys.stderr,
+        )
+    progress = _BatchProgress(len(todo), enabled=not args.quiet)
+    t0 = time.perf_counter()
+    try:
+        fh = out.open("a")
+    except OSError as exc:
+        raise InputError(f"{out}: cannot write the results ({exc.strerror})") from None
+    with fh:
+
+        def emit(query, record) -> None:
+            fh.write(json.dumps(record) + "\n")
+            fh.flush()
+            progress(record["verdict"])
+
+        try:
+            _run(args, sc, problem, todo, options, emit)
+        except BatchError as exc:
+            print(f"nopath: error: {exc}", file=sys.stderr)
+            print(f"nopath: {progress.done} results written to {out}; run again to resume")
+            return 1
+    counts = ", ".join(f"{n} {v}" for v, n in sorted(progress.verdicts.items())) or "nothing new"
+    print(
+        f"{sc.name}: {len(todo)} queries answered in {time.perf_counter() - t0:.1f} s "
+        f"({counts}); {len(queries) - len(todo)} already done; results in {out}"
+    )
+    return 0
+
+
+def _run(args, sc, problem, todo, options, emit) -> None:
+    if args.dask is None and args.workers is None:
+        from nopath.batch.runner import run_serial
+
+        run_serial(problem, todo, options, emit)
+        return
+    from nopath.batch.cluster import dask_client, run_dask
+    from nopath.scenarios import builtin_names
+
+    ref = args.scenario
+    if not ("/" not in ref and "\\" not in ref and ref in builtin_names()):
+        ref = str(Path(ref).resolve())  # a file: the workers read it at this path
+    with dask_client(args.dask, args.workers) as client:
+        run_dask(ref, todo, options, client, emit, chunk=args.chunk, retries=args.retries)
