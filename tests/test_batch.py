@@ -36,7 +36,15 @@ OFF = CertifyConfig(witness_time=0)
 def _crossed(cert):
     """The components a query's walks cross, as comparable values."""
     return sorted(
-        (c.crossings, tuple(c.loop_crossings), c.separating, c.edges, c.wraps, tuple(c.obstacles))
+        (
+            c.crossings,
+            tuple(c.loop_crossings),
+            c.separating,
+            c.edges,
+            c.wraps,
+            c.reaches_boundary,
+            tuple(c.obstacles),
+        )
         for c in cert.components
         if c.crossings or any(c.loop_crossings)
     )
