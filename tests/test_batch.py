@@ -320,6 +320,9 @@ def test_cli_batch_writes_one_certificate_per_line_and_resumes(tmp_path, capsys)
     assert [r["verdict"] for r in again] == [r["verdict"] for r in rows]
     assert main(["batch", "planar-2dof", str(qf), "-o", str(out), "--quiet"]) == 0
     assert "0 queries answered" in capsys.readouterr().out and len(_lines(out)) == 10
+    # a file of other answers (another lattice) is not resumed
+    assert main(["batch", "planar-2dof", str(qf), "-o", str(out), "--seed", "1"]) == 2
+    assert "r.jsonl:1: a result with seed 0, not 1" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(

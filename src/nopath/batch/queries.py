@@ -11,7 +11,8 @@ line is checked before any work, and a bad one is an InputError naming ``file:li
 A result file has one JSON certificate per line (``Certificate.to_dict()`` with the query's
 ``id`` first). Lines are appended and flushed one by one, so a run that stops leaves every
 finished query in the file; the next run skips the ids already there (a last line cut off by
-the stop is dropped first).
+the stop is dropped first), after checking that the file answers the same questions (scene,
+resolution, seed).
 """
 
 from __future__ import annotations
@@ -102,11 +103,13 @@ def result_record(query_id: str | int, cert: Certificate) -> dict:
     return {"id": query_id, **cert.to_dict()}
 
 
-def done_ids(path: str | Path) -> set:
+def done_ids(path: str | Path, expect: dict | None = None) -> set:
     """Ids already in a result file (empty when it does not exist). A last line cut off by a
-    stop (no newline, not JSON) is removed from the file; any other line that is not a result
-    is an InputError (the file is not appended to)."""
+    stop (no newline, not JSON) is removed from the file; any other line that is not a result,
+    or one whose fields differ from ``expect`` (e.g. ``{"problem": ..., "resolution": ...,
+    "seed": ...}``: another scene or lattice), is an InputError (the file is not appended to)."""
     path = Path(path)
+    expect = expect or {}
     if not path.exists():
         return set()
     data = path.read_bytes()
@@ -115,27 +118,37 @@ def done_ids(path: str | Path) -> set:
     done = set()
     for lineno, raw in enumerate(lines, 1):
         if raw.strip():
-            done.add(_result_id(path, lineno, raw))
+            done.add(_result_id(path, lineno, raw, expect))
     if tail.strip():
         try:
-            done.add(_result_id(path, len(lines) + 1, tail))
+            done.add(_result_id(path, len(lines) + 1, tail, expect))
             with path.open("ab") as fh:  # a whole last line without its newline
                 fh.write(b"\n")
-        except InputError:  # cut off mid-line by a stop: drop it, that query runs again
+        except _NotAResult:  # cut off mid-line by a stop: drop it, that query runs again
             with path.open("r+b") as fh:
                 fh.truncate(len(data) - len(tail))
     return done
 
 
-def _result_id(path: Path, lineno: int, raw: bytes):
+class _NotAResult(InputError):
+    """A line that is no result at all (as opposed to another question's result)."""
+
+
+def _result_id(path: Path, lineno: int, raw: bytes, expect: dict):
     try:
         obj = json.loads(raw)
     except (json.JSONDecodeError, UnicodeDecodeError):
         obj = None
     ok = isinstance(obj, dict) and "verdict" in obj
     if not ok or isinstance(obj.get("id"), bool) or not isinstance(obj.get("id"), str | int):
-        raise InputError(
+        raise _NotAResult(
             f"{path}:{lineno}: not a result line of nopath batch; choose another output file "
             "or remove that line"
         )
+    for key, want in expect.items():
+        if obj.get(key) != want:
+            raise InputError(
+                f"{path}:{lineno}: a result with {key} {obj.get(key)!r}, not {want!r}: this "
+                "file answers other questions; choose another output file"
+            )
     return obj["id"]

@@ -173,7 +173,8 @@ def run_batch_command(args) -> int:
     problem = sc.problem()
     queries = read_queries(args.queries, sc, problem)
     out = Path(args.output)
-    done = done_ids(out)
+    res = problem.resolution if options.resolution is None else float(options.resolution)
+    done = done_ids(out, {"problem": sc.name, "resolution": res, "seed": options.seed})
     todo = [q for q in queries if q.id not in done]
     if done and not args.quiet:
         print(
