@@ -211,6 +211,14 @@ class SignedDistance:
         return self._evaluate(Q, cull=True, clearance=False, pairs=True)
 
     @cached_property
+    def dynamic_pairs(self) -> tuple[tuple[int, int, bool], ...]:
+        """The q-dependent pairs in :meth:`sdf_with_pairs` order: ``(a, b, is_self)`` with ``a``
+        an index in ``robot.primitives`` and ``b`` one in ``scene.obstacles`` (obstacle pairs,
+        first) or in ``robot.primitives`` (self pairs)."""
+        dyn = [(a, b, s) for a, b, s, st in self._tables["all_pairs"] if not st]
+        return tuple([p for p in dyn if not p[2]] + [p for p in dyn if p[2]])
+
+    @cached_property
     def pair_reach(self) -> np.ndarray:
         """(J, dof) per q-dependent pair (obstacle pairs, then self pairs, as
         :meth:`sdf_with_pairs` numbers them): how fast the pair's distance can change per unit

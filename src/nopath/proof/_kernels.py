@@ -1,0 +1,165 @@
+"""Compiled kernels of the prover's cover check (pure array code, no I/O)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True)
+def meets_surface(ell, X, lo, hi, tol):
+    """(n,) bool: cells whose values ``ell`` (n, k) straddle zero (within ``tol``) and whose
+    vertices ``X`` (n, k, d) are not all beyond one face of the box ``[lo, hi]``."""
+    n, k = ell.shape
+    d = X.shape[2]
+    out = np.zeros(n, dtype=np.bool_)
+    for i in range(n):
+        emin, emax = ell[i, 0], ell[i, 0]
+        for v in range(1, k):
+            emin = min(emin, ell[i, v])
+            emax = max(emax, ell[i, v])
+        if emin > tol or emax < -tol:
+            continue
+        outside = False
+        for j in range(d):
+            below, above = True, True
+            for v in range(k):
+                below = below and X[i, v, j] < lo[j]
+                above = above and X[i, v, j] > hi[j]
+            if below or above:
+                outside = True
+                break
+        out[i] = not outside
+    return out
+
+
+@njit(cache=True)
+def expand(Yi, ell, X, mid, lo, hi, tol):
+    """Children of the cells (halving) that meet the surface inside the box.
+
+    ``Yi`` (n, k, d) int64 vertices in level units, ``ell`` (n, k), ``X`` (n, k, d); ``mid``
+    (c, k, 2) the parent vertices whose midpoint is each child vertex. Returns the parent row
+    and child number per kept child, and the children's ``Yi`` (doubled units), ``ell``, ``X``.
+    """
+    n, k, d = X.shape
+    c = mid.shape[0]
+    cap = n * c
+    parent = np.empty(cap, dtype=np.int64)
+    child = np.empty(cap, dtype=np.int64)
+    Yc = np.empty((cap, k, d), dtype=np.int64)
+    ec = np.empty((cap, k))
+    Xc = np.empty((cap, k, d))
+    m = 0
+    for i in range(n):
+        for q in range(c):
+            emin, emax = np.inf, -np.inf
+            for v in range(k):
+                a, b = mid[q, v, 0], mid[q, v, 1]
+                e = 0.5 * (ell[i, a] + ell[i, b])
+                ec[m, v] = e
+                emin = min(emin, e)
+                emax = max(emax, e)
+            if emin > tol or emax < -tol:
+                continue
+            outside = False
+            for j in range(d):
+                below, above = True, True
+                for v in range(k):
+                    a, b = mid[q, v, 0], mid[q, v, 1]
+                    x = 0.5 * (X[i, a, j] + X[i, b, j])
+                    Xc[m, v, j] = x
+                    Yc[m, v, j] = Yi[i, a, j] + Yi[i, b, j]
+                    below = below and x < lo[j]
+                    above = above and x > hi[j]
+                outside = outside or below or above
+            if outside:
+                continue
+            parent[m] = i
+            child[m] = q
+            m += 1
+    return parent[:m], child[:m], Yc[:m], ec[:m], Xc[:m]
+
+
+@njit(cache=True, parallel=True)
+def cell_bounds(ell, m, rho, X, tol, euclid):
+    """Upper bound of fn on the surface part of each cell (``docs/proofs.md``).
+
+    ``ell`` (n, k) values defining the surface, ``m`` (n, k) fn at the vertices, ``rho``
+    (n, k, d) per-vertex rates, ``X`` (n, k, d) vertices. Bound = max of the interpolant of
+    ``m`` over ``{ell = 0}`` (section vertices on edges with opposite signs, or vertices with
+    ``|ell| <= tol``) + ``sum_j max_v rho_vj · w_j / 2`` (``euclid``: ``rho_00 · |w / 2|``).
+    """
+    n, k = ell.shape
+    d = X.shape[2]
+    out = np.empty(n)
+    for i in prange(n):
+        top = -np.inf
+        for a in range(k):
+            ea = ell[i, a]
+            if abs(ea) <= tol:
+                top = max(top, m[i, a])
+            for b in range(a + 1, k):
+                eb = ell[i, b]
+                if (ea < 0.0 and eb > 0.0) or (ea > 0.0 and eb < 0.0):
+                    t = ea / (ea - eb)
+                    top = max(top, m[i, a] + t * (m[i, b] - m[i, a]))
+        slack = 0.0
+        for j in range(d):
+            xmin, xmax, r = np.inf, -np.inf, 0.0
+            for v in range(k):
+                xmin = min(xmin, X[i, v, j])
+                xmax = max(xmax, X[i, v, j])
+                r = max(r, rho[i, v, j])
+            h = 0.5 * (xmax - xmin)
+            if euclid:
+                slack += h * h
+            else:
+                slack += r * h
+        if euclid:
+            slack = rho[i, 0, 0] * np.sqrt(slack)
+        out[i] = top + slack
+    return out
+
+
+@njit(cache=True, parallel=True)
+def lever_arms(T, links, points, npoints, rest, ch_link, ch_q, ch_prism, ch_axis, nchain, out):
+    """Per configuration and primitive, the largest distance of the primitive's points to each
+    ancestor joint's axis (1 for a prismatic joint), written into ``out`` (n, P, dof).
+
+    ``T`` (n, L, 4, 4) link poses; per primitive ``i``: its link ``links[i]``, ``npoints[i]``
+    points ``points[i]`` (link frame) within ``rest[i]`` of the solid; its ``nchain[i]``
+    ancestor joints: child link, q index, prismatic flag, axis (child-link frame).
+    """
+    n = T.shape[0]
+    P = links.shape[0]
+    for s in prange(n):
+        for i in range(P):
+            L = links[i]
+            for c in range(nchain[i]):
+                q = ch_q[i, c]
+                if ch_prism[i, c]:
+                    out[s, i, q] = 1.0
+                    continue
+                J = ch_link[i, c]
+                # axis through the child link's origin, direction R_J @ axis
+                a0 = T[s, J, 0, 0] * ch_axis[i, c, 0] + T[s, J, 0, 1] * ch_axis[i, c, 1]
+                a0 += T[s, J, 0, 2] * ch_axis[i, c, 2]
+                a1 = T[s, J, 1, 0] * ch_axis[i, c, 0] + T[s, J, 1, 1] * ch_axis[i, c, 1]
+                a1 += T[s, J, 1, 2] * ch_axis[i, c, 2]
+                a2 = T[s, J, 2, 0] * ch_axis[i, c, 0] + T[s, J, 2, 1] * ch_axis[i, c, 1]
+                a2 += T[s, J, 2, 2] * ch_axis[i, c, 2]
+                best = 0.0
+                for m in range(npoints[i]):
+                    w = np.empty(3)
+                    for r in range(3):
+                        w[r] = (
+                            T[s, L, r, 0] * points[i, m, 0]
+                            + T[s, L, r, 1] * points[i, m, 1]
+                            + T[s, L, r, 2] * points[i, m, 2]
+                            + T[s, L, r, 3]
+                            - T[s, J, r, 3]
+                        )
+                    along = w[0] * a0 + w[1] * a1 + w[2] * a2
+                    e0, e1, e2 = w[0] - along * a0, w[1] - along * a1, w[2] - along * a2
+                    best = max(best, e0 * e0 + e1 * e1 + e2 * e2)
+                out[s, i, q] = np.sqrt(best) + rest[i]

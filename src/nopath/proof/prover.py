@@ -1,0 +1,751 @@
+"""Proofs of infeasibility that hold for the collision model itself, at every resolution.
+
+The construction (``docs/proofs.md`` explains it at length):
+
+1. Shift the signed distance by a depth ``eps > 0``: ``g = fn + eps``. Its PL interpolant on a
+   Coxeter lattice at ``λ`` has a zero set ``S``: a piecewise-linear hypersurface made of one
+   flat piece per simplex with mixed vertex signs.
+2. Collect one connected component ``T`` of such simplices, by facet adjacency, starting where
+   the straight segment from start to goal crosses ``S``. Stop only at facets that lie outside
+   the joint-limit box, so the part of ``S`` inside the box has no boundary there (*closure*).
+3. Count the segment's crossings with ``S ∩ T``. When odd (*parity*), every path from start to
+   goal inside the box meets ``S``: the segment and the path form a loop, the loop bounds a
+   disc inside the (convex) box, and the disc never meets the boundary of ``S``, so the loop
+   meets ``S`` an even number of times.
+4. Show that every point of ``S`` in the box is in collision (*cover*): per simplex, an upper
+   bound of the signed distance over the simplex, ``sd_p(c) + sum_j r_pj · h_j`` for a pair
+   ``p`` evaluated at the centre ``c`` of the simplex's bounding box with half-widths ``h``
+   (:mod:`nopath.proof.bounds`). Where the bound is not negative, the simplex is split into its
+   ``2^d`` halves (:func:`nopath.proof.simplices.children`) and only the halves that meet ``S``
+   are checked again, down to a depth limit.
+
+Nothing here depends on the lattice being fine: if the cover closes, no continuous collision-
+free path exists, whatever the resolution. ``S`` is defined by the recorded vertex values; they
+only choose the surface, the cover checks it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nopath.cspace.problem import Problem
+from nopath.cspace.signed_distance import SignedDistance
+from nopath.errors import InputError
+from nopath.proof import _kernels as _k
+from nopath.proof import simplices as sx
+from nopath.proof.bounds import LocalReach, pair_reach
+from nopath.triangulation.lattice import Lattice, LatticeBox
+from nopath.triangulation.trace import TraceConfig, trace_components
+
+#: How the prover works, as reported in ``Proof.method``.
+METHOD = "level set fn = -eps, closed odd-parity component, Lipschitz cover with halving"
+
+
+@dataclass(frozen=True)
+class ProofConfig:
+    """What the prover may spend and how hard it tries."""
+
+    resolution: float | None = None
+    """Lattice resolution λ of the proof surface (None: the certificate's resolution)."""
+    epsilons: tuple[float, ...] | None = None
+    """Depths ``eps`` (m) to try, in order (None: fractions of the deepest penetration found
+    along the segment from start to goal, deepest first)."""
+    max_depth: int = 4
+    """Most halvings of one simplex (each level has ``2^d`` children)."""
+    time_budget: float = 60.0
+    """Seconds for the whole proof search; past it the proof ends unproven ("budget")."""
+    max_simplices: int = 4_000_000
+    """Most simplices in one surface component."""
+    max_leaves: int = 20_000_000
+    """Most cells checked in one attempt."""
+    max_edges: int = 20_000_000
+    """Most crossing edges traced for one surface."""
+    margin: float = 1e-9
+    """A cell counts as in collision when its bound is below ``-margin`` (m)."""
+
+    def __post_init__(self) -> None:
+        if self.resolution is not None and not (
+            math.isfinite(self.resolution) and self.resolution > 0
+        ):
+            raise InputError(f"proof resolution must be > 0, got {self.resolution!r}")
+        if self.epsilons is not None:
+            eps = tuple(float(e) for e in self.epsilons)
+            if not eps or not all(math.isfinite(e) and e > 0 for e in eps):
+                raise InputError(f"proof epsilons must be numbers > 0, got {self.epsilons!r}")
+            object.__setattr__(self, "epsilons", eps)
+        for name in ("max_depth", "max_simplices", "max_leaves", "max_edges"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                raise InputError(f"proof {name} must be an integer >= 0, got {v!r}")
+        if not (self.time_budget > 0):
+            raise InputError(f"proof time_budget must be > 0, got {self.time_budget!r}")
+        if not (math.isfinite(self.margin) and self.margin >= 0):
+            raise InputError(f"proof margin must be >= 0, got {self.margin!r}")
+
+
+@dataclass(frozen=True, eq=False)
+class ProofData:
+    """The arrays of a proof, for export and independent checking (``nopath verify``)."""
+
+    lattice: Lattice
+    epsilon: float
+    lower: np.ndarray  # (d,)
+    upper: np.ndarray  # (d,)
+    path: np.ndarray  # (k, d) the parity polyline, start first, goal last
+    bases: np.ndarray  # (N, d) int64 simplex bases (lattice coordinates)
+    perms: np.ndarray  # (N, d) int64 simplex permutations
+    vertices: np.ndarray  # (V, d) int64 the simplices' vertices
+    values: np.ndarray  # (V,) float64 fn(clip(x)) at each vertex (not shifted)
+    vertex_pairs: np.ndarray  # (V,) int64 argmin pair per vertex (-1: none / not a robot)
+    leaf_simplex: np.ndarray  # (M,) int64 index into bases
+    leaf_level: np.ndarray  # (M,) int64 halvings
+    leaf_code: np.ndarray  # (M,) int64 child numbers, 7 bits per level, first level lowest
+    leaf_pair: np.ndarray  # (M,) int64 pair whose bound holds (-1: the function's bound)
+    leaf_bound: np.ndarray  # (M,) float64 the prover's upper bound of fn on the cell
+    pairs: tuple[tuple[int, int, bool], ...] = ()  # robot pairs (a, b, is_self)
+    reach: np.ndarray | None = None  # (J, d) per-pair reach
+    lipschitz: float | None = None  # the global bound for non-robot problems
+
+
+@dataclass(frozen=True)
+class Proof:
+    """Outcome of the proof search; ``proven`` is True only when every step closed."""
+
+    proven: bool
+    """No collision-free path exists in the model, at any resolution (see ``docs/proofs.md``)."""
+    method: str
+    """The construction used."""
+    failed: str
+    """What did not close (empty when proven): a code and a sentence."""
+    epsilon: float | None = None
+    """Depth of the level set used (m), or None."""
+    resolution: float | None = None
+    """Lattice resolution λ of the surface."""
+    simplices: int = 0
+    """Simplices of the surface component."""
+    leaves: int = 0
+    """Cells whose bound was checked (simplices and halves)."""
+    depth: int = 0
+    """Deepest halving used."""
+    worst_margin: float | None = None
+    """Largest upper bound of fn over a cell (m): negative when proven."""
+    attempts: tuple[dict, ...] = ()
+    """One entry per depth tried: eps, simplices, parity, leaves, worst, outcome."""
+    seconds: float = 0.0
+    """Wall time of the search."""
+    data: ProofData | None = field(default=None, repr=False, compare=False)
+    """The proof's arrays (None when not proven)."""
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary (the arrays are exported by :func:`nopath.proof.write_proof`)."""
+        return {
+            "proven": self.proven,
+            "method": self.method,
+            "failed": self.failed,
+            "epsilon": self.epsilon,
+            "resolution": self.resolution,
+            "simplices": self.simplices,
+            "leaves": self.leaves,
+            "depth": self.depth,
+            "worst_margin": self.worst_margin,
+            "attempts": [dict(a) for a in self.attempts],
+            "seconds": round(self.seconds, 3),
+        }
+
+
+def not_proven(reason: str, **kw) -> Proof:
+    return Proof(proven=False, method=METHOD, failed=reason, **kw)
+
+
+# ---------------------------------------------------------------------- evaluation
+
+
+class _Oracle:
+    """``fn`` at lattice vertices (clipped to the box) and the cell bound of one problem."""
+
+    def __init__(self, problem: Problem):
+        self.problem = problem
+        fn = problem.fn
+        if isinstance(fn, SignedDistance):
+            self.sd = fn
+            self.reach = pair_reach(fn)
+            self.pairs = fn.dynamic_pairs
+            self.local = LocalReach(fn)
+            self.lipschitz = None
+        elif problem.lipschitz is not None and problem.clearance_bound is None:
+            self.sd = None
+            self.reach = None
+            self.pairs = ()
+            self.lipschitz = float(problem.lipschitz)
+        else:
+            raise _Refused(
+                "no_bound: the problem has no proven bound on how fast fn changes "
+                "(robots bring one; Problem.from_function needs lipschitz=...)"
+            )
+
+    def values(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(N, d) points -> (values (N,), argmin pair (N,) or -1)."""
+        if self.sd is not None:
+            v, _, pair = self.sd.sdf_with_pairs(X)
+            return v, pair
+        v, _ = self.problem.fn(X)
+        return np.asarray(v, dtype=np.float64), np.full(len(X), -1, dtype=np.int64)
+
+    def rates(self, X: np.ndarray, pair: np.ndarray) -> np.ndarray:
+        """(N, d) base points and their pairs -> (N, d) per-coordinate rates: ``fn`` moves by at
+        most ``sum_j R[j] |x_j - X_j|`` away from ``X`` (robots: :class:`LocalReach`). For a
+        plain Lipschitz function the rows are all ``L`` (used through the Euclidean norm)."""
+        if self.sd is not None:
+            return self.local.pair_reach(X, pair)
+        return np.full(X.shape, self.lipschitz)
+
+
+class _Refused(Exception):
+    pass
+
+
+class _Budget(Exception):
+    pass
+
+
+# ---------------------------------------------------------------------- the prover
+
+
+def prove(
+    problem: Problem,
+    resolution: float,
+    seed: int = 0,
+    config: ProofConfig | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> Proof:
+    """Search for a resolution-free proof that ``problem`` has no collision-free path.
+
+    Returns a :class:`Proof`; ``proven`` is False (with ``failed`` saying why) when the search
+    did not close within ``config``'s budgets. A proof is never claimed for a problem with a
+    path: every step is a sufficient condition (module docstring).
+    """
+    cfg = config or ProofConfig()
+    t0 = time.perf_counter()
+    lam = float(cfg.resolution or resolution)
+    say = progress or (lambda s: None)
+    if np.any(problem.periodic):
+        return not_proven(
+            "continuous_joint: the prover handles bounded joints only "
+            "(give the continuous joints limits to prove within them)",
+            resolution=lam,
+        )
+    try:
+        oracle = _Oracle(problem)
+    except _Refused as e:
+        return not_proven(str(e), resolution=lam)
+    search = _Search(problem, oracle, Lattice.create(problem.dim, lam, seed), cfg, t0, say)
+    try:
+        eps_list = cfg.epsilons or search.default_epsilons()
+    except _Refused as e:
+        return not_proven(str(e), resolution=lam, seconds=time.perf_counter() - t0)
+    attempts: list[dict] = []
+    best: Proof | None = None
+    for eps in eps_list:
+        try:
+            result = search.attempt(eps, attempts)
+        except _Budget as e:
+            attempts.append({"epsilon": eps, "outcome": f"budget: {e}"})
+            return not_proven(
+                f"budget: {e}",
+                resolution=lam,
+                attempts=tuple(attempts),
+                seconds=time.perf_counter() - t0,
+            )
+        if result is not None and result.proven:
+            return Proof(
+                **{
+                    **result.__dict__,
+                    "attempts": tuple(attempts),
+                    "seconds": time.perf_counter() - t0,
+                }
+            )
+        if result is not None and (
+            best is None or (result.worst_margin or -np.inf) < (best.worst_margin or np.inf)
+        ):
+            best = result
+    reason = "no_cover: " + (
+        best.failed if best is not None else "no odd-parity surface component at any depth tried"
+    )
+    return not_proven(
+        reason,
+        resolution=lam,
+        epsilon=None if best is None else best.epsilon,
+        worst_margin=None if best is None else best.worst_margin,
+        attempts=tuple(attempts),
+        seconds=time.perf_counter() - t0,
+    )
+
+
+class _Search:
+    """State of one proof search: the lattice, the vertex values (shared across depths)."""
+
+    def __init__(self, problem, oracle, lattice, cfg, t0, say):
+        self.p, self.oracle, self.lat, self.cfg, self.t0, self.say = (
+            problem,
+            oracle,
+            lattice,
+            cfg,
+            t0,
+            say,
+        )
+        d = problem.dim
+        self.d = d
+        # vertex keys: lattice coordinates offset into a box covering the joint box and a margin
+        corners = np.array(np.meshgrid(*zip(problem.lower, problem.upper))).reshape(d, -1).T
+        Yc = lattice.to_lattice(corners)
+        self.kmin = np.floor(Yc.min(axis=0)).astype(np.int64) - 4
+        span = np.ceil(Yc.max(axis=0)).astype(np.int64) + 4 - self.kmin + 1
+        self.bits = np.ceil(np.log2(span + 1)).astype(np.int64)
+        nperm = math.factorial(d)
+        if int(self.bits.sum()) + math.ceil(math.log2(nperm)) > 62:
+            raise InputError(
+                f"proof lattice too fine for the box at resolution {lattice.resolution}"
+            )
+        self.shift = np.concatenate([[0], np.cumsum(self.bits)[:-1]])
+        self.nperm = nperm
+        self.keys = np.zeros(0, dtype=np.int64)  # sorted vertex keys
+        self.vals = np.zeros(0)
+        self.vpair = np.zeros(0, dtype=np.int64)
+
+    # -- budgets
+    def check_time(self, what: str) -> None:
+        if time.perf_counter() - self.t0 > self.cfg.time_budget:
+            raise _Budget(f"{self.cfg.time_budget:g} s spent ({what})")
+
+    # -- vertex values
+    def vkey(self, Y: np.ndarray) -> np.ndarray:
+        Z = Y - self.kmin
+        inside = np.all((Z >= 0) & (Z < (1 << self.bits)), axis=-1)
+        Z = np.where(inside[..., None], Z, 0)
+        k = np.sum(Z << self.shift, axis=-1)
+        return np.where(inside, k, -1 - np.arange(k.size).reshape(k.shape))
+
+    def lookup(self, Y: np.ndarray) -> np.ndarray:
+        """(..., d) integer vertices -> raw fn values (evaluating the ones not seen yet)."""
+        shape = Y.shape[:-1]
+        Yf = Y.reshape(-1, self.d)
+        k = self.vkey(Yf)
+        if np.any(k < 0):
+            raise _Budget("the surface left the proof lattice's key range")
+        uk, inv = np.unique(k, return_inverse=True)
+        pos = np.searchsorted(self.keys, uk)
+        pos_c = np.minimum(pos, max(len(self.keys) - 1, 0))
+        known = (
+            (len(self.keys) > 0) & (self.keys[pos_c] == uk)
+            if len(self.keys)
+            else np.zeros(len(uk), bool)
+        )
+        if not np.all(known):
+            new = uk[~known]
+            # one representative vertex per new key
+            first = np.full(len(uk), -1)
+            first[inv[::-1]] = np.arange(len(inv))[::-1]
+            Ynew = Yf[first[~known]]
+            X = np.clip(self.lat.to_cartesian(Ynew), self.p.lower, self.p.upper)
+            v, pair = self.oracle.values(X)
+            ins = np.searchsorted(self.keys, new)
+            self.keys = np.insert(self.keys, ins, new)
+            self.vals = np.insert(self.vals, ins, v)
+            self.vpair = np.insert(self.vpair, ins, pair)
+        return self.vals[np.searchsorted(self.keys, uk)][inv].reshape(shape)
+
+    def skey(self, base: np.ndarray, perm: np.ndarray) -> np.ndarray:
+        return self.vkey(base) * self.nperm + sx.perm_index(perm)
+
+    # -- depths
+    def default_epsilons(self) -> tuple[float, ...]:
+        t = np.linspace(0.0, 1.0, 4001)
+        Q = self.p.start + t[:, None] * (self.p.goal - self.p.start)
+        v, _ = self.oracle.values(Q)
+        deepest = -float(np.min(v))
+        if deepest <= 0:
+            raise _Refused(
+                "segment_free: the straight segment from start to goal is collision-free at "
+                "4001 samples (a path likely exists)"
+            )
+        return tuple(deepest * f for f in _DEPTH_FRACTIONS)
+
+    # -- one depth
+    def attempt(self, eps: float, attempts: list) -> Proof | None:
+        path = np.stack([self.p.start, self.p.goal])
+        crossings = self.segment_crossings(path, eps)
+        if crossings is None:
+            attempts.append({"epsilon": eps, "outcome": "degenerate parity path"})
+            return None
+        if not crossings:
+            attempts.append({"epsilon": eps, "outcome": "the segment does not cross the level set"})
+            return None
+        traced = self.trace(eps, np.array([x for _, _, x in crossings]))
+        if traced is None:
+            attempts.append({"epsilon": eps, "outcome": "level set not traced completely"})
+            return None
+        box, keys, comp = traced
+        # the component of each crossing: one of its simplex's crossing edges
+        cid = np.array(
+            [self.crossing_component(b, p_, eps, box, keys, comp) for b, p_, _ in crossings]
+        )
+        comps = []
+        for c in np.unique(cid[cid >= 0]):
+            parity = int(np.sum(cid == c))
+            edges = int(np.sum(comp == c))
+            entry = {"epsilon": eps, "component_edges": edges, "parity": parity}
+            if parity % 2 == 0:
+                attempts.append({**entry, "outcome": "even parity (does not separate)"})
+            else:
+                comps.append((edges, c, entry))
+        if np.any(cid < 0):
+            attempts.append({"epsilon": eps, "outcome": "a crossing outside the traced set"})
+            return None
+        result = None
+        for _, c, entry in sorted(comps, key=lambda t: t[0]):
+            T_base, T_perm = self.simplices_of(keys[comp == c], box)
+            entry["simplices"] = len(T_base)
+            if len(T_base) > self.cfg.max_simplices:
+                attempts.append({**entry, "outcome": f"over {self.cfg.max_simplices} simplices"})
+                continue
+            gap = self.closure_gap(T_base, T_perm, eps)
+            if gap:
+                attempts.append({**entry, "outcome": f"not closed: {gap} open facets in the box"})
+                continue
+            self.say(f"proof: depth {eps:.4g} m, {len(T_base)} simplices, checking the cover")
+            result = self.cover(T_base, T_perm, eps, path, entry, attempts)
+            if result.proven:
+                return result
+        return result
+
+    def trace(self, eps: float, seeds: np.ndarray):
+        """Trace the level set ``fn o clamp = -eps`` from ``seeds`` in the box grown by more than
+        one simplex diameter; None when the trace is incomplete."""
+        d, lat = self.d, self.lat
+        lo, hi = self.p.lower, self.p.upper
+        fn = self.p.fn
+
+        def shifted(Q):
+            v, ids = fn(np.clip(Q, lo, hi))
+            return np.asarray(v, dtype=np.float64) + eps, ids
+
+        longest = max(lat.edge_length(m) for m in range(1, d + 1))
+        grow = _GROW * longest
+        left = self.cfg.time_budget - (time.perf_counter() - self.t0)
+        if left <= 0:
+            raise _Budget(f"{self.cfg.time_budget:g} s spent (tracing the proof surface)")
+        res = trace_components(
+            shifted,
+            lat,
+            lo - grow,
+            hi + grow,
+            seeds,
+            TraceConfig(stream=True, max_seconds=left, max_edges=self.cfg.max_edges),
+        )
+        if res.incomplete:
+            if res.incomplete == "max_seconds":
+                raise _Budget(f"{self.cfg.time_budget:g} s spent (tracing the proof surface)")
+            return None
+        box = LatticeBox.create(lat, lo - grow, hi + grow)
+        order = np.argsort(res.edge_keys)
+        return box, res.edge_keys[order], res.edge_component[order]
+
+    def crossing_component(self, base, perm, eps, box, keys, comp) -> int:
+        """Component id of the crossing edges of one simplex (a consecutive pair of its chain)."""
+        V = sx.vertices(base[None], perm[None])[0]
+        inside = (self.lookup(V) + eps) <= 0
+        i = int(np.flatnonzero(inside[:-1] != inside[1:])[0])
+        key = box.pack_edges(V[i][None], np.array([1 << int(perm[i])], dtype=np.int64))[0]
+        pos = np.searchsorted(keys, key)
+        if pos < len(keys) and keys[pos] == key:
+            return int(comp[pos])
+        return -1
+
+    def simplices_of(self, ekeys: np.ndarray, box) -> tuple[np.ndarray, np.ndarray]:
+        """The simplices containing a crossing edge of one component.
+
+        Every simplex with mixed signs has a crossing edge between consecutive vertices of its
+        chain (a mask of one bit), so the simplices through the one-bit edges are all of them:
+        for edge ``(u, {k})`` and each permutation ``π`` with ``π_i = k``, the simplex with base
+        ``u - 1_{π_0..π_{i-1}}``.
+        """
+        d = self.d
+        base, masks = box.unpack_edges(ekeys)
+        one = (masks & (masks - 1)) == 0
+        base, masks = base[one], masks[one]
+        k = np.log2(masks).astype(np.int64)  # (E,)
+        perms = sx.permutations(d)  # (P, d)
+        pos = np.argmax(perms[None, :, :] == k[:, None, None], axis=2)  # (E, P)
+        before = np.arange(d)[None, None, :] < pos[:, :, None]  # (E, P, d) prefix mask
+        onehot = np.zeros((len(perms), d, d), dtype=np.int64)
+        onehot[np.arange(len(perms))[:, None], np.arange(d)[None, :], perms] = 1
+        prefix = np.einsum("epl,pld->epd", before.astype(np.int64), onehot)
+        B = (base[:, None, :] - prefix).reshape(-1, d)
+        P = np.broadcast_to(perms[None], (len(base), len(perms), d)).reshape(-1, d)
+        key = self.skey(B, P)
+        key, idx = np.unique(key, return_index=True)
+        return B[idx], np.ascontiguousarray(P[idx])
+
+    def closure_gap(self, T_base, T_perm, eps) -> int:
+        """Mixed facets inside the box whose neighbour is not in ``T`` (0: the surface closes)."""
+        d, lat = self.d, self.lat
+        lo, hi = self.p.lower, self.p.upper
+        tkeys = self.skey(T_base, T_perm)
+        V = sx.vertices(T_base, T_perm)
+        inside = (self.lookup(V) + eps) <= 0
+        X = lat.to_cartesian(V.reshape(-1, d)).reshape(V.shape)
+        gaps = 0
+        for f in range(d + 1):
+            keep = np.arange(d + 1) != f
+            li = inside[:, keep]
+            mixed = li.any(axis=1) & ~li.all(axis=1)
+            Xf = X[:, keep]
+            outside = np.any(np.all(Xf < lo, axis=1) | np.all(Xf > hi, axis=1), axis=1)
+            sel = mixed & ~outside
+            nb, np_ = sx.neighbour(T_base[sel], T_perm[sel], f)
+            k = self.skey(nb, np_)
+            pos = np.minimum(np.searchsorted(tkeys, k), len(tkeys) - 1)
+            gaps += int(np.sum(tkeys[pos] != k))
+        return gaps
+
+    def segment_crossings(self, path: np.ndarray, eps: float):
+        """``(base, perm, point)`` per crossing of the polyline with the level set (the simplex
+        of the piece and the crossing point), or None when a crossing lies on a piece boundary
+        (degenerate)."""
+        lat = self.lat
+        out = []
+        for a, b in zip(path[:-1], path[1:], strict=True):
+            Ya, Yb = lat.to_lattice(np.stack([a, b]))
+            t = sx.segment_pieces(Ya, Yb)
+            mids = 0.5 * (t[:-1] + t[1:])
+            base, perm = sx.locate(Ya + mids[:, None] * (Yb - Ya))
+            V = sx.vertices(base, perm)
+            vals = self.lookup(V) + eps
+            scale = max(1.0, float(np.max(np.abs(vals))))
+            e0, e1 = (
+                np.sum(sx.barycentric(Ya + end[:, None] * (Yb - Ya), base, perm) * vals, axis=1)
+                for end in (t[:-1], t[1:])
+            )
+            if np.any((np.abs(e0) < 1e-12 * scale) | (np.abs(e1) < 1e-12 * scale)):
+                return None
+            hit = (e0 <= 0) != (e1 <= 0)
+            for i in np.flatnonzero(hit):
+                tc = t[i] + (t[i + 1] - t[i]) * e0[i] / (e0[i] - e1[i])
+                out.append((base[i], perm[i], a + tc * (b - a)))
+        return out
+
+    def cover(self, T_base, T_perm, eps, path, entry, attempts) -> Proof:
+        """Check that every cell meeting the surface inside the box is in collision.
+
+        A cell's bound (``docs/proofs.md``): with ``m_i = fn(v_i)`` at its vertices (clipped to
+        the box), ``rho_i`` their per-coordinate rates and ``w`` the cell's coordinate extents,
+        ``fn(x) <= sum_i b_i(x) (m_i + sum_j rho_ij |x_j - v_ij|) <= max_{S ∩ cell} m_PL +
+        sum_j max_i rho_ij w_j / 2`` for ``x`` in the box (``b`` the barycentric coordinates:
+        the weighted mean absolute deviation is at most half the range). On the unrefined
+        simplices ``m_PL = -eps`` on ``S`` by construction.
+        """
+        d, lat, cfg = self.d, self.lat, self.cfg
+        lo, hi = self.p.lower, self.p.upper
+        V0 = sx.vertices(T_base, T_perm)
+        sval = self.lookup(V0) + eps  # (N, d+1) shifted values defining S
+        scale = max(1.0, float(np.max(np.abs(sval))))
+        tol = 1e-9 * scale
+        euclid = self.oracle.sd is None
+        caches = [_VertexCache(self, 0)]
+        leaves = {k: [] for k in ("simplex", "level", "code", "bound")}
+        worst, checked, failing, deepest = -np.inf, 0, 0, 0
+        X0 = lat.to_cartesian(V0.reshape(-1, d)).reshape(V0.shape)
+        keep = _k.meets_surface(sval, X0, lo, hi, tol)
+        idx0 = np.flatnonzero(keep)
+        stack = [(0, idx0, np.zeros(len(idx0), np.int64), V0[keep], sval[keep], X0[keep])]
+        mid = np.ascontiguousarray(sx.child_vertex_parents(d))  # (2^d, d+1, 2)
+        while stack:
+            self.check_time("checking the cover")
+            level, root, code, Yi, ell, X = stack.pop()
+            if len(root) > _CHUNK:
+                for s0 in range(0, len(root), _CHUNK):
+                    sl = slice(s0, s0 + _CHUNK)
+                    stack.append((level, root[sl], code[sl], Yi[sl], ell[sl], X[sl]))
+                continue
+            if len(root) == 0:
+                continue
+            deepest = max(deepest, level)
+            checked += len(root)
+            if checked > cfg.max_leaves:
+                raise _Budget(f"cover over {cfg.max_leaves} cells")
+            while len(caches) <= level:
+                caches.append(_VertexCache(self, len(caches)))
+            m, rho = caches[level].get(Yi, X)  # (n, d+1), (n, d+1, d)
+            bound = _k.cell_bounds(ell, m, rho, X, tol, euclid)
+            ok = bound < -cfg.margin
+            for key, arr in (
+                ("simplex", root[ok]),
+                ("level", np.full(int(ok.sum()), level)),
+                ("code", code[ok]),
+                ("bound", bound[ok]),
+            ):
+                leaves[key].append(arr)
+            if np.any(ok):
+                worst = max(worst, float(bound[ok].max()))
+            bad = ~ok
+            if _DEBUG:
+                print(
+                    f"  level {level}: {len(ok)} cells, {int(bad.sum())} fail, "
+                    f"worst {bound.max():+.4f}"
+                )
+            if not np.any(bad):
+                continue
+            if level >= cfg.max_depth:
+                failing += int(bad.sum())
+                worst = max(worst, float(bound[bad].max()))
+                continue
+            # halve the failing cells (child vertices are midpoints of parent vertices) and
+            # keep the halves that meet the surface inside the box
+            par, kid, Yc, ec, Xc = _k.expand(
+                np.ascontiguousarray(Yi[bad]),
+                np.ascontiguousarray(ell[bad]),
+                np.ascontiguousarray(X[bad]),
+                mid,
+                lo,
+                hi,
+                tol,
+            )
+            rb, cb_ = root[bad][par], code[bad][par]
+            stack.append((level + 1, rb, cb_ | (kid << (_CODE_BITS * level)), Yc, ec, Xc))
+        entry = {**entry, "leaves": checked, "depth": deepest, "worst": worst}
+        if failing:
+            attempts.append({**entry, "outcome": f"{failing} cells not shown in collision"})
+            return not_proven(
+                f"{failing} cells of the surface at depth {eps:.4g} m are not shown in collision "
+                f"after {deepest} halvings (worst bound {worst:+.3g} m)",
+                epsilon=eps,
+                resolution=lat.resolution,
+                simplices=len(T_base),
+                leaves=checked,
+                depth=deepest,
+                worst_margin=worst,
+            )
+        attempts.append({**entry, "outcome": "proven"})
+        Vf = V0.reshape(-1, d)
+        uk, idx = np.unique(self.vkey(Vf), return_index=True)
+        pos = np.searchsorted(self.keys, uk)
+        data = ProofData(
+            lattice=lat,
+            epsilon=float(eps),
+            lower=np.array(lo),
+            upper=np.array(hi),
+            path=np.array(path),
+            bases=T_base,
+            perms=T_perm,
+            vertices=Vf[idx],
+            values=self.vals[pos],
+            vertex_pairs=self.vpair[pos],
+            leaf_simplex=np.concatenate(leaves["simplex"]),
+            leaf_level=np.concatenate(leaves["level"]),
+            leaf_code=np.concatenate(leaves["code"]),
+            leaf_pair=np.zeros(0, np.int64),
+            leaf_bound=np.concatenate(leaves["bound"]),
+            pairs=tuple(self.oracle.pairs),
+            reach=self.oracle.reach,
+            lipschitz=self.oracle.lipschitz,
+        )
+        return Proof(
+            proven=True,
+            method=METHOD,
+            failed="",
+            epsilon=float(eps),
+            resolution=lat.resolution,
+            simplices=len(T_base),
+            leaves=checked,
+            depth=deepest,
+            worst_margin=worst,
+            data=data,
+        )
+
+
+import os
+
+_DEBUG = bool(os.environ.get("NOPATH_PROOF_DEBUG"))
+
+#: Depths tried by default, as fractions of the deepest penetration along the segment from start
+#: to goal, deepest first: a deeper surface leaves more room for the bound, a shallower one
+#: separates more often.
+_DEPTH_FRACTIONS = (0.7, 0.6, 0.5, 0.42, 0.35, 0.3, 0.25, 0.2, 0.15, 0.1)
+
+#: The proof surface is traced in the box grown by this many longest edges: every facet on
+#: the traced set's rim then lies outside the joint-limit box (closure).
+_GROW = 1.5
+
+#: Cells per batch of the cover check (memory: ~ (d+1)·d·8 bytes a few times per cell).
+_CHUNK = 200_000
+
+#: Bits per level in a cell's code (child numbers < 2^d <= 128).
+_CODE_BITS = 7
+
+
+def _max_on_surface(ell: np.ndarray, m: np.ndarray, tol: float) -> np.ndarray:
+    """Max of the linear interpolant of ``m`` over ``{ell = 0}`` in each cell ((n, d+1) each):
+    the section's vertices lie on the cell's edges whose ends have opposite signs (or at
+    vertices where ``|ell| <= tol``)."""
+    n, k = ell.shape
+    out = np.where(np.abs(ell) <= tol, m, -np.inf).max(axis=1)
+    for a in range(k):
+        for b in range(a + 1, k):
+            ea, eb = ell[:, a], ell[:, b]
+            cross = ((ea < 0) & (eb > 0)) | ((ea > 0) & (eb < 0))
+            t = np.where(cross, ea / np.where(cross, ea - eb, 1.0), 0.0)
+            val = m[:, a] + t * (m[:, b] - m[:, a])
+            out = np.where(cross, np.maximum(out, val), out)
+    return out
+
+
+class _VertexCache:
+    """Values, pairs and rates of fn at the vertices of one refinement level."""
+
+    def __init__(self, search: _Search, level: int):
+        self.s, self.level = search, level
+        self.keys = np.zeros(0, np.int64)
+        self.m = np.zeros(0)
+        self.rho = np.zeros((0, search.d))
+
+    def key(self, Yi: np.ndarray) -> np.ndarray:
+        s, k = self.s, self.level
+        Z = Yi - (s.kmin << k)
+        bits = s.bits + k
+        if int(bits.sum()) > 62:
+            raise _Budget("refinement too deep for the vertex keys")
+        shift = np.concatenate([[0], np.cumsum(bits)[:-1]])
+        if np.any((Z < 0) | (Z >= (1 << bits))):
+            raise _Budget("a cell left the proof lattice's key range")
+        return np.sum(Z << shift, axis=-1)
+
+    def get(self, Yi: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        d = self.s.d
+        shape = Yi.shape[:-1]
+        k = self.key(Yi.reshape(-1, d))
+        uk, first, inv = np.unique(k, return_index=True, return_inverse=True)
+        pos = np.searchsorted(self.keys, uk)
+        known = np.zeros(len(uk), bool)
+        if len(self.keys):
+            known = self.keys[np.minimum(pos, len(self.keys) - 1)] == uk
+        if not np.all(known):
+            new = ~known
+            Xn = np.clip(X.reshape(-1, d)[first[new]], self.s.p.lower, self.s.p.upper)
+            if self.level == 0:
+                v = self.s.lookup(Yi.reshape(-1, d)[first[new]])
+                kk = self.s.vkey(Yi.reshape(-1, d)[first[new]])
+                pair = self.s.vpair[np.searchsorted(self.s.keys, kk)]
+            else:
+                v, pair = self.s.oracle.values(Xn)
+            r = self.s.oracle.rates(Xn, pair)
+            ins = np.searchsorted(self.keys, uk[new])
+            self.keys = np.insert(self.keys, ins, uk[new])
+            self.m = np.insert(self.m, ins, v)
+            self.rho = np.insert(self.rho, ins, r, axis=0)
+        pos = np.searchsorted(self.keys, uk)[inv]
+        return self.m[pos].reshape(shape), self.rho[pos].reshape(*shape, d)
