@@ -26,6 +26,7 @@ only choose the surface, the cover checks it.
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from collections.abc import Callable
@@ -301,7 +302,8 @@ class _Search:
         d = problem.dim
         self.d = d
         # vertex keys: lattice coordinates offset into a box covering the joint box and a margin
-        corners = np.array(np.meshgrid(*zip(problem.lower, problem.upper))).reshape(d, -1).T
+        pairs = zip(problem.lower, problem.upper, strict=True)
+        corners = np.array(np.meshgrid(*pairs)).reshape(d, -1).T
         Yc = lattice.to_lattice(corners)
         self.kmin = np.floor(Yc.min(axis=0)).astype(np.int64) - 4
         span = np.ceil(Yc.max(axis=0)).astype(np.int64) + 4 - self.kmin + 1
@@ -519,7 +521,7 @@ class _Search:
         (degenerate)."""
         lat = self.lat
         out = []
-        for a, b in zip(path[:-1], path[1:], strict=True):
+        for a, b in itertools.pairwise(path):
             Ya, Yb = lat.to_lattice(np.stack([a, b]))
             t = sx.segment_pieces(Ya, Yb)
             mids = 0.5 * (t[:-1] + t[1:])
@@ -593,11 +595,6 @@ class _Search:
             if np.any(ok):
                 worst = max(worst, float(bound[ok].max()))
             bad = ~ok
-            if _DEBUG:
-                print(
-                    f"  level {level}: {len(ok)} cells, {int(bad.sum())} fail, "
-                    f"worst {bound.max():+.4f}"
-                )
             if not np.any(bad):
                 continue
             if level >= cfg.max_depth:
@@ -668,10 +665,6 @@ class _Search:
         )
 
 
-import os
-
-_DEBUG = bool(os.environ.get("NOPATH_PROOF_DEBUG"))
-
 #: Depths tried by default, as fractions of the deepest penetration along the segment from start
 #: to goal, deepest first: a deeper surface leaves more room for the bound, a shallower one
 #: separates more often.
@@ -686,22 +679,6 @@ _CHUNK = 200_000
 
 #: Bits per level in a cell's code (child numbers < 2^d <= 128).
 _CODE_BITS = 7
-
-
-def _max_on_surface(ell: np.ndarray, m: np.ndarray, tol: float) -> np.ndarray:
-    """Max of the linear interpolant of ``m`` over ``{ell = 0}`` in each cell ((n, d+1) each):
-    the section's vertices lie on the cell's edges whose ends have opposite signs (or at
-    vertices where ``|ell| <= tol``)."""
-    n, k = ell.shape
-    out = np.where(np.abs(ell) <= tol, m, -np.inf).max(axis=1)
-    for a in range(k):
-        for b in range(a + 1, k):
-            ea, eb = ell[:, a], ell[:, b]
-            cross = ((ea < 0) & (eb > 0)) | ((ea > 0) & (eb < 0))
-            t = np.where(cross, ea / np.where(cross, ea - eb, 1.0), 0.0)
-            val = m[:, a] + t * (m[:, b] - m[:, a])
-            out = np.where(cross, np.maximum(out, val), out)
-    return out
 
 
 class _VertexCache:
