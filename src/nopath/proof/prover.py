@@ -66,8 +66,9 @@ class ProofConfig:
     """Most cells checked in one attempt."""
     max_edges: int = 20_000_000
     """Most crossing edges traced for one surface."""
-    margin: float = 1e-9
-    """A cell counts as in collision when its bound is below ``-margin`` (m)."""
+    margin: float = 1e-4
+    """A cell counts as in collision when its bound is below ``-margin`` (m): room for an
+    independent checker whose distances differ in the last digits (coal's EPA tolerance)."""
 
     def __post_init__(self) -> None:
         if self.resolution is not None and not (
