@@ -25,6 +25,7 @@ LEVELS = {
     "cspace": 3,
     "scenarios": 4,
     "evidence": 5,
+    "proof": 5,
     "certificate": 6,
     "removal": 7,
     "batch": 7,

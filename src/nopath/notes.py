@@ -29,6 +29,9 @@ CODES: dict[str, str] = {
     "nothing_to_remove": "the certificate is not infeasible: no removal set is searched",
     "self_collision_culprit": "a self-collision culprit cannot be removed",
     "removal_budget": "the removal-set search ran out of time",
+    "proven": "infeasible for the collision model itself, at every resolution (a proof)",
+    "not_proven": "the resolution-free proof search did not close",
+    "refined": "the resolution was refined (--resolution auto)",
 }
 
 

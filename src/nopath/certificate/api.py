@@ -11,14 +11,16 @@ import numpy as np
 
 from nopath.certificate.config import CertifyConfig
 from nopath.certificate.pipeline import certify_problem
+from nopath.certificate.refine import certify_auto
 from nopath.certificate.result import Certificate
 from nopath.cspace.problem import Problem
+from nopath.errors import InputError
 from nopath.scenarios import Scenario, as_problem
 
 
 def certify(
     problem: Problem | Scenario | str | Path,
-    resolution: float | None = None,
+    resolution: float | str | None = None,
     rays: int | None = None,
     seed: int = 0,
     config: CertifyConfig | None = None,
@@ -30,7 +32,14 @@ def certify(
     problem's own; ``seed`` draws the lattice offset and the ray directions. See
     :mod:`nopath.certificate.result` for the verdicts. Raises :class:`nopath.InputError` for
     invalid input, including a start or goal in collision (naming the colliding pairs).
+
+    ``resolution="auto"`` refines from a coarse resolution until a path, a proof or the budget
+    (:func:`nopath.certificate.refine.certify_auto`).
     """
+    if isinstance(resolution, str):
+        if resolution != "auto":
+            raise InputError(f"resolution must be a number or 'auto', got {resolution!r}")
+        return certify_auto(as_problem(problem), rays, seed, config)
     return certify_problem(as_problem(problem), resolution, rays, seed, config)
 
 

@@ -47,6 +47,22 @@ class CertifyConfig:
     """Seconds of witness-path search (OMPL); 0 disables it. A short slice (``witness_first``)
     runs before tracing (feasible problems are often solved in milliseconds), the rest only after
     an ``infeasible`` trace. Needs a Lipschitz bound (given by ``nopath.certify``) and OMPL."""
+    witness_unresolved: float = 15.0
+    """Seconds of the certificate-guided witness search after a trace that separates nothing
+    (``not_separated``, ``unknown``): PRM with samples pushed into the narrow passages around
+    the traced boundary. There the user wants a path, and a narrow one is the likely reason
+    none was found before tracing (``scara-small``: a passage of under a millimetre, found in
+    0.6-6.3 s for seeds 0-4). PRM grows its roadmap in a second thread, so which path is found
+    (and, near the budget, whether one is) can vary between runs; a found path is always
+    re-checked. 0 disables it."""
+    prove: bool = False
+    """After an ``infeasible`` trace, search for a resolution-free proof (``docs/proofs.md``):
+    ``Certificate.proof.proven`` then says that no path exists for the collision model itself,
+    at any resolution. Robots with bounded joints (or functions with a Lipschitz bound)."""
+    proof_time: float = 60.0
+    """Seconds the proof search may take; past it ``proof.proven`` is False ("budget")."""
+    proof_resolution: float | None = None
+    """Lattice resolution of the proof surface (None: the certificate's)."""
     witness_planner: str = "rrtconnect"
     """Planner of the witness search (see ``nopath.evidence.witness.PLANNERS``)."""
     witness_first: float = 0.5
@@ -73,6 +89,16 @@ class CertifyConfig:
         if not (math.isfinite(self.witness_time) and self.witness_time >= 0):
             raise InputError(
                 f"witness_time must be a number of seconds >= 0, got {self.witness_time}"
+            )
+        if not (math.isfinite(self.proof_time) and self.proof_time > 0):
+            raise InputError(f"proof_time must be seconds > 0, got {self.proof_time}")
+        if self.proof_resolution is not None and not (
+            math.isfinite(self.proof_resolution) and self.proof_resolution > 0
+        ):
+            raise InputError(f"proof_resolution must be > 0, got {self.proof_resolution}")
+        if not (math.isfinite(self.witness_unresolved) and self.witness_unresolved >= 0):
+            raise InputError(
+                f"witness_unresolved must be seconds >= 0, got {self.witness_unresolved}"
             )
         if not (math.isfinite(self.witness_first) and self.witness_first >= 0):
             raise InputError(f"witness_first must be seconds >= 0, got {self.witness_first}")

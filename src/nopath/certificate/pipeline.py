@@ -35,6 +35,7 @@ from nopath.cspace.lines import SegmentCrossings, segment_crossings
 from nopath.cspace.problem import Problem
 from nopath.errors import InputError
 from nopath.notes import Note
+from nopath.proof import Proof, ProofConfig, prove
 from nopath.tolerances import DOMAIN_MARGIN_FACTOR
 from nopath.triangulation.lattice import Lattice
 from nopath.triangulation.trace import TraceConfig, TraceResult, trace_components
@@ -133,6 +134,7 @@ class _Run:
         self.t_seed = time.perf_counter()
         self.t_seed_end = self.t_seed
         self.witness = WitnessSearch(prob, config, seed, self.notes)
+        self.hints = np.zeros((0, prob.dim))
         self.tracer = trace_components
 
     def note(self, code: str, message: str) -> None:
@@ -239,6 +241,7 @@ class _Run:
         )
         self.fn_evals += int(trace.fn_evals)
         self.n_seeds = len(seeds)
+        self.hints = seeds if trace.points is None else np.concatenate([seeds, trace.points])
         if trace.stopped == "parity_settled":
             self.note(
                 "parity_settled",
@@ -307,8 +310,12 @@ class _Run:
         """The witness rest (after ``infeasible``), then the certificate."""
         traced = verdict.verdict
         t_trace_end = time.perf_counter()
-        if traced == "infeasible":
+        proof = self.prove() if traced == "infeasible" and self.config.prove else None
+        t_proof_end = time.perf_counter()
+        if traced == "infeasible" and not (proof is not None and proof.proven):
             self.witness.run(self.witness.left)
+        elif traced in ("not_separated", "unknown"):
+            self.witness.guided(self.hints)
         final = traced
         if self.witness.found:
             if traced == "infeasible":
@@ -327,6 +334,7 @@ class _Run:
                 "seeding": self.t_seed_end - self.t_seed,
                 "trace": (t_trace_end - self.t_seed_end) if trace is not None else 0.0,
                 "witness": self.witness.seconds,
+                "proof": t_proof_end - t_trace_end,
                 "total": time.perf_counter() - self.t0,
             },
             resolution=self.lattice.resolution,
@@ -353,7 +361,28 @@ class _Run:
             continuous=np.flatnonzero(p.periodic).tolist(),
             model=p.model,
             problem=p.name,
+            proof=proof,
         )
+
+    def prove(self) -> Proof:
+        """Stage 8a: the resolution-free proof search (``CertifyConfig.prove``)."""
+        cfg = self.config
+        proof = prove(
+            self.prob,
+            cfg.proof_resolution or self.lattice.resolution,
+            self.seed,
+            ProofConfig(time_budget=cfg.proof_time),
+        )
+        if proof.proven:
+            self.note(
+                "proven",
+                f"proven infeasible for the collision model at every resolution (level set at "
+                f"depth {proof.epsilon:.3g} m, {proof.leaves:,} cells, worst bound "
+                f"{proof.worst_margin:+.2g} m)",
+            )
+        else:
+            self.note("not_proven", f"no resolution-free proof: {proof.failed}")
+        return proof
 
 
 def _clamped(fn, lower: np.ndarray, upper: np.ndarray, periodic: np.ndarray):

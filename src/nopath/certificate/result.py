@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nopath.notes import Note
+from nopath.proof.prover import Proof
 from nopath.triangulation.lattice import Lattice
 from nopath.triangulation.trace import TraceResult
 
@@ -131,6 +132,15 @@ class Certificate:
     """The collision model the answer is about (robot scenarios; None for plain functions)."""
     problem: str = "problem"
     """Name of the problem (the scenario's name)."""
+    proof: Proof | None = field(default=None, compare=False)
+    """The resolution-free proof search (``CertifyConfig(prove=True)``), or None when none ran:
+    ``proof.proven`` says whether no path exists for the collision model itself."""
+    refinement: list[dict] | None = None
+    """``--resolution auto``: the levels run, coarse to fine (resolution, verdict, proven,
+    edges, seconds); None for a single resolution."""
+    lambda_max_sampled: float | None = None
+    """λ_max from sampled Jacobian norms, as in the paper (reported beside the guaranteed
+    :attr:`lambda_max`; a heuristic, not a bound)."""
 
     @property
     def seeds(self) -> int:
@@ -175,4 +185,7 @@ class Certificate:
             "traced_verdict": self.traced_verdict,
             "continuous": list(self.continuous),
             "model": None if self.model is None else dict(self.model),
+            "proof": None if self.proof is None else self.proof.to_dict(),
+            "lambda_max_sampled": self.lambda_max_sampled,
+            "refinement": None if self.refinement is None else [dict(r) for r in self.refinement],
         }

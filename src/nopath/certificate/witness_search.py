@@ -1,7 +1,11 @@
 """The witness-path search inside a certification, in time slices (OMPL, the ``plan`` extra).
 
-A short slice runs before tracing (feasible problems are often solved in milliseconds), the
-rest only after an ``infeasible`` trace; a found path makes the verdict ``feasible``.
+A short slice runs before tracing (feasible problems are often solved in milliseconds); the
+rest of ``witness_time`` after an ``infeasible`` trace (a passage narrower than the resolution);
+after a trace that separates nothing (``not_separated``, ``unknown``) a *guided* search of
+``witness_unresolved`` seconds: PRM whose samples include points around the traced boundary
+(the seeds and crossing points), pushed up the clearance into the middle of the narrow
+passages there. A found path makes the verdict ``feasible``.
 """
 
 from __future__ import annotations
@@ -9,10 +13,16 @@ from __future__ import annotations
 import importlib.util
 import time
 
+import numpy as np
+
 from nopath.certificate.config import CertifyConfig
 from nopath.cspace.problem import Problem
-from nopath.evidence.witness import plan_problem
+from nopath.evidence.witness import PlanConfig, plan_problem
 from nopath.notes import Note
+
+#: Hints repeated at the start and the goal: samples near them connect the endpoints, which
+#: often sit in narrow places themselves (a joint limit, a tight goal).
+_ENDPOINT_HINTS = 300
 
 
 class WitnessSearch:
@@ -26,6 +36,7 @@ class WitnessSearch:
         self.seconds = 0.0
         self.result = None
         self.disabled: str | None = None
+        self.guided_ran = False
         if config.witness_time <= 0:
             self.disabled = "disabled (witness_time = 0)"
         elif prob.lipschitz is None:
@@ -64,6 +75,31 @@ class WitnessSearch:
         self.seconds += time.perf_counter() - t0
         self.result = res
 
+    def guided(self, hints: np.ndarray) -> None:
+        """The guided search after an unresolved trace (module docstring)."""
+        seconds = self.config.witness_unresolved
+        if self.disabled or seconds <= 1e-3 or self.found:
+            return
+        pts = np.concatenate(
+            [np.asarray(hints, dtype=np.float64).reshape(-1, self.prob.dim)]
+            + [
+                np.repeat(q[None], _ENDPOINT_HINTS, axis=0)
+                for q in (self.prob.start, self.prob.goal)
+            ]
+        )
+        t0 = time.perf_counter()
+        res = plan_problem(
+            self.prob,
+            planner="prm",
+            time=float(seconds),
+            seed=self.seed,
+            config=PlanConfig(hints=pts),
+        )
+        self.used += float(seconds)
+        self.seconds += time.perf_counter() - t0
+        self.guided_ran = True
+        self.result = res
+
     def summary(self) -> dict:
         """What the search did, for the certificate."""
         if self.disabled:
@@ -75,6 +111,7 @@ class WitnessSearch:
         return {
             "ran": True,
             "planner": r.planner,
+            "guided": self.guided_ran,
             "found": bool(r.found),
             "budget": float(self.used),
             "min_clearance_bound": bound,

@@ -78,6 +78,12 @@ class PlanConfig:
     """Standard deviation of the Gaussian sampler's offset; ``None``: 2 % of the box diagonal."""
     sampler_batch: int = 512
     """Candidate pairs the Gaussian sampler evaluates per batched ``sdf`` call."""
+    hints: np.ndarray | None = None
+    """(K, d) points near the obstacle boundary (a certificate's crossing points and ray seeds):
+    with them the sampler also draws Gaussian and bridge-test samples around the hints, where
+    narrow passages are (PRM). None: uniform Gaussian sampling only."""
+    hint_sigma: float | None = None
+    """Spread of the samples around a hint; ``None``: 1 % of the box diagonal."""
 
     def __post_init__(self) -> None:
         if self.simplify_seconds is not None and not self.simplify_seconds >= 0:
@@ -245,9 +251,38 @@ def _make_motion_validator(ob, si, counter: _Counter, space: _Space, sigma: floa
     return _CertifiedMotionValidator(si)
 
 
-def _make_gaussian_sampler(ob, si, counter, space: _Space, sigma, batch, rng):
+#: Gradient steps of the medial-axis push of hint samples.
+_ASCENT_STEPS = 8
+
+
+def _make_gaussian_sampler(ob, si, counter, space: _Space, sigma, batch, rng, hints=None):
     lower, upper = space.lower, space.upper
     d = lower.shape[0]
+
+    def guided() -> np.ndarray:
+        """Free samples around the hints, pushed up the clearance: a few normalised gradient
+        steps (central differences) carry a sample in a narrow passage to its middle, where
+        the path must run (medial-axis sampling); the free end points are kept."""
+        pts, hs = hints
+        n = max(batch // 8, 8)
+        c = pts[rng.integers(len(pts), size=n)] + rng.normal(0.0, hs, size=(n, d))
+        c = np.clip(c, lower, upper)
+        h = 1e-4 * float(np.max(upper - lower))
+        step = hs
+        out = []
+        for _ in range(_ASCENT_STEPS):
+            probe = np.concatenate(
+                [c] + [c + h * e for e in np.eye(d)] + [c - h * e for e in np.eye(d)]
+            )
+            v = counter(np.clip(probe, lower, upper))
+            v0 = v[:n]
+            g = (v[n : n * (d + 1)].reshape(d, n) - v[n * (d + 1) :].reshape(d, n)).T / (2 * h)
+            norm = np.linalg.norm(g, axis=1, keepdims=True)
+            c = np.clip(c + step * g / np.maximum(norm, 1e-12), lower, upper)
+            out.append(c[v0 > 0] if False else c[:0])
+            step *= 0.6
+        v = counter(c)
+        return c[v > 0]
 
     class _GaussianValidStateSampler(ob.ValidStateSampler):
         """Gaussian sampling (Boor et al.): of a uniform q1 and q2 = q1 + N(0, σ²), keep the free
@@ -264,9 +299,11 @@ def _make_gaussian_sampler(ob, si, counter, space: _Space, sigma, batch, rng):
             v = counter(np.concatenate([q1, q2])) > 0
             v1, v2 = v[:batch], v[batch:]
             pick = np.where(v1[:, None], q1, q2)[v1 != v2]
+            if hints is not None:
+                pick = np.concatenate([pick, guided()])
             if pick.shape[0] == 0:
                 pick = q1[v1]
-            self.queue.extend(pick[::-1])
+            self.queue.extend(pick[rng.permutation(len(pick))])
 
         def sample(self, state) -> bool:
             for _ in range(8):
@@ -384,11 +421,17 @@ class _Setup:
         self.keep = [_make_motion_validator(ob, si, counter, sp, problem.lipschitz, cfg)]
         si.setMotionValidator(self.keep[0])
         if spec.gaussian:
-            gsig = cfg.gaussian_sigma or 0.02 * float(np.linalg.norm(upper - lower))
+            diag = float(np.linalg.norm(upper - lower))
+            gsig = cfg.gaussian_sigma or 0.02 * diag
             rng = np.random.default_rng(seed)
+            hints = None
+            if cfg.hints is not None and len(cfg.hints):
+                hints = (np.asarray(cfg.hints, dtype=np.float64), cfg.hint_sigma or 0.01 * diag)
 
             def alloc(si_):
-                s = _make_gaussian_sampler(ob, si_, counter, sp, gsig, int(cfg.sampler_batch), rng)
+                s = _make_gaussian_sampler(
+                    ob, si_, counter, sp, gsig, int(cfg.sampler_batch), rng, hints
+                )
                 self.keep.append(s)
                 return s
 

@@ -598,10 +598,10 @@ class _Search:
             bad = ~ok
             if not np.any(bad):
                 continue
-            if level >= cfg.max_depth:
+            if level >= cfg.max_depth:  # one cell that cannot close fails the attempt
                 failing += int(bad.sum())
                 worst = max(worst, float(bound[bad].max()))
-                continue
+                break
             # halve the failing cells (child vertices are midpoints of parent vertices) and
             # keep the halves that meet the surface inside the box
             par, kid, Yc, ec, Xc = _k.expand(
@@ -617,10 +617,10 @@ class _Search:
             stack.append((level + 1, rb, cb_ | (kid << (_CODE_BITS * level)), Yc, ec, Xc))
         entry = {**entry, "leaves": checked, "depth": deepest, "worst": worst}
         if failing:
-            attempts.append({**entry, "outcome": f"{failing} cells not shown in collision"})
+            attempts.append({**entry, "outcome": "a cell not shown in collision"})
             return not_proven(
-                f"{failing} cells of the surface at depth {eps:.4g} m are not shown in collision "
-                f"after {deepest} halvings (worst bound {worst:+.3g} m)",
+                f"cells of the surface at depth {eps:.4g} m are not shown in collision after "
+                f"{deepest} halvings (worst bound {worst:+.3g} m)",
                 epsilon=eps,
                 resolution=lat.resolution,
                 simplices=len(T_base),
