@@ -1,6 +1,6 @@
 """One Problem, every stage: certificate, witness path, dense lattice, and a removed obstacle.
 
-    python examples/04_problem_api.py
+python examples/04_problem_api.py
 """
 
 import nopath

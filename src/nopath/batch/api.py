@@ -27,7 +27,7 @@ from nopath.scenarios import Scenario, as_problem
 #: ``"never"`` (the default) no search; ``"infeasible"`` only after an ``infeasible`` trace
 #: (a verified path then wins: the separation was an artefact of the resolution);
 #: ``"always"`` as :func:`nopath.certify` does (a short slice before tracing, the rest after an
-#: ``infeasible`` trace).
+#: ``infeasible`` trace, the guided search after a trace that separates nothing).
 WITNESS_POLICIES = ("never", "infeasible", "always")
 
 
@@ -50,7 +50,7 @@ def batch_config(config: CertifyConfig | None, witness: str) -> CertifyConfig:
     if witness == "never":
         return dataclasses.replace(cfg, witness_time=0.0)
     if witness == "infeasible":
-        return dataclasses.replace(cfg, witness_first=0.0)
+        return dataclasses.replace(cfg, witness_first=0.0, witness_unresolved=0.0)
     return cfg
 
 

@@ -340,6 +340,7 @@ class _Run:
             resolution=self.lattice.resolution,
             circumradius=self.lattice.circumradius,
             lambda_max=p.lambda_max,
+            lambda_max_sampled=p.lambda_max_sampled,
             edges=0 if trace is None else int(trace.edges),
             fn_evals=self.fn_evals,
             incomplete=verdict.incomplete,

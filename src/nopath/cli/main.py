@@ -47,9 +47,11 @@ def _add_certify(sub) -> None:
     p.add_argument("scenario", metavar="SCENARIO")
     p.add_argument(
         "--resolution",
-        type=float,
+        type=_resolution,
         default=None,
-        help="lattice resolution (default: the scenario's)",
+        metavar="LAMBDA|auto",
+        help="lattice resolution (default: the scenario's); 'auto' refines from twice the "
+        "scenario's until a path, a proof or the budget",
     )
     p.add_argument(
         "--rays", type=int, default=None, help="rays per inside midpoint (default: the scenario's)"
@@ -88,7 +90,40 @@ def _add_certify(sub) -> None:
     p.add_argument(
         "--explain-time", type=float, default=60.0, help="seconds for that search (default 60)"
     )
+    p.add_argument(
+        "--prove",
+        action="store_true",
+        help="after an infeasible answer, search for a proof that holds at every resolution",
+    )
+    p.add_argument(
+        "--proof",
+        metavar="FILE",
+        help="like --prove, and write the proof to FILE (JSON) for 'nopath verify'",
+    )
+    p.add_argument(
+        "--proof-time", type=float, default=60.0, help="seconds for the proof search (default 60)"
+    )
+    p.add_argument(
+        "--witness-unresolved",
+        type=float,
+        default=15.0,
+        metavar="SECONDS",
+        help="seconds of certificate-guided witness search after a trace that separates "
+        "nothing (0 disables; default 15)",
+    )
     p.set_defaults(handler=_cmd_certify)
+
+
+def _resolution(text: str):
+    if text == "auto":
+        return "auto"
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number or 'auto', got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+    return value
 
 
 def _add_plan(sub) -> None:
@@ -221,6 +256,10 @@ def _cmd_certify(args) -> int:
         )
     if not args.witness_time >= 0:
         raise InputError(f"--witness-time must be >= 0, got {args.witness_time}")
+    if not args.witness_unresolved >= 0:
+        raise InputError(f"--witness-unresolved must be >= 0, got {args.witness_unresolved}")
+    if not args.proof_time > 0:
+        raise InputError(f"--proof-time must be > 0, got {args.proof_time}")
     config = CertifyConfig(
         max_edges=args.max_edges,
         max_seconds=args.max_seconds,
@@ -229,8 +268,12 @@ def _cmd_certify(args) -> int:
         progress=progress,
         witness_time=args.witness_time,
         witness_planner=args.planner,
+        witness_unresolved=args.witness_unresolved,
+        prove=bool(args.prove or args.proof),
+        proof_time=args.proof_time,
     )
     cert = certify(sc, resolution=args.resolution, rays=args.rays, seed=args.seed, config=config)
+    proof_msg = _write_proof(args.proof, cert, sc) if args.proof else None
     if progress is not None:
         progress.close()
     if args.plot:
@@ -255,7 +298,20 @@ def _cmd_certify(args) -> int:
             print("\nWhat to change\n" + format_explanation(exp))
         if args.plot:
             print(f"\nC-space picture written to {args.plot}")
+        if proof_msg:
+            print(f"\n{proof_msg}")
     return 0
+
+
+def _write_proof(path: str, cert, scenario) -> str:
+    """Write the certificate's proof to ``path``; the sentence to print."""
+    if cert.proof is None or not cert.proof.proven:
+        why = "the answer is not infeasible" if cert.proof is None else cert.proof.failed
+        return f"No proof written to {path}: {why}."
+    from nopath.proof.export import write_proof
+
+    write_proof(path, cert.proof, scenario)
+    return f"Proof written to {path}; check it independently with: nopath verify {path}"
 
 
 def _cmd_plan(args) -> int:

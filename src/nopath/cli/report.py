@@ -15,7 +15,8 @@ _GUARANTEE = {
     "infeasible": (
         "What this guarantees: the traced boundary, made of the culprits' contact surfaces, "
         "separates start from goal. It is resolution-dependent: a passage narrower than the "
-        "lattice (about one circumradius in C-space) can be invisible to it.{witness} To "
+        "lattice (about one circumradius in C-space) can be invisible to it.{witness} Run with "
+        "--prove for a proof that holds at every resolution. To "
         "restore feasibility, move or remove culprits (the set is actionable, not guaranteed "
         "minimal)."
     ),
@@ -35,6 +36,14 @@ _GUARANTEE = {
         "resolution (or give fn a Lipschitz bound, so that a free anchor can be verified)."
     ),
     "feasible": "The path was re-checked densely with nopath's own signed distance.",
+    "proven": (
+        "What this guarantees: no continuous collision-free path from start to goal exists "
+        "inside the joint limits, at any resolution. Every point of a closed surface that "
+        "separates the goal from the start (odd crossing parity) was shown in collision by a "
+        "Lipschitz bound over small cells of configuration space; 'nopath verify' re-checks an "
+        "exported proof with independent distances (coal). To restore feasibility, move or "
+        "remove culprits."
+    ),
 }
 
 
@@ -53,6 +62,8 @@ def format_certificate(cert: Certificate, title: str | None = None) -> str:
 def _head(cert: Certificate, title: str | None) -> list[str]:
     """The verdict, the culprits or the witness, and the reason of an unknown."""
     head = _HEADLINE.get(cert.verdict, cert.verdict.upper())
+    if _proven(cert):
+        head = "INFEASIBLE, PROVEN: no collision-free path exists, at any resolution"
     lines = [f"{title}: {head}" if title else head]
     if cert.verdict == "infeasible":
         lines.append(f"Culprits: {', '.join(cert.culprits)}")
@@ -72,12 +83,19 @@ def _head(cert: Certificate, title: str | None) -> list[str]:
     return lines
 
 
+def _proven(cert: Certificate) -> bool:
+    return cert.verdict == "infeasible" and cert.proof is not None and cert.proof.proven
+
+
 def _evidence(cert: Certificate) -> list[str]:
-    """Resolution, segment, model, components, work, timings, witness, notes."""
+    """Resolution, segment, model, components, work, timings, witness, proof, notes."""
     extra = f"circumradius {cert.circumradius:.3g}"
     if cert.lambda_max is not None:
-        extra += f", heuristic lambda_max {cert.lambda_max:.3g}"
-        if cert.resolution > cert.lambda_max:
+        extra += f", heuristic lambda_max {cert.lambda_max:.3g} (guaranteed speed bound"
+        if cert.lambda_max_sampled is not None:
+            extra += f"; {cert.lambda_max_sampled:.3g} sampled, as in the paper"
+        extra += ")"
+        if cert.resolution > cert.lambda_max and not _proven(cert):
             extra += " -- WARNING: resolution above lambda_max, thin obstacles may be missed"
     lines = [
         f"  resolution      {cert.resolution:g}  ({extra})",
@@ -103,9 +121,11 @@ def _evidence(cert: Certificate) -> list[str]:
     if w.get("ran"):
         found = "path found" if w.get("found") else f"no path ({w.get('reason')})"
         budget = w.get("budget", 0.0)
-        lines.append(f"  witness         {w.get('planner')}, budget {budget:.1f} s: {found}")
+        how = ", guided by the traced boundary" if w.get("guided") else ""
+        lines.append(f"  witness         {w.get('planner')}{how}, budget {budget:.1f} s: {found}")
     elif w:
         lines.append(f"  witness         {w.get('reason')}")
+    lines += _proof_lines(cert)
     lines += [f"  note            {note}" for note in cert.notes]
     return lines
 
@@ -147,6 +167,29 @@ def _component_lines(cert: Certificate) -> list[str]:
     return lines
 
 
+def _proof_lines(cert: Certificate) -> list[str]:
+    lines = []
+    if cert.refinement:
+        steps = " -> ".join(
+            f"{r['resolution']:g}: {r['verdict']}{', proven' if r['proven'] else ''} "
+            f"({r['edges']:,} edges, {_fmt_s(r['seconds'])})"
+            for r in cert.refinement
+        )
+        lines.append(f"  refinement      {steps}")
+    pr = cert.proof
+    if pr is None:
+        return lines
+    if pr.proven:
+        lines.append(
+            f"  proof           proven: level set fn = -{pr.epsilon:.3g} m at resolution "
+            f"{pr.resolution:g}, {pr.simplices:,} simplices, {pr.leaves:,} cells ({pr.depth} "
+            f"halvings), worst bound {pr.worst_margin:+.2g} m, {_fmt_s(pr.seconds)}"
+        )
+    else:
+        lines.append(f"  proof           not proven ({_fmt_s(pr.seconds)}): {pr.failed}")
+    return lines
+
+
 def _guarantee(cert: Certificate) -> list[str]:
     """What the answer guarantees and what it does not."""
     w = cert.witness or {}
@@ -155,6 +198,8 @@ def _guarantee(cert: Certificate) -> list[str]:
         wtext = f" The witness planner found no path in {w.get('budget', 0.0):.1f} s."
     key = f"{cert.verdict}:{cert.incomplete}"
     text = _GUARANTEE.get(key, _GUARANTEE.get(cert.verdict, ""))
+    if _proven(cert):
+        text = _GUARANTEE["proven"]
     lines = [text.replace("{witness}", wtext)]
     if cert.model is not None:
         lines.append(

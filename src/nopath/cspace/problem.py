@@ -52,7 +52,10 @@ class Problem:
     """The function that certifies paths: like ``fn`` but every positive value is a guaranteed
     lower bound of the clearance (None: ``fn`` itself must be one)."""
     lambda_max: float | None = None
-    """Heuristic largest safe resolution (reported beside the certificate), or None."""
+    """Heuristic largest safe resolution from a guaranteed speed bound (reported beside the
+    certificate), or None."""
+    lambda_max_sampled: float | None = None
+    """The same heuristic with sampled Jacobian norms, as in the paper (not a bound), or None."""
     joint_names: tuple[str, ...] = ()
     """Name per coordinate (empty: ``q0, q1, ...``)."""
     model: dict | None = None
@@ -84,6 +87,7 @@ class Problem:
         lipschitz: float | None = None,
         clearance_bound: Callable | None = None,
         lambda_max: float | None = None,
+        lambda_max_sampled: float | None = None,
         joint_names: Sequence[str] | None = None,
         model: dict | None = None,
         notes: Iterable[Note] = (),
@@ -119,6 +123,7 @@ class Problem:
             lipschitz=L,
             clearance_bound=clearance_bound,
             lambda_max=None if lambda_max is None else float(lambda_max),
+            lambda_max_sampled=None if lambda_max_sampled is None else float(lambda_max_sampled),
             joint_names=tuple(joint_names)
             if joint_names
             else tuple(f"q{i}" for i in range(lower.shape[0])),
@@ -209,6 +214,7 @@ class Problem:
             lipschitz=self.lipschitz,
             clearance_bound=self.clearance_bound,
             lambda_max=self.lambda_max,
+            lambda_max_sampled=self.lambda_max_sampled,
             joint_names=self.joint_names,
             model=self.model,
             notes=self.notes,

@@ -69,7 +69,12 @@ class PlanConfig:
     """Options of :func:`plan` / :func:`plan_problem` beyond the main arguments."""
 
     simplify_seconds: float | None = None
-    """Time for OMPL's path simplifier; ``None``: ``min(1, 0.1·time)``; 0 disables it."""
+    """Deprecated, ignored beyond ``0`` (which disables simplification): the simplifier runs
+    :attr:`simplify_rounds` rounds, not for a time, so that the same seed gives the same path on
+    a loaded machine as on an idle one."""
+    simplify_rounds: int = 4
+    """Rounds of OMPL's vertex reduction and close-vertex collapse on a found path (each a
+    fixed number of steps, so the result does not depend on the machine's speed); 0 disables."""
     step_floor: float = 1e-9
     """An interval shorter than this that still needs splitting fails the dense check."""
     max_checks: int = 2_000_000
@@ -88,6 +93,8 @@ class PlanConfig:
     def __post_init__(self) -> None:
         if self.simplify_seconds is not None and not self.simplify_seconds >= 0:
             raise InputError(f"simplify_seconds must be >= 0, got {self.simplify_seconds!r}")
+        if not (isinstance(self.simplify_rounds, int) and self.simplify_rounds >= 0):
+            raise InputError(f"simplify_rounds must be an int >= 0, got {self.simplify_rounds!r}")
         if not (self.step_floor > 0 and math.isfinite(self.step_floor)):
             raise InputError(f"step_floor must be a finite number > 0, got {self.step_floor!r}")
         if int(self.max_checks) < 2:
@@ -464,10 +471,19 @@ def _checked_solution(setup: _Setup, status, time: float, cfg: PlanConfig):
         return None, None, reason
     raw = _states_to_array(ss.getSolutionPath(), sp)
     candidates = []
-    simp = cfg.simplify_seconds if cfg.simplify_seconds is not None else min(1.0, 0.1 * time)
-    if simp > 0 and raw.shape[0] > 2:
-        ss.simplifySolution(float(simp))
-        candidates.append(_states_to_array(ss.getSolutionPath(), sp))
+    rounds = 0 if cfg.simplify_seconds == 0 else int(cfg.simplify_rounds)
+    if rounds > 0 and raw.shape[0] > 2:
+        # Step-bounded, not time-bounded: OMPL's simplifySolution(seconds) stops wherever the
+        # clock says, so the same seed gave different paths under load.
+        path = ss.getSolutionPath()
+        simplifier = ss.getPathSimplifier()
+        for _ in range(rounds):
+            n = path.getStateCount()
+            simplifier.reduceVertices(path)
+            simplifier.collapseCloseVertices(path)
+            if path.getStateCount() >= n:
+                break
+        candidates.append(_states_to_array(path, sp))
     candidates.append(raw)
     check: PathCheck | None = None
     for cand in candidates:

@@ -131,7 +131,8 @@ class Proof:
     simplices: int = 0
     """Simplices of the surface component."""
     leaves: int = 0
-    """Cells whose bound was checked (simplices and halves)."""
+    """Cells whose bound was checked (simplices and halves, the halved ones included); the proof
+    file keeps only the final cells, ``len(data.leaf_simplex)`` of them."""
     depth: int = 0
     """Deepest halving used."""
     worst_margin: float | None = None

@@ -155,6 +155,7 @@ class Scenario:
             lipschitz=sd.lipschitz,
             clearance_bound=sd.clearance_bound,
             lambda_max=self.lambda_max(),
+            lambda_max_sampled=self.lambda_max_sampled(),
             joint_names=names,
             model=model,
             notes=notes,
@@ -165,15 +166,45 @@ class Scenario:
         )
 
     def lambda_max(self) -> float:
-        """Heuristic largest safe resolution ρ_min / (c σ_max) (paper §VI-A).
+        """Heuristic largest safe resolution ρ_min / (c σ_max) (paper §VI-A), *guaranteed* σ.
 
         ρ_min is the thinnest obstacle width, σ_max a bound on the speed of any robot point per
-        unit joint motion, c = R/λ the circumradius factor of the lattice.
+        unit joint motion that holds for every configuration (``Robot.sigma_max``), c = R/λ the
+        circumradius factor of the lattice.
         """
         d = self.dof
         c = math.sqrt(d * (d + 2) / (6.0 * (d + 1)))
         sigma = float(self.robot.sigma_max())
         rho = float(self.scene.rho_min)
         if not math.isfinite(rho) or sigma <= 0:
+            return math.inf
+        return rho / (c * sigma)
+
+    def lambda_max_sampled(self, samples: int = 1000, seed: int = 0) -> float:
+        """ρ_min / (c σ) with σ *sampled, as in the paper*: the largest spectral norm of the
+        position Jacobian of the primitives' centres over ``samples`` uniform configurations of
+        the box (central differences). Not a bound: a point far from its primitive's centre, or a
+        configuration not sampled, can move faster; compare with :meth:`lambda_max`. (The
+        paper's own figures, e.g. 0.282 for the 4-DOF arm, also use a circumradius factor
+        sqrt(d(d+2)/(12(d+1))), 1/sqrt(2) of ours, and its own choice of Jacobian.)
+        """
+        d = self.dof
+        c = math.sqrt(d * (d + 2) / (6.0 * (d + 1)))
+        rho = float(self.scene.rho_min)
+        if not math.isfinite(rho) or d == 0:
+            return math.inf
+        rng = np.random.default_rng(seed)
+        Q = rng.uniform(self.lower, self.upper, size=(samples, d))
+        h = 1e-6
+        cols = []
+        for j in range(d):
+            e = np.zeros(d)
+            e[j] = h
+            plus = self.robot.primitive_poses(Q + e)[:, :, :3, 3]
+            minus = self.robot.primitive_poses(Q - e)[:, :, :3, 3]
+            cols.append((plus - minus) / (2 * h))  # (N, P, 3)
+        J = np.stack(cols, axis=-1)  # (N, P, 3, d)
+        sigma = float(np.max(np.linalg.norm(J, ord=2, axis=(-2, -1)))) if J.size else 0.0
+        if sigma <= 0:
             return math.inf
         return rho / (c * sigma)
