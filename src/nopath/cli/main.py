@@ -30,6 +30,7 @@ def _build_parser() -> argparse.ArgumentParser:
     _add_explain(sub)
     _add_bench(sub)
     _add_batch(sub)
+    _add_verify(sub)
     p = sub.add_parser("scenarios", help="list the built-in scenarios")
     p.set_defaults(handler=_cmd_scenarios)
     return parser
@@ -47,7 +48,6 @@ def _add_certify(sub) -> None:
     p.add_argument("scenario", metavar="SCENARIO")
     p.add_argument(
         "--resolution",
-        type=_resolution,
         default=None,
         metavar="LAMBDA|auto",
         help="lattice resolution (default: the scenario's); 'auto' refines from twice the "
@@ -114,15 +114,16 @@ def _add_certify(sub) -> None:
     p.set_defaults(handler=_cmd_certify)
 
 
-def _resolution(text: str):
-    if text == "auto":
-        return "auto"
+def _resolution(text: str | None):
+    """``--resolution``: None, ``"auto"`` or a number > 0 (InputError otherwise: one line)."""
+    if text is None or text == "auto":
+        return text
     try:
         value = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number or 'auto', got {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+        raise InputError(f"--resolution: expected a number or 'auto', got {text!r}") from None
+    if not (value > 0 and value < float("inf")):
+        raise InputError(f"--resolution must be a number > 0 or 'auto', got {text!r}")
     return value
 
 
@@ -183,6 +184,21 @@ def _add_bench(sub) -> None:
     )
     add_bench_arguments(p)
     p.set_defaults(handler=run_bench_command)
+
+
+def _add_verify(sub) -> None:
+    from nopath.cli.verify import add_verify_arguments, run_verify_command
+
+    p = sub.add_parser(
+        "verify",
+        help="re-check a proof file independently (coal; exit 0 when it holds, 1 when not)",
+        description="Re-check an infeasibility proof written by 'nopath certify --proof FILE' "
+        "from the file and the scenario alone: lattice, refinement, kinematics and lever arms "
+        "recomputed, every distance from coal (needs nopath[verify]). Exit status 0 when the "
+        "proof holds, 1 when a check fails, 2 on bad input.",
+    )
+    add_verify_arguments(p)
+    p.set_defaults(handler=run_verify_command)
 
 
 def _add_batch(sub) -> None:
@@ -272,7 +288,9 @@ def _cmd_certify(args) -> int:
         prove=bool(args.prove or args.proof),
         proof_time=args.proof_time,
     )
-    cert = certify(sc, resolution=args.resolution, rays=args.rays, seed=args.seed, config=config)
+    cert = certify(
+        sc, resolution=_resolution(args.resolution), rays=args.rays, seed=args.seed, config=config
+    )
     proof_msg = _write_proof(args.proof, cert, sc) if args.proof else None
     if progress is not None:
         progress.close()

@@ -163,3 +163,28 @@ def lever_arms(T, links, points, npoints, rest, ch_link, ch_q, ch_prism, ch_axis
                     e0, e1, e2 = w[0] - along * a0, w[1] - along * a1, w[2] - along * a2
                     best = max(best, e0 * e0 + e1 * e1 + e2 * e2)
                 out[s, i, q] = np.sqrt(best) + rest[i]
+
+
+@njit(cache=True)
+def union_labels(n, a, b):
+    """(n,) component label (the smallest member) of ``n`` nodes joined by the edges ``a[k]`` --
+    ``b[k]`` (union-find with path halving)."""
+    parent = np.arange(n)
+    for k in range(a.shape[0]):
+        x, y = a[k], b[k]
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        while parent[y] != y:
+            parent[y] = parent[parent[y]]
+            y = parent[y]
+        if x < y:
+            parent[y] = x
+        elif y < x:
+            parent[x] = y
+    for i in range(n):
+        r = i
+        while parent[r] != r:
+            r = parent[r]
+        parent[i] = r
+    return parent

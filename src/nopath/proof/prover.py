@@ -398,22 +398,17 @@ class _Search:
         cid = np.array(
             [self.crossing_component(b, p_, eps, box, keys, comp) for b, p_, _ in crossings]
         )
-        comps = []
-        for c in np.unique(cid[cid >= 0]):
-            parity = int(np.sum(cid == c))
-            edges = int(np.sum(comp == c))
-            entry = {"epsilon": eps, "component_edges": edges, "parity": parity}
-            if parity % 2 == 0:
-                attempts.append({**entry, "outcome": "even parity (does not separate)"})
-            else:
-                comps.append((edges, c, entry))
         if np.any(cid < 0):
             attempts.append({"epsilon": eps, "outcome": "a crossing outside the traced set"})
             return None
-        result = None
-        for _, c, entry in sorted(comps, key=lambda t: t[0]):
+        # A traced component may join surface pieces outside the box (the trace runs in a grown
+        # box): split it into the pieces joined by mixed facets inside the box. Each piece is
+        # closed in the box when the component is, and parity is counted per piece.
+        xkeys = np.array([int(self.skey(b[None], p_[None])[0]) for b, p_, _ in crossings])
+        pieces = []
+        for c in np.unique(cid):
             T_base, T_perm = self.simplices_of(keys[comp == c], box)
-            entry["simplices"] = len(T_base)
+            entry = {"epsilon": eps, "component_edges": int(np.sum(comp == c))}
             if len(T_base) > self.cfg.max_simplices:
                 attempts.append({**entry, "outcome": f"over {self.cfg.max_simplices} simplices"})
                 continue
@@ -421,11 +416,51 @@ class _Search:
             if gap:
                 attempts.append({**entry, "outcome": f"not closed: {gap} open facets in the box"})
                 continue
+            label = self.pieces_in_box(T_base, T_perm, eps)
+            tkeys = self.skey(T_base, T_perm)
+            pos = np.minimum(np.searchsorted(tkeys, xkeys[cid == c]), len(tkeys) - 1)
+            if np.any(tkeys[pos] != xkeys[cid == c]):
+                attempts.append({**entry, "outcome": "a crossing simplex outside its component"})
+                continue
+            lab = label[pos]
+            for piece in np.unique(lab):
+                parity = int(np.sum(lab == piece))
+                sel = label == piece
+                e = {**entry, "simplices": int(sel.sum()), "parity": parity}
+                if parity % 2 == 0:
+                    attempts.append({**e, "outcome": "even parity (does not separate)"})
+                else:
+                    pieces.append((int(sel.sum()), T_base[sel], T_perm[sel], e))
+        result = None
+        for _, T_base, T_perm, entry in sorted(pieces, key=lambda t: t[0]):
             self.say(f"proof: depth {eps:.4g} m, {len(T_base)} simplices, checking the cover")
             result = self.cover(T_base, T_perm, eps, path, entry, attempts)
             if result.proven:
                 return result
         return result
+
+    def pieces_in_box(self, T_base, T_perm, eps) -> np.ndarray:
+        """(N,) label per simplex of a closed ``T``: simplices joined across mixed facets that
+        are not outside the box share a label."""
+        d, lat = self.d, self.lat
+        lo, hi = self.p.lower, self.p.upper
+        tkeys = self.skey(T_base, T_perm)
+        V = sx.vertices(T_base, T_perm)
+        inside = (self.lookup(V) + eps) <= 0
+        X = lat.to_cartesian(V.reshape(-1, d)).reshape(V.shape)
+        a, b = [], []
+        for f in range(d + 1):
+            keep = np.arange(d + 1) != f
+            li = inside[:, keep]
+            mixed = li.any(axis=1) & ~li.all(axis=1)
+            Xf = X[:, keep]
+            outside = np.any(np.all(Xf < lo, axis=1) | np.all(Xf > hi, axis=1), axis=1)
+            sel = np.flatnonzero(mixed & ~outside)
+            nb, np_ = sx.neighbour(T_base[sel], T_perm[sel], f)
+            pos = np.searchsorted(tkeys, self.skey(nb, np_))
+            a.append(sel)
+            b.append(pos)
+        return _k.union_labels(len(T_base), np.concatenate(a), np.concatenate(b))
 
     def trace(self, eps: float, seeds: np.ndarray):
         """Trace the level set ``fn o clamp = -eps`` from ``seeds`` in the box grown by more than
@@ -670,7 +705,7 @@ class _Search:
 #: Depths tried by default, as fractions of the deepest penetration along the segment from start
 #: to goal, deepest first: a deeper surface leaves more room for the bound, a shallower one
 #: separates more often.
-_DEPTH_FRACTIONS = (0.7, 0.6, 0.5, 0.42, 0.35, 0.3, 0.25, 0.2, 0.15, 0.1)
+_DEPTH_FRACTIONS = (0.7, 0.6, 0.5, 0.42, 0.35, 0.3, 0.25, 0.2, 0.15, 0.1, 0.06, 0.03)
 
 #: The proof surface is traced in the box grown by this many longest edges: every facet on
 #: the traced set's rim then lies outside the joint-limit box (closure).
