@@ -24,7 +24,7 @@ from nopath.scenarios.files import SCENARIO_DIR
 
 pytest.importorskip("coal")
 
-from nopath.proof.verify import verify_proof  # noqa: E402
+from nopath.proof.verify import verify_proof
 
 NAME = "planar-2dof"
 
