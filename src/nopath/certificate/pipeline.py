@@ -375,6 +375,16 @@ class _Run:
             ProofConfig(time_budget=cfg.proof_time),
         )
         if proof.proven:
+            # the resolution warning no longer bears on the verdict
+            self.notes[:] = [
+                Note(
+                    n.code,
+                    n.message + " (irrelevant to the proof, which holds at every resolution)",
+                )
+                if n.code == "resolution_above_lambda_max"
+                else n
+                for n in self.notes
+            ]
             self.note(
                 "proven",
                 f"proven infeasible for the collision model at every resolution (level set at "

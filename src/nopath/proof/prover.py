@@ -253,9 +253,13 @@ def prove(
         return not_proven(str(e), resolution=lam, seconds=time.perf_counter() - t0)
     attempts: list[dict] = []
     best: Proof | None = None
-    for eps in eps_list:
+    # first the odd-parity components at every depth; then the even ones, which may still
+    # split into odd pieces inside the box (rarer, and their closure check is the costly part)
+    for eps, even in [(e, False) for e in eps_list] + [(e, True) for e in eps_list]:
+        if even and eps not in search.even_depths:
+            continue
         try:
-            result = search.attempt(eps, attempts)
+            result = search.attempt(eps, attempts, even)
         except _Budget as e:
             attempts.append({"epsilon": eps, "outcome": f"budget: {e}"})
             return not_proven(
@@ -293,6 +297,7 @@ class _Search:
     """State of one proof search: the lattice, the vertex values (shared across depths)."""
 
     def __init__(self, problem, oracle, lattice, cfg, t0, say):
+        self.even_depths: set[float] = set()  # depths with an even-parity component
         self.p, self.oracle, self.lat, self.cfg, self.t0, self.say = (
             problem,
             oracle,
@@ -380,7 +385,8 @@ class _Search:
         return tuple(deepest * f for f in _DEPTH_FRACTIONS)
 
     # -- one depth
-    def attempt(self, eps: float, attempts: list) -> Proof | None:
+    def attempt(self, eps: float, attempts: list, even: bool = False) -> Proof | None:
+        """One depth: the odd-parity traced components (``even``: the even ones instead)."""
         path = np.stack([self.p.start, self.p.goal])
         crossings = self.segment_crossings(path, eps)
         if crossings is None:
@@ -405,24 +411,42 @@ class _Search:
         # box): split it into the pieces joined by mixed facets inside the box. Each piece is
         # closed in the box when the component is, and parity is counted per piece.
         xkeys = np.array([int(self.skey(b[None], p_[None])[0]) for b, p_, _ in crossings])
-        pieces = []
-        for c in np.unique(cid):
+        # odd components first (smallest first): one of their pieces is odd; an even component
+        # can still split into two odd pieces, so those come after, if time allows
+        order = sorted(
+            (c for c in np.unique(cid) if (int(np.sum(cid == c)) % 2 == 0) == even),
+            key=lambda c: int(np.sum(comp == c)),
+        )
+        if not even:
+            for c in np.unique(cid):
+                if int(np.sum(cid == c)) % 2 == 0:
+                    self.even_depths.add(eps)
+                    attempts.append(
+                        {
+                            "epsilon": eps,
+                            "component_edges": int(np.sum(comp == c)),
+                            "parity": int(np.sum(cid == c)),
+                            "outcome": "even parity (its pieces in the box are tried later)",
+                        }
+                    )
+        result = None
+        for c in order:
             T_base, T_perm = self.simplices_of(keys[comp == c], box)
             entry = {"epsilon": eps, "component_edges": int(np.sum(comp == c))}
             if len(T_base) > self.cfg.max_simplices:
                 attempts.append({**entry, "outcome": f"over {self.cfg.max_simplices} simplices"})
                 continue
-            gap = self.closure_gap(T_base, T_perm, eps)
+            gap, label = self.closure(T_base, T_perm, eps)
             if gap:
                 attempts.append({**entry, "outcome": f"not closed: {gap} open facets in the box"})
                 continue
-            label = self.pieces_in_box(T_base, T_perm, eps)
             tkeys = self.skey(T_base, T_perm)
             pos = np.minimum(np.searchsorted(tkeys, xkeys[cid == c]), len(tkeys) - 1)
             if np.any(tkeys[pos] != xkeys[cid == c]):
                 attempts.append({**entry, "outcome": "a crossing simplex outside its component"})
                 continue
             lab = label[pos]
+            pieces = []
             for piece in np.unique(lab):
                 parity = int(np.sum(lab == piece))
                 sel = label == piece
@@ -431,36 +455,13 @@ class _Search:
                     attempts.append({**e, "outcome": "even parity (does not separate)"})
                 else:
                     pieces.append((int(sel.sum()), T_base[sel], T_perm[sel], e))
-        result = None
-        for _, T_base, T_perm, entry in sorted(pieces, key=lambda t: t[0]):
-            self.say(f"proof: depth {eps:.4g} m, {len(T_base)} simplices, checking the cover")
-            result = self.cover(T_base, T_perm, eps, path, entry, attempts)
-            if result.proven:
-                return result
+            for _, pb, pp, e in sorted(pieces, key=lambda t: t[0]):
+                self.check_time("checking the cover")
+                self.say(f"proof: depth {eps:.4g} m, {len(pb)} simplices, checking the cover")
+                result = self.cover(pb, pp, eps, path, e, attempts)
+                if result.proven:
+                    return result
         return result
-
-    def pieces_in_box(self, T_base, T_perm, eps) -> np.ndarray:
-        """(N,) label per simplex of a closed ``T``: simplices joined across mixed facets that
-        are not outside the box share a label."""
-        d, lat = self.d, self.lat
-        lo, hi = self.p.lower, self.p.upper
-        tkeys = self.skey(T_base, T_perm)
-        V = sx.vertices(T_base, T_perm)
-        inside = (self.lookup(V) + eps) <= 0
-        X = lat.to_cartesian(V.reshape(-1, d)).reshape(V.shape)
-        a, b = [], []
-        for f in range(d + 1):
-            keep = np.arange(d + 1) != f
-            li = inside[:, keep]
-            mixed = li.any(axis=1) & ~li.all(axis=1)
-            Xf = X[:, keep]
-            outside = np.any(np.all(Xf < lo, axis=1) | np.all(Xf > hi, axis=1), axis=1)
-            sel = np.flatnonzero(mixed & ~outside)
-            nb, np_ = sx.neighbour(T_base[sel], T_perm[sel], f)
-            pos = np.searchsorted(tkeys, self.skey(nb, np_))
-            a.append(sel)
-            b.append(pos)
-        return _k.union_labels(len(T_base), np.concatenate(a), np.concatenate(b))
 
     def trace(self, eps: float, seeds: np.ndarray):
         """Trace the level set ``fn o clamp = -eps`` from ``seeds`` in the box grown by more than
@@ -530,27 +531,38 @@ class _Search:
         key, idx = np.unique(key, return_index=True)
         return B[idx], np.ascontiguousarray(P[idx])
 
-    def closure_gap(self, T_base, T_perm, eps) -> int:
-        """Mixed facets inside the box whose neighbour is not in ``T`` (0: the surface closes)."""
+    def closure(self, T_base, T_perm, eps) -> tuple[int, np.ndarray]:
+        """``(gaps, label)`` of a set ``T`` sorted by key: ``gaps`` counts the mixed facets not
+        beyond a face of the box whose neighbour is not in ``T`` (0: the surface closes in the
+        box); ``label`` (N,) joins simplices across the others (the pieces of ``T`` inside the
+        box; each is closed when ``T`` is)."""
         d, lat = self.d, self.lat
         lo, hi = self.p.lower, self.p.upper
         tkeys = self.skey(T_base, T_perm)
         V = sx.vertices(T_base, T_perm)
         inside = (self.lookup(V) + eps) <= 0
         X = lat.to_cartesian(V.reshape(-1, d)).reshape(V.shape)
+        below = X < lo  # (N, d+1, d)
+        above = X > hi
         gaps = 0
+        a, b = [], []
         for f in range(d + 1):
             keep = np.arange(d + 1) != f
             li = inside[:, keep]
             mixed = li.any(axis=1) & ~li.all(axis=1)
-            Xf = X[:, keep]
-            outside = np.any(np.all(Xf < lo, axis=1) | np.all(Xf > hi, axis=1), axis=1)
-            sel = mixed & ~outside
+            outside = np.any(
+                np.all(below[:, keep], axis=1) | np.all(above[:, keep], axis=1), axis=1
+            )
+            sel = np.flatnonzero(mixed & ~outside)
             nb, np_ = sx.neighbour(T_base[sel], T_perm[sel], f)
             k = self.skey(nb, np_)
             pos = np.minimum(np.searchsorted(tkeys, k), len(tkeys) - 1)
-            gaps += int(np.sum(tkeys[pos] != k))
-        return gaps
+            found = tkeys[pos] == k
+            gaps += int(np.sum(~found))
+            a.append(sel[found])
+            b.append(pos[found])
+        label = _k.union_labels(len(T_base), np.concatenate(a), np.concatenate(b))
+        return gaps, label
 
     def segment_crossings(self, path: np.ndarray, eps: float):
         """``(base, perm, point)`` per crossing of the polyline with the level set (the simplex
