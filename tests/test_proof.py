@@ -178,3 +178,36 @@ def test_child_template_partitions_the_parent():
         fb, fp = sx.locate(2 * pts[in_parent])
         keys = {(tuple(x), tuple(y)) for x, y in zip(cb[0], cp[0], strict=True)}
         assert all((tuple(x), tuple(y)) in keys for x, y in zip(fb, fp, strict=True))
+
+
+def test_a_robot_passage_narrower_than_the_lattice_is_never_proven(tmp_path):
+    """planar-2dof with disks of radius 0.42 instead of 0.45: the forearm can just slip out
+    (clearance about 0.5 mm), the trace is still separated at λ = 0.05 and 0.2, and no proof
+    may be claimed. Oracle: the witness path, sampled densely and measured with coal."""
+    pytest.importorskip("coal")
+    pytest.importorskip("ompl")
+    import shutil
+
+    import nopath
+    from nopath.proof.verify import _Distances
+    from nopath.scenarios.files import SCENARIO_DIR
+
+    text = (SCENARIO_DIR / "planar-2dof.yaml").read_text()
+    shutil.copy(SCENARIO_DIR / "planar_2dof.urdf", tmp_path)
+    path = tmp_path / "slip.yaml"
+    path.write_text(text.replace("radius: 0.45}", "radius: 0.42}"))
+    sc = nopath.load_scenario(path)
+    prob = sc.problem()
+    plan = nopath.plan(prob, time=10.0, seed=0)
+    if not plan.found:
+        pytest.skip("the witness planner found no path in 10 s (the oracle is missing)")
+    pts = np.concatenate(
+        [np.linspace(a, b, 4000, endpoint=False) for a, b in itertools.pairwise(plan.path)]
+        + [plan.path[-1:]]
+    )
+    dist = _Distances(__import__("coal"), sc, sc.sdf.dynamic_pairs)
+    value, _, _, _ = dist.evaluate(pts)
+    assert np.all(value > 0), "the oracle path touches an obstacle"
+    for lam in (0.05, 0.2):
+        p = prove(prob, lam, seed=0, config=ProofConfig(time_budget=30))
+        assert not p.proven, f"a proof was claimed at λ = {lam} although a path exists"
