@@ -42,6 +42,7 @@ class Oracle:
         d = lat.dim
         lower = np.asarray(lower, float)
         upper = np.asarray(upper, float)
+        self.lower, self.upper = lower, upper
         corners = np.array(list(itertools.product(*zip(lower, upper, strict=True))))
         yc = lat.to_lattice(corners)
         a = np.floor(yc.min(axis=0)).astype(int) - 2
@@ -128,7 +129,12 @@ class Oracle:
         self.index = {tuple(p): i for i, p in enumerate(grid.tolist())}
 
     def seed_components(self, seed) -> set[int]:
-        """Oracle components of the crossing edges (in the box) of the seed's simplex."""
+        """Oracle components of the crossing edges (in the box) of the seed's simplex; none for a
+        seed outside the closed box (the tracer's documented convention: such seeds start
+        nothing)."""
+        seed = np.asarray(seed, float)
+        if not np.all((seed >= self.lower) & (seed <= self.upper)):
+            return set()
         base, order = self.lat.locate(np.asarray(seed, float).reshape(1, -1))
         V = self.lat.simplex_vertices(base, order)[0]
         ids = [self.index[tuple(v)] for v in V.tolist()]
@@ -761,3 +767,13 @@ def test_new_config_fields():
     for bad in (0, 2.0):
         with pytest.raises(InputError):
             TraceConfig(layer_chunk_slots=bad)
+
+
+def test_a_seed_outside_the_box_starts_nothing():
+    # found by the property test: a sphere's seed at x = 1.03 beyond the box [-1, 1]^3
+    lat = Lattice(dim=3, resolution=0.421875, offset=np.array([0.27558909, 0.1214438, 0.01728571]))
+    fn = sphere(np.array([0.13125, 0.0, 0.0]), 0.9)
+    seeds = np.array([[1.03125, 0.0, 0.0]])
+    res = trace_components(fn, lat, -np.ones(3), np.ones(3), seeds, TraceConfig(stream=True))
+    assert res.edges == 0 and res.seed_component[0] == -1
+    check_against_oracle(fn, lat, -np.ones(3), np.ones(3), seeds)
