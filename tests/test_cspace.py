@@ -460,3 +460,33 @@ def test_block_size_does_not_change_results():
             np.testing.assert_array_equal(got[1], ref[1])
     with pytest.raises(InputError, match="block"):
         SignedDistance(robot, scene, block=0)
+
+
+def test_clearance_bound_uses_the_proven_clearance_for_gjk_pairs():
+    # A cylinder link sliding onto a tilted cylinder post (a GJK pair). Right at contact GJK
+    # leaves the sign undecided within its band: there the separation errs toward "apart" and
+    # the clearance keeps the proven lower bound (<= 0). clearance_bound must be the pair's
+    # clearance (it was the separation for GJK pairs: the kernel ignored the clearance flag).
+    from nopath import geometry as g
+
+    robot = Robot.from_urdf(DATA / "slider.urdf")
+    scene = Scene.from_dict(
+        {"obstacles": [{"name": "post", "type": "cylinder", "center": [0.5, 0, 0],
+                        "radius": 0.2, "height": 0.3, "rpy": [0.3, 0.2, 0.1]}]}
+    )  # fmt: skip
+    sd = SignedDistance(robot, scene)
+    a, b = 0.0, 0.4  # bisect onto the contact
+    for _ in range(200):
+        m = 0.5 * (a + b)
+        a, b = (m, b) if sd.sdf(np.array([[m]]))[0][0] > 0 else (a, m)
+    Q = (a + np.arange(-2000, 2000) * 1e-14)[:, None]
+    v, _ = sd.sdf(Q)
+    c, _ = sd.clearance_bound(Q)
+    T = robot.primitive_poses(Q)[:, 0]
+    o = scene.obstacles[0]
+    prim = robot.primitives[0]
+    args = (prim.kind, prim.params, T[:, :3, :3], T[:, :3, 3], o.kind, o.params, o.R, o.t)
+    np.testing.assert_array_equal(c, g.clearance(*args))
+    np.testing.assert_array_equal(v, g.separation(*args))
+    assert np.all(c <= v)
+    assert np.any((c <= 0) & (v >= 0)), "no pose inside GJK's band: the test lost its point"

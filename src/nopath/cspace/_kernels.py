@@ -132,6 +132,8 @@ def _pair_above(ka, pa, Ra, ta, ia, kb, pb, Rb, tb, ib, bound, clearance):
             (tb[ib, 0], tb[ib, 1], tb[ib, 2]),
             (pb[ib, 0], pb[ib, 1], pb[ib, 2]),
         )
+    if clearance:
+        return pair_clearance_above(kA, pa[ia], Ra[ia], ta[ia], kB, pb[ib], Rb[ib], tb[ib], bound)
     return pair_separation_above(kA, pa[ia], Ra[ia], ta[ia], kB, pb[ib], Rb[ib], tb[ib], bound)
 
 
