@@ -17,6 +17,9 @@ Primitives (``kind`` code, ``params`` float64 (4,), in the primitive's local fra
 * ``BOX``       ``[hx, hy, hz, 0]``         -- HALF extents
 * ``CYLINDER``  ``[r, half_height, 0, 0]``  -- axis local z
 * ``HALFSPACE`` ``[0, 0, 0, 0]``            -- solid ``{local z <= 0}``, outward normal local +z
+* ``CONVEX``    ``[first, count, radius, 0]`` -- the convex hull of rows ``first .. first +
+  count - 1`` of a vertex table (M, 3) passed beside the params (local frame); ``radius`` >= the
+  largest vertex norm (a mesh link's hull, see :mod:`nopath.model.meshes`)
 
 A pose is a rotation ``R`` (3, 3) whose columns are the local axes in world coordinates, and a
 translation ``t`` (3,).
@@ -32,9 +35,15 @@ Method per pair (argument order does not matter; the pair is put in kind order f
 * box-box: separating-axis test on the 15 axes (value = the largest gap, a lower bound of the
   distance when apart; minus the penetration along the best axis when overlapping). Sign exact.
 * capsule-cylinder, box-cylinder, cylinder-cylinder: GJK on exact support functions (see
-  :func:`_gjk_separation` for the guarantee).
+  :func:`_gjk_separation` for the guarantee);
+* a convex hull against anything: GJK/EPA on the hull's support function (its vertex of largest
+  projection, by enumeration: exact) with the same guarantee; against a halfspace, the height of
+  its lowest vertex (exact).
 
-Two entry points share these methods. :func:`pair_separation` is the value for tracing C_obs:
+The entry points of the primitive kinds take (kind, params, pose) per side; :func:`pair_value`,
+the one kernels call, also takes each side's vertex table (a CONVEX solid needs it; the other
+kinds ignore it) and a bound (see :func:`pair_separation_above`). Two entry points share these
+methods. :func:`pair_separation` is the value for tracing C_obs:
 where GJK leaves the sign undecided (a band of width <= GJK_TOL + GJK_REL_TOL*|value| when it
 converges) it errs toward "apart", so a traced obstacle is truly an obstacle.
 :func:`pair_clearance` is the value for certifying a path: ``c > 0`` implies the solids are apart
@@ -50,9 +59,11 @@ from nopath.geometry.closed_form import sphere_box_sd
 from nopath.geometry.kinds import (
     BOX,
     CAPSULE,
+    CONVEX,
     CYLINDER,
     HALFSPACE,
     KIND_NAMES,
+    NO_VERTICES,
     SPHERE,
     bounding_radius,
 )
@@ -63,6 +74,7 @@ from nopath.geometry.pairs import (
     pair_clearance_above,
     pair_separation,
     pair_separation_above,
+    pair_value,
     pair_value_above,
     separation,
 )
@@ -71,9 +83,11 @@ from nopath.geometry.sat import box_box_sat
 __all__ = [
     "BOX",
     "CAPSULE",
+    "CONVEX",
     "CYLINDER",
     "HALFSPACE",
     "KIND_NAMES",
+    "NO_VERTICES",
     "SPHERE",
     "bounding_radius",
     "box_box_sat",
@@ -82,6 +96,7 @@ __all__ = [
     "pair_clearance_above",
     "pair_separation",
     "pair_separation_above",
+    "pair_value",
     "pair_value_above",
     "separation",
     "sphere_box_sd",

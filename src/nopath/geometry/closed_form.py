@@ -256,6 +256,28 @@ def _halfspace_gap(ka, pa, Ra, ta, Rh, th):
 
 
 @njit(cache=True, fastmath=False)
+def _halfspace_convex(pc, Rc, tc, Vc, Rh, th):
+    """Signed separation of a convex hull (params ``pc`` = [first, count, radius, 0], vertex
+    table ``Vc``, pose (Rc, tc)) from the halfspace (Rh, th): the height of its lowest vertex
+    above the plane (the support function along -n, minimised over the vertices by
+    enumeration), exact both signs."""
+    nx = Rh[0, 2]
+    ny = Rh[1, 2]
+    nz = Rh[2, 2]
+    zc = (tc[0] - th[0]) * nx + (tc[1] - th[1]) * ny + (tc[2] - th[2]) * nz
+    l0 = Rc[0, 0] * nx + Rc[1, 0] * ny + Rc[2, 0] * nz
+    l1 = Rc[0, 1] * nx + Rc[1, 1] * ny + Rc[2, 1] * nz
+    l2 = Rc[0, 2] * nx + Rc[1, 2] * ny + Rc[2, 2] * nz
+    first = np.int64(pc[0])
+    low = np.inf
+    for i in range(first, first + np.int64(pc[1])):
+        h = Vc[i, 0] * l0 + Vc[i, 1] * l1 + Vc[i, 2] * l2
+        if h < low:
+            low = h
+    return zc + low
+
+
+@njit(cache=True, fastmath=False)
 def _capsule_capsule(pa, Ra, ta, pb, Rb, tb):
     d = _dist_segment_segment(
         ta[0],

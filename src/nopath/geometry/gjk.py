@@ -1,5 +1,10 @@
 """GJK and the expanding polytope on exact support functions (capsule-cylinder, box-cylinder,
-cylinder-cylinder): proven bounds on both sides, see :func:`_gjk_separation`."""
+cylinder-cylinder, and every pair with a convex hull): proven bounds on both sides, see
+:func:`_gjk_separation`.
+
+Every function takes the vertex tables ``Va``, ``Vb`` ((M, 3) float64, local coordinates) of
+its two sides; a ``CONVEX`` solid's params ``[first, count, radius, 0]`` select its rows
+``first .. first + count - 1``. Other kinds ignore the tables (pass an empty (0, 3) array)."""
 
 from __future__ import annotations
 
@@ -8,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from nopath.geometry.kinds import BOX, CAPSULE, CYLINDER
+from nopath.geometry.kinds import BOX, CAPSULE, CONVEX, CYLINDER
 from nopath.tolerances import (
     EPA_REL_TOL,
     EPA_TOL,
@@ -25,12 +30,15 @@ _EPA_MAX_ITERS = _EPA_MAX_V - 4
 
 
 @njit(cache=True, fastmath=False)
-def _support(kind, p, R, t, dx, dy, dz):
+def _support(kind, p, R, t, V, dx, dy, dz):
     """World support point of the *core* of a primitive in world direction d.
 
-    Cores: sphere -> its centre, capsule -> its segment, box and cylinder -> themselves. The
-    swept radius (sphere, capsule) is handled by the caller. Ties (d orthogonal to a face) pick
-    the face centre, which attains the maximum, so the support *value* is exact to rounding.
+    Cores: sphere -> its centre, capsule -> its segment, box, cylinder and convex hull ->
+    themselves. The swept radius (sphere, capsule) is handled by the caller. Ties (d orthogonal
+    to a face) pick the face centre, which attains the maximum, so the support *value* is exact
+    to rounding. A convex hull's support point is its vertex (rows ``p[0] .. p[0] + p[1] - 1``
+    of ``V``) of largest ``v . R^T d``, found by enumeration: the support function of a finite
+    point set is that of its convex hull, so the value is exact to rounding as well.
     """
     lx = R[0, 0] * dx + R[1, 0] * dy + R[2, 0] * dz
     ly = R[0, 1] * dx + R[1, 1] * dy + R[2, 1] * dz
@@ -50,6 +58,18 @@ def _support(kind, p, R, t, dx, dy, dz):
             sx = p[0] * lx / rho
             sy = p[0] * ly / rho
         sz = p[1] * np.sign(lz)
+    elif kind == CONVEX:
+        first = np.int64(p[0])
+        best = -np.inf
+        bi = first
+        for i in range(first, first + np.int64(p[1])):
+            h = V[i, 0] * lx + V[i, 1] * ly + V[i, 2] * lz
+            if h > best:
+                best = h
+                bi = i
+        sx = V[bi, 0]
+        sy = V[bi, 1]
+        sz = V[bi, 2]
     return (
         t[0] + R[0, 0] * sx + R[0, 1] * sy + R[0, 2] * sz,
         t[1] + R[1, 0] * sx + R[1, 1] * sy + R[1, 2] * sz,
@@ -190,10 +210,10 @@ def _compact(W, n, mask):
 
 
 @njit(cache=True, fastmath=False, inline="always")
-def _support_diff(ka, pa, Ra, ta, kb, pb, Rb, tb, dx, dy, dz):
+def _support_diff(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, dx, dy, dz):
     """Support point of D = core A - core B in direction d."""
-    ax_, ay_, az_ = _support(ka, pa, Ra, ta, dx, dy, dz)
-    bx_, by_, bz_ = _support(kb, pb, Rb, tb, -dx, -dy, -dz)
+    ax_, ay_, az_ = _support(ka, pa, Ra, ta, Va, dx, dy, dz)
+    bx_, by_, bz_ = _support(kb, pb, Rb, tb, Vb, -dx, -dy, -dz)
     return ax_ - bx_, ay_ - by_, az_ - bz_
 
 
@@ -229,7 +249,7 @@ def _epa_face(V, i, j, k, cx, cy, cz, N, Dd, f):
 
 
 @njit(cache=True, fastmath=False)
-def _epa_tetrahedron(ka, pa, Ra, ta, kb, pb, Rb, tb, W, n, V):
+def _epa_tetrahedron(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, W, n, V):
     """Complete the GJK simplex W[0:n] to a tetrahedron V[0:4] of support points of D.
 
     Returns (ok, sep): ok is False when D is flat (the solids cannot interpenetrate); sep is the
@@ -248,7 +268,7 @@ def _epa_tetrahedron(ka, pa, Ra, ta, kb, pb, Rb, tb, W, n, V):
                 dx = 1.0 if k == 0 else (-1.0 if k == 1 else 0.0)
                 dy = 1.0 if k == 2 else (-1.0 if k == 3 else 0.0)
                 dz = 1.0 if k == 4 else (-1.0 if k == 5 else 0.0)
-                wx, wy, wz = _support_diff(ka, pa, Ra, ta, kb, pb, Rb, tb, dx, dy, dz)
+                wx, wy, wz = _support_diff(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, dx, dy, dz)
                 sep = max(sep, -(dx * wx + dy * wy + dz * wz))
                 d2 = (wx - V[0, 0]) ** 2 + (wy - V[0, 1]) ** 2 + (wz - V[0, 2]) ** 2
                 if d2 > best:
@@ -263,7 +283,9 @@ def _epa_tetrahedron(ka, pa, Ra, ta, kb, pb, Rb, tb, W, n, V):
         dx, dy, dz = _epa_normal_direction(V, nv)
         best = 0.0
         for sg in (1.0, -1.0):
-            wx, wy, wz = _support_diff(ka, pa, Ra, ta, kb, pb, Rb, tb, sg * dx, sg * dy, sg * dz)
+            wx, wy, wz = _support_diff(
+                ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, sg * dx, sg * dy, sg * dz
+            )
             dn = math.sqrt(dx * dx + dy * dy + dz * dz)
             if dn > 0.0:
                 sep = max(sep, -sg * (dx * wx + dy * wy + dz * wz) / dn)
@@ -332,7 +354,7 @@ def _epa_horizon(F, N, alive, nf, V, wx, wy, wz, E, NF):
 
 
 @njit(cache=True, fastmath=False)
-def _epa_depth(ka, pa, Ra, ta, kb, pb, Rb, tb, W, n):
+def _epa_depth(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, W, n):
     """Expanding-polytope decision: (rho, sep) for the cores, with the origin in or near D.
 
     Starts from the GJK simplex W[0:n] (points of D), completes it to a tetrahedron with support
@@ -345,7 +367,7 @@ def _epa_depth(ka, pa, Ra, ta, kb, pb, Rb, tb, W, n):
     are 0 / -inf when nothing could be proven (D flat, or the origin on its boundary).
     """
     V = np.empty((_EPA_MAX_V, 3))
-    ok, sep = _epa_tetrahedron(ka, pa, Ra, ta, kb, pb, Rb, tb, W, n, V)
+    ok, sep = _epa_tetrahedron(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, W, n, V)
     if not ok:
         return 0.0, sep
     nv = 4
@@ -383,7 +405,7 @@ def _epa_depth(ka, pa, Ra, ta, kb, pb, Rb, tb, W, n):
         nx = N[fmin, 0]
         ny = N[fmin, 1]
         nz = N[fmin, 2]
-        wx, wy, wz = _support_diff(ka, pa, Ra, ta, kb, pb, Rb, tb, nx, ny, nz)
+        wx, wy, wz = _support_diff(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, nx, ny, nz)
         hw = nx * wx + ny * wy + nz * wz
         sep = max(sep, -hw)
         if hw - dmin <= EPA_TOL + EPA_REL_TOL * abs(dmin):
@@ -430,7 +452,7 @@ def _epa_depth(ka, pa, Ra, ta, kb, pb, Rb, tb, W, n):
 
 
 @njit(cache=True, fastmath=False)
-def _gjk_bounds(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, W):
+def _gjk_bounds(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, W):
     """GJK on the Minkowski difference D = core A - core B with exact support functions.
 
     Returns ``(lower, (ux, uy, uz), upper, n, inside, restarts, stalled)`` and leaves the final
@@ -461,8 +483,8 @@ def _gjk_bounds(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, W):
     if dx == 0.0 and dy == 0.0 and dz == 0.0:
         dx = 1.0
     # start from the support point of D in direction -(ta - tb) (points roughly at the origin)
-    ax_, ay_, az_ = _support(ka, pa, Ra, ta, -dx, -dy, -dz)
-    bx_, by_, bz_ = _support(kb, pb, Rb, tb, dx, dy, dz)
+    ax_, ay_, az_ = _support(ka, pa, Ra, ta, Va, -dx, -dy, -dz)
+    bx_, by_, bz_ = _support(kb, pb, Rb, tb, Vb, dx, dy, dz)
     vx = ax_ - bx_
     vy = ay_ - by_
     vz = az_ - bz_
@@ -484,8 +506,8 @@ def _gjk_bounds(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, W):
             inside = True
             break
         vn = math.sqrt(vv)
-        ax_, ay_, az_ = _support(ka, pa, Ra, ta, -vx, -vy, -vz)
-        bx_, by_, bz_ = _support(kb, pb, Rb, tb, vx, vy, vz)
+        ax_, ay_, az_ = _support(ka, pa, Ra, ta, Va, -vx, -vy, -vz)
+        bx_, by_, bz_ = _support(kb, pb, Rb, tb, Vb, vx, vy, vz)
         wx = ax_ - bx_
         wy = ay_ - by_
         wz = az_ - bz_
@@ -536,7 +558,7 @@ def _gjk_bounds(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, W):
 
 
 @njit(cache=True, fastmath=False)
-def _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, clearance):
+def _gjk_separation(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, clearance):
     """Signed separation (``clearance`` False) or proven clearance (``clearance`` True) of
     (core A ⊕ ball rs_a) and (core B ⊕ ball rs_b), rs = rs_a + rs_b, from :func:`_gjk_bounds`
     (bounds L <= d <= U of the core distance d) and, where GJK leaves the sign undecided, the
@@ -565,7 +587,7 @@ def _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, clearance):
     GJK_STALL_REL).
     """
     W = np.empty((4, 3))
-    lower, _, upper, n, inside, _, _ = _gjk_bounds(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, W)
+    lower, _, upper, n, inside, _, _ = _gjk_bounds(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, W)
     if not inside:
         if lower - rs > 0.0:
             return lower - rs  # proven apart
@@ -577,7 +599,7 @@ def _gjk_separation(ka, pa, Ra, ta, kb, pb, Rb, tb, rs, clearance):
             return lower - rs if clearance else upper - rs
     # GJK enclosed the origin, or stopped (stall, iteration limit) with an undecided gap: the
     # expanding polytope decides with a proof either way.
-    rho, sep = _epa_depth(ka, pa, Ra, ta, kb, pb, Rb, tb, W, n)
+    rho, sep = _epa_depth(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, W, n)
     if rho > 0.0:
         return -(rs + rho)
     sep = max(sep, lower)
