@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from nopath.errors import InputError
-from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE
+from nopath.geometry import BOX, CAPSULE, CONVEX, CYLINDER, SPHERE
 from nopath.model.robot import Robot
 from nopath.model.transforms import pose_from_xyz_rpy
 from nopath.scenarios import SCENARIO_DIR
@@ -288,6 +288,8 @@ def test_every_current_paper_urdf_loads_with_visual_geometry():
 def _sample_points(prim, rng, n: int) -> np.ndarray:
     """Points (n, 3) in the primitive's local frame, including its extreme points."""
     p = prim.params
+    if prim.kind == CONVEX:
+        return np.asarray(prim.vertices)  # the hull's extreme points
     if prim.kind == BOX:
         pts = rng.uniform(-1, 1, (n, 3)) * p[:3]
         corners = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T * p[:3]
@@ -442,7 +444,17 @@ URDF_ERRORS = {
     "mesh": (
         '<link name="a"><collision><geometry><mesh filename="x.stl"/></geometry></collision>'
         "</link>",
-        r"mesh geometry is not supported yet: link a",
+        r"link a: mesh file not found: .*x\.stl \(from 'x\.stl'\)",
+    ),
+    "mesh_package": (
+        '<link name="a"><collision><geometry><mesh filename="package://no_such_pkg/m.stl"/>'
+        "</geometry></collision></link>",
+        r"link a: package 'no_such_pkg' of mesh 'package://no_such_pkg/m\.stl' not found",
+    ),
+    "mesh_scheme": (
+        '<link name="a"><collision><geometry><mesh filename="http://x/m.stl"/>'
+        "</geometry></collision></link>",
+        r"link a: unsupported mesh URI scheme",
     ),
     "unknown_shape": (
         '<link name="a"><collision><geometry><cone radius="1"/></geometry></collision></link>',
@@ -485,7 +497,38 @@ URDF_ERRORS = {
         + '<joint name="j" type="revolute"><parent link="a"/><child link="b"/>'
         + _LIM
         + '<mimic joint="x"/></joint>',
-        r"joint j: <mimic> joints are not supported",
+        r"joint j <mimic>: unknown joint 'x'",
+    ),
+    "mimic_fixed_master": (
+        _LINKS
+        + '<link name="c"/>'
+        + '<joint name="f" type="fixed"><parent link="a"/><child link="b"/></joint>'
+        + '<joint name="j" type="revolute"><parent link="b"/><child link="c"/>'
+        + _LIM
+        + '<mimic joint="f"/></joint>',
+        r"joint j <mimic>: joint 'f' is fixed",
+    ),
+    "mimic_cycle": (
+        _LINKS
+        + '<link name="c"/>'
+        + '<joint name="j" type="revolute"><parent link="a"/><child link="b"/>'
+        + _LIM
+        + '<mimic joint="k"/></joint>'
+        + '<joint name="k" type="revolute"><parent link="b"/><child link="c"/>'
+        + _LIM
+        + '<mimic joint="j"/></joint>',
+        r"mimic joints form a cycle",
+    ),
+    "mimic_bad_multiplier": (
+        _LINKS
+        + '<link name="c"/>'
+        + '<joint name="j" type="revolute"><parent link="a"/><child link="b"/>'
+        + _LIM
+        + "</joint>"
+        + '<joint name="k" type="revolute"><parent link="b"/><child link="c"/>'
+        + _LIM
+        + '<mimic joint="j" multiplier="two"/></joint>',
+        r"joint k mimic multiplier: must be a number",
     ),
     "no_links": ("", r"no <link> elements"),
 }
@@ -521,3 +564,166 @@ def test_bad_base_pose():
         Robot.from_urdf(DATA / "planar3.urdf", base_pose=np.diag([1.0, 1.0, -1.0, 1.0]))
     with pytest.raises(InputError, match="base_pose"):
         Robot.from_urdf(DATA / "planar3.urdf", base_pose=([0, 0], [0, 0, 0]))
+
+
+# ---------------------------------------------------------------------- mimic and locked joints
+
+_ARM_LINKS = (
+    '<link name="base"><collision><geometry><box size="0.3 0.3 0.1"/></geometry></collision>'
+    "</link>"
+    '<link name="upper"><collision><origin xyz="0 0 0.25"/><geometry>'
+    '<capsule radius="0.05" length="0.4"/></geometry></collision></link>'
+    '<link name="fore"><collision><origin xyz="0.2 0 0"/><geometry>'
+    '<box size="0.4 0.08 0.08"/></geometry></collision></link>'
+    '<link name="hand"><collision><geometry><cylinder radius="0.04" length="0.1"/></geometry>'
+    "</collision></link>"
+    '<link name="finger_l"><collision><origin xyz="0 0 0.05"/><geometry>'
+    '<box size="0.02 0.02 0.1"/></geometry></collision></link>'
+    '<link name="finger_r"><collision><origin xyz="0 0 0.05"/><geometry>'
+    '<box size="0.02 0.02 0.1"/></geometry></collision></link>'
+)
+
+
+def _arm(j2="revolute", j3="revolute", mimic3="", finger_r="", j2_origin="0 0 0.1", j2_rpy=""):
+    """A 5-joint arm with a wrist and two fingers; pieces of its joints are swapped by the tests
+    (mimic elements, fixed joints in place of locked ones)."""
+    lim = '<limit lower="-2" upper="2"/>'
+    rpy = f' rpy="{j2_rpy}"' if j2_rpy else ""
+    return (
+        _ARM_LINKS
+        + '<joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>'
+        + f'<origin xyz="0 0 0.05"/><axis xyz="0 0 1"/>{lim}</joint>'
+        + f'<joint name="j2" type="{j2}"><parent link="upper"/><child link="fore"/>'
+        + f'<origin xyz="{j2_origin}"{rpy}/><axis xyz="0 1 0"/>{lim}</joint>'
+        + f'<joint name="j3" type="{j3}"><parent link="fore"/><child link="hand"/>'
+        + f'<origin xyz="0.4 0 0"/><axis xyz="1 0 0"/>{lim}{mimic3}</joint>'
+        + '<joint name="f1" type="prismatic"><parent link="hand"/><child link="finger_l"/>'
+        + '<origin xyz="0 0.02 0.05"/><axis xyz="0 1 0"/><limit lower="0" upper="0.04"/></joint>'
+        + '<joint name="f2" type="prismatic"><parent link="hand"/><child link="finger_r"/>'
+        + '<origin xyz="0 -0.02 0.05"/><axis xyz="0 -1 0"/><limit lower="0" upper="0.04"/>'
+        + f"{finger_r}</joint>"
+    )
+
+
+def test_mimic_joints_follow_their_master(tmp_path):
+    """A mimic joint is the master's value times the multiplier plus the offset: FK equals the
+    same arm with that joint independent and set to that value (bit for bit), and it is not a
+    configuration coordinate. Chains (f2 mimics j3, which mimics j2) compose."""
+    mimic = Robot.from_urdf(
+        _write(tmp_path, _arm(mimic3='<mimic joint="j2" multiplier="-0.5" offset="0.3"/>',
+                              finger_r='<mimic joint="j3" multiplier="0.02"/>'), "m.urdf")
+    )  # fmt: skip
+    free = Robot.from_urdf(_write(tmp_path, _arm(), "f.urdf"))
+    assert mimic.dof == 3 and mimic.joint_names == ("j1", "j2", "f1")
+    assert [j.name for j in mimic.mimic_joints] == ["j3", "f2"]
+    Q = np.random.default_rng(0).uniform(mimic.lower, mimic.upper, (50, 3))
+    j3 = -0.5 * Q[:, 1] + 0.3
+    f2 = 0.02 * j3
+    Qf = np.column_stack([Q[:, 0], Q[:, 1], j3, Q[:, 2], f2])
+    np.testing.assert_allclose(mimic.fk(Q), free.fk(Qf), rtol=0, atol=1e-15)
+    # the distance bounds count the mimic joints' motion on their master's coordinate
+    fd = _max_fd_jacobian_norm(mimic, 25, 1)
+    assert mimic.sigma_max() >= fd * (1 + 1e-6)
+    reach = mimic.primitive_reach()
+    hand = next(i for i, p in enumerate(mimic.primitives) if mimic.link_names[p.link] == "hand")
+    # the hand turns with j2 directly and with j3 at half the rate: more than j2 alone
+    j2_only = Robot.from_urdf(_write(tmp_path, _arm(j3="fixed"), "j3fixed.urdf"))
+    assert reach[hand, 1] > j2_only.primitive_reach()[hand, 1]
+    assert np.all(np.isfinite(reach)) and reach.shape == (5 + 1, 3)
+
+
+def test_mimic_lipschitz_bounds_the_sdf(tmp_path):
+    from nopath.cspace.signed_distance import SignedDistance
+    from nopath.model.scene import Scene
+
+    robot = Robot.from_urdf(
+        _write(tmp_path, _arm(mimic3='<mimic joint="j2" multiplier="2.0" offset="0.1"/>',
+                              finger_r='<mimic joint="f1"/>'), "m.urdf")
+    )  # fmt: skip
+    scene = Scene.from_dict(
+        {"obstacles": [{"name": "post", "type": "box", "center": [0.4, 0.3, 0.3],
+                        "size": [0.1, 0.1, 0.6]}]}
+    )  # fmt: skip
+    sd = SignedDistance(robot, scene, allowed=[("base", "post")])
+    rng = np.random.default_rng(3)
+    Q = rng.uniform(robot.lower, robot.upper, (400, robot.dof))
+    dQ = rng.normal(size=Q.shape) * 1e-3
+    a, _ = sd.clearance_bound(Q)
+    b, _ = sd.clearance_bound(Q + dQ)
+    assert np.all(np.abs(a - b) <= sd.lipschitz * np.linalg.norm(dQ, axis=1) + 1e-12)
+    # per pair and per coordinate (pair_reach): the displacement bound of each pair
+    v, _, pair = sd.sdf_with_pairs(Q)
+    v2, _ = sd.sdf(Q + dQ)
+    ok = pair >= 0
+    bound = np.einsum("nj,nj->n", sd.pair_reach[pair[ok]], np.abs(dQ[ok]))
+    assert np.all(v2[ok] - v[ok] >= -bound - 1e-12)
+
+
+def test_locked_joints_equal_fixed_joints(tmp_path):
+    """Locking j2 at 0 is the URDF with j2 written as fixed (FK and sdf bit for bit); locking at
+    0.7 equals a fixed joint whose origin holds the rotation (to rounding). Names, pairs and
+    the configuration's joints agree."""
+    from nopath.cspace.signed_distance import SignedDistance
+    from nopath.model.scene import Scene
+
+    scene = Scene.from_dict(
+        {"obstacles": [{"name": "post", "type": "box", "center": [0.35, 0.25, 0.3],
+                        "size": [0.1, 0.1, 0.6]},
+                       {"name": "ball", "type": "sphere", "center": [0.3, -0.3, 0.4],
+                        "radius": 0.1}]}
+    )  # fmt: skip
+    base = Robot.from_urdf(_write(tmp_path, _arm(), "a.urdf"))
+    rng = np.random.default_rng(5)
+    for value, rpy in ((0.0, ""), (0.7, "0 0.7 0")):
+        locked = base.with_locked({"j2": value, "f1": 0.01})
+        fixed = Robot.from_urdf(_write(tmp_path, _arm(j2="fixed", j2_rpy=rpy), "x.urdf"))
+        fixed = fixed.with_locked({"f1": 0.01})
+        assert locked.joint_names == fixed.joint_names == ("j1", "j3", "f2")
+        assert locked.locked == (("f1", 0.01), ("j2", value))
+        Q = rng.uniform(locked.lower, locked.upper, (300, 3))
+        sa = SignedDistance(locked, scene, allowed=[("base", "post")])
+        sb = SignedDistance(fixed, scene, allowed=[("base", "post")])
+        assert sa.obstacle_names == sb.obstacle_names
+        va, ia = sa(Q)
+        vb, ib = sb(Q)
+        if value == 0.0:
+            np.testing.assert_array_equal(locked.fk(Q), fixed.fk(Q))
+            np.testing.assert_array_equal(va, vb)
+        else:
+            np.testing.assert_allclose(locked.fk(Q), fixed.fk(Q), rtol=0, atol=1e-15)
+            np.testing.assert_allclose(va, vb, rtol=0, atol=1e-14)
+        np.testing.assert_array_equal(ia, ib)
+        # the locked arm at q is the full arm at q with the locked values inserted
+        full = np.column_stack([Q[:, 0], np.full(len(Q), value), Q[:, 1], np.full(len(Q), 0.01),
+                                Q[:, 2]])  # fmt: skip
+        np.testing.assert_allclose(locked.fk(Q), base.fk(full), rtol=0, atol=1e-15)
+
+
+def test_locking_a_master_fixes_its_mimic_joints(tmp_path):
+    robot = Robot.from_urdf(
+        _write(tmp_path, _arm(finger_r='<mimic joint="f1" multiplier="1" offset="0.005"/>'))
+    )
+    locked = robot.with_locked({"f1": 0.03})
+    assert locked.joint_names == ("j1", "j2", "j3") and locked.mimic_joints == ()
+    Q = np.random.default_rng(6).uniform(locked.lower, locked.upper, (20, 3))
+    full = np.column_stack([Q, np.full(20, 0.03)])
+    np.testing.assert_allclose(locked.fk(Q), robot.fk(full), rtol=0, atol=1e-15)
+    fr = locked.link_names.index("finger_r")
+    hand = locked.link_names.index("hand")
+    rel = np.linalg.inv(locked.fk(Q[0])[hand]) @ locked.fk(Q[0])[fr]
+    np.testing.assert_allclose(rel[:3, 3], [0, -0.02 - 0.035, 0.05], atol=1e-15)
+
+
+def test_locked_and_mimic_errors(tmp_path):
+    robot = Robot.from_urdf(_write(tmp_path, _arm(finger_r='<mimic joint="f1"/>')))
+    with pytest.raises(InputError, match="cannot lock unknown joint 'nope'"):
+        robot.with_locked({"nope": 0.0})
+    with pytest.raises(InputError, match="joint 'f2' mimics 'f1'; lock the master"):
+        robot.with_locked({"f2": 0.0})
+    with pytest.raises(InputError, match=r"locked joint 'j1': 3.0 is outside its limits"):
+        robot.with_locked({"j1": 3.0})
+    with pytest.raises(InputError, match="joint 'f2' mimics 'f1'; limit the master"):
+        robot.with_joint_limits({"f2": (0.0, 0.01)})
+    fixed = robot.with_locked({"j1": 0.0})
+    with pytest.raises(InputError, match="cannot lock fixed joint 'j1'"):
+        fixed.with_locked({"j1": 0.0})

@@ -97,3 +97,55 @@ def test_certify_scenario_and_determinism():
     assert a == b
     assert a["verdict"] == "infeasible"
     assert a["lambda_max"] is not None
+
+
+PLANAR3 = str(SCENARIO_DIR.parents[2] / "tests" / "data" / "planar3.urdf")
+
+
+def test_locked_joints(tmp_path):
+    """``locked`` fixes joints at a value: the configuration has the others, start and goal
+    list only those, the model reports them; equal to the robot's with_locked."""
+    data = _base()
+    data["robot"] = {"urdf": PLANAR3}
+    data["locked"] = {"j2": 0.4}
+    data["start"] = [1.8, -0.5]
+    data["goal"] = {"j1": -1.0, "j3": 0.2}
+    sc = load_scenario(_write(tmp_path, data))
+    assert sc.robot.joint_names == ("j1", "j3") and sc.robot.locked == (("j2", 0.4),)
+    assert sc.problem().model["locked"] == {"j2": 0.4}
+    full = nopath.Robot.from_urdf(PLANAR3)
+    Q = np.random.default_rng(0).uniform(sc.lower, sc.upper, (20, 2))
+    np.testing.assert_array_equal(sc.robot.fk(Q), full.with_locked({"j2": 0.4}).fk(Q))
+    data["goal"] = {"j1": -1.0, "j2": 0.4, "j3": 0.2}
+    with pytest.raises(nopath.InputError, match=r"goal: unknown joint\(s\) j2"):
+        load_scenario(_write(tmp_path, data))
+
+
+@pytest.mark.parametrize(
+    ("locked", "message"),
+    [
+        ([0.1], "locked: must be a map"),
+        ({"j9": 0.0}, r"locked\.j9: unknown joint"),
+        ({"j2": "x"}, r"locked\.j2: must be a finite number"),
+        ({"j2": 9.0}, r"locked\.j2: 9\.0 is outside the joint limits"),
+    ],
+)
+def test_locked_validation(tmp_path, locked, message):
+    data = _base()
+    data["robot"] = {"urdf": PLANAR3}
+    data["locked"] = locked
+    with pytest.raises(nopath.InputError, match=message):
+        load_scenario(_write(tmp_path, data))
+
+
+def test_package_paths_validation(tmp_path):
+    data = _base()
+    data["robot"]["package_paths"] = "meshes"
+    with pytest.raises(nopath.InputError, match=r"robot\.package_paths: must be a list"):
+        load_scenario(_write(tmp_path, data))
+    data["robot"]["package_paths"] = ["no_such_dir"]
+    with pytest.raises(nopath.InputError, match=r"robot\.package_paths: not a directory"):
+        load_scenario(_write(tmp_path, data))
+    (tmp_path / "pkgs").mkdir()
+    data["robot"]["package_paths"] = ["pkgs"]
+    assert load_scenario(_write(tmp_path, data)).dof == 2

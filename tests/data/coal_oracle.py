@@ -18,7 +18,10 @@ Batch (``coal_batch``): per row i, shapes ``(kind_a[i], params_a[i])`` and ``(ki
 params_b[i])`` (nopath's kind codes and half-size params, mapped to coal's full sizes here) at
 poses ``(Ra[i], ta[i])``, ``(Rb[i], tb[i])``. Rows with a finite ``target[i]`` are first moved:
 B is translated along coal's witness normal by ``target - d`` so that the separation becomes
-the target (near-contact construction), then evaluated again. Returned per row: the final
+the target (near-contact construction), then evaluated again. A ``convex`` side is the convex
+hull of the batch's ``points_a`` / ``points_b`` ((n, 3), local frame, one hull per side and
+batch), built by ``coal.Convex.convexHull`` (coal's own qhull call, not nopath's hull).
+Returned per row: the final
 ``tb``, signed distance ``d`` (coal returns ``-DBL_MAX`` when its GJK/EPA fails), ``normal``
 (object 1 -> 2), nearest points ``p1``, ``p2`` and the ``coal.collide`` flag ``hit``.
 """
@@ -52,6 +55,8 @@ def coal_batch(
     tol,
     max_iter,
     target=None,
+    points_a=None,
+    points_b=None,
 ) -> dict[str, np.ndarray]:
     """Evaluate a batch with coal in a fresh interpreter (see the module docstring).
 
@@ -81,6 +86,8 @@ def coal_batch(
             inp,
             **{k: np.ascontiguousarray(v) for k, v in arrays.items()},
             kind_names=np.array(kind_names),
+            points_a=np.empty((0, 3)) if points_a is None else np.asarray(points_a, float),
+            points_b=np.empty((0, 3)) if points_b is None else np.asarray(points_b, float),
             tol=float(tol),
             max_iter=int(max_iter),
         )
@@ -103,7 +110,12 @@ def coal_batch(
 # ---------------------------------------------------------------------- worker side
 
 
-def _shape(coal, name, p):
+def _shape(coal, name, p, points=None):
+    if name == "convex":
+        v = coal.StdVec_Vec3s()
+        for x in points:
+            v.append(np.asarray(x, dtype=float))
+        return coal.Convex.convexHull(v, False, None)
     if name == "sphere":
         return coal.Sphere(p[0])
     if name == "capsule":
@@ -135,10 +147,10 @@ def _main(inp: str, out: str) -> None:
         req.epa_max_iterations = max_iter
     cache: dict = {}
 
-    def shape(kind, p):
-        key = (int(kind), *map(float, p))
+    def shape(kind, p, side):
+        key = (side, int(kind), *map(float, p))
         if key not in cache:
-            cache[key] = _shape(coal, names[int(kind)], p)
+            cache[key] = _shape(coal, names[int(kind)], p, a[f"points_{side}"])
         return cache[key]
 
     n = len(a["kind_a"])
@@ -151,8 +163,8 @@ def _main(inp: str, out: str) -> None:
     moved = np.isfinite(a["target"])
 
     def evaluate(i, collide):
-        ga = shape(a["kind_a"][i], a["params_a"][i])
-        gb = shape(a["kind_b"][i], a["params_b"][i])
+        ga = shape(a["kind_a"][i], a["params_a"][i], "a")
+        gb = shape(a["kind_b"][i], a["params_b"][i], "b")
         T1 = coal.Transform3s(a["Ra"][i], a["ta"][i])
         T2 = coal.Transform3s(a["Rb"][i], tb[i])
         dres = coal.DistanceResult()

@@ -124,6 +124,15 @@ def _model_line(m: dict) -> str:
         extra.append("removed " + ", ".join(m["removed"]))
     if m.get("continuous_joints"):
         extra.append("continuous joints " + ", ".join(m["continuous_joints"]))
+    if m.get("locked"):
+        extra.append("locked " + ", ".join(f"{k}={v:g}" for k, v in m["locked"].items()))
+    if m.get("mimic_joints"):
+        extra.append("mimic joints " + ", ".join(m["mimic_joints"]))
+    if m.get("hull_links"):
+        extra.append(
+            "mesh links as convex hulls (they over-approximate the links: a path is safe for "
+            "the real links, a separation is about the hulls): " + ", ".join(m["hull_links"])
+        )
     geo = m.get("geometry", "collision")
     return f"  model           {geo} geometry, {sc_txt}" + "".join(f"; {e}" for e in extra)
 
@@ -161,4 +170,10 @@ def _guarantee(cert: Certificate) -> list[str]:
             "It is a statement about the collision model above (the robot's geometry as "
             "described, against the named obstacles)."
         )
+        if cert.model.get("hull_links"):
+            lines.append(
+                "Mesh links are their convex hulls, which contain the meshes: a verified path "
+                "is collision-free for the real links too, but 'infeasible' is proven for the "
+                "hulls only (the real links may pass where their hulls cannot)."
+            )
     return lines

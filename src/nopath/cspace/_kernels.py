@@ -52,9 +52,7 @@ from nopath.geometry import (
     HALFSPACE,
     SPHERE,
     box_box_sat,
-    pair_clearance_above,
-    pair_separation,
-    pair_separation_above,
+    pair_value,
     sphere_box_sd,
 )
 from nopath.model.robot import _fk_into
@@ -96,13 +94,14 @@ def _rot9(R, k):
 
 
 @njit(cache=True, inline="always")
-def _pair_above(ka, pa, Ra, ta, ia, kb, pb, Rb, tb, ib, bound, clearance):
+def _pair_above(ka, pa, Ra, ta, Va, ia, kb, pb, Rb, tb, Vb, ib, bound, clearance):
     """pair_separation_above (or pair_clearance_above) of solids ``ia`` and ``ib``, from tables.
 
     Box-box and sphere-box (the paper's scenes) read the table entries as scalars: no array
     views, whose atomic reference counts on the shared tables would serialise the threads.
     Their values are the same for both modes (the SAT value is a lower bound of the distance
-    when positive; the sphere-box value is exact). Other pairs go through the array API.
+    when positive; the sphere-box value is exact). Other pairs go through the array API, with
+    the vertex tables ``Va``/``Vb`` of their sides (convex hulls).
     """
     kA = ka[ia]
     kB = kb[ib]
@@ -132,14 +131,14 @@ def _pair_above(ka, pa, Ra, ta, ia, kb, pb, Rb, tb, ib, bound, clearance):
             (tb[ib, 0], tb[ib, 1], tb[ib, 2]),
             (pb[ib, 0], pb[ib, 1], pb[ib, 2]),
         )
-    if clearance:
-        return pair_clearance_above(kA, pa[ia], Ra[ia], ta[ia], kB, pb[ib], Rb[ib], tb[ib], bound)
-    return pair_separation_above(kA, pa[ia], Ra[ia], ta[ia], kB, pb[ib], Rb[ib], tb[ib], bound)
+    return pair_value(
+        kA, pa[ia], Ra[ia], ta[ia], Va, kB, pb[ib], Rb[ib], tb[ib], Vb, bound, clearance
+    )
 
 
 @njit(cache=True, inline="always")
-def _pair_loop(J, start, lb, pa_, pb_, ids, ka, pa, Ra, ta, kb, pb, Rb, tb, cull, clearance,
-               best, best_id, best_j, j0):  # fmt: skip
+def _pair_loop(J, start, lb, pa_, pb_, ids, ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, cull,
+               clearance, best, best_id, best_j, j0):  # fmt: skip
     """Evaluate pairs ``start, start+1, ... (mod J)`` of one pair list (indices ``pa_``/``pb_``
     into side A / side B tables, names ``ids``), skipping those whose cull bound ``lb`` is above
     the running minimum. ``j0`` offsets the list's pair indices for the tie-break (lowest
@@ -150,7 +149,7 @@ def _pair_loop(J, start, lb, pa_, pb_, ids, ka, pa, Ra, ta, kb, pb, Rb, tb, cull
             j -= J
         if cull and lb[j0 + j] > best:
             continue
-        v = _pair_above(ka, pa, Ra, ta, pa_[j], kb, pb, Rb, tb, pb_[j], best, clearance)
+        v = _pair_above(ka, pa, Ra, ta, Va, pa_[j], kb, pb, Rb, tb, Vb, pb_[j], best, clearance)
         if v < best or (v == best and (j0 + j < best_j if best_j >= 0 else best_id < 0)):
             best = v
             best_id = ids[j]
@@ -161,9 +160,9 @@ def _pair_loop(J, start, lb, pa_, pb_, ids, ka, pa, Ra, ta, kb, pb, Rb, tb, cull
 @njit(cache=True)
 def _sdf_block(
     lo, hi, lR, lt, wR, wt, lb, Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
-    r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R, o_t, o_rad, o_n, o_off,
-    op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, cull, clearance, out_val, out_id,
-    out_pair,
+    r_link, r_kind, r_params, r_R, r_t, r_rad, r_verts, o_kind, o_params, o_R, o_t, o_rad, o_n,
+    o_off, o_verts, op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, cull, clearance,
+    out_val, out_id, out_pair,
 ):  # fmt: skip
     """Evaluate configurations ``lo..hi-1`` into ``out_val``/``out_id``/``out_pair`` (scratch
     arrays given); ``out_pair`` is the argmin pair's index (obstacle pairs, then self pairs;
@@ -225,13 +224,13 @@ def _sdf_block(
             # One (inlined) call site for both lists: pick the list and its side-B tables.
             if (phase == 0) == self_first:
                 J, first, pa_, pb_, ids, j0 = Js, s_first, sp_a, sp_b, sp_id, Jo
-                kb, pb, Rb, tb = r_kind, r_params, wR, wt
+                kb, pb, Rb, tb, vb = r_kind, r_params, wR, wt, r_verts
             else:
                 J, first, pa_, pb_, ids, j0 = Jo, o_first, op_a, op_b, op_id, 0
-                kb, pb, Rb, tb = o_kind, o_params, o_R, o_t
+                kb, pb, Rb, tb, vb = o_kind, o_params, o_R, o_t, o_verts
             best, best_id, best_j = _pair_loop(
-                J, first, lb, pa_, pb_, ids, r_kind, r_params, wR, wt, kb, pb, Rb, tb, cull,
-                clearance, best, best_id, best_j, j0,
+                J, first, lb, pa_, pb_, ids, r_kind, r_params, wR, wt, r_verts, kb, pb, Rb, tb,
+                vb, cull, clearance, best, best_id, best_j, j0,
             )  # fmt: skip
         out_val[i] = best
         out_id[i] = best_id
@@ -241,16 +240,19 @@ def _sdf_block(
 @njit(cache=True, parallel=True)
 def sdf_kernel(
     Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
-    r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R, o_t, o_rad, o_n, o_off,
-    op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, block, cull, clearance,
-    out_val, out_id, out_pair,
+    r_link, r_kind, r_params, r_R, r_t, r_rad, r_verts, o_kind, o_params, o_R, o_t, o_rad, o_n,
+    o_off, o_verts, op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, block, cull,
+    clearance, out_val, out_id, out_pair,
 ):  # fmt: skip
     """Signed distance out_val (N,) and argmin name id out_id (N,) for configurations Q (N, dof).
 
     Robot tables as in :class:`nopath.model.robot._Tables`; ``r_*`` (R, ...) describe the robot
     primitives that appear in some q-dependent pair (link index, kind, params (4,), local pose
     R (3, 3) / t (3,), inflated bounding radius); ``o_*`` (O, ...) the obstacles (kind, params,
-    pose, inflated bounding radius, halfspace normal (3,) and offset). The pair lists are
+    pose, inflated bounding radius, halfspace normal (3,) and offset). ``r_verts`` / ``o_verts``
+    (M, 3) are the vertex tables of the robot's and the obstacles' convex hulls (rows named by
+    a CONVEX solid's params; (0, 3) when there is none): one array each, so a model with hulls
+    uses the same compiled kernel. The pair lists are
     described in :func:`_sdf_block`; ``static_val``/``static_id`` are the precomputed minimum
     over the pairs that do not depend on q (inf / -1 if none).
     """
@@ -268,18 +270,18 @@ def sdf_kernel(
         stop = min(N, (blk + 1) * block)
         _sdf_block(
             blk * block, stop, lR, lt, wR, wt, lb, Q, order, parent, jtype, qidx, origin_R,
-            origin_t, axis, r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R,
-            o_t, o_rad, o_n, o_off, op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id,
-            cull, clearance, out_val, out_id, out_pair,
+            origin_t, axis, r_link, r_kind, r_params, r_R, r_t, r_rad, r_verts, o_kind, o_params,
+            o_R, o_t, o_rad, o_n, o_off, o_verts, op_a, op_b, op_id, sp_a, sp_b, sp_id,
+            static_val, static_id, cull, clearance, out_val, out_id, out_pair,
         )  # fmt: skip
 
 
 @njit(cache=True)
 def sdf_kernel_serial(
     Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
-    r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R, o_t, o_rad, o_n, o_off,
-    op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, block, cull, clearance,
-    out_val, out_id, out_pair,
+    r_link, r_kind, r_params, r_R, r_t, r_rad, r_verts, o_kind, o_params, o_R, o_t, o_rad, o_n,
+    o_off, o_verts, op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, block, cull,
+    clearance, out_val, out_id, out_pair,
 ):  # fmt: skip
     """Single-threaded :func:`sdf_kernel` for small batches (no thread-pool wake-up)."""
     N = Q.shape[0]
@@ -293,20 +295,18 @@ def sdf_kernel_serial(
     lb = np.empty(J)
     _sdf_block(
         0, N, lR, lt, wR, wt, lb, Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
-        r_link, r_kind, r_params, r_R, r_t, r_rad, o_kind, o_params, o_R, o_t, o_rad, o_n, o_off,
-        op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, cull, clearance, out_val,
-        out_id, out_pair,
+        r_link, r_kind, r_params, r_R, r_t, r_rad, r_verts, o_kind, o_params, o_R, o_t, o_rad,
+        o_n, o_off, o_verts, op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, cull,
+        clearance, out_val, out_id, out_pair,
     )  # fmt: skip
 
 
 @njit(cache=True)
-def pair_values(ka, pa, Ra, ta, kb, pb, Rb, tb, clearance, out):
+def pair_values(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance, out):
     """``out[j]`` = pair value of solid ``j`` of side A against solid ``j`` of side B (world
-    poses given; used for the fixed pairs and for diagnostics)."""
+    poses given, vertex tables ``Va``/``Vb`` of the two sides; used for the fixed pairs and for
+    diagnostics)."""
     for j in range(ka.shape[0]):
-        if clearance:
-            out[j] = pair_clearance_above(
-                ka[j], pa[j], Ra[j], ta[j], kb[j], pb[j], Rb[j], tb[j], math.inf
-            )
-        else:
-            out[j] = pair_separation(ka[j], pa[j], Ra[j], ta[j], kb[j], pb[j], Rb[j], tb[j])
+        out[j] = pair_value(
+            ka[j], pa[j], Ra[j], ta[j], Va, kb[j], pb[j], Rb[j], tb[j], Vb, math.inf, clearance
+        )

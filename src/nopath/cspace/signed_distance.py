@@ -31,7 +31,7 @@ import numpy as np
 
 from nopath.cspace._kernels import pair_values, sdf_kernel, sdf_kernel_serial
 from nopath.errors import InputError
-from nopath.geometry import HALFSPACE, bounding_radius
+from nopath.geometry import CONVEX, HALFSPACE, bounding_radius
 from nopath.model.robot import Robot
 from nopath.model.scene import Scene
 from nopath.tolerances import CULL_RADIUS_ABS_M, CULL_RADIUS_REL
@@ -177,12 +177,22 @@ class SignedDistance:
     def model(self) -> dict:
         """The collision model, as reported in certificates."""
         t = self._tables
-        return {
+        robot = self.robot
+        out = {
             "self_collision": self.self_collision,
             "self_pairs": len(t["names"]) - len(self.scene),
             "allowed": sorted([list(p) for p in self.allowed]),
             "removed": sorted(self.removed),
         }
+        hulls = sorted({robot.link_names[p.link] for p in robot.primitives if p.kind == CONVEX})
+        if hulls:
+            # a hull contains its mesh: free for the hull is free for the link, not conversely
+            out["hull_links"] = hulls
+        if robot.locked:
+            out["locked"] = dict(robot.locked)
+        if robot.mimic_joints:
+            out["mimic_joints"] = [j.name for j in robot.mimic_joints]
+        return out
 
     # ------------------------------------------------------------------ evaluation
 
@@ -241,12 +251,13 @@ class SignedDistance:
         k = self.robot._tables
         kernel = sdf_kernel if N >= SERIAL_MAX else sdf_kernel_serial
         static = t["static_clear"] if clearance else t["static"]
+        Q_arr = np.ascontiguousarray(self.robot._expand(Q_arr))  # mimic joints' values
         kernel(
             Q_arr, k.order, k.parent, k.jtype, k.qidx, k.origin_R, k.origin_t, k.axis,
-            t["r_link"], t["r_kind"], t["r_params"], t["r_R"], t["r_t"], t["r_rad"],
+            t["r_link"], t["r_kind"], t["r_params"], t["r_R"], t["r_t"], t["r_rad"], k.verts,
             t["o_kind"], t["o_params"], t["o_R"], t["o_t"], t["o_rad"], t["o_n"], t["o_off"],
-            t["op_a"], t["op_b"], t["op_id"], t["sp_a"], t["sp_b"], t["sp_id"], static[0],
-            static[1], self.block, cull, clearance, values, ids, pair,
+            t["o_verts"], t["op_a"], t["op_b"], t["op_id"], t["sp_a"], t["sp_b"], t["sp_id"],
+            static[0], static[1], self.block, cull, clearance, values, ids, pair,
         )  # fmt: skip
         return (values, ids, pair) if pairs else (values, ids)
 
@@ -265,12 +276,14 @@ class SignedDistance:
         for a, b, is_self, static in t["all_pairs"]:
             if is_self:
                 kb, pb, Rb, tb = k.prim_kind[b], k.prim_params[b], wR[b], wt[b]
+                vb = k.verts
             else:
                 kb, pb, Rb, tb = t["o_kind"][b], t["o_params"][b], t["o_R"][b], t["o_t"][b]
+                vb = t["o_verts"]
             out = np.empty(1)
             pair_values(
                 k.prim_kind[a : a + 1], k.prim_params[a : a + 1], wR[a : a + 1], wt[a : a + 1],
-                np.array([kb]), pb[None], Rb[None], tb[None], False, out,
+                k.verts, np.array([kb]), pb[None], Rb[None], tb[None], vb, False, out,
             )  # fmt: skip
             if out[0] <= 0:
                 link = self.robot.link_names[prims[a].link]
@@ -401,20 +414,32 @@ class SignedDistance:
             else (obs["o_kind"][b], obs["o_params"][b], obs["o_R"][b], obs["o_t"][b])
             for _, b, s in fixed
         ]
-        args = (
-            np.ascontiguousarray(k.prim_kind[fa]),
-            np.ascontiguousarray(k.prim_params[fa]),
-            np.ascontiguousarray(wR[fa]),
-            np.ascontiguousarray(wt[fa]),
-            np.array([x[0] for x in side_b], dtype=np.int64),
-            np.array([x[1] for x in side_b], dtype=np.float64),
-            np.array([x[2] for x in side_b], dtype=np.float64),
-            np.array([x[3] for x in side_b], dtype=np.float64),
-        )
+        is_self = np.array([s for _, _, s in fixed], dtype=bool)
         out = []
         for clear in (False, True):
             vals = np.empty(len(fixed))
-            pair_values(*args, clear, vals)
+            # self pairs read side B's hulls from the robot's vertex table, the others from the
+            # obstacles'
+            for sel, vb in ((is_self, k.verts), (~is_self, obs["o_verts"])):
+                idx = np.flatnonzero(sel)
+                if len(idx) == 0:
+                    continue
+                part = np.empty(len(idx))
+                pair_values(
+                    np.ascontiguousarray(k.prim_kind[fa[idx]]),
+                    np.ascontiguousarray(k.prim_params[fa[idx]]),
+                    np.ascontiguousarray(wR[fa[idx]]),
+                    np.ascontiguousarray(wt[fa[idx]]),
+                    k.verts,
+                    np.array([side_b[i][0] for i in idx], dtype=np.int64),
+                    np.array([side_b[i][1] for i in idx], dtype=np.float64),
+                    np.array([side_b[i][2] for i in idx], dtype=np.float64),
+                    np.array([side_b[i][3] for i in idx], dtype=np.float64),
+                    vb,
+                    clear,
+                    part,
+                )
+                vals[idx] = part
             j = int(np.argmin(vals))
             out.append((float(vals[j]), int(pid(*fixed[j]))))
         return out[0], out[1]
@@ -434,6 +459,7 @@ def _obstacle_tables(scene: Scene) -> dict:
     o_off = np.einsum("oi,oi->o", o_n, o_t)
     o_off[o_kind != HALFSPACE] = 0.0
     return {
+        "o_verts": np.empty((0, 3)),  # obstacles are primitives (no hulls yet)
         "o_kind": o_kind,
         "o_params": o_params,
         "o_R": o_R,

@@ -1,5 +1,5 @@
 """The pieces of a robot: joints (the transform from a parent link to a child) and the
-primitive solids attached to links."""
+solids attached to links (primitives, and the convex hulls of mesh links)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nopath.errors import InputError
-from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE, bounding_radius
+from nopath.geometry import BOX, CAPSULE, CONVEX, CYLINDER, SPHERE, bounding_radius
 
 #: Joint type codes used in the kinematic tables.
 JOINT_FIXED, JOINT_REVOLUTE, JOINT_PRISMATIC = 0, 1, 2
@@ -21,7 +21,25 @@ _JOINT_CODES = {
     "prismatic": JOINT_PRISMATIC,
 }
 _UNSUPPORTED_JOINTS = ("floating", "planar")
-_KIND_NAMES = {SPHERE: "sphere", CAPSULE: "capsule", BOX: "box", CYLINDER: "cylinder"}
+_KIND_NAMES = {
+    SPHERE: "sphere",
+    CAPSULE: "capsule",
+    BOX: "box",
+    CYLINDER: "cylinder",
+    CONVEX: "convex",
+}
+
+
+@dataclass(frozen=True)
+class Mimic:
+    """A URDF ``<mimic>``: the joint's value is ``multiplier * master + offset``."""
+
+    joint: str
+    """Name of the master joint (another moving joint of the robot)."""
+    multiplier: float = 1.0
+    """Factor on the master's value."""
+    offset: float = 0.0
+    """Added to the product (rad or m)."""
 
 
 @dataclass(frozen=True)
@@ -45,7 +63,9 @@ class Joint:
     upper: float
     """Upper joint limit (rad or m); 0 for fixed joints."""
     q_index: int
-    """Position of this joint in the configuration vector, or -1 for a fixed joint."""
+    """Position of this joint in the configuration vector, or -1 for a fixed or mimic joint."""
+    mimic: Mimic | None = None
+    """For a mimic joint, the master it follows; it is then not a configuration coordinate."""
 
     def __post_init__(self) -> None:
         if self.type not in _JOINT_CODES:
@@ -61,6 +81,16 @@ class Joint:
                 f"joint {self.name}: limits must be finite with lower <= upper, "
                 f"got [{self.lower}, {self.upper}]"
             )
+        if self.mimic is not None:
+            if self.type == "fixed":
+                raise InputError(f"joint {self.name}: a fixed joint cannot mimic another")
+            m = self.mimic
+            if not (math.isfinite(m.multiplier) and math.isfinite(m.offset)):
+                raise InputError(f"joint {self.name}: mimic multiplier/offset must be finite")
+            if m.joint == self.name:
+                raise InputError(f"joint {self.name}: a joint cannot mimic itself")
+            if self.q_index != -1:
+                raise InputError(f"joint {self.name}: a mimic joint has no configuration index")
         origin.setflags(write=False)
         axis.setflags(write=False)
         object.__setattr__(self, "origin", origin)
@@ -68,8 +98,25 @@ class Joint:
 
     @property
     def moving(self) -> bool:
-        """True for revolute, continuous and prismatic joints."""
+        """True for revolute, continuous and prismatic joints (mimic joints included)."""
         return self.type != "fixed"
+
+    @property
+    def independent(self) -> bool:
+        """True for a moving joint that is a configuration coordinate (not a mimic joint)."""
+        return self.type != "fixed" and self.mimic is None
+
+    def motion(self, value: float) -> np.ndarray:
+        """The joint's own transform (4, 4) at ``value`` (rotation about or translation along
+        the axis; identity for a fixed joint): child pose = parent pose @ origin @ motion."""
+        from nopath.model.transforms import axis_angle_to_matrix
+
+        T = np.eye(4)
+        if self.type in ("revolute", "continuous"):
+            T[:3, :3] = axis_angle_to_matrix(self.axis, float(value))
+        elif self.type == "prismatic":
+            T[:3, 3] = float(value) * self.axis
+        return T
 
     @property
     def periodic(self) -> bool:
@@ -79,20 +126,40 @@ class Joint:
 
 @dataclass(frozen=True)
 class Primitive:
-    """One primitive solid attached to a robot link."""
+    """One solid attached to a robot link: a primitive, or the convex hull of a mesh."""
 
     link: int
     """Index of the link (in :attr:`Robot.link_names`) that carries the solid."""
     kind: int
-    """Primitive kind code from :mod:`nopath.geometry` (SPHERE, CAPSULE, BOX, CYLINDER)."""
+    """Kind code from :mod:`nopath.geometry` (SPHERE, CAPSULE, BOX, CYLINDER, CONVEX)."""
     params: np.ndarray
-    """Shape parameters (4,) in the :mod:`nopath.geometry` convention (box: half extents)."""
+    """Shape parameters (4,) in the :mod:`nopath.geometry` convention (box: half extents;
+    CONVEX: ``[0, count, radius, 0]``, set from :attr:`vertices`)."""
     pose: np.ndarray
-    """Pose (4, 4) of the solid in its link frame (URDF element ``<origin>``)."""
+    """Pose (4, 4) of the solid in its link frame (URDF element ``<origin>``; a hull's frame is
+    moved to the centre of its bounding box)."""
+    vertices: np.ndarray | None = None
+    """CONVEX only: (n, 3) hull vertices in the solid's frame (the vertices of the mesh's
+    convex hull, scaled); None for the primitive kinds."""
+    source: str = ""
+    """CONVEX only: the mesh file the hull was computed from (for reports)."""
 
     def __post_init__(self) -> None:
         if self.kind not in _KIND_NAMES:
             raise InputError(f"primitive on link {self.link}: unsupported kind {self.kind}")
+        if (self.kind == CONVEX) != (self.vertices is not None):
+            raise InputError(
+                f"primitive on link {self.link}: vertices go with the convex kind, and only it"
+            )
+        if self.kind == CONVEX:
+            V = np.array(self.vertices, dtype=np.float64).reshape(-1, 3)
+            if len(V) == 0 or not np.all(np.isfinite(V)):
+                raise InputError(f"hull on link {self.link}: needs finite vertices (n >= 1, 3)")
+            V.setflags(write=False)
+            object.__setattr__(self, "vertices", V)
+            # the largest vertex norm, rounded up: a radius of a ball that holds the hull
+            r = float(np.sqrt(np.max(np.einsum("ij,ij->i", V, V))))
+            object.__setattr__(self, "params", np.array([0.0, len(V), r * (1 + 1e-15), 0.0]))
         params = np.asarray(self.params, dtype=np.float64)
         pose = np.asarray(self.pose, dtype=np.float64)
         if params.shape != (4,) or not np.all(np.isfinite(params)) or np.any(params < 0):

@@ -1,11 +1,12 @@
-"""Robot kinematics and primitive geometry read from a URDF file.
+"""Robot kinematics and link geometry read from a URDF file.
 
 The URDF is read with the standard library's ``xml.etree.ElementTree``. We looked for a URDF
 parser to depend on instead; the maintained ones (urdfpy's successors, yourdfpy, pinocchio's
-reader) pull in mesh, scene-graph or C++ stacks for features we do not use, while nopath needs
-only joints, links and primitive shapes. Parsing those ~200 lines ourselves keeps the dependency
-list short and lets every error name the file and the element at fault. Pinocchio is used in the
-tests as an independent forward-kinematics oracle.
+reader) pull in scene-graph or C++ stacks for features we do not use, while nopath needs only
+joints, links and their shapes. Parsing those ~250 lines ourselves keeps the dependency list
+short and lets every error name the file and the element at fault. Meshes are read by trimesh
+(the optional extra ``mesh``, :mod:`nopath.model.meshes`). Pinocchio is used in the tests as an
+independent forward-kinematics oracle.
 
 Conventions (the paper's, see ``reference/paper_scenes/NOTES.md``):
 
@@ -15,17 +16,26 @@ Conventions (the paper's, see ``reference/paper_scenes/NOTES.md``):
   coordinate is an angle on a circle, stored in the cut interval [-pi, pi] with the two ends
   identified (:attr:`Robot.periodic`). :meth:`Robot.with_joint_limits` turns it into a bounded
   revolute joint when a scenario gives it limits.
-* The configuration lists the moving joints in **file order**.
+* The configuration lists the moving joints in **file order**, except mimic joints.
+* Mimic joints (``<mimic joint= multiplier= offset=>``) follow their master: value =
+  multiplier x master + offset (chains resolved to the coordinate at their end). They are not
+  configuration coordinates; their own limits are not enforced (the master's are).
+* Locked joints (:meth:`Robot.with_locked`, a scenario's ``locked``) become fixed joints at the
+  given value, exactly as if the URDF said ``type="fixed"`` with that pose; mimic joints of a
+  locked master are fixed with it.
 * Geometry comes from every ``<collision>`` element of a link (default) or, with
   ``geometry="visual"``, from each link's **first** ``<visual>`` only (the paper's convention).
   Primitives: box (full extents in the file, half extents stored), cylinder and capsule (axis
   local z; capsule ``length`` is the cylinder part), sphere. Zero sizes are accepted (the paper's
   files use zero-size boxes and spheres as placeholders on dummy links); they are kept as
-  degenerate solids (points, segments), which is the literal reading of those files.
+  degenerate solids (points, segments), which is the literal reading of those files. A
+  ``<mesh>`` becomes its convex hull (kind CONVEX), which over-approximates the link
+  (:mod:`nopath.model.meshes`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -35,6 +45,7 @@ import numpy as np
 from numba import njit, prange
 
 from nopath.errors import InputError
+from nopath.geometry import CONVEX
 from nopath.model.parts import _JOINT_CODES, Joint, Primitive
 from nopath.model.urdf import base_pose_arg, parse_urdf
 from nopath.tolerances import ROTATION_ORTHONORMAL_TOL
@@ -63,10 +74,20 @@ class _Tables:
             self.origin_R[c] = j.origin[:3, :3]
             self.origin_t[c] = j.origin[:3, 3]
             self.axis[c] = j.axis
+        # mimic joints read their value from a column after the coordinates (Robot._expand)
+        for m, j in enumerate(robot.mimic_joints):
+            self.qidx[j.child] = robot.dof + m
         P = len(robot.primitives)
         self.prim_link = np.array([p.link for p in robot.primitives], dtype=np.int64).reshape(P)
         self.prim_kind = np.array([p.kind for p in robot.primitives], dtype=np.int64).reshape(P)
         self.prim_params = np.array([p.params for p in robot.primitives]).reshape(P, 4)
+        # one vertex table for every hull; a hull's params[0] is its first row
+        rows = []
+        for n, p in enumerate(robot.primitives):
+            if p.kind == CONVEX:
+                self.prim_params[n, 0] = sum(len(r) for r in rows)
+                rows.append(p.vertices)
+        self.verts = np.ascontiguousarray(np.concatenate(rows) if rows else np.empty((0, 3)))
         self.prim_R = np.array([p.pose[:3, :3] for p in robot.primitives]).reshape(P, 3, 3)
         self.prim_t = np.array([p.pose[:3, 3] for p in robot.primitives]).reshape(P, 3)
         self.prim_radius = np.array([p.bounding_radius for p in robot.primitives]).reshape(P)
@@ -91,6 +112,8 @@ class Robot:
     """Primitive solids of all links, in link file order then element order."""
     base_pose: np.ndarray = field(default_factory=lambda: np.eye(4))
     """Pose (4, 4) of the root link in the world frame."""
+    locked: tuple[tuple[str, float], ...] = ()
+    """Joints locked by :meth:`with_locked` (now fixed joints), with their values, for reports."""
 
     def __post_init__(self) -> None:
         base = np.asarray(self.base_pose, dtype=np.float64)
@@ -112,9 +135,10 @@ class Robot:
         for j in self.joints:
             if not (0 <= j.parent < L and 0 <= j.child < L):
                 raise InputError(f"{self.source}: joint {j.name} refers to an unknown link")
-        q_idx = [j.q_index for j in self.joints if j.moving]
+        q_idx = [j.q_index for j in self.joints if j.independent]
         if q_idx != list(range(len(q_idx))):
             raise InputError(f"{self.source}: moving joints must be numbered 0.. in file order")
+        _ = self._coupling  # validates the mimic joints' masters
         for p in self.primitives:
             if not 0 <= p.link < L:
                 raise InputError(f"{self.source}: primitive refers to unknown link {p.link}")
@@ -128,6 +152,7 @@ class Robot:
         path: str | Path,
         geometry: str = "collision",
         base_pose=None,
+        package_paths=(),
     ) -> Robot:
         """Read a robot from a URDF file.
 
@@ -137,12 +162,15 @@ class Robot:
                 first ``<visual>`` of each link, the paper's convention).
             base_pose: pose of the root link in the world: ``None`` (identity), a (4, 4)
                 matrix, or a pair ``(xyz (3,), rpy (3,))``.
+            package_paths: directories searched first for ``package://`` mesh URIs (see
+                :func:`nopath.model.meshes.package_search_path`).
 
         Raises:
-            InputError: unreadable file, XML error, unsupported or malformed element; the
-                message names the file and the joint, link or element.
+            InputError: unreadable file, XML error, unsupported or malformed element, a mesh
+                file not found (naming the link and the path) or trimesh missing; the message
+                names the file and the joint, link or element.
         """
-        name, source, links, joints, prims = parse_urdf(Path(path), geometry)
+        name, source, links, joints, prims = parse_urdf(Path(path), geometry, package_paths)
         return cls(
             name=name,
             source=source,
@@ -156,13 +184,61 @@ class Robot:
 
     @property
     def dof(self) -> int:
-        """Number of moving joints (length of a configuration vector)."""
-        return sum(1 for j in self.joints if j.moving)
+        """Number of configuration coordinates: moving joints that are not mimic joints."""
+        return sum(1 for j in self.joints if j.independent)
 
     @property
     def moving_joints(self) -> tuple[Joint, ...]:
-        """Moving joints in configuration order (= file order)."""
-        return tuple(j for j in self.joints if j.moving)
+        """The configuration's joints in configuration order (= file order; mimic joints,
+        which follow them, are :attr:`mimic_joints`)."""
+        return tuple(j for j in self.joints if j.independent)
+
+    @property
+    def mimic_joints(self) -> tuple[Joint, ...]:
+        """Mimic joints in file order (not configuration coordinates)."""
+        return tuple(j for j in self.joints if j.moving and j.mimic is not None)
+
+    @cached_property
+    def _coupling(self) -> tuple[tuple[int, float, float], ...]:
+        """Per joint (in :attr:`joints` order): ``(coordinate, multiplier, offset)`` with the
+        joint's value ``multiplier * q[coordinate] + offset``; ``(-1, 0, 0)`` for fixed joints.
+        Mimic chains are resolved to the coordinate at their end."""
+        by_name = {j.name: k for k, j in enumerate(self.joints)}
+        out: list[tuple[int, float, float]] = []
+        for j in self.joints:
+            if not j.moving:
+                out.append((-1, 0.0, 0.0))
+                continue
+            mult, off, cur, seen = 1.0, 0.0, j, {j.name}
+            while cur.mimic is not None:
+                k = by_name.get(cur.mimic.joint)
+                if k is None or not self.joints[k].moving:
+                    raise InputError(
+                        f"{self.source}: joint {cur.name} mimics {cur.mimic.joint!r}, which is "
+                        "not a moving joint of the robot"
+                    )
+                # value(cur) = m * value(master) + o, and value(master) = mult' q + off'
+                mult, off = mult * cur.mimic.multiplier, off + mult * cur.mimic.offset
+                cur = self.joints[k]
+                if cur.name in seen:
+                    raise InputError(f"{self.source}: mimic joints form a cycle at {cur.name}")
+                seen.add(cur.name)
+            out.append((cur.q_index, mult, off))
+        return tuple(out)
+
+    def _expand(self, Q: np.ndarray) -> np.ndarray:
+        """The kernels' joint vector (N, dof + mimic joints): the configuration, then the value
+        of each mimic joint (Q itself when there are none)."""
+        mimic = self.mimic_joints
+        if not mimic:
+            return Q
+        coupling = dict(zip((j.name for j in self.joints), self._coupling, strict=True))
+        out = np.empty((Q.shape[0], self.dof + len(mimic)))
+        out[:, : self.dof] = Q
+        for m, j in enumerate(mimic):
+            c, mult, off = coupling[j.name]
+            out[:, self.dof + m] = mult * Q[:, c] + off
+        return out
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -295,6 +371,11 @@ class Robot:
                 raise InputError(f"{self.source}: unknown joint {name!r}; moving joints: {movable}")
             if not names[name].moving:
                 raise InputError(f"{self.source}: joint {name!r} is fixed; it has no limits")
+            if names[name].mimic is not None:
+                raise InputError(
+                    f"{self.source}: joint {name!r} mimics {names[name].mimic.joint!r}; limit "
+                    "the master instead"
+                )
             if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
                 raise InputError(
                     f"{self.source}: joint {name!r}: limits must be finite with lower < upper, "
@@ -305,15 +386,60 @@ class Robot:
             if j.name in limits:
                 lo, hi = limits[j.name]
                 jtype = "revolute" if j.type == "continuous" else j.type
-                j = Joint(j.name, jtype, j.parent, j.child, j.origin, j.axis, lo, hi, j.q_index)
+                j = dataclasses.replace(j, type=jtype, lower=lo, upper=hi)
             joints.append(j)
-        return Robot(
-            name=self.name,
-            source=self.source,
-            link_names=self.link_names,
-            joints=tuple(joints),
-            primitives=self.primitives,
-            base_pose=self.base_pose,
+        return dataclasses.replace(self, joints=tuple(joints))
+
+    def with_locked(self, values: dict[str, float]) -> Robot:
+        """This robot with the named configuration joints locked at ``values`` (rad or m).
+
+        A locked joint becomes a fixed joint whose origin includes its motion at the value, so
+        the robot is exactly the one whose URDF says ``type="fixed"`` there (its links join one
+        rigid body, as for any fixed joint); mimic joints whose master is locked are fixed at
+        their own value. The configuration keeps the other joints, in file order. Raises
+        InputError for an unknown, fixed or mimic joint, or a value outside the joint's limits.
+        """
+        by_name = {j.name: j for j in self.joints}
+        vals: dict[str, float] = {}
+        for name, v in values.items():
+            j = by_name.get(name)
+            if j is None or not j.moving:
+                movable = ", ".join(self.joint_names)
+                what = "unknown" if j is None else "fixed"
+                raise InputError(
+                    f"{self.source}: cannot lock {what} joint {name!r}; moving joints: {movable}"
+                )
+            if j.mimic is not None:
+                raise InputError(
+                    f"{self.source}: joint {name!r} mimics {j.mimic.joint!r}; lock the master"
+                )
+            v = float(v)
+            if not math.isfinite(v) or (not j.periodic and not j.lower <= v <= j.upper):
+                raise InputError(
+                    f"{self.source}: locked joint {name!r}: {v} is outside its limits "
+                    f"[{j.lower}, {j.upper}]"
+                )
+            vals[name] = v
+        coupling = dict(zip((j.name for j in self.joints), self._coupling, strict=True))
+        coord_name = {j.q_index: j.name for j in self.moving_joints}
+        joints, q = [], 0
+        for j in self.joints:
+            fixed_at = None
+            if j.name in vals:
+                fixed_at = vals[j.name]
+            elif j.moving and j.mimic is not None:
+                c, mult, off = coupling[j.name]
+                if coord_name[c] in vals:
+                    fixed_at = mult * vals[coord_name[c]] + off
+            if fixed_at is not None:
+                origin = j.origin @ j.motion(fixed_at)
+                j = Joint(j.name, "fixed", j.parent, j.child, origin, j.axis, 0.0, 0.0, -1)
+            elif j.independent:
+                j = dataclasses.replace(j, q_index=q)
+                q += 1
+            joints.append(j)
+        return dataclasses.replace(
+            self, joints=tuple(joints), locked=self.locked + tuple(sorted(vals.items()))
         )
 
     @cached_property
@@ -342,7 +468,7 @@ class Robot:
         t = self._tables
         out = np.empty((Q_arr.shape[0], len(self.link_names), 4, 4))
         _fk_batch(
-            np.ascontiguousarray(Q_arr),
+            np.ascontiguousarray(self._expand(Q_arr)),
             t.order,
             t.parent,
             t.jtype,
@@ -397,23 +523,30 @@ class Robot:
         joints that do not move the primitive. Moving the joints one at a time (triangle
         inequality), a point moves at most ``sum_j r_j |dq_j|`` between two configurations of
         the box: the displacement bound of certified proofs.
+
+        A mimic ancestor joint (value ``m q_c + o``) moves with coordinate ``c`` at ``|m|``
+        times its own rate: it adds ``|m| r`` to column ``c`` (a coordinate may so collect the
+        motion of several joints), and a prismatic mimic joint's travel over the box is
+        ``max(|m lo_c + o|, |m hi_c + o|)``.
         """
         lo = self.lower if lower is None else np.asarray(lower, dtype=np.float64)
         hi = self.upper if upper is None else np.asarray(upper, dtype=np.float64)
         if lo.shape != (self.dof,) or hi.shape != (self.dof,):
             raise InputError(f"sigma_max: lower/upper must have shape ({self.dof},)")
         out = np.zeros((len(self.primitives), self.dof))
+        coupling = self._coupling
         for n, prim in enumerate(self.primitives):
             # Walk from the primitive's link up to the root, accumulating the distance bound.
             reach = float(np.linalg.norm(prim.pose[:3, 3])) + prim.bounding_radius
             link = prim.link
             while (k := self._parent_joint[link]) >= 0:
                 j = self.joints[k]
+                c, mult, off = coupling[k]
                 if j.type == "prismatic":
-                    out[n, j.q_index] = 1.0
-                    reach += max(abs(lo[j.q_index]), abs(hi[j.q_index]))
+                    out[n, c] += abs(mult)
+                    reach += max(abs(mult * lo[c] + off), abs(mult * hi[c] + off))
                 elif j.moving:
-                    out[n, j.q_index] = reach
+                    out[n, c] += abs(mult) * reach
                 # The joint frame sits at its origin translation in the parent frame.
                 reach += float(np.linalg.norm(j.origin[:3, 3]))
                 link = j.parent

@@ -1,8 +1,10 @@
-"""URDF files: links, joints and primitive geometry, read with the standard library's XML parser.
+"""URDF files: links, joints and geometry, read with the standard library's XML parser.
 
-We looked for a URDF parser to depend on instead; the maintained ones pull in mesh, scene-graph
-or C++ stacks for features we do not use, while nopath needs only joints, links and primitive
-shapes, and reading those ourselves lets every error name the file and the element at fault.
+We looked for a URDF parser to depend on instead; the maintained ones pull in scene-graph or C++
+stacks for features we do not use, while nopath needs only joints (mimic joints included), links
+and their shapes, and reading those ourselves lets every error name the file and the element at
+fault. ``<mesh>`` shapes are read by :mod:`nopath.model.meshes` (trimesh, the optional extra
+``mesh``) and become their convex hulls.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import numpy as np
 
 from nopath.errors import InputError
 from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE
-from nopath.model.parts import _JOINT_CODES, _UNSUPPORTED_JOINTS, Joint, Primitive
+from nopath.model.parts import _JOINT_CODES, _UNSUPPORTED_JOINTS, Joint, Mimic, Primitive
 from nopath.model.transforms import pose_from_xyz_rpy
 
 
@@ -38,10 +40,11 @@ def base_pose_arg(base_pose) -> np.ndarray:
 
 
 class _Ctx:
-    """Error-message context: the file being read."""
+    """Error-message context: the file being read (and where its meshes are looked for)."""
 
-    def __init__(self, path: Path) -> None:
+    def __init__(self, path: Path, package_paths=()) -> None:
         self.path = path
+        self.package_paths = tuple(package_paths)
 
     def error(self, where: str, msg: str) -> InputError:
         return InputError(f"{self.path}: {where}: {msg}")
@@ -108,21 +111,36 @@ def _primitive(ctx: _Ctx, link_name: str, link_index: int, elem, tag: str) -> Pr
         params[0] = _size(ctx, f"{where} capsule", shape, "radius")
         params[1] = 0.5 * _size(ctx, f"{where} capsule", shape, "length")
     elif shape.tag == "mesh":
-        raise InputError(f"{ctx.path}: mesh geometry is not supported yet: link {link_name}")
+        from nopath.model.meshes import mesh_hull
+
+        filename = shape.get("filename")
+        if not filename:
+            raise ctx.error(f"{where} mesh", "missing filename")
+        scale = _floats(ctx, f"{where} mesh scale", shape.get("scale"), 3, (1.0, 1.0, 1.0))
+        return mesh_hull(
+            link_index,
+            link_name,
+            filename,
+            scale,
+            _origin(ctx, where, elem),
+            ctx.path,
+            ctx.package_paths,
+        )
     else:
         raise ctx.error(where, f"unknown geometry <{shape.tag}>")
     return Primitive(link_index, kind, params, _origin(ctx, where, elem))
 
 
-def parse_urdf(path: Path, geometry: str):
+def parse_urdf(path: Path, geometry: str, package_paths=()):
     """Read a URDF file: (robot name, source, link names, joints, primitives).
 
-    Raises InputError naming the file and the element at fault (see :mod:`nopath.model.robot`
-    for what is supported).
+    ``package_paths``: extra directories for ``package://`` mesh URIs (see
+    :func:`nopath.model.meshes.package_search_path`). Raises InputError naming the file and the
+    element at fault (see :mod:`nopath.model.robot` for what is supported).
     """
     if geometry not in ("collision", "visual"):
         raise InputError(f"geometry must be 'collision' or 'visual', got {geometry!r}")
-    ctx = _Ctx(path)
+    ctx = _Ctx(path, package_paths)
     try:
         text = path.read_bytes()
     except OSError as exc:
@@ -181,7 +199,7 @@ def _joints(ctx: _Ctx, root, link_names: list[str]) -> list[Joint]:
         if name in seen:
             raise ctx.error(f"joint {name}", "duplicate joint name")
         seen.add(name)
-        q_index = sum(1 for j in joints if j.moving)
+        q_index = sum(1 for j in joints if j.independent)
         joints.append(_joint(ctx, je, name, index, link_names, q_index))
     # Tree checks with messages naming the file (Robot re-checks without the element names).
     child_of: dict[int, str] = {}
@@ -192,6 +210,24 @@ def _joints(ctx: _Ctx, root, link_names: list[str]) -> list[Joint]:
                 f"link {link_names[j.child]!r} is already the child of joint {child_of[j.child]}",
             )
         child_of[j.child] = j.name
+    by_name = {j.name: j for j in joints}
+    for j in joints:
+        if j.mimic is None:
+            continue
+        master = by_name.get(j.mimic.joint)
+        if master is None:
+            raise ctx.error(f"joint {j.name} <mimic>", f"unknown joint {j.mimic.joint!r}")
+        if not master.moving:
+            raise ctx.error(f"joint {j.name} <mimic>", f"joint {master.name!r} is fixed")
+        seen_chain = {j.name}
+        while master.mimic is not None:  # chains of mimic joints must end at a coordinate
+            if master.name in seen_chain:
+                raise ctx.error(f"joint {j.name} <mimic>", "mimic joints form a cycle")
+            seen_chain.add(master.name)
+            nxt = by_name.get(master.mimic.joint)
+            if nxt is None or not nxt.moving:
+                raise ctx.error(f"joint {master.name} <mimic>", "master is unknown or fixed")
+            master = nxt
     return joints
 
 
@@ -205,8 +241,18 @@ def _joint(ctx: _Ctx, je, name: str, index: dict, link_names: list[str], q_index
             where,
             f"unknown joint type {jtype!r} (expected revolute, continuous, prismatic, fixed)",
         )
-    if je.find("mimic") is not None:
-        raise ctx.error(where, "<mimic> joints are not supported")
+    mimic = None
+    me = je.find("mimic")
+    if me is not None:
+        if jtype == "fixed":
+            raise ctx.error(f"{where} <mimic>", "a fixed joint cannot mimic another")
+        master = me.get("joint")
+        if not master:
+            raise ctx.error(f"{where} <mimic>", "missing joint=...")
+        mult = float(_floats(ctx, f"{where} mimic multiplier", me.get("multiplier"), 1, (1.0,))[0])
+        off = float(_floats(ctx, f"{where} mimic offset", me.get("offset"), 1, (0.0,))[0])
+        mimic = Mimic(master, mult, off)
+        q_index = -1
     ends = []
     for tag in ("parent", "child"):
         e = je.find(tag)
@@ -230,7 +276,7 @@ def _joint(ctx: _Ctx, je, name: str, index: dict, link_names: list[str], q_index
     if nrm == 0.0:
         raise ctx.error(f"{where} axis xyz", "must be nonzero")
     lower, upper = _limits(ctx, where, je, jtype)
-    return Joint(name, jtype, ends[0], ends[1], origin, axis / nrm, lower, upper, q_index)
+    return Joint(name, jtype, ends[0], ends[1], origin, axis / nrm, lower, upper, q_index, mimic)
 
 
 def _limits(ctx: _Ctx, where: str, je, jtype: str) -> tuple[float, float]:

@@ -10,12 +10,15 @@ A scenario file (YAML or JSON) reads::
       base_xyz: [0, 0, 0]           # optional base pose
       base_rpy: [0, 0, 0]
       srdf: planar_2dof.srdf        # optional: its <disable_collisions> pairs are not checked
+      package_paths: [../meshes]    # optional: where package:// mesh URIs are looked for first
     scene: obstacles.yaml           # a scene file, or inline: {obstacles: [...]}
     self_collision: true            # default true; false is the paper's model
     allowed_collisions:             # optional: pairs never checked (link, obstacle or link)
       - [base_link, table]
     joint_limits:                   # optional overrides; a continuous joint becomes bounded
       shoulder: [-1.0, 1.0]
+    locked:                         # optional: joints held fixed at a value (not coordinates)
+      wrist: 0.0
     start: [0.0, 0.0]               # radians / metres, one entry per moving joint ...
     goal: {shoulder: 1.2, elbow: 0.4}   # ... or a map by joint name (every moving joint)
     resolution: 0.1                 # optional defaults for certify
@@ -24,6 +27,15 @@ A scenario file (YAML or JSON) reads::
 Continuous joints (no limits in the URDF, none in ``joint_limits``) wrap: their coordinate is an
 angle, start and goal are taken modulo 2 pi into [-pi, pi), and certificates account for paths
 that go round (see :mod:`nopath.certificate`).
+
+``locked`` joints become fixed joints at their value (exactly as if the URDF said
+``type="fixed"`` with that pose; ``joint_limits`` apply first, and the value must lie within the
+limits); start and goal then list the remaining joints only. Mimic joints of the URDF follow
+their master and are never listed. Mesh links (``<mesh>``, read with the optional extra
+``mesh``) become their convex hulls, which over-approximate them (see
+:mod:`nopath.model.meshes`); ``package://`` URIs are resolved against ``robot.package_paths``
+(relative to this file), then ``ROS_PACKAGE_PATH``, ``AMENT_PREFIX_PATH`` and installed
+Python packages (e.g. ``pip install example-robot-data``).
 
 Built-in scenarios ship inside this package (``nopath/scenarios/*.yaml``); ``load_scenario``
 accepts a built-in name or a path.
@@ -58,8 +70,9 @@ _TOP_FIELDS = {
     "self_collision",
     "allowed_collisions",
     "joint_limits",
+    "locked",
 }
-_ROBOT_FIELDS = {"urdf", "geometry", "base_xyz", "base_rpy", "srdf"}
+_ROBOT_FIELDS = {"urdf", "geometry", "base_xyz", "base_rpy", "srdf", "package_paths"}
 
 
 def builtin_names() -> list[str]:
@@ -146,7 +159,14 @@ def _robot_section(src: str, path: Path, data: dict):
     urdf = (path.parent / rob["urdf"]).resolve()
     if not urdf.is_file():
         raise _err(src, "robot.urdf", f"file not found: {urdf}")
-    robot = Robot.from_urdf(urdf, geometry=geometry, base_pose=(xyz, rpy))
+    pkg = rob.get("package_paths", [])
+    if not (isinstance(pkg, list) and all(isinstance(x, str) and x for x in pkg)):
+        raise _err(src, "robot.package_paths", f"must be a list of directories, got {pkg!r}")
+    pkg_dirs = [(path.parent / x).resolve() for x in pkg]
+    for d, x in zip(pkg_dirs, pkg, strict=True):
+        if not d.is_dir():
+            raise _err(src, "robot.package_paths", f"not a directory: {x!r} ({d})")
+    robot = Robot.from_urdf(urdf, geometry=geometry, base_pose=(xyz, rpy), package_paths=pkg_dirs)
     notes: list[Note] = []
     limits = _joint_limits(src, data.get("joint_limits", {}), robot)
     if limits:
@@ -160,6 +180,9 @@ def _robot_section(src: str, path: Path, data: dict):
                     )
                 )
         robot = robot.with_joint_limits(limits)
+    locked = _locked(src, data.get("locked", {}), robot)
+    if locked:
+        robot = robot.with_locked(locked)
     allowed: set[tuple[str, str]] = set()
     if "srdf" in rob:
         if not isinstance(rob["srdf"], str):
@@ -289,6 +312,32 @@ def _joint_limits(source: str, v, robot: Robot) -> dict[str, tuple[float, float]
             )
         if not known[name].moving:
             raise _err(source, f"joint_limits.{name}", "is a fixed joint")
+    return out
+
+
+def _locked(source: str, v, robot: Robot) -> dict[str, float]:
+    """The scenario's ``locked`` map {joint: value}, checked against the robot's joints."""
+    if not isinstance(v, dict):
+        raise _err(source, "locked", "must be a map {joint_name: value}")
+    known = {j.name: j for j in robot.joints}
+    out = {}
+    for name, x in v.items():
+        where = f"locked.{name}"
+        if not (isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)):
+            raise _err(source, where, f"must be a finite number, got {x!r}")
+        j = known.get(name)
+        if j is None or not j.moving:
+            raise _err(
+                source,
+                where,
+                f"{'unknown' if j is None else 'fixed'} joint; moving joints: "
+                f"{', '.join(robot.joint_names)}",
+            )
+        if j.mimic is not None:
+            raise _err(source, where, f"mimics {j.mimic.joint!r}: lock the master instead")
+        if not j.periodic and not j.lower <= x <= j.upper:
+            raise _err(source, where, f"{x} is outside the joint limits [{j.lower}, {j.upper}]")
+        out[str(name)] = float(x)
     return out
 
 
