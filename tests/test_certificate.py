@@ -229,8 +229,8 @@ def test_edge_budget_gives_unknown():
         (dict(resolution=0.0), "resolution"),
         (dict(resolution=-1.0), "resolution"),
         (dict(rays=-1), "rays"),
-        (dict(lower=[-1.0], upper=[1.0], start=[0.0], goal=[0.5]), "2 to 6 dimensions"),
-        (dict(lower=[-1.0] * 7, upper=[1.0] * 7, start=[0.0] * 7, goal=[0.5] * 7), "2 to 6"),
+        (dict(lower=[-1.0], upper=[1.0], start=[0.0], goal=[0.5]), "2 to 7 dimensions"),
+        (dict(lower=[-1.0] * 8, upper=[1.0] * 8, start=[0.0] * 8, goal=[0.5] * 8), "2 to 7"),
     ],
 )
 def test_input_errors(kwargs, message):

@@ -28,7 +28,7 @@ from nopath.triangulation.lattice import (
     triangle_table,
 )
 
-DIMS = [1, 2, 3, 4, 5, 6]
+DIMS = [1, 2, 3, 4, 5, 6, 7]
 
 
 @pytest.mark.parametrize("d", DIMS)
@@ -77,8 +77,8 @@ def test_create_offsets():
     assert np.array_equal(Lattice.create(3, 0.2, seed=None).offset, np.zeros(3))
     explicit = Lattice.create(3, 0.2, seed=7, offset=[1.0, 2.0, 3.0])
     assert np.array_equal(explicit.offset, [1.0, 2.0, 3.0]), "explicit offset wins"
-    with pytest.raises(InputError):
-        Lattice.create(7, 0.1)
+    with pytest.raises(InputError, match=r"1\.\.7"):
+        Lattice.create(8, 0.1)
     with pytest.raises(InputError):
         Lattice.create(2, -1.0)
     with pytest.raises(InputError):
@@ -90,7 +90,8 @@ def test_create_offsets():
 def test_cartesian_roundtrip_and_kernel_bitwise(d):
     lat = Lattice.create(d, 0.31, seed=d)
     rng = np.random.default_rng(d)
-    Y = rng.integers(-50, 50, size=(200, d))
+    span = 50 if d < 7 else 20  # a 7-D box of +-50 needs more than an int64's key bits
+    Y = rng.integers(-span, span, size=(200, d))
     X = lat.to_cartesian(Y)
     np.testing.assert_allclose(lat.to_lattice(X), Y, atol=1e-9)
     # the tracer's kernel must produce the very same floats (box membership, fn arguments)
@@ -251,6 +252,15 @@ def test_packing_too_big_is_input_error():
         LatticeBox.create(lat, -np.full(6, 10.0), np.full(6, 10.0))
     with pytest.raises(ValueError):
         LatticeBox.create(lat, np.ones(6), np.zeros(6))
+    # 7-D: the message says how many bits the box needs and which resolution would fit
+    lat7 = Lattice.create(7, 0.01, seed=0)
+    box = -np.full(7, np.pi), np.full(7, np.pi)
+    with pytest.raises(InputError, match=r"d=7 needs (\d+) bits \(7 mask bits") as info:
+        LatticeBox.create(lat7, *box)
+    fits = float(str(info.value).split("(about ")[1].split(" or coarser")[0])
+    LatticeBox.create(Lattice.create(7, fits * 1.01, seed=0), *box)  # the hint fits
+    with pytest.raises(InputError, match="int64 edge key"):
+        LatticeBox.create(Lattice.create(7, fits / 1.2, seed=0), *box)
     lat2 = Lattice.create(2, 0.1, seed=0)
     box = LatticeBox.create(lat2, [-1, -1], [1, 1])
     with pytest.raises(InputError):

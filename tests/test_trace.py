@@ -63,6 +63,16 @@ class Oracle:
         strides = np.array([int(np.prod(shape[i + 1 :])) for i in range(d)])
         cube = np.all(grid < b, axis=1)  # cubes whose far corner is in the grid
         cube_ids = np.flatnonzero(cube)
+        # Only cubes with corners of both signs can hold a crossing edge, and every triangle
+        # that matters (two crossing edges, or one crossing edge next to the box) lies in a
+        # simplex of such a cube: the others are skipped (no loss; 6-D stays affordable).
+        any_in = np.zeros(len(cube_ids), bool)
+        any_out = np.zeros(len(cube_ids), bool)
+        for corner in itertools.product((0, 1), repeat=d):
+            c = cube_ids + int(np.dot(corner, strides))
+            any_in |= inside[c]
+            any_out |= ~inside[c]
+        cube_ids = cube_ids[any_in & any_out]
         adj_a, adj_b, bnd_edges, bnd_faces = [], [], [], []
         for perm in itertools.permutations(range(d)):
             chain = [cube_ids]
@@ -460,7 +470,7 @@ def test_property_matches_oracle(case):
 
 @st.composite
 def high_dim_cases(draw):
-    d = draw(st.integers(2, 6))
+    d = draw(st.integers(2, 7))
     lam = draw(st.floats(0.2, 0.6)) * (1 + 0.25 * (d - 2))
     lat = Lattice.create(d, lam, seed=draw(st.integers(0, 2**20)))
     r = draw(st.floats(0.4, 0.9))
@@ -475,7 +485,7 @@ def high_dim_cases(draw):
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(high_dim_cases())
 def test_property_closed_under_adjacency(case):
-    """d = 2..6: every traced edge crosses and lies in the box; the set is closed under
+    """d = 2..7: every traced edge crosses and lies in the box; the set is closed under
     triangle adjacency (every crossing neighbour is traced); reduced == full visited set."""
     fn, lat, lo, hi, seeds = case
     res = trace_components(fn, lat, lo, hi, seeds, TraceConfig(stream=True))
@@ -496,12 +506,36 @@ def test_property_closed_under_adjacency(case):
     assert math.isfinite(res.elapsed)
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("d", [5])
 def test_sphere_matches_oracle_d5(d):
     lat = Lattice.create(d, 0.55, seed=0)
     check_against_oracle(sphere(np.zeros(d), 0.7), lat, -np.ones(d), np.ones(d),
                          [[0.7, 0, 0, 0, 0]])  # fmt: skip
+
+
+def test_sphere_cut_by_the_box_matches_oracle_d6():
+    """6-D, exactly against the brute-force enumeration: an off-centre sphere that the box cuts
+    (edge set, component, box faces, obstacle counts). About 12 s on 2 cores (the oracle
+    enumerates 720 permutation chains over the mixed-sign cubes of a 1.6-million-vertex grid)."""
+    d = 6
+    lat = Lattice.create(d, 0.7, seed=0)
+    c = np.zeros(d)
+    c[0] = 0.5
+    seeds = _on_sphere(d, c, 0.75, 3, np.random.default_rng(0))
+    res, _ = check_against_oracle(sphere(c, 0.75), lat, -np.ones(d), np.ones(d), seeds)
+    assert res.edges > 100 and res.components[0].faces != 0
+
+
+@pytest.mark.slow
+def test_sphere_matches_oracle_d6_finer():
+    """6-D at lambda = 0.5 (about 1,200 edges; ~20 s)."""
+    d = 6
+    lat = Lattice.create(d, 0.5, seed=0)
+    seed = np.zeros(d)
+    seed[0] = 0.7
+    res, _ = check_against_oracle(sphere(np.zeros(d), 0.7), lat, -np.full(d, 0.9),
+                                  np.full(d, 0.9), [seed])  # fmt: skip
+    assert res.edges > 1000
 
 
 def test_one_dimensional_lattice_is_the_plain_grid():

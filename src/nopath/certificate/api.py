@@ -58,7 +58,7 @@ def certify_function(
         fn: ``fn(Q)`` with ``Q`` a float64 array (N, d) returns values (N,) or ``(values (N,),
             obstacle_ids (N,) int)``. ``fn <= 0`` is the obstacle region (sign rule).
             ``fn`` must be deterministic (the same Q gives the same values, in any batch).
-        lower, upper: (d,) joint-limit box, 2 <= d <= 6.
+        lower, upper: (d,) joint-limit box, 2 <= d <= 7.
         start, goal: (d,) configurations inside the box with ``fn > 0``.
         resolution: lattice resolution λ (> 0).
         rays: rays cast per inside midpoint (Alg. 1); 0 disables ray seeds.

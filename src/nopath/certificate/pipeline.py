@@ -39,6 +39,9 @@ from nopath.tolerances import DOMAIN_MARGIN_FACTOR
 from nopath.triangulation.lattice import Lattice
 from nopath.triangulation.trace import TraceConfig, TraceResult, trace_components
 
+#: From this dimension on a certificate carries the ``dimension_cost`` note.
+COSTLY_DIM = 7
+
 
 @dataclass(frozen=True, eq=False)
 class Domain:
@@ -76,6 +79,7 @@ def certify_problem(
     res, rays, seed = _options(problem, resolution, rays, seed)
     run = _Run(problem, cfg, Lattice.create(problem.dim, res, seed=seed), rays, seed, t0)
     run.note_resolution()
+    run.note_dimension()
     run.witness.run(min(cfg.witness_first, 0.2 * cfg.witness_time))  # 1. witness slice
     if run.witness.found:
         run.note("witness_before_trace", "the witness planner found a path before tracing")
@@ -131,6 +135,24 @@ class _Run:
 
     def note(self, code: str, message: str) -> None:
         self.notes.append(Note(code, message))
+
+    def note_dimension(self) -> None:
+        """A 7-D trace is expensive: say so, with what bounds it and the way out."""
+        d = self.prob.dim
+        if d < COSTLY_DIM:
+            return
+        cfg = self.config
+        mem = cfg.max_memory_bytes
+        mem_txt = "half the machine's memory" if mem is None else f"{mem / 2**30:.3g} GiB"
+        sec = "no time limit" if not math.isfinite(cfg.max_seconds) else f"{cfg.max_seconds:g} s"
+        self.note(
+            "dimension_cost",
+            f"{d}-D configuration space: the traced boundary grows like (1/resolution)^{d - 1} "
+            f"and each crossing edge lies in up to {2**d - 2} triangles, so tracing may take "
+            f"hours; it is bounded by max_memory_bytes ({mem_txt}), max_seconds ({sec}) and "
+            "max_edges, and ends 'unknown' when one runs out. Locking joints (scenario field "
+            "'locked') traces a lower-dimensional sub-problem",
+        )
 
     def note_resolution(self) -> None:
         lm, res = self.prob.lambda_max, self.lattice.resolution

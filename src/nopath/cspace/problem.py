@@ -17,8 +17,9 @@ from nopath._validate import as_vector
 from nopath.errors import InputError
 from nopath.notes import Note
 
-#: Dimensions a problem may have (the lattice's edge keys fit in one int64 up to 6).
-MIN_DIM, MAX_DIM = 2, 6
+#: Dimensions a problem may have (the lattice's edge keys fit in one int64 up to 7; a 7-D box
+#: at a fine resolution may still need more bits, which LatticeBox reports).
+MIN_DIM, MAX_DIM = 2, 7
 
 
 @dataclass(frozen=True, eq=False)
@@ -224,7 +225,7 @@ class Problem:
 
 
 def _box(lower, upper, periodic):
-    """(lower, upper, periodic) validated: 2..6 dimensions, lower < upper, periodic booleans."""
+    """(lower, upper, periodic) validated: 2..7 dimensions, lower < upper, periodic booleans."""
     lower = as_vector("lower", lower, None)
     d = lower.shape[0]
     if not MIN_DIM <= d <= MAX_DIM:

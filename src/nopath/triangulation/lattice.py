@@ -23,8 +23,9 @@ import numpy as np
 
 from nopath.errors import InputError
 
-#: Largest dimension the lattice supports (edge keys must fit in an int64).
-MAX_DIM = 6
+#: Largest dimension the lattice supports (edge keys, d mask bits plus the coordinate fields,
+#: must fit in the 62 usable bits of an int64; a box that needs more is an InputError).
+MAX_DIM = 7
 
 #: Bits available for an edge key: 63 minus one so every key is non-negative and ``-1`` is free
 #: as an "empty" marker in hash tables.
@@ -67,7 +68,7 @@ class Lattice:
     """A scaled, offset Coxeter Ã_d lattice ``x = λ·M·y + b``."""
 
     dim: int
-    """Dimension ``d`` (1..6; tracing needs 2..6)."""
+    """Dimension ``d`` (1..7; tracing needs 2..7)."""
     resolution: float
     """Scale ``λ > 0`` (the user's resolution); edge lengths are ``λ·sqrt(2m(d+1−m)/(d+1))``."""
     offset: np.ndarray
@@ -231,20 +232,13 @@ class LatticeBox:
             raise InputError(f"lower and upper must have {d} entries, got {lower!r}, {upper!r}")
         if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(lo < hi)):
             raise InputError(f"box needs finite lower < upper per axis, got {lo}, {hi}")
-        # The box in lattice coordinates is a parallelepiped; bound it per axis, plus a margin
-        # of one so rounding never puts an in-box vertex outside the packing.
-        mid = (lo + hi) / 2.0
-        half = (hi - lo) / 2.0
-        centre = lattice.matrix_inv @ ((mid - lattice.offset) / lattice.resolution)
-        radius = np.abs(lattice.matrix_inv) @ (half / lattice.resolution)
-        ymin = np.floor(centre - radius) - 1
-        ymax = np.ceil(centre + radius) + 1
-        extent_f = ymax - ymin + 1
+        ymin, extent_f = _packing_range(lattice.matrix_inv, lattice.offset, lattice.resolution,
+                                        lo, hi)  # fmt: skip
         if not np.all(extent_f < 2.0**_KEY_BITS):
             raise InputError(_too_big_message(lattice, lo, hi, None))
         origin = ymin.astype(np.int64)
         extent = extent_f.astype(np.int64)
-        bits = np.array([max(1, int(e - 1).bit_length()) for e in extent], dtype=np.int64)
+        bits = _axis_bits(extent)
         if int(bits.sum()) + d > _KEY_BITS:
             raise InputError(_too_big_message(lattice, lo, hi, int(bits.sum()) + d))
         shifts = np.concatenate([[0], np.cumsum(bits)[:-1]]).astype(np.int64)
@@ -314,12 +308,42 @@ class LatticeBox:
         return source, np.stack([near, far], axis=1)
 
 
+def _packing_range(minv, offset, lam, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """(ymin, extent) per axis of the lattice coordinates an in-box vertex can have.
+
+    The box in lattice coordinates is a parallelepiped; bound it per axis, plus a margin of one
+    so rounding never puts an in-box vertex outside the packing.
+    """
+    mid = (lo + hi) / 2.0
+    half = (hi - lo) / 2.0
+    centre = minv @ ((mid - offset) / lam)
+    radius = np.abs(minv) @ (half / lam)
+    ymin = np.floor(centre - radius) - 1
+    ymax = np.ceil(centre + radius) + 1
+    return ymin, ymax - ymin + 1
+
+
+def _axis_bits(extent) -> np.ndarray:
+    return np.array([max(1, int(e - 1).bit_length()) for e in extent], dtype=np.int64)
+
+
 def _too_big_message(lattice: Lattice, lo, hi, needed: int | None) -> str:
-    need = f" needs {needed} bits," if needed is not None else ""
+    d = lattice.dim
+    need = f" needs {needed} bits ({d} mask bits + coordinates)," if needed is not None else ""
+    # the finest resolution (in steps of 2^(1/8)) whose packing fits, offset scaled alike
+    fits = None
+    lam = lattice.resolution
+    for k in range(1, 8 * 64):
+        f = 2.0 ** (k / 8.0)
+        _, ext = _packing_range(lattice.matrix_inv, lattice.offset * f, lam * f, lo, hi)
+        if np.all(ext < 2.0**_KEY_BITS) and int(_axis_bits(ext).sum()) + d <= _KEY_BITS:
+            fits = lam * f
+            break
+    hint = f" (about {fits:.3g} or coarser fits)" if fits is not None else ""
     return (
-        f"box [{lo.tolist()}, {hi.tolist()}] at resolution {lattice.resolution:g} in d="
-        f"{lattice.dim}{need} more than the {_KEY_BITS} bits of an int64 edge key; use a "
-        "coarser resolution or a smaller box"
+        f"box [{lo.tolist()}, {hi.tolist()}] at resolution {lam:g} in d={d}{need} more than "
+        f"the {_KEY_BITS} bits of an int64 edge key; use a coarser resolution{hint} or a "
+        "smaller box"
     )
 
 
