@@ -255,10 +255,11 @@ def test_paper_robot_dof_and_limits_match_notes(name):
 
 
 def test_every_paper_rebuild_loads():
-    # Our side of the reference-only test below: every built-in URDF but the planar arm is a
-    # rebuild of a paper robot, is in PAPER_ROBOT_FILES (so the oracles above cover it), and
-    # loads with one solid per link (the paper's first visual) and unique joint names.
-    builtin = {p.name for p in SCENARIO_DIR.glob("*.urdf")} - {"planar_2dof.urdf"}
+    # Our side of the reference-only test below: every built-in URDF but the planar arm and the
+    # UR5-class arm (tests/test_ur5.py) is a rebuild of a paper robot, is in PAPER_ROBOT_FILES
+    # (so the oracles above cover it), and loads with one solid per link (the paper's first
+    # visual) and unique joint names.
+    builtin = {p.name for p in SCENARIO_DIR.glob("*.urdf")} - {"planar_2dof.urdf", "ur5_arm.urdf"}
     listed = {n for n, p in PAPER_ROBOT_FILES.items() if p.parent == SCENARIO_DIR}
     assert builtin == listed, f"built-in URDFs {sorted(builtin)}, listed {sorted(listed)}"
     for name, path in PAPER_ROBOT_FILES.items():
@@ -660,9 +661,10 @@ def test_mimic_lipschitz_bounds_the_sdf(tmp_path):
 
 
 def test_locked_joints_equal_fixed_joints(tmp_path):
-    """Locking j2 at 0 is the URDF with j2 written as fixed (FK and sdf bit for bit); locking at
-    0.7 equals a fixed joint whose origin holds the rotation (to rounding). Names, pairs and
-    the configuration's joints agree."""
+    """Locking j2 at 0 is the URDF with j2 written as fixed: FK and the obstacle sdf bit for bit;
+    locking at 0.7 equals a fixed joint whose origin holds the rotation (to rounding). With
+    self-collision, the locked arm checks the unlocked arm's pairs (a fixed joint of the URDF
+    would weld upper and fore into one body): its sdf is the unlocked arm's at the slice."""
     from nopath.cspace.signed_distance import SignedDistance
     from nopath.model.scene import Scene
 
@@ -674,6 +676,7 @@ def test_locked_joints_equal_fixed_joints(tmp_path):
     )  # fmt: skip
     base = Robot.from_urdf(_write(tmp_path, _arm(), "a.urdf"))
     rng = np.random.default_rng(5)
+    allowed = [("base", "post")]
     for value, rpy in ((0.0, ""), (0.7, "0 0.7 0")):
         locked = base.with_locked({"j2": value, "f1": 0.01})
         fixed = Robot.from_urdf(_write(tmp_path, _arm(j2="fixed", j2_rpy=rpy), "x.urdf"))
@@ -681,9 +684,8 @@ def test_locked_joints_equal_fixed_joints(tmp_path):
         assert locked.joint_names == fixed.joint_names == ("j1", "j3", "f2")
         assert locked.locked == (("f1", 0.01), ("j2", value))
         Q = rng.uniform(locked.lower, locked.upper, (300, 3))
-        sa = SignedDistance(locked, scene, allowed=[("base", "post")])
-        sb = SignedDistance(fixed, scene, allowed=[("base", "post")])
-        assert sa.obstacle_names == sb.obstacle_names
+        sa = SignedDistance(locked, scene, allowed=allowed, self_collision=False)
+        sb = SignedDistance(fixed, scene, allowed=allowed, self_collision=False)
         va, ia = sa(Q)
         vb, ib = sb(Q)
         if value == 0.0:
@@ -693,10 +695,20 @@ def test_locked_joints_equal_fixed_joints(tmp_path):
             np.testing.assert_allclose(locked.fk(Q), fixed.fk(Q), rtol=0, atol=1e-15)
             np.testing.assert_allclose(va, vb, rtol=0, atol=1e-14)
         np.testing.assert_array_equal(ia, ib)
-        # the locked arm at q is the full arm at q with the locked values inserted
+        # the locked arm at q is the full arm at q with the locked values inserted, and with
+        # self-collision it checks the full arm's pairs
         full = np.column_stack([Q[:, 0], np.full(len(Q), value), Q[:, 1], np.full(len(Q), 0.01),
                                 Q[:, 2]])  # fmt: skip
         np.testing.assert_allclose(locked.fk(Q), base.fk(full), rtol=0, atol=1e-15)
+        s_lock = SignedDistance(locked, scene, allowed=allowed)
+        s_full = SignedDistance(base, scene, allowed=allowed)
+        s_fix = SignedDistance(fixed, scene, allowed=allowed)
+        assert s_lock.obstacle_names == s_full.obstacle_names
+        assert set(s_fix.obstacle_names) < set(s_lock.obstacle_names)  # the weld drops pairs
+        v_lock, i_lock = s_lock(Q)
+        v_full, i_full = s_full(full)
+        np.testing.assert_allclose(v_lock, v_full, rtol=0, atol=1e-14)
+        np.testing.assert_array_equal(i_lock, i_full)
 
 
 def test_locking_a_master_fixes_its_mimic_joints(tmp_path):

@@ -21,8 +21,9 @@ Conventions (the paper's, see ``reference/paper_scenes/NOTES.md``):
   multiplier x master + offset (chains resolved to the coordinate at their end). They are not
   configuration coordinates; their own limits are not enforced (the master's are).
 * Locked joints (:meth:`Robot.with_locked`, a scenario's ``locked``) become fixed joints at the
-  given value, exactly as if the URDF said ``type="fixed"`` with that pose; mimic joints of a
-  locked master are fixed with it.
+  given value (the kinematics of ``type="fixed"`` with that pose); mimic joints of a locked
+  master are fixed with it. Self-collision keeps the unlocked robot's pairs: the locked robot
+  is the slice of the unlocked one at those values.
 * Geometry comes from every ``<collision>`` element of a link (default) or, with
   ``geometry="visual"``, from each link's **first** ``<visual>`` only (the paper's convention).
   Primitives: box (full extents in the file, half extents stored), cylinder and capsule (axis
@@ -114,6 +115,10 @@ class Robot:
     """Pose (4, 4) of the root link in the world frame."""
     locked: tuple[tuple[str, float], ...] = ()
     """Joints locked by :meth:`with_locked` (now fixed joints), with their values, for reports."""
+    frozen: tuple[str, ...] = ()
+    """Every joint :meth:`with_locked` fixed (the locked ones and the mimic joints that follow
+    them): still joints for :meth:`adjacent_links`, so locking keeps the robot's self-collision
+    pairs."""
 
     def __post_init__(self) -> None:
         base = np.asarray(self.base_pose, dtype=np.float64)
@@ -314,13 +319,15 @@ class Robot:
     def rigid_groups(self) -> tuple[int, ...]:
         """Per link, the index of its rigid body: links joined by fixed joints share one.
 
-        Groups are numbered in tree order (the root's group is 0).
+        Groups are numbered in tree order (the root's group is 0). A locked joint
+        (:attr:`frozen`) still separates two bodies: locking fixes a joint's value, it does not
+        weld the links for self-collision.
         """
         group = [-1] * len(self.link_names)
         n = 0
         for i in self._tree_order:
             k = self._parent_joint[i]
-            if k >= 0 and not self.joints[k].moving:
+            if k >= 0 and not self._articulated(self.joints[k]):
                 group[i] = group[self.joints[k].parent]
             else:
                 group[i] = n
@@ -333,11 +340,14 @@ class Robot:
         Two links are adjacent when they belong to the same rigid body (fixed joints between
         them: their relative pose never changes) or to two rigid bodies joined by one moving
         joint (parent and child). Every other pair of links is checked for self-collision.
+        Locked joints (:attr:`frozen`) count as the joints they were, so a locked robot checks
+        the pairs the unlocked robot checks (a pair across locked joints only is then static:
+        evaluated once).
         """
         group = self.rigid_groups
         joined = set()
         for j in self.joints:
-            if j.moving:
+            if self._articulated(j):
                 a, b = group[j.parent], group[j.child]
                 joined.add((min(a, b), max(a, b)))
         out = set()
@@ -348,6 +358,10 @@ class Robot:
                 if ga == gb or (min(ga, gb), max(ga, gb)) in joined:
                     out.add((a, b))
         return frozenset(out)
+
+    def _articulated(self, j: Joint) -> bool:
+        """A moving joint, or one that :meth:`with_locked` fixed."""
+        return j.moving or j.name in self.frozen
 
     def link_index(self, name: str, what: str = "link") -> int:
         """Index of the link called ``name``; InputError listing the valid names otherwise."""
@@ -394,10 +408,13 @@ class Robot:
         """This robot with the named configuration joints locked at ``values`` (rad or m).
 
         A locked joint becomes a fixed joint whose origin includes its motion at the value, so
-        the robot is exactly the one whose URDF says ``type="fixed"`` there (its links join one
-        rigid body, as for any fixed joint); mimic joints whose master is locked are fixed at
-        their own value. The configuration keeps the other joints, in file order. Raises
-        InputError for an unknown, fixed or mimic joint, or a value outside the joint's limits.
+        the kinematics are exactly those of the URDF with ``type="fixed"`` there; mimic joints
+        whose master is locked are fixed at their own value. Unlike a fixed joint of the URDF,
+        a locked joint does not weld its links into one body for self-collision (see
+        :attr:`frozen`): the locked robot checks every pair the unlocked robot checks, so its
+        obstacle region is exactly the slice of the unlocked robot's at the locked values. The
+        configuration keeps the other joints, in file order. Raises InputError for an unknown,
+        fixed or mimic joint, or a value outside the joint's limits.
         """
         by_name = {j.name: j for j in self.joints}
         vals: dict[str, float] = {}
@@ -422,7 +439,7 @@ class Robot:
             vals[name] = v
         coupling = dict(zip((j.name for j in self.joints), self._coupling, strict=True))
         coord_name = {j.q_index: j.name for j in self.moving_joints}
-        joints, q = [], 0
+        joints, q, frozen = [], 0, []
         for j in self.joints:
             fixed_at = None
             if j.name in vals:
@@ -432,6 +449,7 @@ class Robot:
                 if coord_name[c] in vals:
                     fixed_at = mult * vals[coord_name[c]] + off
             if fixed_at is not None:
+                frozen.append(j.name)
                 origin = j.origin @ j.motion(fixed_at)
                 j = Joint(j.name, "fixed", j.parent, j.child, origin, j.axis, 0.0, 0.0, -1)
             elif j.independent:
@@ -439,7 +457,10 @@ class Robot:
                 q += 1
             joints.append(j)
         return dataclasses.replace(
-            self, joints=tuple(joints), locked=self.locked + tuple(sorted(vals.items()))
+            self,
+            joints=tuple(joints),
+            locked=self.locked + tuple(sorted(vals.items())),
+            frozen=self.frozen + tuple(frozen),
         )
 
     @cached_property
