@@ -5,7 +5,7 @@ A scenario file (YAML or JSON) reads::
     name: planar-2dof
     description: Two-link planar arm; the goal lies behind two disks.
     robot:
-      urdf: planar_2dof.urdf        # relative to the scenario file
+      urdf: planar_2dof.urdf        # relative to the scenario file, or a package:// URI
       geometry: collision           # or "visual" (first <visual> of each link)
       base_xyz: [0, 0, 0]           # optional base pose
       base_rpy: [0, 0, 0]
@@ -50,6 +50,7 @@ import numpy as np
 
 from nopath._validate import read_mapping_file
 from nopath.errors import InputError
+from nopath.model.meshes import resolve_mesh_uri
 from nopath.model.robot import Robot
 from nopath.model.scene import Scene
 from nopath.model.srdf import read_srdf_disabled
@@ -156,9 +157,6 @@ def _robot_section(src: str, path: Path, data: dict):
         raise _err(src, "robot.geometry", f"must be 'collision' or 'visual', got {geometry!r}")
     xyz = _numbers(src, "robot.base_xyz", rob.get("base_xyz", [0.0, 0.0, 0.0]), 3)
     rpy = _numbers(src, "robot.base_rpy", rob.get("base_rpy", [0.0, 0.0, 0.0]), 3)
-    urdf = (path.parent / rob["urdf"]).resolve()
-    if not urdf.is_file():
-        raise _err(src, "robot.urdf", f"file not found: {urdf}")
     pkg = rob.get("package_paths", [])
     if not (isinstance(pkg, list) and all(isinstance(x, str) and x for x in pkg)):
         raise _err(src, "robot.package_paths", f"must be a list of directories, got {pkg!r}")
@@ -166,6 +164,7 @@ def _robot_section(src: str, path: Path, data: dict):
     for d, x in zip(pkg_dirs, pkg, strict=True):
         if not d.is_dir():
             raise _err(src, "robot.package_paths", f"not a directory: {x!r} ({d})")
+    urdf = _robot_file(src, path, "robot.urdf", rob["urdf"], pkg_dirs)
     robot = Robot.from_urdf(urdf, geometry=geometry, base_pose=(xyz, rpy), package_paths=pkg_dirs)
     notes: list[Note] = []
     limits = _joint_limits(src, data.get("joint_limits", {}), robot)
@@ -187,11 +186,23 @@ def _robot_section(src: str, path: Path, data: dict):
     if "srdf" in rob:
         if not isinstance(rob["srdf"], str):
             raise _err(src, "robot.srdf", "must be a path string")
-        srdf = (path.parent / rob["srdf"]).resolve()
-        if not srdf.is_file():
-            raise _err(src, "robot.srdf", f"file not found: {srdf}")
+        srdf = _robot_file(src, path, "robot.srdf", rob["srdf"], pkg_dirs)
         allowed |= read_srdf_disabled(srdf, robot)
     return robot, geometry, allowed, notes
+
+
+def _robot_file(src: str, path: Path, where: str, name: str, pkg_dirs) -> Path:
+    """A robot file named in the scenario: relative to the scenario file, or a ``package://``
+    URI resolved like mesh URIs (robot.package_paths first)."""
+    if name.startswith("package://"):
+        try:
+            return resolve_mesh_uri(name, path, pkg_dirs, where).resolve()
+        except InputError as exc:
+            raise InputError(str(exc).replace("mesh file not found", "file not found")) from None
+    f = (path.parent / name).resolve()
+    if not f.is_file():
+        raise _err(src, where, f"file not found: {f}")
+    return f
 
 
 def _scene_section(src: str, path: Path, sc) -> Scene:
