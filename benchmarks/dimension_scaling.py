@@ -96,14 +96,17 @@ def _row(name: str, budget: float) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("rows", nargs="*", default=DEFAULT_ROWS, choices=[*ROWS, []])
+    ap.add_argument("rows", nargs="*", help=f"rows (default: {' '.join(DEFAULT_ROWS)})")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--budget", type=float, default=600.0, help="seconds for the budget rows")
     args = ap.parse_args(argv)
+    unknown = sorted(set(args.rows) - set(ROWS))
+    if unknown:
+        ap.error(f"unknown row(s) {', '.join(unknown)}; rows: {', '.join(ROWS)}")
     numba.set_num_threads(min(args.threads, numba.config.NUMBA_NUM_THREADS))
     nopath.certify("planar-2dof")  # warm the kernels (compilation is not what is measured)
     rows = []
-    for name in args.rows:
+    for name in args.rows or DEFAULT_ROWS:
         row = _row(name, args.budget)
         rows.append(row)
         if "skipped" in row:
