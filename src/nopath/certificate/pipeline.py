@@ -35,6 +35,7 @@ from nopath.cspace.lines import SegmentCrossings, segment_crossings
 from nopath.cspace.problem import Problem
 from nopath.errors import InputError
 from nopath.notes import Note
+from nopath.proof import Proof, ProofConfig, prove
 from nopath.tolerances import DOMAIN_MARGIN_FACTOR
 from nopath.triangulation.lattice import Lattice
 from nopath.triangulation.trace import TraceConfig, TraceResult, trace_components
@@ -69,15 +70,20 @@ def certify_problem(
     rays: int | None = None,
     seed: int = 0,
     config: CertifyConfig | None = None,
+    *,
+    tracer=None,
 ) -> Certificate:
     """Certify whether the goal of ``problem`` is separated from its start, and by what.
 
-    ``resolution`` and ``rays`` default to the problem's own. Returns a :class:`Certificate`.
+    ``resolution`` and ``rays`` default to the problem's own. ``tracer`` replaces
+    :func:`~nopath.triangulation.trace.trace_components` in stage 5 (same arguments, same
+    result: the batch room's trace cache). Returns a :class:`Certificate`.
     """
     t0 = time.perf_counter()
     cfg = config or CertifyConfig()
     res, rays, seed = _options(problem, resolution, rays, seed)
     run = _Run(problem, cfg, Lattice.create(problem.dim, res, seed=seed), rays, seed, t0)
+    run.tracer = tracer or trace_components
     run.note_resolution()
     run.note_dimension()
     run.witness.run(min(cfg.witness_first, 0.2 * cfg.witness_time))  # 1. witness slice
@@ -132,6 +138,8 @@ class _Run:
         self.t_seed = time.perf_counter()
         self.t_seed_end = self.t_seed
         self.witness = WitnessSearch(prob, config, seed, self.notes)
+        self.hints = np.zeros((0, prob.dim))
+        self.tracer = trace_components
 
     def note(self, code: str, message: str) -> None:
         self.notes.append(Note(code, message))
@@ -237,7 +245,7 @@ class _Run:
             return "parity_settled"
 
         memory = {} if cfg.max_memory_bytes is None else {"max_memory_bytes": cfg.max_memory_bytes}
-        trace = trace_components(
+        trace = self.tracer(
             dom.fn,
             self.lattice,
             dom.lower,
@@ -255,6 +263,7 @@ class _Run:
         )
         self.fn_evals += int(trace.fn_evals)
         self.n_seeds = len(seeds)
+        self.hints = seeds if trace.points is None else np.concatenate([seeds, trace.points])
         if trace.stopped == "parity_settled":
             self.note(
                 "parity_settled",
@@ -323,8 +332,12 @@ class _Run:
         """The witness rest (after ``infeasible``), then the certificate."""
         traced = verdict.verdict
         t_trace_end = time.perf_counter()
-        if traced == "infeasible":
+        proof = self.prove() if traced == "infeasible" and self.config.prove else None
+        t_proof_end = time.perf_counter()
+        if traced == "infeasible" and not (proof is not None and proof.proven):
             self.witness.run(self.witness.left)
+        elif traced in ("not_separated", "unknown"):
+            self.witness.guided(self.hints)
         final = traced
         if self.witness.found:
             if traced == "infeasible":
@@ -343,11 +356,13 @@ class _Run:
                 "seeding": self.t_seed_end - self.t_seed,
                 "trace": (t_trace_end - self.t_seed_end) if trace is not None else 0.0,
                 "witness": self.witness.seconds,
+                "proof": t_proof_end - t_trace_end,
                 "total": time.perf_counter() - self.t0,
             },
             resolution=self.lattice.resolution,
             circumradius=self.lattice.circumradius,
             lambda_max=p.lambda_max,
+            lambda_max_sampled=p.lambda_max_sampled,
             edges=0 if trace is None else int(trace.edges),
             fn_evals=self.fn_evals,
             incomplete=verdict.incomplete,
@@ -369,7 +384,28 @@ class _Run:
             continuous=np.flatnonzero(p.periodic).tolist(),
             model=p.model,
             problem=p.name,
+            proof=proof,
         )
+
+    def prove(self) -> Proof:
+        """Stage 8a: the resolution-free proof search (``CertifyConfig.prove``)."""
+        cfg = self.config
+        proof = prove(
+            self.prob,
+            cfg.proof_resolution or self.lattice.resolution,
+            self.seed,
+            ProofConfig(time_budget=cfg.proof_time),
+        )
+        if proof.proven:
+            self.note(
+                "proven",
+                f"proven infeasible for the collision model at every resolution (level set at "
+                f"depth {proof.epsilon:.3g} m, {proof.leaves:,} cells, worst bound "
+                f"{proof.worst_margin:+.2g} m)",
+            )
+        else:
+            self.note("not_proven", f"no resolution-free proof: {proof.failed}")
+        return proof
 
 
 def _clamped(fn, lower: np.ndarray, upper: np.ndarray, periodic: np.ndarray):
