@@ -18,6 +18,8 @@ the axis): 0.51 against 1.06 m for the base yaw of the 4-DOF arm's upper arm.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from nopath.cspace.signed_distance import SignedDistance
@@ -27,7 +29,8 @@ from nopath.model.robot import Robot
 def _extreme_points(prim) -> tuple[np.ndarray, float]:
     """Points ``E`` (m, 3) in the link frame and a radius ``rho``: every point of the primitive
     is within ``rho`` of the convex hull of ``E`` (box corners; a capsule's or cylinder's axis
-    ends; a sphere's centre; otherwise the centre and the bounding radius)."""
+    ends; a sphere's centre; a convex hull's bounding box corners in its own frame, the box
+    holding every vertex and so the hull; otherwise the centre and the bounding radius)."""
     R, t = prim.pose[:3, :3], prim.pose[:3, 3]
     p = prim.params
     name = prim.kind_name
@@ -39,11 +42,25 @@ def _extreme_points(prim) -> tuple[np.ndarray, float]:
         return t + ends @ R.T, float(p[0])
     if name == "sphere":
         return t[None, :].copy(), float(p[0])
+    if name == "convex" and prim.vertices is not None:
+        V = prim.vertices
+        lo, hi = V.min(axis=0), V.max(axis=0)
+        corners = np.array(list(itertools.product(*zip(lo, hi, strict=True))))
+        return t + corners @ R.T, 0.0
     return t[None, :].copy(), float(prim.bounding_radius)
+
+
+def _check_coordinates(robot: Robot) -> None:
+    """Every moving joint must be a coordinate: the reach of a mimic joint (``q_index`` -1)
+    would land in the wrong column (see :func:`nopath.proof.prover.unsupported_model`)."""
+    bad = [j.name for j in robot.joints if j.moving and not 0 <= j.q_index < robot.dof]
+    if bad:
+        raise ValueError(f"lever arms need every moving joint to be a coordinate: {bad}")
 
 
 def primitive_axis_reach(robot: Robot) -> np.ndarray:
     """(P, dof) per primitive and moving joint: the reach ``r_j`` (module docstring)."""
+    _check_coordinates(robot)
     out = np.zeros((len(robot.primitives), robot.dof))
     parent_joint = robot._parent_joint
     for n, prim in enumerate(robot.primitives):
@@ -94,6 +111,7 @@ class LocalReach:
 
     def __init__(self, sd: SignedDistance):
         robot = sd.robot
+        _check_coordinates(robot)
         self.robot = robot
         self.pairs = sd.dynamic_pairs
         self.dof = robot.dof

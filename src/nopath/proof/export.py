@@ -38,6 +38,15 @@ def _hex(a) -> list:
     return [float(x).hex() for x in np.asarray(a, dtype=np.float64).reshape(-1)]
 
 
+def _mimic(j) -> list:
+    m = j.mimic
+    return [] if m is None else [[m.joint, _hex([m.multiplier, m.offset])]]
+
+
+def _hull(p) -> list:
+    return [] if p.vertices is None else [_hex(p.vertices)]
+
+
 def model_digest(sd: SignedDistance, lower, upper, start, goal) -> str:
     """sha256 over the exact robot (joints, primitives), obstacles, collision model pairs, box,
     start and goal (floats as hex, so any change of any number changes the digest)."""
@@ -54,11 +63,14 @@ def model_digest(sd: SignedDistance, lower, upper, start, goal) -> str:
                 _hex(j.axis),
                 j.q_index,
                 _hex([j.lower, j.upper]),
+                # a mimic joint's coupling, a hull's vertices: appended only where present,
+                # so the digests of models without them are unchanged
+                *_mimic(j),
             ]
             for j in robot.joints
         ],
         "primitives": [
-            [p.link, int(p.kind), _hex(p.params), _hex(p.pose)] for p in robot.primitives
+            [p.link, int(p.kind), _hex(p.params), _hex(p.pose), *_hull(p)] for p in robot.primitives
         ],
         "obstacles": [
             [o.name, int(o.kind), _hex(o.params), _hex(o.R), _hex(o.t)] for o in scene.obstacles

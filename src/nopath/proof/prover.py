@@ -168,6 +168,25 @@ def not_proven(reason: str, **kw) -> Proof:
 # ---------------------------------------------------------------------- evaluation
 
 
+def unsupported_model(sd: SignedDistance) -> str:
+    """Why the prover's cell bounds do not cover ``sd``'s collision model ('' when they do).
+
+    The lever arms (:mod:`nopath.proof.bounds`) follow each moving joint of a primitive's chain
+    once, with its own coordinate. A mimic joint moves with its master at ``multiplier`` times
+    its rate and has no coordinate of its own, so its motion would be left out of the bound:
+    refused (a proof must never be claimed on a bound that does not hold). Locked joints are
+    fixed joints of the robot (exact), and convex hulls are bounded by their bounding ball.
+    """
+    robot = sd.robot
+    mimic = [j.name for j in robot.joints if j.moving and (j.mimic is not None or j.q_index < 0)]
+    if mimic:
+        return (
+            f"unsupported_model: mimic joints ({', '.join(mimic)}): the prover's lever arms do "
+            "not bound a joint that follows another (lock its master to prove the slice)"
+        )
+    return ""
+
+
 class _Oracle:
     """``fn`` at lattice vertices (clipped to the box) and the cell bound of one problem."""
 
@@ -175,6 +194,9 @@ class _Oracle:
         self.problem = problem
         fn = problem.fn
         if isinstance(fn, SignedDistance):
+            why = unsupported_model(fn)
+            if why:
+                raise _Refused(why)
             self.sd = fn
             self.reach = pair_reach(fn)
             self.pairs = fn.dynamic_pairs

@@ -443,6 +443,8 @@ class _Robot:
         T[:, self.root] = self.base
         for k in self.order[1:]:
             j = self.parent_joint[k]
+            if j.type != "fixed" and not 0 <= j.q_index < self.dof:
+                raise InputError(f"joint {j.name}: the verifier moves coordinate joints only")
             F = T[:, j.parent] @ j.origin
             a = np.asarray(j.axis, dtype=np.float64)
             if j.type in ("revolute", "continuous"):
@@ -916,6 +918,13 @@ class _Run:
                 "pairs",
                 False,
                 f"the verifier evaluates {', '.join(KINDS)} only: {'; '.join(sorted(set(bad)))}",
+            )
+        mimic = [j.name for j in robot.joints if j.moving and (j.mimic or j.q_index < 0)]
+        if mimic:
+            return self.add(
+                "pairs",
+                False,
+                f"the verifier moves coordinate joints only: mimic joints {', '.join(mimic)}",
             )
         if len(model) == 0:
             return self.add("pairs", False, "the model has no configuration-dependent pair")
