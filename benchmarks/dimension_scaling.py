@@ -77,6 +77,7 @@ def _row(name: str, budget: float) -> dict:
         "culprits": cert.culprits,
         "resolution": cert.resolution,
         "lambda_max": cert.lambda_max,
+        "lambda_max_sampled": cert.lambda_max_sampled,
         "max_seconds": None if math.isinf(max_s) else max_s,
         "seconds": {**{k: round(v, 3) for k, v in cert.timings.items()}, "wall": round(wall, 3)},
         "edges": cert.edges,
@@ -115,7 +116,8 @@ def main(argv: list[str] | None = None) -> int:
         mem = row.get("peak_memory_bytes", 0) / 2**20
         print(
             f"{name:18s} d={row['dim']} lambda={row['resolution']:g} "
-            f"(lambda_max {row['lambda_max']:.3g}) {row['verdict']:13s} "
+            f"(lambda_max {row['lambda_max']:.3g}, sampled {row['lambda_max_sampled']:.3g}) "
+            f"{row['verdict']:13s} "
             f"{row['seconds']['total']:8.1f} s  edges {row['edges']:>11,}  "
             f"layers {row.get('layers', 0):4d}  peak frontier {row.get('peak_frontier', 0):>10,}"
             f"  peak memory {mem:8.1f} MiB"

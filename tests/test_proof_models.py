@@ -217,7 +217,7 @@ def test_a_locked_model_proof_verifies(tmp_path):
 def test_the_mesh_arm_is_proven_for_its_hulls(mesh_arm, tmp_path):
     """The example mesh arm's goal (its gripper, wider than the lid's slot, inside the bin) is
     proven unreachable for the hull model; the verifier, which evaluates primitives with coal
-    only, refuses to re-check hulls and says so (about 15 s on 2 cores)."""
+    only, refuses to re-check hulls and says so (about 25 s on 2 cores with the check)."""
     pytest.importorskip("coal")
     from nopath.proof import ProofConfig
     from nopath.proof.export import write_proof

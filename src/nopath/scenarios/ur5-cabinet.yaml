@@ -6,14 +6,14 @@
 # cabinet's front boards and walls.
 #
 # All six joints are coordinates: the complete 6-D trace at the resolution below takes about
-# 6 minutes and 2.5 GB on 2 cores (benchmarks/dimension_scaling.py). ur5-cabinet-locked is the
+# 4 to 6 minutes and 2.5 GB on 2 cores (benchmarks/dimension_scaling.py). ur5-cabinet-locked is the
 # same scene with wrist_3 locked, exact and faster (no solid depends on wrist_3). The joint
 # limits are the scenario's work window around the cabinet (the real arm's are +-2 pi).
 name: ur5-cabinet
 description: >
   UR5-class 6-DOF arm on its table, self-collision on, its sanding disc inside a cabinet behind
   a shelf: the disc is wider than the cabinet's window, so it cannot be taken out. A complete
-  6-D trace (about 6 minutes on 2 cores).
+  6-D trace (4 to 6 minutes on 2 cores).
 robot:
   urdf: ur5_arm.urdf
 scene:
