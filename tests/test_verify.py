@@ -183,3 +183,26 @@ def test_the_verifier_imports_none_of_the_code_it_checks():
     assert ours <= {"nopath.errors", "nopath.proof.export", "nopath.scenarios"}, ours
     for call in (".sdf_with_pairs(", ".clearance_bound(", ".check_fn(", "sd.fn(", ".evaluate_sdf("):
         assert call not in src, call
+
+
+def test_capsules_against_boxes_verify(tmp_path):
+    # nopath's capsule-box value inside a box is the depth of the segment's deepest point plus
+    # the radius (at most coal's penetration depth): the verifier must accept such a proof
+    sc_path = _scenario_with(
+        tmp_path,
+        "- {name: disk_upper, type: sphere, center: [1.4, 0.6, 0.0], radius: 0.45}",
+        "- {name: block_upper, type: box, center: [1.4, 0.65, 0.0], size: [0.8, 0.8, 0.5]}",
+    )
+    text = sc_path.read_text().replace(
+        "- {name: disk_lower, type: sphere, center: [1.4, -0.6, 0.0], radius: 0.45}",
+        "- {name: block_lower, type: box, center: [1.4, -0.65, 0.0], size: [0.8, 0.8, 0.5]}",
+    )
+    sc_path.write_text(text)
+    sc = nopath.load_scenario(sc_path)
+    assert {o.type for o in sc.scene.obstacles} == {"box"}
+    p = prove(sc.problem(), 0.05, seed=0)
+    assert p.proven, p.failed
+    out = tmp_path / "blocks.json"
+    write_proof(out, p, sc)
+    r = verify_proof(out)
+    assert r.ok, r.failed

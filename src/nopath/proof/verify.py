@@ -18,7 +18,9 @@ What is checked (each a :class:`Check` of the report):
              path endpoints are the scenario's.
 ``pairs``    the file's pairs are the model's q-dependent pairs, of kinds coal can evaluate.
 ``values``   each recorded vertex value is coal's signed distance of its recorded pair at the
-             vertex (clipped into the box) within ``1e-6 (1 + |v|)`` m: an integrity check.
+             vertex (clipped into the box) within ``1e-6 (1 + |v|)`` m, or a bound of the same
+             sign and at most its magnitude (nopath's box-box gaps, capsule-box depths): an
+             integrity check, since the values only choose the surface.
 ``mixed``    every simplex of ``T`` has vertices of both labels, all in the vertex table.
 ``closure``  across every mixed facet of a simplex of ``T`` lies a simplex of ``T``, unless the
              facet lies outside the box.
@@ -568,9 +570,6 @@ class _Distances:
                 self.other_slot.append(-1)
                 ocentre.append(np.asarray(o.t, float))
                 orad.append(_bounding_radius(o.type, np.asarray(o.params)))
-        kind = [prims[a].kind_name for a, _, _ in self.pairs]
-        kind_b = [prims[b].kind_name if s else obs[b].type for _, b, s in self.pairs]
-        self.box_box = np.array([x == y == "box" for x, y in zip(kind, kind_b, strict=True)])
         self.a_slot = np.array([self.slot[a] for a, _, _ in self.pairs], dtype=np.int64)
         self.b_slot = np.array(self.other_slot, dtype=np.int64)
         self.ocentre = np.array(ocentre).reshape(-1, 3)
@@ -946,10 +945,15 @@ class _Run:
         tol = VALUE_TOL * (1.0 + np.abs(rec))
         has = vp >= 0
         dev = np.abs(req - rec)
-        # nopath's box-box value of two boxes apart is a separating-axis gap: a lower bound of
-        # the distance in (0, distance]; overlapping, it is the penetration depth (exact)
-        gap = has & self.dist.box_box[np.maximum(vp, 0)] & (req > 0) & (rec > 0)
-        dev = np.where(gap, np.maximum(rec - req, 0.0), dev)
+        # Some of nopath's values are bounds, not coal's figure: two boxes apart give a
+        # separating-axis gap in (0, distance]; an overlapping capsule and box give the depth of
+        # the segment's deepest point plus the radius, at most the penetration depth. The values
+        # only choose the surface S (the cover uses coal's), so a value of coal's sign and at
+        # most coal's magnitude passes: a flipped sign or a larger magnitude does not.
+        gap = (
+            has & (np.sign(rec) == np.sign(req)) & (np.abs(rec) <= np.abs(req) + tol) & (dev > tol)
+        )
+        dev = np.where(gap, 0.0, dev)
         wrong = has & ~bad_index & (dev > tol)
         failed = has & ~bad_index & np.isnan(req)
         # a vertex whose minimum is a pair that never moves (-1): its value cannot exceed the
@@ -980,7 +984,7 @@ class _Run:
             "values",
             True,
             f"{len(rec)} vertex values agree with coal (largest difference {worst:.2g} m; "
-            f"{int(gap.sum())} box-box gaps at most coal's distance"
+            f"{int(gap.sum())} bounds of coal's sign and at most its magnitude"
             + (f"; {int(static.sum())} fixed-pair minima not above coal's" if static.any() else "")
             + ")",
         )
