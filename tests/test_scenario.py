@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -99,7 +100,7 @@ def test_certify_scenario_and_determinism():
     assert a["lambda_max"] is not None
 
 
-PLANAR3 = str(SCENARIO_DIR.parents[2] / "tests" / "data" / "planar3.urdf")
+PLANAR3 = str(Path(__file__).resolve().parent / "data" / "planar3.urdf")
 
 
 def test_locked_joints(tmp_path):

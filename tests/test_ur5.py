@@ -9,6 +9,7 @@ The example-robot-data tests are slow and skip, saying why, when that package is
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -114,7 +115,7 @@ def test_certify_ur5_cabinet_is_infeasible_and_names_the_cabinet():
 
 # ---------------------------------------------------------------------- example-robot-data
 
-ERD = SCENARIO_DIR.parents[2] / "tests" / "data" / "erd"
+ERD = Path(__file__).resolve().parent / "data" / "erd"
 
 
 def _erd_installed() -> bool:
