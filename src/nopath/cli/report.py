@@ -153,6 +153,12 @@ def _model_line(m: dict) -> str:
             "mesh links as convex hulls (they over-approximate the links: a path is safe for "
             "the real links, a separation is about the hulls): " + ", ".join(m["hull_links"])
         )
+    if m.get("decomposed_links"):
+        extra.append(
+            f"mesh links as convex pieces, {m.get('meshes', 'convex decomposition')} (they "
+            "approximate the links and need not contain them: neither a path nor a separation "
+            "is about the real links): " + ", ".join(m["decomposed_links"])
+        )
     geo = m.get("geometry", "collision")
     return f"  model           {geo} geometry, {sc_txt}" + "".join(f"; {e}" for e in extra)
 
@@ -220,5 +226,12 @@ def _guarantee(cert: Certificate) -> list[str]:
                 "Mesh links are their convex hulls, which contain the meshes: a verified path "
                 "is collision-free for the real links too, but 'infeasible' is proven for the "
                 "hulls only (the real links may pass where their hulls cannot)."
+            )
+        if cert.model.get("decomposed_links"):
+            lines.append(
+                "Mesh links are convex pieces of a decomposition, which approximate the meshes "
+                "within its concavity threshold but need not contain them: a 'feasible' path "
+                "is collision-free for the pieces, not automatically for the real links, and "
+                "'infeasible' is about the pieces."
             )
     return lines

@@ -185,9 +185,14 @@ class SignedDistance:
             "removed": sorted(self.removed),
         }
         hulls = sorted({robot.link_names[p.link] for p in robot.primitives if p.kind == CONVEX})
-        if hulls:
+        if hulls and robot.mesh_decomposition is None:
             # a hull contains its mesh: free for the hull is free for the link, not conversely
             out["hull_links"] = hulls
+            out["meshes"] = "convex hull"
+        elif hulls:
+            # convex pieces approximate the mesh: neither verdict transfers to the real link
+            out["decomposed_links"] = hulls
+            out["meshes"] = robot.mesh_decomposition.describe()
         if robot.locked:
             out["locked"] = dict(robot.locked)
         if robot.mimic_joints:

@@ -31,7 +31,9 @@ Conventions (the paper's, see ``reference/paper_scenes/NOTES.md``):
   files use zero-size boxes and spheres as placeholders on dummy links); they are kept as
   degenerate solids (points, segments), which is the literal reading of those files. A
   ``<mesh>`` becomes its convex hull (kind CONVEX), which over-approximates the link
-  (:mod:`nopath.model.meshes`).
+  (:mod:`nopath.model.meshes`); with ``mesh_decomposition`` it becomes one CONVEX primitive per
+  convex piece of CoACD's decomposition, which approximates the link (it neither contains nor
+  is contained in it).
 """
 
 from __future__ import annotations
@@ -47,6 +49,7 @@ from numba import njit, prange
 
 from nopath.errors import InputError
 from nopath.geometry import CONVEX
+from nopath.model.meshes import MeshDecomposition
 from nopath.model.parts import _JOINT_CODES, Joint, Primitive
 from nopath.model.urdf import base_pose_arg, parse_urdf
 from nopath.tolerances import ROTATION_ORTHONORMAL_TOL
@@ -119,6 +122,9 @@ class Robot:
     """Every joint :meth:`with_locked` fixed (the locked ones and the mimic joints that follow
     them): still joints for :meth:`adjacent_links`, so locking keeps the robot's self-collision
     pairs."""
+    mesh_decomposition: MeshDecomposition | None = None
+    """How the mesh links' CONVEX primitives were made: None, each mesh is its convex hull; else
+    the CoACD options its convex pieces came from (:mod:`nopath.model.meshes`), for reports."""
 
     def __post_init__(self) -> None:
         base = np.asarray(self.base_pose, dtype=np.float64)
@@ -148,6 +154,10 @@ class Robot:
             if not 0 <= p.link < L:
                 raise InputError(f"{self.source}: primitive refers to unknown link {p.link}")
         _ = self._tree_order  # validates the tree (one root, no cycles)
+        if self.mesh_decomposition is not None and not isinstance(
+            self.mesh_decomposition, MeshDecomposition
+        ):
+            raise InputError(f"{self.source}: mesh_decomposition must be a MeshDecomposition")
 
     # ------------------------------------------------------------------ construction
 
@@ -158,6 +168,7 @@ class Robot:
         geometry: str = "collision",
         base_pose=None,
         package_paths=(),
+        mesh_decomposition: MeshDecomposition | dict | None = None,
     ) -> Robot:
         """Read a robot from a URDF file.
 
@@ -169,13 +180,31 @@ class Robot:
                 matrix, or a pair ``(xyz (3,), rpy (3,))``.
             package_paths: directories searched first for ``package://`` mesh URIs (see
                 :func:`nopath.model.meshes.package_search_path`).
+            mesh_decomposition: None (default): each ``<mesh>`` is its convex hull, which
+                contains the mesh. A :class:`~nopath.model.meshes.MeshDecomposition` (or a
+                mapping of its fields): each mesh is split by CoACD (extra ``decompose``) into
+                convex pieces, one CONVEX primitive each on the same link. The pieces only
+                approximate the mesh (CoACD's concavity threshold): they need not contain it,
+                so a ``feasible`` path is not automatically safe for the real link.
 
         Raises:
             InputError: unreadable file, XML error, unsupported or malformed element, a mesh
-                file not found (naming the link and the path) or trimesh missing; the message
-                names the file and the joint, link or element.
+                file not found (naming the link and the path), trimesh missing, or coacd missing
+                when a mesh is to be decomposed; the message names the file and the joint, link
+                or element.
         """
-        name, source, links, joints, prims = parse_urdf(Path(path), geometry, package_paths)
+        if isinstance(mesh_decomposition, dict):
+            mesh_decomposition = MeshDecomposition.from_dict(mesh_decomposition)
+        elif mesh_decomposition is not None and not isinstance(
+            mesh_decomposition, MeshDecomposition
+        ):
+            raise InputError(
+                f"mesh_decomposition: must be None, a MeshDecomposition or a mapping, got "
+                f"{mesh_decomposition!r}"
+            )
+        name, source, links, joints, prims = parse_urdf(
+            Path(path), geometry, package_paths, mesh_decomposition
+        )
         return cls(
             name=name,
             source=source,
@@ -183,6 +212,7 @@ class Robot:
             joints=joints,
             primitives=prims,
             base_pose=base_pose_arg(base_pose),
+            mesh_decomposition=mesh_decomposition,
         )
 
     # ------------------------------------------------------------------ properties

@@ -4,7 +4,8 @@ We looked for a URDF parser to depend on instead; the maintained ones pull in sc
 stacks for features we do not use, while nopath needs only joints (mimic joints included), links
 and their shapes, and reading those ourselves lets every error name the file and the element at
 fault. ``<mesh>`` shapes are read by :mod:`nopath.model.meshes` (trimesh, the optional extra
-``mesh``) and become their convex hulls.
+``mesh``) and become their convex hulls, or, as an option, convex pieces of a decomposition
+(:class:`nopath.model.meshes.MeshDecomposition`).
 """
 
 from __future__ import annotations
@@ -42,9 +43,10 @@ def base_pose_arg(base_pose) -> np.ndarray:
 class _Ctx:
     """Error-message context: the file being read (and where its meshes are looked for)."""
 
-    def __init__(self, path: Path, package_paths=()) -> None:
+    def __init__(self, path: Path, package_paths=(), mesh_decomposition=None) -> None:
         self.path = path
         self.package_paths = tuple(package_paths)
+        self.mesh_decomposition = mesh_decomposition
 
     def error(self, where: str, msg: str) -> InputError:
         return InputError(f"{self.path}: {where}: {msg}")
@@ -84,7 +86,9 @@ def _size(ctx: _Ctx, where: str, elem, attr: str) -> float:
     return float(v)
 
 
-def _primitive(ctx: _Ctx, link_name: str, link_index: int, elem, tag: str) -> Primitive:
+def _primitives(ctx: _Ctx, link_name: str, link_index: int, elem, tag: str) -> tuple:
+    """The solids of one ``<collision>``/``<visual>`` element: one, or one per convex piece of
+    a decomposed mesh."""
     where = f"link {link_name} <{tag}>"
     geom = elem.find("geometry")
     if geom is None or len(geom) == 0:
@@ -111,13 +115,13 @@ def _primitive(ctx: _Ctx, link_name: str, link_index: int, elem, tag: str) -> Pr
         params[0] = _size(ctx, f"{where} capsule", shape, "radius")
         params[1] = 0.5 * _size(ctx, f"{where} capsule", shape, "length")
     elif shape.tag == "mesh":
-        from nopath.model.meshes import mesh_hull
+        from nopath.model.meshes import mesh_primitives
 
         filename = shape.get("filename")
         if not filename:
             raise ctx.error(f"{where} mesh", "missing filename")
         scale = _floats(ctx, f"{where} mesh scale", shape.get("scale"), 3, (1.0, 1.0, 1.0))
-        return mesh_hull(
+        return mesh_primitives(
             link_index,
             link_name,
             filename,
@@ -125,22 +129,25 @@ def _primitive(ctx: _Ctx, link_name: str, link_index: int, elem, tag: str) -> Pr
             _origin(ctx, where, elem),
             ctx.path,
             ctx.package_paths,
+            ctx.mesh_decomposition,
         )
     else:
         raise ctx.error(where, f"unknown geometry <{shape.tag}>")
-    return Primitive(link_index, kind, params, _origin(ctx, where, elem))
+    return (Primitive(link_index, kind, params, _origin(ctx, where, elem)),)
 
 
-def parse_urdf(path: Path, geometry: str, package_paths=()):
+def parse_urdf(path: Path, geometry: str, package_paths=(), mesh_decomposition=None):
     """Read a URDF file: (robot name, source, link names, joints, primitives).
 
     ``package_paths``: extra directories for ``package://`` mesh URIs (see
-    :func:`nopath.model.meshes.package_search_path`). Raises InputError naming the file and the
-    element at fault (see :mod:`nopath.model.robot` for what is supported).
+    :func:`nopath.model.meshes.package_search_path`); ``mesh_decomposition``: None (each mesh
+    is its convex hull) or a :class:`~nopath.model.meshes.MeshDecomposition`. Raises InputError
+    naming the file and the element at fault (see :mod:`nopath.model.robot` for what is
+    supported).
     """
     if geometry not in ("collision", "visual"):
         raise InputError(f"geometry must be 'collision' or 'visual', got {geometry!r}")
-    ctx = _Ctx(path, package_paths)
+    ctx = _Ctx(path, package_paths, mesh_decomposition)
     try:
         text = path.read_bytes()
     except OSError as exc:
@@ -161,7 +168,7 @@ def parse_urdf(path: Path, geometry: str, package_paths=()):
         else:
             elems = le.findall("collision")
         for e in elems:
-            prims.append(_primitive(ctx, link_names[i], i, e, geometry))
+            prims.extend(_primitives(ctx, link_names[i], i, e, geometry))
     return (
         root.get("name", path.stem),
         str(path),

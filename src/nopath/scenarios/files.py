@@ -11,6 +11,7 @@ A scenario file (YAML or JSON) reads::
       base_rpy: [0, 0, 0]
       srdf: planar_2dof.srdf        # optional: its <disable_collisions> pairs are not checked
       package_paths: [../meshes]    # optional: where package:// mesh URIs are looked for first
+      mesh_decomposition: {threshold: 0.05}   # optional: meshes as convex pieces, not hulls
     scene: obstacles.yaml           # a scene file, or inline: {obstacles: [...]}
     self_collision: true            # default true; false is the paper's model
     allowed_collisions:             # optional: pairs never checked (link, obstacle or link)
@@ -35,7 +36,12 @@ their master and are never listed. Mesh links (``<mesh>``, read with the optiona
 ``mesh``) become their convex hulls, which over-approximate them (see
 :mod:`nopath.model.meshes`); ``package://`` URIs are resolved against ``robot.package_paths``
 (relative to this file), then ``ROS_PACKAGE_PATH``, ``AMENT_PREFIX_PATH`` and installed
-Python packages (e.g. ``pip install example-robot-data``).
+Python packages (e.g. ``pip install example-robot-data``). With ``robot.mesh_decomposition`` (a
+mapping of :class:`nopath.model.meshes.MeshDecomposition`'s fields -- ``threshold``,
+``max_pieces``, ``resolution``, ``mcts_iterations``, ``preprocess``, ``seed`` -- or ``{}`` /
+``true`` for the defaults; the extra ``decompose``) each mesh becomes CoACD's convex pieces
+instead: they approximate the mesh within the concavity threshold but need not contain it, so
+a ``feasible`` path is then not automatically safe for the real link.
 
 Built-in scenarios ship inside this package (``nopath/scenarios/*.yaml``); ``load_scenario``
 accepts a built-in name or a path.
@@ -50,7 +56,7 @@ import numpy as np
 
 from nopath._validate import read_mapping_file
 from nopath.errors import InputError
-from nopath.model.meshes import resolve_mesh_uri
+from nopath.model.meshes import MeshDecomposition, resolve_mesh_uri
 from nopath.model.robot import Robot
 from nopath.model.scene import Scene
 from nopath.model.srdf import read_srdf_disabled
@@ -73,7 +79,15 @@ _TOP_FIELDS = {
     "joint_limits",
     "locked",
 }
-_ROBOT_FIELDS = {"urdf", "geometry", "base_xyz", "base_rpy", "srdf", "package_paths"}
+_ROBOT_FIELDS = {
+    "urdf",
+    "geometry",
+    "base_xyz",
+    "base_rpy",
+    "srdf",
+    "package_paths",
+    "mesh_decomposition",
+}
 
 
 def builtin_names() -> list[str]:
@@ -164,8 +178,21 @@ def _robot_section(src: str, path: Path, data: dict):
     for d, x in zip(pkg_dirs, pkg, strict=True):
         if not d.is_dir():
             raise _err(src, "robot.package_paths", f"not a directory: {x!r} ({d})")
+    decomposition = None
+    dec = rob.get("mesh_decomposition")
+    if dec is not None and dec is not False:
+        try:
+            decomposition = MeshDecomposition.from_dict(dec, "robot.mesh_decomposition")
+        except InputError as exc:
+            raise InputError(f"{src}: {exc}") from None
     urdf = _robot_file(src, path, "robot.urdf", rob["urdf"], pkg_dirs)
-    robot = Robot.from_urdf(urdf, geometry=geometry, base_pose=(xyz, rpy), package_paths=pkg_dirs)
+    robot = Robot.from_urdf(
+        urdf,
+        geometry=geometry,
+        base_pose=(xyz, rpy),
+        package_paths=pkg_dirs,
+        mesh_decomposition=decomposition,
+    )
     notes: list[Note] = []
     limits = _joint_limits(src, data.get("joint_limits", {}), robot)
     if limits:
