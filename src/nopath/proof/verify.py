@@ -906,12 +906,12 @@ class _Run:
         robot, obs = self.sc.robot, self.sc.scene.obstacles
         bad = []
         for a, b, s in model:
-            kinds = [robot.primitives[a].kind_name]
-            kinds.append(robot.primitives[b].kind_name if s else obs[b].type)
-            for k in kinds:
-                if k not in KINDS:
-                    what = f"obstacle {obs[b].name}" if not s else "a robot primitive"
-                    bad.append(f"{what} is a {k}")
+            sides = [("a robot primitive", robot.primitives[a].kind_name)]
+            if s:
+                sides.append(("a robot primitive", robot.primitives[b].kind_name))
+            else:
+                sides.append((f"obstacle {obs[b].name}", obs[b].type))
+            bad += [f"{what} is a {k}" for what, k in sides if k not in KINDS]
         if bad:
             return self.add(
                 "pairs",
