@@ -187,8 +187,9 @@ class SignedDistance:
         hulls = sorted({robot.link_names[p.link] for p in robot.primitives if p.kind == CONVEX})
         if hulls and robot.mesh_decomposition is None:
             # a hull contains its mesh: free for the hull is free for the link, not conversely
+            # (the key set is as before the decomposition option: proof digests of hull
+            # models, which hash this dict, are unchanged)
             out["hull_links"] = hulls
-            out["meshes"] = "convex hull"
         elif hulls:
             # convex pieces approximate the mesh: neither verdict transfers to the real link
             out["decomposed_links"] = hulls
