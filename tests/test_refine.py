@@ -39,7 +39,7 @@ def test_a_wall_is_proven_at_the_coarsest_level_and_the_search_stops():
     assert any(n.code == "refined" for n in cert.notes)
 
 
-def test_a_slit_is_found_by_refining_and_the_path_avoids_the_wall():
+def test_a_slit_ends_feasible_and_the_path_avoids_the_wall():
     pytest.importorskip("ompl")
     boxes = slit_wall(0.04)
     prob = problem(boxes, (0.1, 0.45), (0.9, 0.55))
@@ -54,6 +54,20 @@ def test_a_slit_is_found_by_refining_and_the_path_avoids_the_wall():
         [np.linspace(a, b, 2000) for a, b in itertools.pairwise(path)]
     )  # steps far below the slit's half width
     assert np.all(box_sdf(pts, boxes)[0] > 0)
+
+
+def test_a_thin_wall_is_proven_after_refining():
+    # a wall 0.04 thick across the whole box (every path from x = 0.1 to x = 0.9 crosses it):
+    # invisible to the coarse lattices, separated and then proven on finer ones
+    prob = problem([((0.5, 0.5), (0.02, 0.6))], (0.1, 0.5), (0.9, 0.5))
+    cert = certify_auto(prob, config=CertifyConfig(witness_time=0), time_budget=60)
+    steps = cert.refinement
+    lams = [s["resolution"] for s in steps]
+    assert lams[0] == pytest.approx(0.2) and len(steps) >= 2
+    assert all(b == pytest.approx(a / 2) for a, b in itertools.pairwise(lams))
+    assert [s["proven"] for s in steps] == [False] * (len(steps) - 1) + [True]
+    assert cert.verdict == "infeasible" and cert.proof.proven
+    assert cert.resolution == pytest.approx(lams[-1])
 
 
 def test_a_tiny_budget_ends_with_a_certificate_not_an_error():
