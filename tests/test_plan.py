@@ -224,3 +224,24 @@ def test_open_scenario_mirrors_the_builtin():
     ).read_bytes()
     expected = [o for o in builtin["scene"]["obstacles"] if o["name"] != "disk_upper"]
     assert mine["scene"]["obstacles"] == expected
+
+
+@pytest.mark.parametrize(
+    ("kw", "message"),
+    [
+        ({"hints": np.zeros(3)}, "hints must be a finite"),
+        ({"hints": np.full((2, 2), np.nan)}, "hints must be a finite"),
+        ({"hints": "x"}, "hints must be a"),
+        ({"hint_sigma": 0.0}, "hint_sigma"),
+        ({"simplify_rounds": -1}, "simplify_rounds"),
+    ],
+)
+def test_bad_hint_options_are_input_errors(kw, message):
+    with pytest.raises(InputError, match=message):
+        PlanConfig(**kw)
+
+
+def test_hints_of_the_wrong_dimension_are_refused():
+    prob = load_scenario("planar-2dof").problem()
+    with pytest.raises(InputError, match="coordinates"):
+        plan(prob, time=0.1, config=PlanConfig(hints=np.zeros((4, 3))))

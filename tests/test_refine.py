@@ -84,3 +84,21 @@ def test_bad_arguments_are_input_errors(kw):
     prob = problem([((0.5, 0.5), (0.1, 0.6))], (0.1, 0.5), (0.9, 0.5))
     with pytest.raises(InputError):
         certify_auto(prob, **kw)
+
+
+def test_after_a_trace_that_separates_nothing_the_guided_search_finds_the_slit():
+    pytest.importorskip("ompl")
+    boxes = slit_wall(0.02)
+    prob = problem(boxes, (0.1, 0.45), (0.9, 0.55), resolution=0.02)
+    cfg = CertifyConfig(witness_first=0.0, witness_unresolved=10.0)
+    cert = nopath.certify(prob, seed=0, config=cfg)
+    assert cert.traced_verdict == "not_separated"
+    assert cert.witness["guided"] is True and cert.witness["planner"] == "prm"
+    assert cert.verdict == "feasible"
+    path = np.asarray(cert.path)
+    pts = np.concatenate([np.linspace(a, b, 4000) for a, b in itertools.pairwise(path)])
+    assert np.all(box_sdf(pts, boxes)[0] > 0)  # the 1 cm slit, densely checked
+    off = nopath.certify(
+        prob, seed=0, config=CertifyConfig(witness_first=0.0, witness_unresolved=0)
+    )
+    assert off.verdict == "not_separated" and off.witness["ran"] is False

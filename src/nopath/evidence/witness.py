@@ -93,6 +93,20 @@ class PlanConfig:
     def __post_init__(self) -> None:
         if self.simplify_seconds is not None and not self.simplify_seconds >= 0:
             raise InputError(f"simplify_seconds must be >= 0, got {self.simplify_seconds!r}")
+        if self.hints is not None:
+            try:
+                h = np.asarray(self.hints, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise InputError(
+                    f"hints must be a (K, d) array of numbers, got {self.hints!r}"
+                ) from None
+            if h.ndim != 2 or not np.all(np.isfinite(h)):
+                raise InputError(f"hints must be a finite (K, d) array, got shape {h.shape}")
+            object.__setattr__(self, "hints", h)
+        if self.hint_sigma is not None and not (
+            math.isfinite(self.hint_sigma) and self.hint_sigma > 0
+        ):
+            raise InputError(f"hint_sigma must be a number > 0, got {self.hint_sigma!r}")
         if not (isinstance(self.simplify_rounds, int) and self.simplify_rounds >= 0):
             raise InputError(f"simplify_rounds must be an int >= 0, got {self.simplify_rounds!r}")
         if not (self.step_floor > 0 and math.isfinite(self.step_floor)):
@@ -363,6 +377,10 @@ def plan_problem(
     _check_options(planner, time, seed)
     if problem.lipschitz is None:
         raise InputError(f"{problem.name}: a witness path needs a Lipschitz bound of fn")
+    if cfg.hints is not None and cfg.hints.shape[1] != problem.dim:
+        raise InputError(
+            f"hints have {cfg.hints.shape[1]} coordinates, the problem has {problem.dim}"
+        )
     ob, og, ou = _import_ompl()
     wrap = Wrap(problem.lower, problem.upper, problem.periodic)
     counter = _Counter(wrap.fn(problem.check_fn))
