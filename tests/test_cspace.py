@@ -21,7 +21,6 @@ any clone; ``test_paper_cases_match_reference`` checks them against the paper's 
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 from pathlib import Path
@@ -29,6 +28,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from _data import ORACLE, PROOFS
 from nopath.cspace.signed_distance import SignedDistance
 from nopath.errors import InputError
 from nopath.geometry import (
@@ -46,17 +46,6 @@ DATA = Path(__file__).resolve().parent / "data"
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_scenes"
 needs_paper = pytest.mark.skipif(not PAPER.is_dir(), reason="paper_scenes not available")
 
-
-def _load(name):
-    """A helper module of tests/data (not a package: loaded from its file)."""
-    spec = importlib.util.spec_from_file_location(name, DATA / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-ORACLE = _load("coal_oracle")
-PROOFS = _load("proofs")
 
 #: The paper's Table I robot / scene pairs (paper_scenes/scenarios.json), as the package's
 #: built-in scenarios: (built-in name, reference URDF, reference scene, sample seed). The seeds

@@ -31,7 +31,6 @@ poses: never above the separation, and every positive clearance c proven, true d
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import math
 from pathlib import Path
 
@@ -40,23 +39,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from _data import ORACLE, PROOFS
 from nopath import geometry as g
 
 coal = pytest.importorskip("coal")
 
 DATA = Path(__file__).resolve().parent / "data"
 
-
-def _load(name):
-    """A helper module of tests/data (not a package: loaded from its file)."""
-    spec = importlib.util.spec_from_file_location(name, DATA / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-ORACLE = _load("coal_oracle")
-PROOFS = _load("proofs")
 
 ROBOT_KINDS = (g.SPHERE, g.CAPSULE, g.BOX, g.CYLINDER)
 OBSTACLE_KINDS = (g.SPHERE, g.CAPSULE, g.BOX, g.CYLINDER, g.HALFSPACE)

@@ -9,13 +9,13 @@ separating-direction checks of positive clearances.
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from _data import ORACLE, PROOFS
 from nopath import geometry as g
 from nopath.cspace.signed_distance import SignedDistance
 from nopath.errors import InputError
@@ -30,16 +30,6 @@ DATA = Path(__file__).resolve().parent / "data"
 ROOT = Path(__file__).resolve().parents[1]
 MESH_ARM = ROOT / "examples" / "mesh_arm"
 
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(name, DATA / f"{name}.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-ORACLE = _load("coal_oracle")
-PROOFS = _load("proofs")
 
 #: Sign agreement with coal is required outside this band (metres), as in test_geometry.
 BAND = 1e-9

@@ -60,6 +60,15 @@ def test_a_proof_of_an_enclosed_goal_holds(proof_file):
     assert d["ok"] is True and d["scenario"] == NAME
 
 
+LEAF_ARRAYS = ("leaf_simplex", "leaf_level", "leaf_code", "leaf_bound")
+
+
+def keep_leaves(arrays: dict, keep: np.ndarray) -> None:
+    """Keep only the cells where ``keep`` (in place)."""
+    for k in LEAF_ARRAYS:
+        arrays[k] = arrays[k][keep]
+
+
 def test_a_wrong_vertex_value_is_caught(doc):
     bad = copy.deepcopy(doc)
     v = bad["arrays"]["values"]
@@ -78,9 +87,7 @@ def test_a_dropped_simplex_opens_the_surface(doc):
     remap = np.full(len(keep), -1)
     remap[old] = np.arange(len(old))
     a["simplex_base"], a["simplex_perm"] = a["simplex_base"][keep], a["simplex_perm"][keep]
-    leaves = remap[a["leaf_simplex"]] >= 0
-    for k in ("leaf_simplex", "leaf_level", "leaf_code", "leaf_bound"):
-        a[k] = a[k][leaves]
+    keep_leaves(a, remap[a["leaf_simplex"]] >= 0)
     a["leaf_simplex"] = remap[a["leaf_simplex"]].astype(np.int32)
     r = verify_proof(bad)
     assert not r.ok and "closure" in failed(r)
@@ -91,8 +98,7 @@ def test_a_dropped_cell_leaves_the_surface_uncovered(doc):
     a = bad["arrays"]
     keep = np.ones(len(a["leaf_simplex"]), bool)
     keep[0] = False
-    for k in ("leaf_simplex", "leaf_level", "leaf_code", "leaf_bound"):
-        a[k] = a[k][keep]
+    keep_leaves(a, keep)
     r = verify_proof(bad)
     assert not r.ok and "cover" in failed(r)
 
