@@ -451,6 +451,31 @@ def test_block_size_does_not_change_results():
         SignedDistance(robot, scene, block=0)
 
 
+def test_small_batches_run_on_one_thread_with_the_same_values():
+    # Below SERIAL_MAX the kernel runs with Numba's thread count set to one for the call: the
+    # values and ids of every row equal those of one big (parallel) batch, and the caller's
+    # thread count is restored afterwards.
+    import numba
+
+    from nopath.cspace import signed_distance as sd_mod
+
+    robot = Robot.from_urdf(DATA / "tree.urdf")
+    sd = SignedDistance(robot, mixed_scene(), self_collision=True)
+    n = 2 * sd_mod.SERIAL_MAX + 17
+    Q = np.random.default_rng(11).uniform(robot.lower, robot.upper, (n, 5))
+    ref_v, ref_i = sd(Q)
+    threads = numba.get_num_threads()
+    for size in (1, 5, sd_mod.SERIAL_MAX - 1):
+        for a in range(0, 3 * size, size):
+            v, i = sd(Q[a : a + size])
+            np.testing.assert_array_equal(v, ref_v[a : a + size])
+            np.testing.assert_array_equal(i, ref_i[a : a + size])
+            assert numba.get_num_threads() == threads
+    with pytest.raises(InputError):
+        sd(np.full((3, 5), np.nan))
+    assert numba.get_num_threads() == threads
+
+
 def test_clearance_bound_uses_the_proven_clearance_for_gjk_pairs():
     # A cylinder link sliding onto a tilted cylinder post (a GJK pair). Right at contact GJK
     # leaves the sign undecided within its band: there the separation errs toward "apart" and

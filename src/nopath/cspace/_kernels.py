@@ -277,31 +277,6 @@ def sdf_kernel(
 
 
 @njit(cache=True)
-def sdf_kernel_serial(
-    Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
-    r_link, r_kind, r_params, r_R, r_t, r_rad, r_verts, o_kind, o_params, o_R, o_t, o_rad, o_n,
-    o_off, o_verts, op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, block, cull,
-    clearance, out_val, out_id, out_pair,
-):  # fmt: skip
-    """Single-threaded :func:`sdf_kernel` for small batches (no thread-pool wake-up)."""
-    N = Q.shape[0]
-    L = order.shape[0]
-    R_ = r_link.shape[0]
-    J = op_a.shape[0] + sp_a.shape[0]
-    lR = np.empty((L, 3, 3))
-    lt = np.empty((L, 3))
-    wR = np.empty((R_, 3, 3))
-    wt = np.empty((R_, 3))
-    lb = np.empty(J)
-    _sdf_block(
-        0, N, lR, lt, wR, wt, lb, Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
-        r_link, r_kind, r_params, r_R, r_t, r_rad, r_verts, o_kind, o_params, o_R, o_t, o_rad,
-        o_n, o_off, o_verts, op_a, op_b, op_id, sp_a, sp_b, sp_id, static_val, static_id, cull,
-        clearance, out_val, out_id, out_pair,
-    )  # fmt: skip
-
-
-@njit(cache=True)
 def pair_values(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance, out):
     """``out[j]`` = pair value of solid ``j`` of side A against solid ``j`` of side B (world
     poses given, vertex tables ``Va``/``Vb`` of the two sides; used for the fixed pairs and for

@@ -27,9 +27,10 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
 
+import numba
 import numpy as np
 
-from nopath.cspace._kernels import pair_values, sdf_kernel, sdf_kernel_serial
+from nopath.cspace._kernels import pair_values, sdf_kernel
 from nopath.errors import InputError
 from nopath.geometry import CONVEX, HALFSPACE, bounding_radius
 from nopath.model.robot import Robot
@@ -40,9 +41,12 @@ from nopath.tolerances import CULL_RADIUS_ABS_M, CULL_RADIUS_REL
 #: and scheduling, small enough to balance load over cores for batches of a few thousand.
 DEFAULT_BLOCK = 64
 
-#: Batches smaller than this run on the calling thread: waking the thread pool costs far more
-#: than a few hundred configurations (measured 8 ms per call on a loaded 2-core machine).
-SERIAL_MAX = 8192
+#: Batches smaller than this run on the calling thread (the kernel with Numba's thread count
+#: set to one for the call): waking the thread pool costs far more than a few hundred
+#: configurations (measured 8 ms per call on a loaded 2-core machine). It is the parallel build
+#: either way: a plain serial build of the same loop measured 2.5-3x slower per configuration
+#: (4dof-link2, one thread, the tracer's own batches: 0.34 s against 0.13 s).
+SERIAL_MAX = 2048
 
 #: Prefix of self-collision pair names.
 SELF_PREFIX = "self:"
@@ -263,17 +267,26 @@ class SignedDistance:
             return (values, ids, pair) if pairs else (values, ids)
         t = self._tables
         k = self.robot._tables
-        kernel = sdf_kernel if N >= SERIAL_MAX else sdf_kernel_serial
         static = t["static_clear"] if clearance else t["static"]
         Q_arr = np.ascontiguousarray(self.robot._expand(Q_arr))  # mimic joints' values
-        kernel(
+        threads = numba.get_num_threads()
+        if N < SERIAL_MAX and threads > 1:
+            numba.set_num_threads(1)  # thread-local: this call only
+        try:
+            self._kernel(Q_arr, k, t, static, cull, clearance, values, ids, pair)
+        finally:
+            if N < SERIAL_MAX and threads > 1:
+                numba.set_num_threads(threads)
+        return (values, ids, pair) if pairs else (values, ids)
+
+    def _kernel(self, Q_arr, k, t, static, cull, clearance, values, ids, pair) -> None:
+        sdf_kernel(
             Q_arr, k.order, k.parent, k.jtype, k.qidx, k.origin_R, k.origin_t, k.axis,
             t["r_link"], t["r_kind"], t["r_params"], t["r_R"], t["r_t"], t["r_rad"], k.verts,
             t["o_kind"], t["o_params"], t["o_R"], t["o_t"], t["o_rad"], t["o_n"], t["o_off"],
             t["o_verts"], t["op_a"], t["op_b"], t["op_id"], t["sp_a"], t["sp_b"], t["sp_id"],
             static[0], static[1], self.block, cull, clearance, values, ids, pair,
         )  # fmt: skip
-        return (values, ids, pair) if pairs else (values, ids)
 
     def colliding_pairs(self, q) -> list[CollidingPair]:
         """Every pair of the model in contact or interpenetrating at ``q`` (dof,), closest
