@@ -22,6 +22,11 @@ from numba import njit, prange
 
 _FIB = np.uint64(0x9E3779B97F4A7C15)
 
+#: Frontier edges (or vertices) per parallel work item of the passes that need per-edge scratch
+#: coordinates: the scratch is allocated once per block (an allocation per edge cost more than
+#: the edge's hash probes).
+_BLOCK = 256
+
 
 @njit(cache=True, inline="always")
 def _home(key, shift):
@@ -135,35 +140,36 @@ def _lookup_third_vertices(
     n = fkeys.shape[0]
     smask = (np.int64(1) << d) - 1
     n_miss = 0
-    for i in prange(n):
-        key = fkeys[i]
-        s = key & smask
-        vk = key >> d
-        u = np.empty(d, np.int64)
+    for c in prange((n + _BLOCK - 1) // _BLOCK):
+        u = np.empty(d, np.int64)  # scratch per block of edges, not per edge
         w = np.empty(d, np.int64)
-        _decode(vk, shifts, fmask, origin, u)
-        interior = _in_box(u, mat, lam, off, inner_lo, inner_hi)
-        t0 = start[s]
-        base = slot_off[i] - t0
-        for t in range(t0, start[s + 1]):
-            sl = base + t
-            if not interior:
-                for j in range(d):
-                    w[j] = u[j] + w_off[t, j]
-                faces = _box_faces(w, mat, lam, off, lo, hi)
-                if faces != 0:
-                    wslot[sl] = -1
-                    wkey[sl] = faces
-                    continue
-            wk = vk + w_dk[t]
-            wkey[sl] = wk
-            idx = _find(vkeys, wk, vshift)
-            if idx >= 0:
-                vstamp[idx] = layer
-                wslot[sl] = idx
-            else:
-                wslot[sl] = -2
-                n_miss += 1
+        for i in range(c * _BLOCK, min(n, (c + 1) * _BLOCK)):
+            key = fkeys[i]
+            s = key & smask
+            vk = key >> d
+            _decode(vk, shifts, fmask, origin, u)
+            interior = _in_box(u, mat, lam, off, inner_lo, inner_hi)
+            t0 = start[s]
+            base = slot_off[i] - t0
+            for t in range(t0, start[s + 1]):
+                sl = base + t
+                if not interior:
+                    for j in range(d):
+                        w[j] = u[j] + w_off[t, j]
+                    faces = _box_faces(w, mat, lam, off, lo, hi)
+                    if faces != 0:
+                        wslot[sl] = -1
+                        wkey[sl] = faces
+                        continue
+                wk = vk + w_dk[t]
+                wkey[sl] = wk
+                idx = _find(vkeys, wk, vshift)
+                if idx >= 0:
+                    vstamp[idx] = layer
+                    wslot[sl] = idx
+                else:
+                    wslot[sl] = -2
+                    n_miss += 1
     return n_miss
 
 
@@ -180,25 +186,26 @@ def _count_third_vertex_misses(
     n = fkeys.shape[0]
     smask = (np.int64(1) << d) - 1
     n_miss = 0
-    for i in prange(n):
-        key = fkeys[i]
-        s = key & smask
-        vk = key >> d
+    for c in prange((n + _BLOCK - 1) // _BLOCK):
         u = np.empty(d, np.int64)
         w = np.empty(d, np.int64)
-        _decode(vk, shifts, fmask, origin, u)
-        interior = _in_box(u, mat, lam, off, inner_lo, inner_hi)
-        for t in range(start[s], start[s + 1]):
-            if not interior:
-                for j in range(d):
-                    w[j] = u[j] + w_off[t, j]
-                if not _in_box(w, mat, lam, off, lo, hi):
-                    continue
-            idx = _find(vkeys, vk + w_dk[t], vshift)
-            if idx >= 0:
-                vstamp[idx] = layer
-            else:
-                n_miss += 1
+        for i in range(c * _BLOCK, min(n, (c + 1) * _BLOCK)):
+            key = fkeys[i]
+            s = key & smask
+            vk = key >> d
+            _decode(vk, shifts, fmask, origin, u)
+            interior = _in_box(u, mat, lam, off, inner_lo, inner_hi)
+            for t in range(start[s], start[s + 1]):
+                if not interior:
+                    for j in range(d):
+                        w[j] = u[j] + w_off[t, j]
+                    if not _in_box(w, mat, lam, off, lo, hi):
+                        continue
+                idx = _find(vkeys, vk + w_dk[t], vshift)
+                if idx >= 0:
+                    vstamp[idx] = layer
+                else:
+                    n_miss += 1
     return n_miss
 
 
@@ -225,14 +232,15 @@ def insert_missing(wslot, wkey, vkeys, vstamp, vshift, layer, new_idx):
 def _vertex_points(vk, d, shifts, fmask, origin, mat, lam, off, out):
     """(N,) vertex keys -> ``out`` (N, d) Cartesian points, in ``Lattice.to_cartesian``'s order."""
     n = vk.shape[0]
-    for i in prange(n):
+    for c in prange((n + _BLOCK - 1) // _BLOCK):
         y = np.empty(d, np.int64)
-        _decode(vk[i], shifts, fmask, origin, y)
-        for r in range(d):
-            acc = 0.0
-            for j in range(d):
-                acc = acc + mat[r, j] * np.float64(y[j])
-            out[i, r] = acc * lam + off[r]
+        for i in range(c * _BLOCK, min(n, (c + 1) * _BLOCK)):
+            _decode(vk[i], shifts, fmask, origin, y)
+            for r in range(d):
+                acc = 0.0
+                for j in range(d):
+                    acc = acc + mat[r, j] * np.float64(y[j])
+                out[i, r] = acc * lam + off[r]
 
 
 def _expand_candidates(
