@@ -5,8 +5,11 @@ empty slot = key ``-1``; all keys are non-negative packed lattice keys):
 
 * vertex cache: ``vkeys, vval, vobs, vstamp`` — vertex key -> f value, obstacle id, last layer
   the entry was used (entries older than a window are dropped on rebuild);
-* visited edges: ``ekeys, elayer, elabel`` — edge key -> BFS layer, component label (a seed
-  index). With the reduced visited set only layers ``k−1, k, k+1`` count as visited.
+* visited edges: ``etab`` (cap, 2) int64 rows ``[key, layer << 32 | label]`` — edge key -> BFS
+  layer, component label (a seed index, below 2^31). A row is 16 bytes, so the probe that finds
+  a key finds its layer and label in the same cache line (with three separate arrays a visited
+  hit cost three cache misses, and pass B is a chain of such probes). With the reduced visited
+  set only layers ``k−1, k, k+1`` count as visited.
 
 Edge keys are ``(vertex_key << d) | S``; packed coordinates make "add an offset vector" one
 integer addition (``w_dk``, ``near_dk``, ``far_dk``, ``mask_dk`` are precomputed deltas).
@@ -26,6 +29,9 @@ _FIB = np.uint64(0x9E3779B97F4A7C15)
 #: coordinates: the scratch is allocated once per block (an allocation per edge cost more than
 #: the edge's hash probes).
 _BLOCK = 256
+
+#: Low 32 bits of an edge row's second column: the label.
+_LABEL_MASK = np.int64(0xFFFFFFFF)
 
 
 @njit(cache=True, inline="always")
@@ -54,6 +60,32 @@ def _probe(keys, key, shift):
     i = _home(key, shift)
     while True:
         k = keys[i]
+        if k == key or k == -1:
+            return i
+        i = (i + 1) & m
+
+
+@njit(cache=True, inline="always")
+def _efind(etab, key, shift):
+    """Row of edge ``key`` in the visited table, or -1."""
+    m = etab.shape[0] - 1
+    i = _home(key, shift)
+    while True:
+        k = etab[i, 0]
+        if k == key:
+            return i
+        if k == -1:
+            return -1
+        i = (i + 1) & m
+
+
+@njit(cache=True, inline="always")
+def _eprobe(etab, key, shift):
+    """Row where edge ``key`` is, or the empty row where it would go."""
+    m = etab.shape[0] - 1
+    i = _home(key, shift)
+    while True:
+        k = etab[i, 0]
         if k == key or k == -1:
             return i
         i = (i + 1) & m
@@ -244,8 +276,8 @@ def _vertex_points(vk, d, shifts, fmask, origin, mat, lam, off, out):
 
 
 def _expand_candidates(
-    fkeys, flabel, fin_u, slot_off, d, start, near_dk, far_dk, wslot, wkey, vval,
-    ekeys, elayer, elabel, eshift, layer, full, cand, hitlab, faces,
+    fkeys, flabel, fin_u, slot_off, d, start, near_dk, far_dk, wslot, wkey, vval, etab, eshift,
+    layer, full, cand, hitlab, faces,
 ):  # fmt: skip
     """Pass B: per triangle, the other crossing edge, tested against the visited set.
 
@@ -282,10 +314,11 @@ def _expand_candidates(
                 nk = key + near_dk[t]
             else:
                 nk = key + far_dk[t]
-            j = _find(ekeys, nk, eshift)
-            if j >= 0 and (full or elayer[j] >= layer - 1):
+            j = _efind(etab, nk, eshift)
+            info = etab[j, 1] if j >= 0 else np.int64(0)
+            if j >= 0 and (full or (info >> 32) >= layer - 1):
                 cand[sl] = -1
-                other = elabel[j]
+                other = info & _LABEL_MASK
                 hitlab[sl] = other if other != lab else -1
             else:
                 cand[sl] = nk
@@ -299,8 +332,7 @@ def _expand_candidates(
 
 @njit(cache=True)
 def insert_candidates(
-    cand, hitlab, slot_off, flabel, parent, ekeys, elayer, elabel, eshift, new_layer, full,
-    out_keys, out_labels,
+    cand, hitlab, slot_off, flabel, parent, etab, eshift, new_layer, full, out_keys, out_labels,
 ):  # fmt: skip
     """Pass C (serial, deterministic): dedup candidates into layer ``new_layer``, union labels.
 
@@ -316,14 +348,15 @@ def insert_candidates(
             k = cand[sl]
             if k < 0:
                 continue
-            j = _probe(ekeys, k, eshift)
-            if ekeys[j] == k and (full or elayer[j] >= new_layer - 2):
-                if elabel[j] != lab:
-                    _union(parent, lab, elabel[j])
+            j = _eprobe(etab, k, eshift)
+            info = etab[j, 1]
+            if etab[j, 0] == k and (full or (info >> 32) >= new_layer - 2):
+                other = info & _LABEL_MASK
+                if other != lab:
+                    _union(parent, lab, other)
             else:
-                ekeys[j] = k
-                elayer[j] = new_layer
-                elabel[j] = lab
+                etab[j, 0] = k
+                etab[j, 1] = (np.int64(new_layer) << 32) | lab
                 out_keys[n_out] = k
                 out_labels[n_out] = lab
                 n_out += 1
@@ -371,18 +404,28 @@ def rebuild_vertex_cache(vkeys, vval, vobs, vstamp, min_stamp, nk, nv, no, ns, s
 
 
 @njit(cache=True)
-def rebuild_edge_table(ekeys, elayer, elabel, min_layer, nk, nl, nb, shift):
-    """Fill the empty visited table ``nk, nl, nb`` with the layers ``>= min_layer``."""
+def rebuild_edge_table(etab, min_layer, new, shift):
+    """Fill the empty visited table ``new`` (keys all -1) with the rows of layer
+    ``>= min_layer``; returns how many."""
     count = 0
-    for i in range(ekeys.shape[0]):
-        k = ekeys[i]
-        if k >= 0 and elayer[i] >= min_layer:
-            j = _probe(nk, k, shift)
-            nk[j] = k
-            nl[j] = elayer[i]
-            nb[j] = elabel[i]
+    for i in range(etab.shape[0]):
+        k = etab[i, 0]
+        if k >= 0 and (etab[i, 1] >> 32) >= min_layer:
+            j = _eprobe(new, k, shift)
+            new[j, 0] = k
+            new[j, 1] = etab[i, 1]
             count += 1
     return count
+
+
+@njit(cache=True)
+def count_live_edges(etab, min_layer):
+    """Rows of the visited table with a key and layer ``>= min_layer``."""
+    c = 0
+    for i in range(etab.shape[0]):
+        if etab[i, 0] >= 0 and (etab[i, 1] >> 32) >= min_layer:
+            c += 1
+    return c
 
 
 @njit(cache=True)

@@ -366,6 +366,8 @@ class _Tracer:
         self.inner_hi = self.hi - reach - margin
         # per seed (= label): union-find, whether it owns an edge, edges, faces, obstacles
         K = int(n_seeds)
+        if K >= 1 << 31:  # labels share an int64 with the layer in the visited table
+            raise InputError(f"at most 2^31 - 1 seeds, got {K}")
         self.K = K
         self.parent = np.arange(K, dtype=np.int64)
         self.seed_has_edge = np.zeros(K, bool)
@@ -381,7 +383,7 @@ class _Tracer:
         self.peak = 0
         self._credit = 0
         self.vkeys = self.vval = self.vobs = self.vstamp = None
-        self.ekeys = self.elayer = self.elabel = None
+        self.etab = None
         self.table_bytes = 0
         self.frontier: list[np.ndarray] = []  # arrays of the layer being counted or expanded
         self.tmp: list[np.ndarray] = []  # scratch alive inside ``expand``
@@ -390,7 +392,7 @@ class _Tracer:
 
     def alloc_tables(self) -> None:
         shift = _shift_for(256)
-        self._need((1 << (64 - shift)) * 56)
+        self._need((1 << (64 - shift)) * 48)  # vertex cache 32, visited table 16 bytes a slot
         self._new_vcache(shift)
         self._new_etable(shift)
 
@@ -438,9 +440,11 @@ class _Tracer:
         return keys, np.empty(cap, np.float64), np.empty(cap, np.int64), np.empty(cap, np.int64)
 
     @staticmethod
-    def _etable_arrays(shift: int):
-        cap = 1 << (64 - shift)
-        return np.full(cap, -1, np.int64), np.empty(cap, np.int64), np.empty(cap, np.int64)
+    def _etable_arrays(shift: int) -> np.ndarray:
+        """Visited table: rows ``[key, layer << 32 | label]`` (16 bytes a slot)."""
+        tab = np.empty((1 << (64 - shift), 2), np.int64)
+        tab[:, 0] = -1
+        return tab
 
     def _new_vcache(self, shift: int) -> None:
         self.vshift = shift
@@ -450,13 +454,12 @@ class _Tracer:
 
     def _new_etable(self, shift: int) -> None:
         self.eshift = shift
-        self.ekeys, self.elayer, self.elabel = self._etable_arrays(shift)
+        self.etab = self._etable_arrays(shift)
         self.ecount = 0
         self._table_sizes()
 
     def _table_sizes(self) -> None:
-        tables = (self.vkeys, self.vval, self.vobs, self.vstamp, self.ekeys, self.elayer,
-                  self.elabel)  # fmt: skip
+        tables = (self.vkeys, self.vval, self.vobs, self.vstamp, self.etab)
         self.table_bytes = sum(t.nbytes for t in tables if t is not None)
 
     def _reserve_vcache(self, extra: int, layer: int) -> bool:
@@ -477,17 +480,15 @@ class _Tracer:
         return True
 
     def _reserve_etable(self, extra: int, layer: int) -> None:
-        if 2 * (self.ecount + extra) <= self.ekeys.shape[0]:
+        if 2 * (self.ecount + extra) <= self.etab.shape[0]:
             return
         min_layer = -1 if self.cfg.full_visited else layer - 1
-        live = _k.count_live(self.elayer, self.ekeys, min_layer)
+        live = _k.count_live_edges(self.etab, min_layer)
         shift = min(self.eshift, _shift_for(live + extra))
-        self._need(24 << (64 - shift))
+        self._need(16 << (64 - shift))
         new = self._etable_arrays(shift)
-        self.ecount = _k.rebuild_edge_table(
-            self.ekeys, self.elayer, self.elabel, min_layer, *new, shift
-        )
-        self.ekeys, self.elayer, self.elabel = new
+        self.ecount = _k.rebuild_edge_table(self.etab, min_layer, new, shift)
+        self.etab = new
         self.eshift = shift
         self._table_sizes()
 
@@ -517,7 +518,7 @@ class _Tracer:
         keys = np.empty(n_cand, np.int64)
         labels = np.empty(n_cand, np.int64)
         n = _k.insert_candidates(
-            cand, hitlab, slot_off, flabel, self.parent, self.ekeys, self.elayer, self.elabel,
+            cand, hitlab, slot_off, flabel, self.parent, self.etab,
             self.eshift, new_layer, self.cfg.full_visited, keys, labels,
         )  # fmt: skip
         self.ecount += n
@@ -673,7 +674,7 @@ class _Tracer:
         tmp += (cand, hitlab, faces)
         n_cand, n_out = candidates(
             fkeys, flabel, fin_u, slot_off, d, self.start, self.near_dk, self.far_dk, wslot,
-            wkey, self.vval, self.ekeys, self.elayer, self.elabel, self.eshift, layer,
+            wkey, self.vval, self.etab, self.eshift, layer,
             self.cfg.full_visited, cand, hitlab, faces,
         )  # fmt: skip
         if n_out:  # edges with a triangle leaving the box: their faces go to their labels
@@ -793,7 +794,7 @@ def trace_components(
     run = _run_layers(tr, seeds, cfg, t0)
     components, seed_component, label_comp = _components(tr)
     # the tables are no longer needed; the stream's concatenation may need their room
-    tr.vkeys = tr.vval = tr.vobs = tr.vstamp = tr.ekeys = tr.elayer = tr.elabel = None
+    tr.vkeys = tr.vval = tr.vobs = tr.vstamp = tr.etab = None
     tr._table_sizes()
     stream_fields: dict[str, np.ndarray | None] = {}
     if cfg.stream:
