@@ -3,8 +3,12 @@
 Two open-addressing hash tables (linear probing, Fibonacci hashing, capacity ``2^(64−shift)``,
 empty slot = key ``-1``; all keys are non-negative packed lattice keys):
 
-* vertex cache: ``vkeys, vval, vobs, vstamp`` — vertex key -> f value, obstacle id, last layer
-  the entry was used (entries older than a window are dropped on rebuild);
+* vertex cache: ``vtab`` (cap, 2) int64 rows ``[key << 1 | inside, stamp]`` beside ``vval,
+  vobs`` (cap,) — vertex key -> its sign (``inside``: ``f <= 0``, the sign rule), the last layer
+  the entry was used (entries older than a window are dropped on rebuild), f value, obstacle
+  id. The probe that finds a third vertex in pass A so finds its sign and stamp in one cache
+  line, and pass B reads no value for it (a vertex inserted after pass A has its value in
+  ``vval``);
 * visited edges: ``etab`` (cap, 2) int64 rows ``[key, layer << 32 | label]`` — edge key -> BFS
   layer, component label (a seed index, below 2^31). A row is 16 bytes, so the probe that finds
   a key finds its layer and label in the same cache line (with three separate arrays a visited
@@ -40,13 +44,13 @@ def _home(key, shift):
 
 
 @njit(cache=True, inline="always")
-def _find(keys, key, shift):
-    """Index of ``key`` in the table, or -1."""
-    m = keys.shape[0] - 1
+def _vfind(vtab, key, shift):
+    """Row of vertex ``key`` in the vertex cache, or -1."""
+    m = vtab.shape[0] - 1
     i = _home(key, shift)
     while True:
-        k = keys[i]
-        if k == key:
+        k = vtab[i, 0]
+        if k >> 1 == key:
             return i
         if k == -1:
             return -1
@@ -54,13 +58,13 @@ def _find(keys, key, shift):
 
 
 @njit(cache=True, inline="always")
-def _probe(keys, key, shift):
-    """Index where ``key`` is, or the empty slot where it would go."""
-    m = keys.shape[0] - 1
+def _vprobe(vtab, key, shift):
+    """Row where vertex ``key`` is, or the empty row where it would go."""
+    m = vtab.shape[0] - 1
     i = _home(key, shift)
     while True:
-        k = keys[i]
-        if k == key or k == -1:
+        k = vtab[i, 0]
+        if k == -1 or k >> 1 == key:
             return i
         i = (i + 1) & m
 
@@ -159,7 +163,7 @@ def _box_faces(y, mat, lam, off, lo, hi):
 
 def _lookup_third_vertices(
     fkeys, slot_off, d, shifts, fmask, origin, mat, lam, off, lo, hi, inner_lo, inner_hi,
-    start, w_off, w_dk, vkeys, vstamp, vshift, layer, wslot, wkey,
+    start, w_off, w_dk, vtab, vshift, layer, wslot, wkey,
 ):  # fmt: skip
     """Pass A: third vertex of every triangle of every frontier edge.
 
@@ -195,10 +199,10 @@ def _lookup_third_vertices(
                         continue
                 wk = vk + w_dk[t]
                 wkey[sl] = wk
-                idx = _find(vkeys, wk, vshift)
+                idx = _vfind(vtab, wk, vshift)
                 if idx >= 0:
-                    vstamp[idx] = layer
-                    wslot[sl] = idx
+                    vtab[idx, 1] = layer
+                    wslot[sl] = -3 - (vtab[idx, 0] & 1)
                 else:
                     wslot[sl] = -2
                     n_miss += 1
@@ -207,7 +211,7 @@ def _lookup_third_vertices(
 
 def _count_third_vertex_misses(
     fkeys, d, shifts, fmask, origin, mat, lam, off, lo, hi, inner_lo, inner_hi,
-    start, w_off, w_dk, vkeys, vstamp, vshift, layer,
+    start, w_off, w_dk, vtab, vshift, layer,
 ):  # fmt: skip
     """Pass A without its outputs: the number of ``-2`` slots :func:`_lookup_third_vertices`
     would report for the whole frontier, stamping the cached third vertices the same way.
@@ -233,30 +237,31 @@ def _count_third_vertex_misses(
                         w[j] = u[j] + w_off[t, j]
                     if not _in_box(w, mat, lam, off, lo, hi):
                         continue
-                idx = _find(vkeys, vk + w_dk[t], vshift)
+                idx = _vfind(vtab, vk + w_dk[t], vshift)
                 if idx >= 0:
-                    vstamp[idx] = layer
+                    vtab[idx, 1] = layer
                 else:
                     n_miss += 1
     return n_miss
 
 
 @njit(cache=True)
-def insert_missing(wslot, wkey, vkeys, vstamp, vshift, layer, new_idx):
+def insert_missing(wslot, wkey, vtab, vshift, layer, new_idx):
     """Insert the ``-2`` slots' vertices into the cache (deduplicated); returns how many are new.
 
-    Their indices go to ``new_idx[:n]``; their values must be filled in by the caller.
+    Their rows go to ``new_idx[:n]`` and to their slots; their values (and sign bits) must be
+    filled in by the caller.
     """
     n_new = 0
     for sl in range(wslot.shape[0]):
         if wslot[sl] == -2:
             k = wkey[sl]
-            i = _probe(vkeys, k, vshift)
-            if vkeys[i] != k:
-                vkeys[i] = k
+            i = _vprobe(vtab, k, vshift)
+            if vtab[i, 0] == -1:
+                vtab[i, 0] = k << 1
                 new_idx[n_new] = i
                 n_new += 1
-            vstamp[i] = layer
+            vtab[i, 1] = layer
             wslot[sl] = i
     return n_new
 
@@ -304,12 +309,12 @@ def _expand_candidates(
         for t in range(t0, start[s + 1]):
             sl = base + t
             idx = wslot[sl]
-            if idx < 0:
+            if idx == -1:
                 cand[sl] = -1
                 hitlab[sl] = -1
                 fc |= wkey[sl]
                 continue
-            in_w = vval[idx] <= 0.0
+            in_w = idx == -4 if idx < 0 else vval[idx] <= 0.0
             if in_w != in_u:
                 nk = key + near_dk[t]
             else:
@@ -363,7 +368,7 @@ def insert_candidates(
     return n_out
 
 
-def _endpoint_values(keys, d, mask_dk, vkeys, vval, vobs, vstamp, vshift, layer, fa, fb, oa, ob):
+def _endpoint_values(keys, d, mask_dk, vtab, vval, vobs, vshift, layer, fa, fb, oa, ob):
     """Cached f values and obstacle ids of both endpoints of each edge; returns misses (a bug)."""
     n = keys.shape[0]
     smask = (np.int64(1) << d) - 1
@@ -371,13 +376,13 @@ def _endpoint_values(keys, d, mask_dk, vkeys, vval, vobs, vstamp, vshift, layer,
     for i in prange(n):
         key = keys[i]
         vk = key >> d
-        ia = _find(vkeys, vk, vshift)
-        ib = _find(vkeys, vk + mask_dk[key & smask], vshift)
+        ia = _vfind(vtab, vk, vshift)
+        ib = _vfind(vtab, vk + mask_dk[key & smask], vshift)
         if ia < 0 or ib < 0:
             missing += 1
             continue
-        vstamp[ia] = layer
-        vstamp[ib] = layer
+        vtab[ia, 1] = layer
+        vtab[ib, 1] = layer
         fa[i] = vval[ia]
         fb[i] = vval[ib]
         oa[i] = vobs[ia]
@@ -386,19 +391,19 @@ def _endpoint_values(keys, d, mask_dk, vkeys, vval, vobs, vstamp, vshift, layer,
 
 
 @njit(cache=True)
-def rebuild_vertex_cache(vkeys, vval, vobs, vstamp, min_stamp, nk, nv, no, ns, shift):
-    """Fill the empty table ``nk, nv, no, ns`` (``nk`` all -1, capacity ``2^(64−shift)``) with
-    the entries of stamp ``>= min_stamp``; returns how many. (Tables are allocated by the
-    caller so that tracemalloc sees them.)"""
+def rebuild_vertex_cache(vtab, vval, vobs, min_stamp, ntab, nv, no, shift):
+    """Fill the empty cache ``ntab, nv, no`` (``ntab[:, 0]`` all -1, capacity
+    ``2^(64−shift)``) with the entries of stamp ``>= min_stamp``; returns how many. (Tables are
+    allocated by the caller so that tracemalloc sees them.)"""
     count = 0
-    for i in range(vkeys.shape[0]):
-        k = vkeys[i]
-        if k >= 0 and vstamp[i] >= min_stamp:
-            j = _probe(nk, k, shift)
-            nk[j] = k
+    for i in range(vtab.shape[0]):
+        k = vtab[i, 0]
+        if k >= 0 and vtab[i, 1] >= min_stamp:
+            j = _vprobe(ntab, k >> 1, shift)
+            ntab[j, 0] = k
+            ntab[j, 1] = vtab[i, 1]
             nv[j] = vval[i]
             no[j] = vobs[i]
-            ns[j] = vstamp[i]
             count += 1
     return count
 
@@ -429,11 +434,11 @@ def count_live_edges(etab, min_layer):
 
 
 @njit(cache=True)
-def count_live(stamps, keys, min_stamp):
-    """Entries with ``key >= 0`` and ``stamp >= min_stamp``."""
+def count_live(vtab, min_stamp):
+    """Vertex-cache entries with a key and stamp ``>= min_stamp``."""
     c = 0
-    for i in range(keys.shape[0]):
-        if keys[i] >= 0 and stamps[i] >= min_stamp:
+    for i in range(vtab.shape[0]):
+        if vtab[i, 0] >= 0 and vtab[i, 1] >= min_stamp:
             c += 1
     return c
 

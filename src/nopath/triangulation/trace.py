@@ -382,7 +382,7 @@ class _Tracer:
         self.budget = config.max_memory_bytes
         self.peak = 0
         self._credit = 0
-        self.vkeys = self.vval = self.vobs = self.vstamp = None
+        self.vtab = self.vval = self.vobs = None
         self.etab = None
         self.table_bytes = 0
         self.frontier: list[np.ndarray] = []  # arrays of the layer being counted or expanded
@@ -435,9 +435,12 @@ class _Tracer:
     # -- tables --------------------------------------------------------------------------
     @staticmethod
     def _vcache_arrays(shift: int):
+        """Vertex cache: rows ``[key << 1 | inside, stamp]``, values, obstacle ids (32 bytes a
+        slot)."""
         cap = 1 << (64 - shift)
-        keys = np.full(cap, -1, np.int64)
-        return keys, np.empty(cap, np.float64), np.empty(cap, np.int64), np.empty(cap, np.int64)
+        tab = np.empty((cap, 2), np.int64)
+        tab[:, 0] = -1
+        return tab, np.empty(cap, np.float64), np.empty(cap, np.int64)
 
     @staticmethod
     def _etable_arrays(shift: int) -> np.ndarray:
@@ -448,7 +451,7 @@ class _Tracer:
 
     def _new_vcache(self, shift: int) -> None:
         self.vshift = shift
-        self.vkeys, self.vval, self.vobs, self.vstamp = self._vcache_arrays(shift)
+        self.vtab, self.vval, self.vobs = self._vcache_arrays(shift)
         self.vcount = 0
         self._table_sizes()
 
@@ -459,22 +462,22 @@ class _Tracer:
         self._table_sizes()
 
     def _table_sizes(self) -> None:
-        tables = (self.vkeys, self.vval, self.vobs, self.vstamp, self.etab)
+        tables = (self.vtab, self.vval, self.vobs, self.etab)
         self.table_bytes = sum(t.nbytes for t in tables if t is not None)
 
     def _reserve_vcache(self, extra: int, layer: int) -> bool:
         """Make room for ``extra`` inserts; returns True when the table was rebuilt."""
-        if 2 * (self.vcount + extra) <= self.vkeys.shape[0]:
+        if 2 * (self.vcount + extra) <= self.vtab.shape[0]:
             return False
         min_stamp = layer - _CACHE_WINDOW_LAYERS
-        live = _k.count_live(self.vstamp, self.vkeys, min_stamp)
+        live = _k.count_live(self.vtab, min_stamp)
         shift = min(self.vshift, _shift_for(live + extra))
         self._need(32 << (64 - shift))
         new = self._vcache_arrays(shift)
         self.vcount = _k.rebuild_vertex_cache(
-            self.vkeys, self.vval, self.vobs, self.vstamp, min_stamp, *new, shift
+            self.vtab, self.vval, self.vobs, min_stamp, *new, shift
         )
-        self.vkeys, self.vval, self.vobs, self.vstamp = new
+        self.vtab, self.vval, self.vobs = new
         self.vshift = shift
         self._table_sizes()
         return True
@@ -496,7 +499,7 @@ class _Tracer:
         """Insert the ``-2`` slots' vertices (``n_miss`` of them), evaluate fn on the new ones."""
         self._need(8 * n_miss)
         new_idx = np.empty(n_miss, np.int64)
-        n_new = _k.insert_missing(wslot, wkey, self.vkeys, self.vstamp, self.vshift, layer, new_idx)
+        n_new = _k.insert_missing(wslot, wkey, self.vtab, self.vshift, layer, new_idx)
         self.vcount += n_new
         if n_new:
             idx = new_idx[:n_new]
@@ -504,12 +507,13 @@ class _Tracer:
             self._need(8 * n_miss + (8 * self.d + 32) * n_new)
             X = np.empty((n_new, self.d), np.float64)
             (_k.vertex_points if n_new >= _PARALLEL_MIN else _k.vertex_points_serial)(
-                self.vkeys[idx], self.d, self.shifts, self.fmask, self.origin, self.mat,
+                self.vtab[idx, 0] >> 1, self.d, self.shifts, self.fmask, self.origin, self.mat,
                 self.lam, self.off, X,
             )  # fmt: skip
             vals, ids = self.ev(X)
             self.vval[idx] = vals
             self.vobs[idx] = ids
+            self.vtab[idx, 0] |= vals <= 0  # the sign bit (sign rule: inside iff f <= 0)
 
     def _insert_edges(self, cand, hitlab, slot_off, flabel, new_layer: int, n_cand: int):
         """Pass C on candidates ``cand`` (``n_cand`` of them ``>= 0``)."""
@@ -532,8 +536,8 @@ class _Tracer:
         oa = np.empty(n, np.int64)
         ob = np.empty(n, np.int64)
         missing = (_k.endpoint_values if n >= _PARALLEL_MIN else _k.endpoint_values_serial)(
-            keys, self.d, self.mask_dk, self.vkeys, self.vval, self.vobs, self.vstamp,
-            self.vshift, layer, fa, fb, oa, ob,
+            keys, self.d, self.mask_dk, self.vtab, self.vval, self.vobs, self.vshift, layer,
+            fa, fb, oa, ob,
         )  # fmt: skip
         if missing:  # pragma: no cover - an internal invariant
             raise RuntimeError(f"tracer bug: {missing} edge endpoints missing from the cache")
@@ -608,7 +612,7 @@ class _Tracer:
             self.tmp = []
             return keys, labels, None
         bounds = self._chunk_bounds(slot_off)
-        if 2 * (self.vcount + n_slots) > self.vkeys.shape[0]:
+        if 2 * (self.vcount + n_slots) > self.vtab.shape[0]:
             # Resize the vertex cache for the whole layer now, as a single pass would.
             count = (
                 _k.count_third_vertex_misses
@@ -618,7 +622,7 @@ class _Tracer:
             n_miss = count(
                 fkeys, d, self.shifts, self.fmask, self.origin, self.mat, self.lam, self.off,
                 self.lo, self.hi, self.inner_lo, self.inner_hi, self.start, self.w_off,
-                self.w_dk, self.vkeys, self.vstamp, self.vshift, layer,
+                self.w_dk, self.vtab, self.vshift, layer,
             )  # fmt: skip
             if n_miss:
                 self._reserve_vcache(n_miss, layer)
@@ -661,7 +665,7 @@ class _Tracer:
             n_miss = lookup(
                 fkeys, slot_off, d, self.shifts, self.fmask, self.origin, self.mat, self.lam,
                 self.off, self.lo, self.hi, self.inner_lo, self.inner_hi, self.start,
-                self.w_off, self.w_dk, self.vkeys, self.vstamp, self.vshift, layer, wslot, wkey,
+                self.w_off, self.w_dk, self.vtab, self.vshift, layer, wslot, wkey,
             )  # fmt: skip
             # A rebuild moves entries, so the slots found above must be looked up again.
             if not (n_miss and self._reserve_vcache(n_miss, layer)):
@@ -794,7 +798,7 @@ def trace_components(
     run = _run_layers(tr, seeds, cfg, t0)
     components, seed_component, label_comp = _components(tr)
     # the tables are no longer needed; the stream's concatenation may need their room
-    tr.vkeys = tr.vval = tr.vobs = tr.vstamp = tr.etab = None
+    tr.vtab = tr.vval = tr.vobs = tr.etab = None
     tr._table_sizes()
     stream_fields: dict[str, np.ndarray | None] = {}
     if cfg.stream:
