@@ -87,6 +87,7 @@ STAGES = {
     "rebuild_table": "tables",
     "count_live": "tables",
     "count_live_edges": "tables",
+    "gather_done": "tables",
     "slot_offsets": "slot_offsets",
     "slot_triangles": "slot_offsets",
     "roots": "stop_rule",

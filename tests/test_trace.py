@@ -811,3 +811,74 @@ def test_a_seed_outside_the_box_starts_nothing():
     res = trace_components(fn, lat, -np.ones(3), np.ones(3), seeds, TraceConfig(stream=True))
     assert res.edges == 0 and res.seed_component[0] == -1
     check_against_oracle(fn, lat, -np.ones(3), np.ones(3), seeds)
+
+
+# --------------------------------------------------------------------------------------------
+# the tracer's shortcut: triangles skipped from the side that found an edge
+# --------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("d", [2, 3, 4, 5, 6])
+def test_reverse_triangle_tables(d):
+    """rev_near[t] / rev_far[t] name the same triangle (same three lattice vertices) among the
+    rows of the triangle's near / far edge."""
+    from nopath.triangulation.lattice import triangle_table
+    from nopath.triangulation.trace import _reverse_triangles
+
+    tab = triangle_table(d)
+    rev_near, rev_far = _reverse_triangles(d)
+    bits = (np.arange(1 << d)[:, None] >> np.arange(d)) & 1
+    for s in range(1, 1 << d):
+        for t in range(tab.start[s], tab.start[s + 1]):
+            tri = {(0,) * d, tuple(bits[s]), tuple(tab.w_offset[t])}
+            for off, mask, rev in ((tab.near_offset[t], tab.near_mask[t], rev_near[t]),
+                                   (tab.far_offset[t], tab.far_mask[t], rev_far[t])):  # fmt: skip
+                r = tab.start[mask] + rev
+                assert tab.start[mask] <= r < tab.start[mask + 1]
+                other = {tuple(off), tuple(off + bits[mask]), tuple(off + tab.w_offset[r])}
+                assert other == tri, (s, t, mask)
+
+
+@pytest.mark.parametrize("d, lam", [(3, 0.07), (4, 0.15)])
+def test_skipped_triangles_change_no_edge(d, lam, monkeypatch):
+    """With every ``done`` mask forced to zero (no triangle skipped) the trace finds the same
+    edges in the same order, components, faces, obstacle counts and layers as with the masks;
+    and the masks do skip triangles (some are nonzero)."""
+    from nopath.triangulation import trace as tracer
+
+    lat = Lattice.create(d, lam, seed=d)
+    rng = np.random.default_rng(d + 10)
+    C = rng.uniform(-0.6, 0.6, size=(4, d))
+    R = rng.uniform(0.3, 0.6, size=4)
+    f = blobs(C, R)
+    seeds = np.array([C[i] + R[i] * np.eye(d)[0] for i in range(4)])
+    lo, hi = -np.ones(d), np.ones(d)
+    seen = []
+    inner = tracer._Tracer.done_masks
+
+    def spy(self, keys):
+        out = inner(self, keys)
+        seen.append(int(np.count_nonzero(out)))
+        return out
+
+    monkeypatch.setattr(tracer._Tracer, "done_masks", spy)
+    for chunk in (1 << 21, 97):
+        cfg = TraceConfig(stream=True, layer_chunk_slots=chunk)
+        got = trace_components(f, lat, lo, hi, seeds, cfg)
+        assert got.incomplete is None and any(len(c.seeds) > 1 for c in got.components)
+        assert sum(seen) > 0, "no triangle was skipped"
+        monkeypatch.setattr(
+            tracer._Tracer, "done_masks", lambda self, keys: np.zeros(len(keys), np.int64)
+        )
+        ref = trace_components(f, lat, lo, hi, seeds, cfg)
+        monkeypatch.setattr(tracer._Tracer, "done_masks", spy)
+        assert (got.edges, got.layers, got.peak_frontier) == (
+            ref.edges,
+            ref.layers,
+            ref.peak_frontier,
+        )
+        for fld in ("edge_keys", "points", "point_obstacle", "edge_component", "seed_component"):
+            assert np.array_equal(getattr(got, fld), getattr(ref, fld)), fld
+        for x, y in zip(got.components, ref.components, strict=True):
+            assert (x.edges, x.faces) == (y.edges, y.faces)
+            assert np.array_equal(x.seeds, y.seeds)
+            assert np.array_equal(x.obstacle_counts, y.obstacle_counts)
+        assert len(got.components) == len(ref.components)

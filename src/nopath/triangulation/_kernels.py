@@ -9,14 +9,28 @@ empty slot = key ``-1``; all keys are non-negative packed lattice keys):
   id. The probe that finds a third vertex in pass A so finds its sign and stamp in one cache
   line, and pass B reads no value for it (a vertex inserted after pass A has its value in
   ``vval``);
-* visited edges: ``etab`` (cap, 2) int64 rows ``[key, layer << 32 | label]`` — edge key -> BFS
-  layer, component label (a seed index, below 2^31). A row is 16 bytes, so the probe that finds
-  a key finds its layer and label in the same cache line (with three separate arrays a visited
-  hit cost three cache misses, and pass B is a chain of such probes). With the reduced visited
-  set only layers ``k−1, k, k+1`` count as visited.
+* visited edges: ``etab`` (cap, 3) int64 rows ``[key, layer << 32 | label, done]`` — edge key
+  -> BFS layer, component label (a seed index, below 2^31) and the edge's ``done`` mask (below).
+  One row a probe: the probe that finds a key finds its layer and label in the same cache line
+  (with separate arrays a visited hit cost three cache misses, and pass B is a chain of such
+  probes). With the reduced visited set only layers ``k−1, k, k+1`` count as visited.
 
 Edge keys are ``(vertex_key << d) | S``; packed coordinates make "add an offset vector" one
 integer addition (``w_dk``, ``near_dk``, ``far_dk``, ``mask_dk`` are precomputed deltas).
+
+**Triangles already looked at.** A triangle through two traced crossing edges needs looking at
+from one side only: from there the other edge is found, or the two labels are united. Pass C
+sets, in the row of every edge of the new layer ``k+1``, the bit of each triangle (its index
+among the rows of the edge's mask in the triangle table, bits 0..62) through which a layer-``k``
+edge found it; the edge's expansion skips those triangles (slot code ``-5``). That changes no
+edge, component, face or union: the skipped triangle's other crossing edge is in layer ``k``
+(visited: no candidate), the union of the two labels was made when the edge was found, and its
+third vertex is an endpoint of that layer-``k`` edge (in the box, so no face). Only cache
+stamps differ (a skipped third vertex is not stamped), so ``fn_evals`` may differ by the odd
+re-evaluation. ``rev_near[t]`` / ``rev_far[t]`` give triangle ``t``'s index among the rows of
+its near / far edge. So that the masks do not depend on chunking, pass B passes an edge of
+layer ``k+1`` found by an earlier chunk on to pass C as a candidate (a duplicate there: a
+union and a bit), as one pass over the layer would.
 
 Box membership of a vertex repeats :meth:`~nopath.triangulation.Lattice.to_cartesian` operation by
 operation (no fastmath, so no contraction or reassociation) so the floats agree bit for bit.
@@ -36,6 +50,16 @@ _BLOCK = 256
 
 #: Low 32 bits of an edge row's second column: the label.
 _LABEL_MASK = np.int64(0xFFFFFFFF)
+
+#: Triangle indices ``>= _DONE_BITS`` among a mask's rows are never skipped (d = 7 has up to
+#: 126 triangles through an edge; the int64 masks keep bits 0..62).
+_DONE_BITS = 63
+
+
+@njit(cache=True, inline="always")
+def _done(done, tl):
+    """Whether triangle ``tl`` (index among its edge's rows) is in the ``done`` mask."""
+    return tl < _DONE_BITS and ((done >> tl) & 1) != 0
 
 
 @njit(cache=True, inline="always")
@@ -162,14 +186,16 @@ def _box_faces(y, mat, lam, off, lo, hi):
 
 
 def _lookup_third_vertices(
-    fkeys, slot_off, d, shifts, fmask, origin, mat, lam, off, lo, hi, inner_lo, inner_hi,
-    start, w_off, w_dk, vtab, vshift, layer, wslot, wkey,
+    fkeys, fdone, slot_off, d, shifts, fmask, origin, mat, lam, off, lo, hi, inner_lo,
+    inner_hi, start, w_off, w_dk, vtab, vshift, layer, wslot, wkey,
 ):  # fmt: skip
     """Pass A: third vertex of every triangle of every frontier edge.
 
-    ``wslot[s]`` becomes the vertex-cache index, ``-1`` (vertex outside the box; ``wkey[s]``
-    is then the mask of the box faces it violates, see :func:`_box_faces`) or ``-2`` (not
-    cached yet, key in ``wkey[s]``). Returns the number of ``-2`` slots. An edge whose base
+    ``wslot[s]`` becomes ``-3`` or ``-4`` (cached, outside or inside: the sign is read with
+    the key), ``-1`` (vertex outside the box; ``wkey[s]`` is then the mask of the box faces it
+    violates, see :func:`_box_faces`), ``-5`` (a triangle in the edge's ``fdone`` mask:
+    skipped) or ``-2`` (not cached yet, key in ``wkey[s]``; it becomes the vertex's cache row
+    when inserted). Returns the number of ``-2`` slots. An edge whose base
     lies in ``[inner_lo, inner_hi]`` (the box shrunk by the triangles' reach plus a rounding
     margin) has every third vertex in the box, so the exact test is skipped.
     """
@@ -185,10 +211,14 @@ def _lookup_third_vertices(
             vk = key >> d
             _decode(vk, shifts, fmask, origin, u)
             interior = _in_box(u, mat, lam, off, inner_lo, inner_hi)
+            done = fdone[i]
             t0 = start[s]
             base = slot_off[i] - t0
             for t in range(t0, start[s + 1]):
                 sl = base + t
+                if done != 0 and _done(done, t - t0):
+                    wslot[sl] = -5
+                    continue
                 if not interior:
                     for j in range(d):
                         w[j] = u[j] + w_off[t, j]
@@ -210,7 +240,7 @@ def _lookup_third_vertices(
 
 
 def _count_third_vertex_misses(
-    fkeys, d, shifts, fmask, origin, mat, lam, off, lo, hi, inner_lo, inner_hi,
+    fkeys, fdone, d, shifts, fmask, origin, mat, lam, off, lo, hi, inner_lo, inner_hi,
     start, w_off, w_dk, vtab, vshift, layer,
 ):  # fmt: skip
     """Pass A without its outputs: the number of ``-2`` slots :func:`_lookup_third_vertices`
@@ -231,7 +261,11 @@ def _count_third_vertex_misses(
             vk = key >> d
             _decode(vk, shifts, fmask, origin, u)
             interior = _in_box(u, mat, lam, off, inner_lo, inner_hi)
-            for t in range(start[s], start[s + 1]):
+            done = fdone[i]
+            t0 = start[s]
+            for t in range(t0, start[s + 1]):
+                if done != 0 and _done(done, t - t0):
+                    continue
                 if not interior:
                     for j in range(d):
                         w[j] = u[j] + w_off[t, j]
@@ -288,11 +322,13 @@ def _expand_candidates(
 
     Exactly one of the triangle's two other edges crosses (sign rule): the one through ``u``
     when ``w`` and ``u`` differ, else the one through ``u + 1_S``. ``cand[s]`` is that edge's
-    key if it is new, else ``-1``; ``hitlab[s]`` is the label it was found under when that
-    differs from the source edge's (a union to make), else ``-1``. A third vertex outside the
-    box (one of the triangle's other edges then crosses and leaves the box) ORs the faces it
-    violates (``wkey`` of that slot, from pass A) into ``faces[i]``. Returns the number of
-    candidates (``cand >= 0``) and the number of edges with ``faces[i] != 0``.
+    key if it is new (or in layer ``layer + 1``, found by an earlier chunk: pass C then unites
+    and sets the triangle's bit), else ``-1``; ``hitlab[s]`` is the label it was found under
+    when that differs from the source edge's (a union to make), else ``-1``. A third vertex
+    outside the box (one of the triangle's other edges then crosses and leaves the box) ORs the
+    faces it violates (``wkey`` of that slot, from pass A) into ``faces[i]``. A skipped slot
+    (``-5``) is neither. Returns the number of candidates (``cand >= 0``) and the number of
+    edges with ``faces[i] != 0``.
     """
     n = fkeys.shape[0]
     smask = (np.int64(1) << d) - 1
@@ -309,6 +345,10 @@ def _expand_candidates(
         for t in range(t0, start[s + 1]):
             sl = base + t
             idx = wslot[sl]
+            if idx == -5:  # in the edge's done mask
+                cand[sl] = -1
+                hitlab[sl] = -1
+                continue
             if idx == -1:
                 cand[sl] = -1
                 hitlab[sl] = -1
@@ -320,8 +360,9 @@ def _expand_candidates(
             else:
                 nk = key + far_dk[t]
             j = _efind(etab, nk, eshift)
-            info = etab[j, 1] if j >= 0 else np.int64(0)
-            if j >= 0 and (full or (info >> 32) >= layer - 1):
+            el = etab[j, 1] >> 32 if j >= 0 else np.int64(-1)
+            if j >= 0 and el != layer + 1 and (full or el >= layer - 1):
+                info = etab[j, 1]
                 cand[sl] = -1
                 other = info & _LABEL_MASK
                 hitlab[sl] = other if other != lab else -1
@@ -337,15 +378,22 @@ def _expand_candidates(
 
 @njit(cache=True)
 def insert_candidates(
-    cand, hitlab, slot_off, flabel, parent, etab, eshift, new_layer, full, out_keys, out_labels,
+    cand, hitlab, fkeys, slot_off, flabel, d, start, near_dk, rev_near, rev_far, tri, parent,
+    etab, eshift, new_layer, full, out_keys, out_labels,
 ):  # fmt: skip
-    """Pass C (serial, deterministic): dedup candidates into layer ``new_layer``, union labels.
+    """Pass C (serial, deterministic): dedup candidates into layer ``new_layer``, union labels,
+    set the ``done`` bits of the triangles through which the new layer's edges were found
+    (``tri``: the slots are the triangles of the frontier edges ``fkeys``; False for the seed
+    layer, whose candidates come from no triangle).
 
     Returns the number of new edges, written to ``out_keys/out_labels[:n]`` in slot order.
     """
     n_out = 0
+    smask = (np.int64(1) << d) - 1
     for i in range(flabel.shape[0]):
         lab = flabel[i]
+        key = fkeys[i]
+        t0 = start[key & smask] if tri else 0
         for sl in range(slot_off[i], slot_off[i + 1]):
             h = hitlab[sl]
             if h >= 0:
@@ -353,15 +401,24 @@ def insert_candidates(
             k = cand[sl]
             if k < 0:
                 continue
+            bit = np.int64(0)
+            if tri:
+                t = t0 + sl - slot_off[i]
+                rv = rev_near[t] if k - key == near_dk[t] else rev_far[t]
+                if rv < _DONE_BITS:
+                    bit = np.int64(1) << rv
             j = _eprobe(etab, k, eshift)
             info = etab[j, 1]
             if etab[j, 0] == k and (full or (info >> 32) >= new_layer - 2):
                 other = info & _LABEL_MASK
                 if other != lab:
                     _union(parent, lab, other)
+                if (info >> 32) == new_layer:
+                    etab[j, 2] |= bit
             else:
                 etab[j, 0] = k
                 etab[j, 1] = (np.int64(new_layer) << 32) | lab
+                etab[j, 2] = bit
                 out_keys[n_out] = k
                 out_labels[n_out] = lab
                 n_out += 1
@@ -419,8 +476,16 @@ def rebuild_edge_table(etab, min_layer, new, shift):
             j = _eprobe(new, k, shift)
             new[j, 0] = k
             new[j, 1] = etab[i, 1]
+            new[j, 2] = etab[i, 2]
             count += 1
     return count
+
+
+@njit(cache=True)
+def gather_done(keys, etab, eshift, out):
+    """``out[i]``: the ``done`` mask of edge ``keys[i]`` (every key is in the table)."""
+    for i in range(keys.shape[0]):
+        out[i] = etab[_efind(etab, keys[i], eshift), 2]
 
 
 @njit(cache=True)

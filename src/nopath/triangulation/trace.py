@@ -320,6 +320,31 @@ def _shift_for(n_items: int) -> int:
     return 64 - bits
 
 
+@functools.cache
+def _reverse_triangles(dim: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(rev_near, rev_far)`` (T,) int64: for triangle row ``t`` of the triangle table, its
+    index among the rows of its near edge's mask and of its far edge's mask (the same triangle
+    seen from the other edge; see the ``done`` masks in ``_kernels``)."""
+    tab = triangle_table(dim)
+    index = {}
+    for m in range(1, 1 << dim):
+        for t in range(tab.start[m], tab.start[m + 1]):
+            index[(m, tuple(tab.w_offset[t].tolist()))] = t - tab.start[m]
+    bits = (np.arange(1 << dim, dtype=np.int64)[:, None] >> np.arange(dim)) & 1
+    rev_near = np.empty(tab.w_offset.shape[0], np.int64)
+    rev_far = np.empty(tab.w_offset.shape[0], np.int64)
+    for s in range(1, 1 << dim):
+        for t in range(tab.start[s], tab.start[s + 1]):
+            # seen from the near edge (through u and w) the third vertex is u + 1_S, from the
+            # far edge (through u + 1_S and w) it is u
+            third = tuple((bits[s] - tab.near_offset[t]).tolist())
+            rev_near[t] = index[(int(tab.near_mask[t]), third)]
+            rev_far[t] = index[(int(tab.far_mask[t]), tuple((-tab.far_offset[t]).tolist()))]
+    rev_near.setflags(write=False)
+    rev_far.setflags(write=False)
+    return rev_near, rev_far
+
+
 class _Tracer:
     def __init__(self, fn, lattice: Lattice, box: LatticeBox, config: TraceConfig, n_seeds: int):
         self.lat = lattice
@@ -343,6 +368,7 @@ class _Tracer:
         self.w_dk = vdelta(tab.w_offset)
         self.near_dk = (vdelta(tab.near_offset) << d) + masks_near - own_mask
         self.far_dk = (vdelta(tab.far_offset) << d) + masks_far - own_mask
+        self.rev_near, self.rev_far = _reverse_triangles(d)
         bitvec = (np.arange(1 << d, dtype=np.int64)[:, None] >> np.arange(d)) & 1
         self.mask_dk = bitvec @ weights
         self.shifts = np.ascontiguousarray(box.shifts)
@@ -392,7 +418,7 @@ class _Tracer:
 
     def alloc_tables(self) -> None:
         shift = _shift_for(256)
-        self._need((1 << (64 - shift)) * 48)  # vertex cache 32, visited table 16 bytes a slot
+        self._need((1 << (64 - shift)) * 56)  # vertex cache 32, visited table 24 bytes a slot
         self._new_vcache(shift)
         self._new_etable(shift)
 
@@ -444,8 +470,8 @@ class _Tracer:
 
     @staticmethod
     def _etable_arrays(shift: int) -> np.ndarray:
-        """Visited table: rows ``[key, layer << 32 | label]`` (16 bytes a slot)."""
-        tab = np.empty((1 << (64 - shift), 2), np.int64)
+        """Visited table: rows ``[key, layer << 32 | label, done]`` (24 bytes a slot)."""
+        tab = np.empty((1 << (64 - shift), 3), np.int64)
         tab[:, 0] = -1
         return tab
 
@@ -488,7 +514,7 @@ class _Tracer:
         min_layer = -1 if self.cfg.full_visited else layer - 1
         live = _k.count_live_edges(self.etab, min_layer)
         shift = min(self.eshift, _shift_for(live + extra))
-        self._need(16 << (64 - shift))
+        self._need(24 << (64 - shift))
         new = self._etable_arrays(shift)
         self.ecount = _k.rebuild_edge_table(self.etab, min_layer, new, shift)
         self.etab = new
@@ -515,15 +541,19 @@ class _Tracer:
             self.vobs[idx] = ids
             self.vtab[idx, 0] |= vals <= 0  # the sign bit (sign rule: inside iff f <= 0)
 
-    def _insert_edges(self, cand, hitlab, slot_off, flabel, new_layer: int, n_cand: int):
-        """Pass C on candidates ``cand`` (``n_cand`` of them ``>= 0``)."""
+    def _insert_edges(
+        self, cand, hitlab, fkeys, slot_off, flabel, new_layer: int, n_cand: int, tri: bool = True
+    ):
+        """Pass C on candidates ``cand`` (``n_cand`` of them ``>= 0``), the slots of the
+        frontier edges ``fkeys`` (``tri``; False: no triangles, the seed layer)."""
         self._reserve_etable(n_cand, new_layer - 1)
         self._need(16 * n_cand)
         keys = np.empty(n_cand, np.int64)
         labels = np.empty(n_cand, np.int64)
         n = _k.insert_candidates(
-            cand, hitlab, slot_off, flabel, self.parent, self.etab,
-            self.eshift, new_layer, self.cfg.full_visited, keys, labels,
+            cand, hitlab, fkeys, slot_off, flabel, self.d, self.start, self.near_dk,
+            self.rev_near, self.rev_far, tri, self.parent, self.etab, self.eshift, new_layer,
+            self.cfg.full_visited, keys, labels,
         )  # fmt: skip
         self.ecount += n
         return keys[:n], labels[:n]
@@ -579,7 +609,7 @@ class _Tracer:
         slot_off = np.arange(keys.shape[0] + 1, dtype=np.int64)
         hitlab = np.full(keys.shape[0], -1, np.int64)
         n = keys.shape[0]
-        return self._insert_edges(keys, hitlab, slot_off, rows.astype(np.int64), 0, n)
+        return self._insert_edges(keys, hitlab, keys, slot_off, rows.astype(np.int64), 0, n, False)
 
     def _chunk_bounds(self, slot_off: np.ndarray) -> list[int]:
         """Frontier rows ``[b[c], b[c+1])`` of each chunk: consecutive edges with at most
@@ -593,8 +623,16 @@ class _Tracer:
             bounds.append(max(b, a + 1))
         return bounds
 
-    def expand(self, fkeys, flabel, fin_u, layer: int, check):
-        """Layer ``layer + 1`` from layer ``layer`` (``fkeys``, ``flabel``), in chunks.
+    def done_masks(self, keys: np.ndarray) -> np.ndarray:
+        """(n,) the ``done`` masks of a produced layer's edges (see ``_kernels``)."""
+        self._need(8 * keys.shape[0])
+        out = np.empty(keys.shape[0], np.int64)
+        _k.gather_done(keys, self.etab, self.eshift, out)
+        return out
+
+    def expand(self, fkeys, flabel, fin_u, fdone, layer: int, check):
+        """Layer ``layer + 1`` from layer ``layer`` (``fkeys``, ``flabel``, their first
+        vertices' signs ``fin_u`` and ``done`` masks ``fdone``), in chunks.
 
         ``check(n_new)`` runs between chunks with the new edges found so far; a string it
         returns stops the expansion. Returns the new layer's keys and labels (those found so
@@ -608,7 +646,7 @@ class _Tracer:
         n_slots = int(slot_off[-1])
         self.tmp = [slot_off]
         if n_slots <= self.cfg.layer_chunk_slots:  # one chunk
-            keys, labels = self._expand_chunk(fkeys, flabel, fin_u, slot_off, layer)
+            keys, labels = self._expand_chunk(fkeys, flabel, fin_u, fdone, slot_off, layer)
             self.tmp = []
             return keys, labels, None
         bounds = self._chunk_bounds(slot_off)
@@ -620,9 +658,9 @@ class _Tracer:
                 else _k.count_third_vertex_misses_serial
             )
             n_miss = count(
-                fkeys, d, self.shifts, self.fmask, self.origin, self.mat, self.lam, self.off,
-                self.lo, self.hi, self.inner_lo, self.inner_hi, self.start, self.w_off,
-                self.w_dk, self.vtab, self.vshift, layer,
+                fkeys, fdone, d, self.shifts, self.fmask, self.origin, self.mat, self.lam,
+                self.off, self.lo, self.hi, self.inner_lo, self.inner_hi, self.start,
+                self.w_off, self.w_dk, self.vtab, self.vshift, layer,
             )  # fmt: skip
             if n_miss:
                 self._reserve_vcache(n_miss, layer)
@@ -636,7 +674,9 @@ class _Tracer:
                 if reason is not None:
                     break
             off = slot_off[lo : hi + 1] - slot_off[lo]
-            part = self._expand_chunk(fkeys[lo:hi], flabel[lo:hi], fin_u[lo:hi], off, layer)
+            part = self._expand_chunk(
+                fkeys[lo:hi], flabel[lo:hi], fin_u[lo:hi], fdone[lo:hi], off, layer
+            )
             parts.append(part)
             self.tmp.extend(part)
             n_new += part[0].shape[0]
@@ -646,7 +686,7 @@ class _Tracer:
         self.tmp = []
         return keys, labels, reason
 
-    def _expand_chunk(self, fkeys, flabel, fin_u, slot_off, layer: int):
+    def _expand_chunk(self, fkeys, flabel, fin_u, fdone, slot_off, layer: int):
         """Passes A, B, C on consecutive frontier edges (``slot_off`` from 0)."""
         d = self.d
         n = fkeys.shape[0]
@@ -663,8 +703,8 @@ class _Tracer:
         candidates = _k.expand_candidates if big else _k.expand_candidates_serial
         while True:
             n_miss = lookup(
-                fkeys, slot_off, d, self.shifts, self.fmask, self.origin, self.mat, self.lam,
-                self.off, self.lo, self.hi, self.inner_lo, self.inner_hi, self.start,
+                fkeys, fdone, slot_off, d, self.shifts, self.fmask, self.origin, self.mat,
+                self.lam, self.off, self.lo, self.hi, self.inner_lo, self.inner_hi, self.start,
                 self.w_off, self.w_dk, self.vtab, self.vshift, layer, wslot, wkey,
             )  # fmt: skip
             # A rebuild moves entries, so the slots found above must be looked up again.
@@ -687,7 +727,7 @@ class _Tracer:
             del hit
         del wslot, wkey, faces, tmp[n_outer:]
         tmp += (cand, hitlab)
-        out = self._insert_edges(cand, hitlab, slot_off, flabel, layer + 1, n_cand)
+        out = self._insert_edges(cand, hitlab, fkeys, slot_off, flabel, layer + 1, n_cand)
         del tmp[n_outer:]
         return out
 
@@ -869,7 +909,10 @@ def _run_layers(tr: _Tracer, seeds: np.ndarray, cfg: TraceConfig, t0: float) -> 
             fin = fa <= 0
             del fa, fb, oa, ob
             tr.frontier = [*own, fin]
-            keys, labels, reason = tr.expand(keys, labels, fin, layer, between_chunks)
+            done = tr.done_masks(keys)
+            tr.frontier = [*own, fin, done]
+            keys, labels, reason = tr.expand(keys, labels, fin, done, layer, between_chunks)
+            del done
             tr.frontier = [keys, labels]
             layer += 1
             if reason is not None:
