@@ -68,13 +68,14 @@ def _home(key, shift):
 
 
 @njit(cache=True, inline="always")
-def _vfind(vtab, key, shift):
-    """Row of vertex ``key`` in the vertex cache, or -1."""
-    m = vtab.shape[0] - 1
+def _find_row(tab, key, shift, low):
+    """Row of ``key`` in a table whose column 0 holds ``key << low`` plus ``low`` flag bits (the
+    vertex cache: ``low = 1``, the sign; the visited table: ``low = 0``), or -1."""
+    m = tab.shape[0] - 1
     i = _home(key, shift)
     while True:
-        k = vtab[i, 0]
-        if k >> 1 == key:
+        k = tab[i, 0]
+        if k >> low == key:
             return i
         if k == -1:
             return -1
@@ -82,39 +83,13 @@ def _vfind(vtab, key, shift):
 
 
 @njit(cache=True, inline="always")
-def _vprobe(vtab, key, shift):
-    """Row where vertex ``key`` is, or the empty row where it would go."""
-    m = vtab.shape[0] - 1
+def _probe_row(tab, key, shift, low):
+    """Row where ``key`` is (see :func:`_find_row`), or the empty row where it would go."""
+    m = tab.shape[0] - 1
     i = _home(key, shift)
     while True:
-        k = vtab[i, 0]
-        if k == -1 or k >> 1 == key:
-            return i
-        i = (i + 1) & m
-
-
-@njit(cache=True, inline="always")
-def _efind(etab, key, shift):
-    """Row of edge ``key`` in the visited table, or -1."""
-    m = etab.shape[0] - 1
-    i = _home(key, shift)
-    while True:
-        k = etab[i, 0]
-        if k == key:
-            return i
-        if k == -1:
-            return -1
-        i = (i + 1) & m
-
-
-@njit(cache=True, inline="always")
-def _eprobe(etab, key, shift):
-    """Row where edge ``key`` is, or the empty row where it would go."""
-    m = etab.shape[0] - 1
-    i = _home(key, shift)
-    while True:
-        k = etab[i, 0]
-        if k == key or k == -1:
+        k = tab[i, 0]
+        if k == -1 or k >> low == key:
             return i
         i = (i + 1) & m
 
@@ -187,7 +162,7 @@ def _box_faces(y, mat, lam, off, lo, hi):
 
 def _lookup_third_vertices(
     fkeys, fdone, slot_off, d, shifts, fmask, origin, mat, lam, off, lo, hi, inner_lo,
-    inner_hi, start, w_off, w_dk, vtab, vshift, layer, wslot, wkey,
+    inner_hi, start, w_off, w_dk, vtab, vshift, layer, wslot, wkey, write,
 ):  # fmt: skip
     """Pass A: third vertex of every triangle of every frontier edge.
 
@@ -195,9 +170,15 @@ def _lookup_third_vertices(
     the key), ``-1`` (vertex outside the box; ``wkey[s]`` is then the mask of the box faces it
     violates, see :func:`_box_faces`), ``-5`` (a triangle in the edge's ``fdone`` mask:
     skipped) or ``-2`` (not cached yet, key in ``wkey[s]``; it becomes the vertex's cache row
-    when inserted). Returns the number of ``-2`` slots. An edge whose base
-    lies in ``[inner_lo, inner_hi]`` (the box shrunk by the triangles' reach plus a rounding
-    margin) has every third vertex in the box, so the exact test is skipped.
+    when inserted). Returns the number of ``-2`` slots. An edge whose base lies in
+    ``[inner_lo, inner_hi]`` (the box shrunk by the triangles' reach plus a rounding margin)
+    has every third vertex in the box, so the exact test is skipped.
+
+    With ``write`` False only the stamps are written and ``wslot``, ``wkey`` are not touched
+    (``slot_off`` must still have n + 1 entries): the misses of the whole frontier, counted
+    with the cached third vertices stamped the same way, let a layer expanded in chunks decide
+    the vertex-cache rebuild exactly as one pass over the whole layer would (so the cache, and
+    hence ``fn_evals``, do not depend on chunking).
     """
     n = fkeys.shape[0]
     smask = (np.int64(1) << d) - 1
@@ -217,65 +198,31 @@ def _lookup_third_vertices(
             for t in range(t0, start[s + 1]):
                 sl = base + t
                 if done != 0 and _done(done, t - t0):
-                    wslot[sl] = -5
+                    if write:
+                        wslot[sl] = -5
                     continue
                 if not interior:
                     for j in range(d):
                         w[j] = u[j] + w_off[t, j]
                     faces = _box_faces(w, mat, lam, off, lo, hi)
                     if faces != 0:
-                        wslot[sl] = -1
-                        wkey[sl] = faces
+                        if write:
+                            wslot[sl] = -1
+                            wkey[sl] = faces
                         continue
                 wk = vk + w_dk[t]
-                wkey[sl] = wk
-                idx = _vfind(vtab, wk, vshift)
+                idx = _find_row(vtab, wk, vshift, 1)
                 if idx >= 0:
                     vtab[idx, 1] = layer
-                    wslot[sl] = -3 - (vtab[idx, 0] & 1)
-                else:
-                    wslot[sl] = -2
+                elif not write:
                     n_miss += 1
-    return n_miss
-
-
-def _count_third_vertex_misses(
-    fkeys, fdone, d, shifts, fmask, origin, mat, lam, off, lo, hi, inner_lo, inner_hi,
-    start, w_off, w_dk, vtab, vshift, layer,
-):  # fmt: skip
-    """Pass A without its outputs: the number of ``-2`` slots :func:`_lookup_third_vertices`
-    would report for the whole frontier, stamping the cached third vertices the same way.
-
-    Lets a layer expanded in chunks decide the vertex-cache rebuild exactly as one pass over
-    the whole layer would (so the cache, and hence ``fn_evals``, do not depend on chunking).
-    """
-    n = fkeys.shape[0]
-    smask = (np.int64(1) << d) - 1
-    n_miss = 0
-    for c in prange((n + _BLOCK - 1) // _BLOCK):
-        u = np.empty(d, np.int64)
-        w = np.empty(d, np.int64)
-        for i in range(c * _BLOCK, min(n, (c + 1) * _BLOCK)):
-            key = fkeys[i]
-            s = key & smask
-            vk = key >> d
-            _decode(vk, shifts, fmask, origin, u)
-            interior = _in_box(u, mat, lam, off, inner_lo, inner_hi)
-            done = fdone[i]
-            t0 = start[s]
-            for t in range(t0, start[s + 1]):
-                if done != 0 and _done(done, t - t0):
-                    continue
-                if not interior:
-                    for j in range(d):
-                        w[j] = u[j] + w_off[t, j]
-                    if not _in_box(w, mat, lam, off, lo, hi):
-                        continue
-                idx = _vfind(vtab, vk + w_dk[t], vshift)
-                if idx >= 0:
-                    vtab[idx, 1] = layer
-                else:
-                    n_miss += 1
+                if write:
+                    wkey[sl] = wk
+                    if idx >= 0:
+                        wslot[sl] = -3 - (vtab[idx, 0] & 1)
+                    else:
+                        wslot[sl] = -2
+                        n_miss += 1
     return n_miss
 
 
@@ -290,7 +237,7 @@ def insert_missing(wslot, wkey, vtab, vshift, layer, new_idx):
     for sl in range(wslot.shape[0]):
         if wslot[sl] == -2:
             k = wkey[sl]
-            i = _vprobe(vtab, k, vshift)
+            i = _probe_row(vtab, k, vshift, 1)
             if vtab[i, 0] == -1:
                 vtab[i, 0] = k << 1
                 new_idx[n_new] = i
@@ -359,7 +306,7 @@ def _expand_candidates(
                 nk = key + near_dk[t]
             else:
                 nk = key + far_dk[t]
-            j = _efind(etab, nk, eshift)
+            j = _find_row(etab, nk, eshift, 0)
             el = etab[j, 1] >> 32 if j >= 0 else np.int64(-1)
             if j >= 0 and el != layer + 1 and (full or el >= layer - 1):
                 info = etab[j, 1]
@@ -407,7 +354,7 @@ def insert_candidates(
                 rv = rev_near[t] if k - key == near_dk[t] else rev_far[t]
                 if rv < _DONE_BITS:
                     bit = np.int64(1) << rv
-            j = _eprobe(etab, k, eshift)
+            j = _probe_row(etab, k, eshift, 0)
             info = etab[j, 1]
             if etab[j, 0] == k and (full or (info >> 32) >= new_layer - 2):
                 other = info & _LABEL_MASK
@@ -433,8 +380,8 @@ def _endpoint_values(keys, d, mask_dk, vtab, vval, vobs, vshift, layer, fa, fb, 
     for i in prange(n):
         key = keys[i]
         vk = key >> d
-        ia = _vfind(vtab, vk, vshift)
-        ib = _vfind(vtab, vk + mask_dk[key & smask], vshift)
+        ia = _find_row(vtab, vk, vshift, 1)
+        ib = _find_row(vtab, vk + mask_dk[key & smask], vshift, 1)
         if ia < 0 or ib < 0:
             missing += 1
             continue
@@ -456,7 +403,7 @@ def rebuild_vertex_cache(vtab, vval, vobs, min_stamp, ntab, nv, no, shift):
     for i in range(vtab.shape[0]):
         k = vtab[i, 0]
         if k >= 0 and vtab[i, 1] >= min_stamp:
-            j = _vprobe(ntab, k >> 1, shift)
+            j = _probe_row(ntab, k >> 1, shift, 1)
             ntab[j, 0] = k
             ntab[j, 1] = vtab[i, 1]
             nv[j] = vval[i]
@@ -473,7 +420,7 @@ def rebuild_edge_table(etab, min_layer, new, shift):
     for i in range(etab.shape[0]):
         k = etab[i, 0]
         if k >= 0 and (etab[i, 1] >> 32) >= min_layer:
-            j = _eprobe(new, k, shift)
+            j = _probe_row(new, k, shift, 0)
             new[j, 0] = k
             new[j, 1] = etab[i, 1]
             new[j, 2] = etab[i, 2]
@@ -485,7 +432,7 @@ def rebuild_edge_table(etab, min_layer, new, shift):
 def gather_done(keys, etab, eshift, out):
     """``out[i]``: the ``done`` mask of edge ``keys[i]`` (every key is in the table)."""
     for i in range(keys.shape[0]):
-        out[i] = etab[_efind(etab, keys[i], eshift), 2]
+        out[i] = etab[_find_row(etab, keys[i], eshift, 0), 2]
 
 
 @njit(cache=True)
@@ -512,8 +459,6 @@ def count_live(vtab, min_stamp):
 # (a small BFS layer costs less than waking the thread pool, notably on a loaded machine).
 lookup_third_vertices = njit(cache=True, parallel=True)(_lookup_third_vertices)
 lookup_third_vertices_serial = njit(cache=True)(_lookup_third_vertices)
-count_third_vertex_misses = njit(cache=True, parallel=True)(_count_third_vertex_misses)
-count_third_vertex_misses_serial = njit(cache=True)(_count_third_vertex_misses)
 vertex_points = njit(cache=True, parallel=True)(_vertex_points)
 vertex_points_serial = njit(cache=True)(_vertex_points)
 expand_candidates = njit(cache=True, parallel=True)(_expand_candidates)

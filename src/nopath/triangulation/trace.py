@@ -652,15 +652,17 @@ class _Tracer:
         bounds = self._chunk_bounds(slot_off)
         if 2 * (self.vcount + n_slots) > self.vtab.shape[0]:
             # Resize the vertex cache for the whole layer now, as a single pass would.
+            # (pass A that only counts its misses and stamps: write=False)
             count = (
-                _k.count_third_vertex_misses
+                _k.lookup_third_vertices
                 if n_slots >= _PARALLEL_MIN
-                else _k.count_third_vertex_misses_serial
+                else _k.lookup_third_vertices_serial
             )
+            none = np.empty(0, np.int64)
             n_miss = count(
-                fkeys, fdone, d, self.shifts, self.fmask, self.origin, self.mat, self.lam,
-                self.off, self.lo, self.hi, self.inner_lo, self.inner_hi, self.start,
-                self.w_off, self.w_dk, self.vtab, self.vshift, layer,
+                fkeys, fdone, slot_off, d, self.shifts, self.fmask, self.origin, self.mat,
+                self.lam, self.off, self.lo, self.hi, self.inner_lo, self.inner_hi, self.start,
+                self.w_off, self.w_dk, self.vtab, self.vshift, layer, none, none, False,
             )  # fmt: skip
             if n_miss:
                 self._reserve_vcache(n_miss, layer)
@@ -705,7 +707,7 @@ class _Tracer:
             n_miss = lookup(
                 fkeys, fdone, slot_off, d, self.shifts, self.fmask, self.origin, self.mat,
                 self.lam, self.off, self.lo, self.hi, self.inner_lo, self.inner_hi, self.start,
-                self.w_off, self.w_dk, self.vtab, self.vshift, layer, wslot, wkey,
+                self.w_off, self.w_dk, self.vtab, self.vshift, layer, wslot, wkey, True,
             )  # fmt: skip
             # A rebuild moves entries, so the slots found above must be looked up again.
             if not (n_miss and self._reserve_vcache(n_miss, layer)):
