@@ -703,16 +703,15 @@ class _Tracer:
         big = n_slots >= _PARALLEL_MIN
         lookup = _k.lookup_third_vertices if big else _k.lookup_third_vertices_serial
         candidates = _k.expand_candidates if big else _k.expand_candidates_serial
-        while True:
-            n_miss = lookup(
-                fkeys, fdone, slot_off, d, self.shifts, self.fmask, self.origin, self.mat,
-                self.lam, self.off, self.lo, self.hi, self.inner_lo, self.inner_hi, self.start,
-                self.w_off, self.w_dk, self.vtab, self.vshift, layer, wslot, wkey, True,
-            )  # fmt: skip
-            # A rebuild moves entries, so the slots found above must be looked up again.
-            if not (n_miss and self._reserve_vcache(n_miss, layer)):
-                break
+        n_miss = lookup(
+            fkeys, fdone, slot_off, d, self.shifts, self.fmask, self.origin, self.mat, self.lam,
+            self.off, self.lo, self.hi, self.inner_lo, self.inner_hi, self.start, self.w_off,
+            self.w_dk, self.vtab, self.vshift, layer, wslot, wkey, True,
+        )  # fmt: skip
         if n_miss:
+            # The slots hold signs and keys, not cache rows, so a rebuild here (which moves
+            # rows and keeps every entry pass A just stamped) leaves them valid.
+            self._reserve_vcache(n_miss, layer)
             self._insert_vertices(wslot, wkey, layer, n_miss)
         cand = np.empty(n_slots, np.int64)
         hitlab = np.empty(n_slots, np.int64)
