@@ -38,6 +38,8 @@ operation (no fastmath, so no contraction or reassociation) so the floats agree 
 
 from __future__ import annotations
 
+import types
+
 import numpy as np
 from numba import njit, prange
 
@@ -455,13 +457,28 @@ def count_live(vtab, min_stamp):
     return c
 
 
+def _serial_build(f):
+    """``njit(cache=True)`` of a copy of ``f`` named ``<name>_serial``.
+
+    Numba's on-disk cache keys a function by module, qualified name, line and signature, not
+    by its target options (numba/numba#6845), so a serial and a parallel build of one Python
+    function overwrite each other's cache entry and, in the next process, both load whichever
+    was saved last: every small layer then woke the thread pool (or, the other way round,
+    every large one ran on one thread). The copy has its own name, hence its own cache file.
+    """
+    g = types.FunctionType(f.__code__, f.__globals__, f.__name__ + "_serial", f.__defaults__)
+    g.__qualname__ = f.__qualname__ + "_serial"
+    g.__doc__ = f.__doc__
+    return njit(cache=True)(g)
+
+
 # Each batched kernel is compiled twice: threaded for large batches, serial for small ones
 # (a small BFS layer costs less than waking the thread pool, notably on a loaded machine).
 lookup_third_vertices = njit(cache=True, parallel=True)(_lookup_third_vertices)
-lookup_third_vertices_serial = njit(cache=True)(_lookup_third_vertices)
+lookup_third_vertices_serial = _serial_build(_lookup_third_vertices)
 vertex_points = njit(cache=True, parallel=True)(_vertex_points)
-vertex_points_serial = njit(cache=True)(_vertex_points)
+vertex_points_serial = _serial_build(_vertex_points)
 expand_candidates = njit(cache=True, parallel=True)(_expand_candidates)
-expand_candidates_serial = njit(cache=True)(_expand_candidates)
+expand_candidates_serial = _serial_build(_expand_candidates)
 endpoint_values = njit(cache=True, parallel=True)(_endpoint_values)
-endpoint_values_serial = njit(cache=True)(_endpoint_values)
+endpoint_values_serial = _serial_build(_endpoint_values)
