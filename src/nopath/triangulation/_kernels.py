@@ -15,6 +15,11 @@ empty slot = key ``-1``; all keys are non-negative packed lattice keys):
   (with separate arrays a visited hit cost three cache misses, and pass B is a chain of such
   probes). With the reduced visited set only layers ``k−1, k, k+1`` count as visited.
 
+The tables are larger than the L2 cache on robot scenes, so a probe is mostly a wait for
+memory: passes A and B first compute the keys of all triangles of an edge and prefetch their
+home rows (:func:`_prefetch_row`), then probe; pass C prefetches ``_AHEAD`` candidates ahead.
+Prefetches are hints and change no value.
+
 Edge keys are ``(vertex_key << d) | S``; packed coordinates make "add an offset vector" one
 integer addition (``w_dk``, ``near_dk``, ``far_dk``, ``mask_dk`` are precomputed deltas).
 
@@ -40,8 +45,12 @@ from __future__ import annotations
 
 import types
 
+import llvmlite.ir as ir
 import numpy as np
 from numba import njit, prange
+from numba import types as nbtypes
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 _FIB = np.uint64(0x9E3779B97F4A7C15)
 
@@ -56,6 +65,35 @@ _LABEL_MASK = np.int64(0xFFFFFFFF)
 #: Triangle indices ``>= _DONE_BITS`` among a mask's rows are never skipped (d = 7 has up to
 #: 126 triangles through an edge; the int64 masks keep bits 0..62).
 _DONE_BITS = 63
+
+
+#: Candidates (pass C) whose home row is prefetched ahead of the one being inserted.
+_AHEAD = 32
+
+
+@intrinsic
+def _prefetch_row(typingctx, tab, row):
+    """Hint the CPU to fetch row ``row`` of the 2-D table ``tab`` into cache (LLVM's
+    ``prefetch``: read, high locality; no effect on values, and a row out of range is never
+    passed). The probes of the visited table are random reads of a table larger than L2: the
+    next candidates' rows are fetched while one is inserted."""
+    sig = nbtypes.void(tab, row)
+
+    def codegen(context, builder, signature, args):
+        aty = signature.args[0]
+        ary = context.make_array(aty)(context, builder, args[0])
+        zero = context.get_constant(nbtypes.intp, 0)
+        ptr = cgutils.get_item_pointer(context, builder, aty, ary, [args[1], zero])
+        i8p = builder.bitcast(ptr, ir.IntType(8).as_pointer())
+        i32 = ir.IntType(32)
+        # the intrinsic is mangled by its pointer type: "ptr" (opaque pointers) or "i8*"
+        name = "llvm.prefetch.p0" if str(i8p.type) == "ptr" else "llvm.prefetch.p0i8"
+        fnty = ir.FunctionType(ir.VoidType(), [i8p.type, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, name)
+        builder.call(fn, [i8p, ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        return context.get_dummy_value()
+
+    return sig, codegen
 
 
 @njit(cache=True, inline="always")
@@ -184,10 +222,14 @@ def _lookup_third_vertices(
     """
     n = fkeys.shape[0]
     smask = (np.int64(1) << d) - 1
+    max_tri = 1
+    for m in range(start.shape[0] - 1):
+        max_tri = max(max_tri, start[m + 1] - start[m])
     n_miss = 0
     for c in prange((n + _BLOCK - 1) // _BLOCK):
         u = np.empty(d, np.int64)  # scratch per block of edges, not per edge
         w = np.empty(d, np.int64)
+        wks = np.empty(max_tri, np.int64)  # third vertices' keys of one edge (-1: none)
         for i in range(c * _BLOCK, min(n, (c + 1) * _BLOCK)):
             key = fkeys[i]
             s = key & smask
@@ -196,9 +238,12 @@ def _lookup_third_vertices(
             interior = _in_box(u, mat, lam, off, inner_lo, inner_hi)
             done = fdone[i]
             t0 = start[s]
+            t1 = start[s + 1]
             base = slot_off[i] - t0
-            for t in range(t0, start[s + 1]):
+            # first the third vertices' keys (and their rows prefetched), then the probes
+            for t in range(t0, t1):
                 sl = base + t
+                wks[t - t0] = -1
                 if done != 0 and _done(done, t - t0):
                     if write:
                         wslot[sl] = -5
@@ -213,6 +258,13 @@ def _lookup_third_vertices(
                             wkey[sl] = faces
                         continue
                 wk = vk + w_dk[t]
+                wks[t - t0] = wk
+                _prefetch_row(vtab, _home(wk, vshift))
+            for t in range(t0, t1):
+                wk = wks[t - t0]
+                if wk < 0:
+                    continue
+                sl = base + t
                 idx = _find_row(vtab, wk, vshift, 1)
                 if idx >= 0:
                     vtab[idx, 1] = layer
@@ -291,16 +343,17 @@ def _expand_candidates(
         t0 = start[s]
         base = slot_off[i] - t0
         fc = np.int64(0)
-        for t in range(t0, start[s + 1]):
+        t1 = start[s + 1]
+        # first the other crossing edges' keys (in cand, their rows prefetched), then probes
+        for t in range(t0, t1):
             sl = base + t
             idx = wslot[sl]
+            hitlab[sl] = -1
             if idx == -5:  # in the edge's done mask
                 cand[sl] = -1
-                hitlab[sl] = -1
                 continue
             if idx == -1:
                 cand[sl] = -1
-                hitlab[sl] = -1
                 fc |= wkey[sl]
                 continue
             in_w = idx == -4 if idx < 0 else vval[idx] <= 0.0
@@ -308,6 +361,13 @@ def _expand_candidates(
                 nk = key + near_dk[t]
             else:
                 nk = key + far_dk[t]
+            cand[sl] = nk
+            _prefetch_row(etab, _home(nk, eshift))
+        for t in range(t0, t1):
+            sl = base + t
+            nk = cand[sl]
+            if nk < 0:
+                continue
             j = _find_row(etab, nk, eshift, 0)
             el = etab[j, 1] >> 32 if j >= 0 else np.int64(-1)
             if j >= 0 and el != layer + 1 and (full or el >= layer - 1):
@@ -315,9 +375,7 @@ def _expand_candidates(
                 cand[sl] = -1
                 other = info & _LABEL_MASK
                 hitlab[sl] = other if other != lab else -1
-            else:
-                cand[sl] = nk
-                hitlab[sl] = -1
+            else:  # cand[sl] is nk already, hitlab[sl] -1
                 n_cand += 1
         faces[i] = fc
         if fc != 0:
@@ -339,11 +397,14 @@ def insert_candidates(
     """
     n_out = 0
     smask = (np.int64(1) << d) - 1
+    n_slots = cand.shape[0]
     for i in range(flabel.shape[0]):
         lab = flabel[i]
         key = fkeys[i]
         t0 = start[key & smask] if tri else 0
         for sl in range(slot_off[i], slot_off[i + 1]):
+            if sl + _AHEAD < n_slots and cand[sl + _AHEAD] >= 0:
+                _prefetch_row(etab, _home(cand[sl + _AHEAD], eshift))
             h = hitlab[sl]
             if h >= 0:
                 _union(parent, lab, h)
