@@ -67,7 +67,8 @@ _LABEL_MASK = np.int64(0xFFFFFFFF)
 _DONE_BITS = 63
 
 
-#: Candidates (pass C) whose home row is prefetched ahead of the one being inserted.
+#: Candidates (pass C) or vertices (``insert_missing``) whose home row is prefetched ahead of
+#: the one being inserted.
 _AHEAD = 32
 
 
@@ -281,23 +282,27 @@ def _lookup_third_vertices(
 
 
 @njit(cache=True)
-def insert_missing(wslot, wkey, vtab, vshift, layer, new_idx):
-    """Insert the ``-2`` slots' vertices into the cache (deduplicated); returns how many are new.
+def insert_missing(slots, wslot, wkey, vtab, vshift, layer, new_idx):
+    """Insert the vertices of the ``-2`` slots ``slots`` (their indices, increasing) into the
+    cache (deduplicated); returns how many are new.
 
     Their rows go to ``new_idx[:n]`` and to their slots; their values (and sign bits) must be
     filled in by the caller.
     """
     n_new = 0
-    for sl in range(wslot.shape[0]):
-        if wslot[sl] == -2:
-            k = wkey[sl]
-            i = _probe_row(vtab, k, vshift, 1)
-            if vtab[i, 0] == -1:
-                vtab[i, 0] = k << 1
-                new_idx[n_new] = i
-                n_new += 1
-            vtab[i, 1] = layer
-            wslot[sl] = i
+    n = slots.shape[0]
+    for a in range(n):
+        if a + _AHEAD < n:
+            _prefetch_row(vtab, _home(wkey[slots[a + _AHEAD]], vshift))
+        sl = slots[a]
+        k = wkey[sl]
+        i = _probe_row(vtab, k, vshift, 1)
+        if vtab[i, 0] == -1:
+            vtab[i, 0] = k << 1
+            new_idx[n_new] = i
+            n_new += 1
+        vtab[i, 1] = layer
+        wslot[sl] = i
     return n_new
 
 

@@ -523,9 +523,11 @@ class _Tracer:
 
     def _insert_vertices(self, wslot, wkey, layer: int, n_miss: int) -> None:
         """Insert the ``-2`` slots' vertices (``n_miss`` of them), evaluate fn on the new ones."""
-        self._need(8 * n_miss)
+        self._need(wslot.shape[0] + 16 * n_miss)
+        slots = np.flatnonzero(wslot == -2)  # a vectorised scan; the inserts are serial
         new_idx = np.empty(n_miss, np.int64)
-        n_new = _k.insert_missing(wslot, wkey, self.vtab, self.vshift, layer, new_idx)
+        n_new = _k.insert_missing(slots, wslot, wkey, self.vtab, self.vshift, layer, new_idx)
+        del slots
         self.vcount += n_new
         if n_new:
             idx = new_idx[:n_new]
