@@ -27,6 +27,8 @@ from nopath.triangulation.trace import (
     LayerStats,
     TraceConfig,
     TraceProgress,
+    _unique_counts,
+    _unique_inverse,
     default_max_memory_bytes,
     trace_components,
 )
@@ -882,3 +884,16 @@ def test_skipped_triangles_change_no_edge(d, lam, monkeypatch):
             assert np.array_equal(x.seeds, y.seeds)
             assert np.array_equal(x.obstacle_counts, y.obstacle_counts)
         assert len(got.components) == len(ref.components)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.integers(0, 50), max_size=200) | st.lists(st.integers(0, 2**40), max_size=50))
+def test_per_layer_counting_helpers_equal_numpy_unique(values):
+    x = np.array(values, dtype=np.int64)
+    u, inv = _unique_inverse(x)
+    u_ref, inv_ref = np.unique(x, return_inverse=True)
+    assert np.array_equal(u, u_ref) and np.array_equal(inv, inv_ref)
+    for bound in (int(x.max()) + 1 if x.size else 1, 2**41):
+        cells, cnt = _unique_counts(x, bound)
+        cells_ref, cnt_ref = np.unique(x, return_counts=True)
+        assert np.array_equal(cells, cells_ref) and np.array_equal(cnt, cnt_ref)

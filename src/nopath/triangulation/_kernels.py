@@ -499,7 +499,10 @@ def rebuild_edge_table(etab, min_layer, new, shift):
 @njit(cache=True)
 def gather_done(keys, etab, eshift, out):
     """``out[i]``: the ``done`` mask of edge ``keys[i]`` (every key is in the table)."""
-    for i in range(keys.shape[0]):
+    n = keys.shape[0]
+    for i in range(n):
+        if i + _AHEAD < n:
+            _prefetch_row(etab, _home(keys[i + _AHEAD], eshift))
         out[i] = etab[_find_row(etab, keys[i], eshift, 0), 2]
 
 

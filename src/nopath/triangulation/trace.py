@@ -345,6 +345,27 @@ def _reverse_triangles(dim: int) -> tuple[np.ndarray, np.ndarray]:
     return rev_near, rev_far
 
 
+def _unique_inverse(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(x, return_inverse=True)`` for (n,) non-negative ints; a lookup table when
+    they are small (obstacle ids: one pass instead of a sort, once per layer)."""
+    if x.size == 0 or x.max() > 4 * x.size + 4096:
+        return np.unique(x, return_inverse=True)
+    uniq = np.flatnonzero(np.bincount(x))
+    lut = np.empty(int(uniq[-1]) + 1, np.int64)
+    lut[uniq] = np.arange(uniq.size)
+    return uniq, lut[x]
+
+
+def _unique_counts(x: np.ndarray, bound: int) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(x, return_counts=True)`` for (n,) ints in ``[0, bound)``; a bincount when
+    ``bound`` is small."""
+    if bound > 4 * x.size + 4096:
+        return np.unique(x, return_counts=True)
+    c = np.bincount(x, minlength=bound)
+    cells = np.flatnonzero(c)
+    return cells, c[cells]
+
+
 class _Tracer:
     def __init__(self, fn, lattice: Lattice, box: LatticeBox, config: TraceConfig, n_seeds: int):
         self.lat = lattice
@@ -758,12 +779,13 @@ class _Tracer:
         if self.ev.has_ids:
             obs_index = dict(obs_index)
             keep = obst >= 0
-            uniq, inv = np.unique(obst[keep], return_inverse=True)
+            ids = obst[keep]
+            uniq, inv = _unique_inverse(ids)
             for u in uniq.tolist():
                 obs_index.setdefault(int(u), len(obs_index))
             dense = np.array([obs_index[int(u)] for u in uniq.tolist()], np.int64)[inv]
             flat = labels[keep] * len(obs_index) + dense
-            cells, cnt = np.unique(flat, return_counts=True)
+            cells, cnt = _unique_counts(flat, K * len(obs_index))
         if len(obs_index) > self.obs_counts.shape[1]:
             grown = np.zeros((K, len(obs_index)), np.int64)
             grown[:, : self.obs_counts.shape[1]] = self.obs_counts
