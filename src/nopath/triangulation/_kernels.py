@@ -282,12 +282,12 @@ def _lookup_third_vertices(
 
 
 @njit(cache=True)
-def insert_missing(slots, wslot, wkey, vtab, vshift, layer, new_idx):
+def insert_missing(slots, wslot, wkey, vtab, vshift, layer, new_idx, new_keys):
     """Insert the vertices of the ``-2`` slots ``slots`` (their indices, increasing) into the
     cache (deduplicated); returns how many are new.
 
-    Their rows go to ``new_idx[:n]`` and to their slots; their values (and sign bits) must be
-    filled in by the caller.
+    Their rows go to ``new_idx[:n]`` and to their slots, their keys to ``new_keys[:n]``; their
+    values (and sign bits) must be filled in with :func:`store_values`.
     """
     n_new = 0
     n = slots.shape[0]
@@ -300,10 +300,23 @@ def insert_missing(slots, wslot, wkey, vtab, vshift, layer, new_idx):
         if vtab[i, 0] == -1:
             vtab[i, 0] = k << 1
             new_idx[n_new] = i
+            new_keys[n_new] = k
             n_new += 1
         vtab[i, 1] = layer
         wslot[sl] = i
     return n_new
+
+
+@njit(cache=True)
+def store_values(idx, vals, ids, vtab, vval, vobs):
+    """fn's values and obstacle ids of new cache rows ``idx``, and their sign bits (the sign
+    rule: inside iff ``f <= 0``)."""
+    for a in range(idx.shape[0]):
+        i = idx[a]
+        vval[i] = vals[a]
+        vobs[i] = ids[a]
+        if vals[a] <= 0.0:
+            vtab[i, 0] |= 1
 
 
 def _vertex_points(vk, d, shifts, fmask, origin, mat, lam, off, out):

@@ -544,25 +544,25 @@ class _Tracer:
 
     def _insert_vertices(self, wslot, wkey, layer: int, n_miss: int) -> None:
         """Insert the ``-2`` slots' vertices (``n_miss`` of them), evaluate fn on the new ones."""
-        self._need(wslot.shape[0] + 16 * n_miss)
+        self._need(wslot.shape[0] + 24 * n_miss)
         slots = np.flatnonzero(wslot == -2)  # a vectorised scan; the inserts are serial
         new_idx = np.empty(n_miss, np.int64)
-        n_new = _k.insert_missing(slots, wslot, wkey, self.vtab, self.vshift, layer, new_idx)
+        new_keys = np.empty(n_miss, np.int64)
+        n_new = _k.insert_missing(
+            slots, wslot, wkey, self.vtab, self.vshift, layer, new_idx, new_keys
+        )
         del slots
         self.vcount += n_new
         if n_new:
-            idx = new_idx[:n_new]
-            # X, fn's values and ids, and the gathered keys
-            self._need(8 * n_miss + (8 * self.d + 32) * n_new)
+            # X, fn's values and ids
+            self._need((8 * self.d + 16) * n_new)
             X = np.empty((n_new, self.d), np.float64)
             (_k.vertex_points if n_new >= _PARALLEL_MIN else _k.vertex_points_serial)(
-                self.vtab[idx, 0] >> 1, self.d, self.shifts, self.fmask, self.origin, self.mat,
+                new_keys[:n_new], self.d, self.shifts, self.fmask, self.origin, self.mat,
                 self.lam, self.off, X,
             )  # fmt: skip
             vals, ids = self.ev(X)
-            self.vval[idx] = vals
-            self.vobs[idx] = ids
-            self.vtab[idx, 0] |= vals <= 0  # the sign bit (sign rule: inside iff f <= 0)
+            _k.store_values(new_idx[:n_new], vals, ids, self.vtab, self.vval, self.vobs)
 
     def _insert_edges(
         self, cand, hitlab, fkeys, slot_off, flabel, new_layer: int, n_cand: int, tri: bool = True
