@@ -88,6 +88,8 @@ STAGES = {
     "count_live": "tables",
     "count_live_edges": "tables",
     "gather_done": "tables",
+    "clear_keys": "tables",
+    "store_values": "vertex_insert",
     "slot_offsets": "slot_offsets",
     "slot_triangles": "slot_offsets",
     "roots": "stop_rule",

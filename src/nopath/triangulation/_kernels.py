@@ -539,6 +539,14 @@ def count_live(vtab, min_stamp):
     return c
 
 
+def _clear_keys(tab):
+    """Mark every row of a new table empty (column 0 = -1). A large table is fresh memory, and
+    the first write to each page is a page fault: threaded, the faults are taken on every core
+    (a 400 MB visited table took 0.15 s on one)."""
+    for i in prange(tab.shape[0]):
+        tab[i, 0] = -1
+
+
 def _serial_build(f):
     """``njit(cache=True)`` of a copy of ``f`` named ``<name>_serial``.
 
@@ -564,3 +572,5 @@ expand_candidates = njit(cache=True, parallel=True)(_expand_candidates)
 expand_candidates_serial = _serial_build(_expand_candidates)
 endpoint_values = njit(cache=True, parallel=True)(_endpoint_values)
 endpoint_values_serial = _serial_build(_endpoint_values)
+clear_keys = njit(cache=True, parallel=True)(_clear_keys)
+clear_keys_serial = _serial_build(_clear_keys)

@@ -314,6 +314,11 @@ class _Evaluator:
         return vals, ids
 
 
+def _clear_keys(tab: np.ndarray) -> None:
+    """Column 0 of a new hash table = -1 (empty), threaded for a large table."""
+    (_k.clear_keys if tab.shape[0] >= _PARALLEL_MIN else _k.clear_keys_serial)(tab)
+
+
 def _shift_for(n_items: int) -> int:
     """Hash shift for a table of at least 4·n_items slots (load <= 1/4 after a rebuild)."""
     bits = max(_MIN_SHIFT_CAP, int(max(1, 4 * n_items) - 1).bit_length())
@@ -486,14 +491,14 @@ class _Tracer:
         slot)."""
         cap = 1 << (64 - shift)
         tab = np.empty((cap, 2), np.int64)
-        tab[:, 0] = -1
+        _clear_keys(tab)
         return tab, np.empty(cap, np.float64), np.empty(cap, np.int64)
 
     @staticmethod
     def _etable_arrays(shift: int) -> np.ndarray:
         """Visited table: rows ``[key, layer << 32 | label, done]`` (24 bytes a slot)."""
         tab = np.empty((1 << (64 - shift), 3), np.int64)
-        tab[:, 0] = -1
+        _clear_keys(tab)
         return tab
 
     def _new_vcache(self, shift: int) -> None:
