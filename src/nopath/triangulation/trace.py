@@ -314,9 +314,15 @@ class _Evaluator:
         return vals, ids
 
 
+def _build(kernel: str, n: int):
+    """The threaded build of a batched kernel for ``n >= _PARALLEL_MIN`` items, else its serial
+    build (``<kernel>_serial``)."""
+    return getattr(_k, kernel if n >= _PARALLEL_MIN else kernel + "_serial")
+
+
 def _clear_keys(tab: np.ndarray) -> None:
     """Column 0 of a new hash table = -1 (empty), threaded for a large table."""
-    (_k.clear_keys if tab.shape[0] >= _PARALLEL_MIN else _k.clear_keys_serial)(tab)
+    _build("clear_keys", tab.shape[0])(tab)
 
 
 def _shift_for(n_items: int) -> int:
@@ -562,7 +568,7 @@ class _Tracer:
             # X, fn's values and ids
             self._need((8 * self.d + 16) * n_new)
             X = np.empty((n_new, self.d), np.float64)
-            (_k.vertex_points if n_new >= _PARALLEL_MIN else _k.vertex_points_serial)(
+            _build("vertex_points", n_new)(
                 new_keys[:n_new], self.d, self.shifts, self.fmask, self.origin, self.mat,
                 self.lam, self.off, X,
             )  # fmt: skip
@@ -593,7 +599,7 @@ class _Tracer:
         fb = np.empty(n, np.float64)
         oa = np.empty(n, np.int64)
         ob = np.empty(n, np.int64)
-        missing = (_k.endpoint_values if n >= _PARALLEL_MIN else _k.endpoint_values_serial)(
+        missing = _build("endpoint_values", n)(
             keys, self.d, self.mask_dk, self.vtab, self.vval, self.vobs, self.vshift, layer,
             fa, fb, oa, ob,
         )  # fmt: skip
@@ -681,11 +687,7 @@ class _Tracer:
         if 2 * (self.vcount + n_slots) > self.vtab.shape[0]:
             # Resize the vertex cache for the whole layer now, as a single pass would.
             # (pass A that only counts its misses and stamps: write=False)
-            count = (
-                _k.lookup_third_vertices
-                if n_slots >= _PARALLEL_MIN
-                else _k.lookup_third_vertices_serial
-            )
+            count = _build("lookup_third_vertices", n_slots)
             none = np.empty(0, np.int64)
             n_miss = count(
                 fkeys, fdone, slot_off, d, self.shifts, self.fmask, self.origin, self.mat,
@@ -728,9 +730,8 @@ class _Tracer:
         wslot = np.empty(n_slots, np.int64)
         wkey = np.empty(n_slots, np.int64)
         tmp += (wslot, wkey)
-        big = n_slots >= _PARALLEL_MIN
-        lookup = _k.lookup_third_vertices if big else _k.lookup_third_vertices_serial
-        candidates = _k.expand_candidates if big else _k.expand_candidates_serial
+        lookup = _build("lookup_third_vertices", n_slots)
+        candidates = _build("expand_candidates", n_slots)
         n_miss = lookup(
             fkeys, fdone, slot_off, d, self.shifts, self.fmask, self.origin, self.mat, self.lam,
             self.off, self.lo, self.hi, self.inner_lo, self.inner_hi, self.start, self.w_off,
