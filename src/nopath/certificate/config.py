@@ -43,6 +43,13 @@ class CertifyConfig:
     """Stop tracing as soon as every component the segment crosses has even parity: components
     only merge as tracing goes on, and a sum of even components is even, so the answer
     (``not_separated``) cannot change. The components are then reported partially traced."""
+    focus: bool = True
+    """With ``early_stop``: while the segment's crossings lie in two or more odd-parity sets,
+    trace best-first toward joining them (``TraceConfig.focus``) instead of breadth-first. It
+    changes only the order in which edges are traced, so a trace that runs to its end gives the
+    same verdict and culprits; a feasible-looking problem is settled (``not_separated``) after
+    far fewer edges when its crossings are far apart on one boundary component. False: plain
+    breadth-first tracing."""
     witness_time: float = 3.0
     """Seconds of witness-path search (OMPL); 0 disables it. A short slice (``witness_first``)
     runs before tracing (feasible problems are often solved in milliseconds), the rest only after

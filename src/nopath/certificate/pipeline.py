@@ -244,6 +244,9 @@ class _Run:
                 return None
             return "parity_settled"
 
+        def focus(roots: np.ndarray) -> np.ndarray:
+            return odd_segment_seeds(roots, n_seg)
+
         memory = {} if cfg.max_memory_bytes is None else {"max_memory_bytes": cfg.max_memory_bytes}
         trace = self.tracer(
             dom.fn,
@@ -258,6 +261,7 @@ class _Run:
                 stream=bool(cfg.stream),
                 progress=cfg.progress,
                 stop=settled if cfg.early_stop else None,
+                focus=focus if cfg.early_stop and cfg.focus else None,
                 **memory,
             ),
         )
@@ -416,6 +420,20 @@ class _Run:
         else:
             self.note("not_proven", f"no resolution-free proof: {proof.failed}")
         return proof
+
+
+def odd_segment_seeds(roots: np.ndarray, n_seg: int) -> np.ndarray:
+    """The targets of focused tracing: the segment seeds (the first ``n_seg`` of ``roots``,
+    each seed's set, -1 for a seed without an edge) that lie in sets holding an odd number of
+    them. Empty unless they lie in two or more such sets and every segment seed has an edge
+    (the early stop waits for both)."""
+    r = np.asarray(roots[:n_seg], dtype=np.int64)
+    if n_seg == 0 or np.any(r < 0):
+        return np.zeros(0, np.int64)
+    odd = np.bincount(r) % 2 == 1
+    if np.count_nonzero(odd) < 2:
+        return np.zeros(0, np.int64)
+    return np.flatnonzero(odd[r])
 
 
 def _clamped(fn, lower: np.ndarray, upper: np.ndarray, periodic: np.ndarray):

@@ -20,6 +20,10 @@ slot, ``fn`` runs on the uncached vertices in chunks, a second pass picks each t
 crossing edge and tests it against the visited set, and a serial pass deduplicates and unites
 in slot order (deterministic).
 
+With ``TraceConfig.focus`` the search is best-first instead: found edges wait in a pool
+(:mod:`nopath.triangulation._focus`) and each layer expands the part nearest to the targets; a
+pool that drains gives the same edges, components and unions (only the order differs).
+
 A large layer is expanded in chunks of consecutive frontier edges (at most
 ``TraceConfig.layer_chunk_slots`` triangles each, three passes per chunk), so the scratch
 arrays stay bounded and the budgets are checked between chunks, not only between layers.
@@ -45,6 +49,7 @@ from typing import NamedTuple
 import numpy as np
 
 from nopath.errors import InputError
+from nopath.triangulation import _focus
 from nopath.triangulation import _kernels as _k
 from nopath.triangulation.lattice import Lattice, LatticeBox, crosses, simplex_edges, triangle_table
 
@@ -189,6 +194,29 @@ class TraceConfig:
     full_visited: bool = False
     """Keep every traced edge in the visited set instead of the last two layers (a check of
     the reduced visited set; results are identical, memory grows with the manifold)."""
+    focus: Callable[[np.ndarray], np.ndarray] | None = None
+    """Steer the search toward joining seeds' sets (best-first instead of breadth-first), for
+    callers whose ``stop`` waits for sets to meet. Called once per layer with the seeds'
+    current components (as ``stop``), it returns the indices of the *target* seeds (an empty
+    array: none). Once ``focus_after`` edges are traced, while the targets lie in two or more
+    sets and more than ``focus_batch`` edges wait to be expanded, each layer expands, for each
+    set holding a target, its share of ``max(focus_batch, edges traced / 128)`` waiting edges
+    of that set, those whose midpoints are nearest to a target seed of another set (measured
+    when first needed); the other edges wait for a later layer. Once a target set has nothing
+    left to expand (it is a whole component, so ``stop`` can no longer be waiting for it to
+    meet another) or fewer than two sets hold targets, every waiting edge is expanded. Only
+    the order changes: a trace that runs to its end finds the same edges, components, faces,
+    obstacle counts and unions as without ``focus`` (``layers``, ``layer_stats``, the stream's
+    order and ``fn_evals`` may differ); one cut short holds a different part. From the first
+    layer that leaves edges waiting, the visited set and the vertex cache keep everything
+    found from then on (as ``full_visited``), so memory grows with the traced part of the
+    manifold."""
+    focus_batch: int = 20_000
+    """Smallest number of edges a focused layer expands (see ``focus``)."""
+    focus_after: int = 1_000_000
+    """``focus`` starts once this many edges are traced: a smaller trace is breadth-first
+    throughout (about a second of tracing on two cores; it would gain little and pay for the
+    larger tables)."""
 
     def __post_init__(self) -> None:
         if not (isinstance(self.max_edges, int | np.integer) and self.max_edges >= 0):
@@ -205,6 +233,14 @@ class TraceConfig:
         c = self.layer_chunk_slots
         if not (isinstance(c, int | np.integer) and c >= 1):
             raise InputError(f"layer_chunk_slots must be an integer >= 1, got {c!r}")
+        b = self.focus_batch
+        if not (isinstance(b, int | np.integer) and b >= 1):
+            raise InputError(f"focus_batch must be an integer >= 1, got {b!r}")
+        a = self.focus_after
+        if not (isinstance(a, int | np.integer) and a >= 0):
+            raise InputError(f"focus_after must be an integer >= 0, got {a!r}")
+        if self.focus is not None and not callable(self.focus):
+            raise InputError(f"focus must be None or callable, got {self.focus!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -403,6 +439,8 @@ class _Tracer:
         self.rev_near, self.rev_far = _reverse_triangles(d)
         bitvec = (np.arange(1 << d, dtype=np.int64)[:, None] >> np.arange(d)) & 1
         self.mask_dk = bitvec @ weights
+        # (2^d, d) half of each edge direction, Cartesian: base vertex + this = midpoint
+        self.half_step = 0.5 * float(lattice.resolution) * (bitvec @ lattice.matrix.T)
         self.shifts = np.ascontiguousarray(box.shifts)
         self.fmask = (np.int64(1) << box.bits) - 1
         self.origin = np.ascontiguousarray(box.origin)
@@ -447,6 +485,12 @@ class _Tracer:
         self.tmp: list[np.ndarray] = []  # scratch alive inside ``expand``
         self.streamed: list[tuple[np.ndarray, ...]] = []
         self.stream_bytes = 0
+        # ``focus``: the first layer that left edges waiting (None: plain BFS so far). From
+        # then on every visited edge of layers >= keep_from - 1 counts (``full``): a layer-k
+        # BFS edge has neighbours in layers k-1..k+1 only, and every edge found later lies
+        # beyond layer keep_from.
+        self.keep_from: int | None = None
+        self.full = bool(config.full_visited)
 
     def alloc_tables(self) -> None:
         shift = _shift_for(256)
@@ -528,6 +572,8 @@ class _Tracer:
         if 2 * (self.vcount + extra) <= self.vtab.shape[0]:
             return False
         min_stamp = layer - _CACHE_WINDOW_LAYERS
+        if self.keep_from is not None:  # focused: edges wait, their endpoints must stay
+            min_stamp = self.keep_from - _CACHE_WINDOW_LAYERS
         live = _k.count_live(self.vtab, min_stamp)
         shift = min(self.vshift, _shift_for(live + extra))
         self._need(32 << (64 - shift))
@@ -543,7 +589,12 @@ class _Tracer:
     def _reserve_etable(self, extra: int, layer: int) -> None:
         if 2 * (self.ecount + extra) <= self.etab.shape[0]:
             return
-        min_layer = -1 if self.cfg.full_visited else layer - 1
+        if self.cfg.full_visited:
+            min_layer = -1
+        elif self.keep_from is not None:
+            min_layer = self.keep_from - 1
+        else:
+            min_layer = layer - 1
         live = _k.count_live_edges(self.etab, min_layer)
         shift = min(self.eshift, _shift_for(live + extra))
         self._need(24 << (64 - shift))
@@ -587,7 +638,7 @@ class _Tracer:
         n = _k.insert_candidates(
             cand, hitlab, fkeys, slot_off, flabel, self.d, self.start, self.near_dk,
             self.rev_near, self.rev_far, tri, self.parent, self.etab, self.eshift, new_layer,
-            self.cfg.full_visited, keys, labels,
+            self.full, keys, labels,
         )  # fmt: skip
         self.ecount += n
         return keys[:n], labels[:n]
@@ -656,6 +707,18 @@ class _Tracer:
             b = int(np.searchsorted(slot_off, slot_off[a] + cap, side="right")) - 1
             bounds.append(max(b, a + 1))
         return bounds
+
+    def edge_midpoints(self, keys: np.ndarray) -> np.ndarray:
+        """(n, d) Cartesian midpoints of edges (for ``focus``: rounding does not matter)."""
+        n = keys.shape[0]
+        self._need(8 * self.d * n)
+        X = np.empty((n, self.d), np.float64)
+        _build("vertex_points", n)(
+            keys >> self.d, self.d, self.shifts, self.fmask, self.origin, self.mat, self.lam,
+            self.off, X,
+        )  # fmt: skip
+        X += self.half_step[keys & ((1 << self.d) - 1)]
+        return X
 
     def done_masks(self, keys: np.ndarray) -> np.ndarray:
         """(n,) the ``done`` masks of a produced layer's edges (see ``_kernels``)."""
@@ -749,7 +812,7 @@ class _Tracer:
         n_cand, n_out = candidates(
             fkeys, flabel, fin_u, slot_off, d, self.start, self.near_dk, self.far_dk, wslot,
             wkey, self.vval, self.etab, self.eshift, layer,
-            self.cfg.full_visited, cand, hitlab, faces,
+            self.full, cand, hitlab, faces,
         )  # fmt: skip
         if n_out:  # edges with a triangle leaving the box: their faces go to their labels
             hit = np.flatnonzero(faces)
@@ -907,9 +970,12 @@ class _LayerRun:
 
 def _run_layers(tr: _Tracer, seeds: np.ndarray, cfg: TraceConfig, t0: float) -> _LayerRun:
     """The BFS: seed layer, then one layer after another until nothing is left, ``stop`` says
-    so, or a budget runs out (checked between chunks of a layer, too)."""
+    so, or a budget runs out (checked between chunks of a layer, too). With ``focus``, the
+    edges a layer finds wait in a pool and each layer expands the part of it that
+    :func:`nopath.triangulation._focus.select` picks."""
     run = _LayerRun()
     cut_short = False  # the last layer's production was stopped between chunks
+    wait = _focus.Waiting() if cfg.focus is not None else None
 
     def between_chunks(n_new: int) -> str | None:
         # Called with chunks of the layer still to expand, so there is more to trace.
@@ -919,51 +985,92 @@ def _run_layers(tr: _Tracer, seeds: np.ndarray, cfg: TraceConfig, t0: float) -> 
             return "max_seconds"
         return None
 
+    def waiting() -> int:
+        return 0 if wait is None else wait.n
+
     try:
         tr.alloc_tables()
         keys, labels = tr.seed_layer(seeds)
         layer = 0
-        while keys.shape[0]:
-            fa, fb, oa, ob, own = _record_layer(tr, keys, labels, layer, cfg)
-            run.edges += keys.shape[0]
-            run.peak = max(run.peak, keys.shape[0])
-            run.layers = layer + 1
-            elapsed = time.perf_counter() - t0
-            run.stats.append(_layer_stats(tr, layer, keys, run.edges, elapsed, not cut_short))
-            if cfg.progress is not None:
-                cfg.progress(TraceProgress(layer, run.edges, keys.shape[0], elapsed, tr.ev.evals))
-            if run.incomplete is not None:  # this layer was the last one produced
-                break
-            if run.edges > cfg.max_edges:  # only layer 0 can get here: later ones are checked
-                run.incomplete = "max_edges"  # while they are produced
-                break
-            fin = fa <= 0
-            del fa, fb, oa, ob
+        while keys.shape[0] or waiting():
+            own: list[np.ndarray] = []
+            fin = np.zeros(0, bool)
+            if keys.shape[0]:
+                fa, fb, oa, ob, own = _record_layer(tr, keys, labels, layer, cfg)
+                run.edges += keys.shape[0]
+                run.peak = max(run.peak, keys.shape[0])
+                run.layers = layer + 1
+                elapsed = time.perf_counter() - t0
+                run.stats.append(_layer_stats(tr, layer, keys, run.edges, elapsed, not cut_short))
+                if cfg.progress is not None:
+                    progress = TraceProgress(layer, run.edges, keys.shape[0], elapsed, tr.ev.evals)
+                    cfg.progress(progress)
+                if run.incomplete is not None:  # this layer was the last one produced
+                    break
+                if run.edges > cfg.max_edges:  # only layer 0 can get here: later ones are
+                    run.incomplete = "max_edges"  # checked while they are produced
+                    break
+                fin = fa <= 0
+                del fa, fb, oa, ob
             tr.frontier = [*own, fin]
+            if wait is not None:
+                keys, labels, fin = _focus_layer(tr, wait, seeds, keys, labels, fin, layer, run)
+                tr.frontier = [keys, labels, fin, *wait.arrays()]
             done = tr.done_masks(keys)
-            tr.frontier = [*own, fin, done]
+            tr.frontier = [*tr.frontier, done]
             keys, labels, reason = tr.expand(keys, labels, fin, done, layer, between_chunks)
-            del done
-            tr.frontier = [keys, labels]
+            del done, fin
+            tr.frontier = [keys, labels] + ([] if wait is None else wait.arrays())
             layer += 1
             if reason is not None:
                 run.incomplete = reason  # count the edges found so far, then stop
                 cut_short = True
                 continue
-            if keys.shape[0] and cfg.stop is not None:
+            more = keys.shape[0] + waiting()
+            if more and cfg.stop is not None:
                 run.stopped = cfg.stop(np.where(tr.seed_has_edge, _k.roots(tr.parent), -1))
                 if run.stopped is not None:
                     break
             # A budget makes the result incomplete only if there is more to trace.
-            if keys.shape[0] and run.edges + keys.shape[0] > cfg.max_edges:
+            if more and run.edges + keys.shape[0] > cfg.max_edges:
                 run.incomplete = "max_edges"
-            elif keys.shape[0] and time.perf_counter() - t0 > cfg.max_seconds:
+            elif more and time.perf_counter() - t0 > cfg.max_seconds:
                 run.incomplete = "max_seconds"
+            if run.incomplete is not None and not keys.shape[0]:
+                break  # nothing new to count: stop here
     except (MemoryError, _MemoryBudget):
         run.incomplete = "max_memory"
     tr.frontier = []
     tr.tmp = []
     return run
+
+
+def _focus_layer(tr: _Tracer, wait, seeds, keys, labels, fin, layer: int, run: _LayerRun):
+    """Put the layer just counted into the pool; return the part of the pool to expand now
+    (keys, labels, first-vertex signs). The first time part of it is left waiting, the
+    visited set and the vertex cache start keeping everything (``_Tracer.keep_from``)."""
+    roots = _k.roots(tr.parent)
+    sroots = np.where(tr.seed_has_edge, roots, -1)
+    targets, troot = _focus.target_sets(sroots, tr.cfg.focus(sroots))
+    sets = np.unique(troot)
+    if keys.shape[0]:
+        tr._need(25 * (wait.n + keys.shape[0]))
+        wait.add(keys, labels, fin)
+    if run.edges < tr.cfg.focus_after or not _focus.selective(
+        wait, sets, run.edges, tr.cfg.focus_batch
+    ):
+        return wait.take(None)
+    new = np.flatnonzero(np.isnan(wait.prio))  # priorities are measured when first needed
+    if new.size:
+        tr._need((16 * tr.d + 16) * new.size)
+        mid = tr.edge_midpoints(wait.keys[new])
+        wait.prio[new] = _focus.priorities(mid, roots[wait.labels[new]], seeds[targets], troot)
+        del mid
+    sel = _focus.select(wait, roots, sets, run.edges, tr.cfg.focus_batch)
+    if sel is not None and tr.keep_from is None:
+        tr.keep_from = layer
+        tr.full = True
+    return wait.take(sel)
 
 
 def _record_layer(tr: _Tracer, keys, labels, layer: int, cfg: TraceConfig):

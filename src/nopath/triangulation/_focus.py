@@ -1,0 +1,124 @@
+"""Focused tracing (``TraceConfig.focus``): which waiting edges a layer expands.
+
+A best-first order for a search whose caller waits for seeds' sets to meet: the edges found
+wait in a pool, each with the squared distance from its midpoint to the nearest *target* seed
+of another set (taken when it is found), and each layer expands, per set holding a target, its
+share of the nearest waiting edges. The order is the only thing decided here; soundness does
+not depend on it (every union the tracer makes joins two edges that share a triangle), and a
+pool that drains gives the tracer the same edges as a breadth-first search.
+
+Pure NumPy, no I/O.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Most target seeds a priority is measured against (more are thinned evenly: the priority is
+#: a heuristic, and its cost is linear in the targets).
+_MAX_TARGETS = 64
+
+#: A focused layer expands at least this fraction of the edges traced so far, so that a search
+#: that does not meet (its targets lie on different components) ends in few, large layers.
+_GROWTH = 1 / 128
+
+
+class Waiting:
+    """Edges found and not yet expanded: keys, labels, first-vertex signs, priorities (all (n,);
+    a lower priority is expanded first, ``inf`` last, NaN: not measured yet)."""
+
+    def __init__(self) -> None:
+        self.keys = np.empty(0, np.int64)
+        self.labels = np.empty(0, np.int64)
+        self.fin = np.empty(0, bool)
+        self.prio = np.empty(0, np.float64)
+
+    @property
+    def n(self) -> int:
+        return int(self.keys.shape[0])
+
+    def arrays(self) -> list[np.ndarray]:
+        return [self.keys, self.labels, self.fin, self.prio]
+
+    def add(self, keys, labels, fin) -> None:
+        """Append edges; their priorities are NaN until measured."""
+        prio = np.full(keys.shape[0], np.nan)
+        if not self.n:
+            self.keys, self.labels, self.fin, self.prio = keys, labels, fin, prio
+            return
+        self.keys = np.concatenate([self.keys, keys])
+        self.labels = np.concatenate([self.labels, labels])
+        self.fin = np.concatenate([self.fin, fin])
+        self.prio = np.concatenate([self.prio, prio])
+
+    def take(self, sel: np.ndarray | None):
+        """Remove and return (keys, labels, fin) of the rows ``sel`` (bool (n,); None: all),
+        in pool order."""
+        if sel is None:
+            out = self.keys, self.labels, self.fin
+            self.__init__()
+            return out
+        out = self.keys[sel], self.labels[sel], self.fin[sel]
+        rest = ~sel
+        self.keys, self.labels = self.keys[rest], self.labels[rest]
+        self.fin, self.prio = self.fin[rest], self.prio[rest]
+        return out
+
+
+def target_sets(roots: np.ndarray, targets) -> tuple[np.ndarray, np.ndarray]:
+    """Valid targets (seed indices with an edge) and their sets' roots, both (T,) int64.
+
+    ``roots`` (K,): each seed's set (-1: no edge). Raises ``ValueError`` on an index out of
+    range (a caller's bug, not a user's input)."""
+    t = np.unique(np.asarray(targets, dtype=np.int64).reshape(-1))
+    if t.size and (t[0] < 0 or t[-1] >= roots.shape[0]):
+        raise ValueError(f"focus returned seed indices outside 0..{roots.shape[0] - 1}")
+    r = roots[t]
+    keep = r >= 0
+    return t[keep], r[keep]
+
+
+def priorities(mid: np.ndarray, edge_root: np.ndarray, tpoints: np.ndarray, troot: np.ndarray):
+    """(N,) squared distance from each midpoint (N, d) to the nearest target point (T, d) of a
+    set other than the edge's; ``inf`` for edges of sets that hold no target."""
+    if tpoints.shape[0] > _MAX_TARGETS:
+        pick = np.linspace(0, tpoints.shape[0] - 1, _MAX_TARGETS).round().astype(np.int64)
+        tpoints, troot = tpoints[pick], troot[pick]
+    h = np.full(mid.shape[0], np.inf)
+    aims = np.isin(edge_root, troot)
+    for j in range(tpoints.shape[0]):
+        d2 = np.sum((mid - tpoints[j]) ** 2, axis=1)
+        np.minimum(h, d2, out=h, where=aims & (edge_root != troot[j]))
+    return h
+
+
+def _quota(edges: int, batch: int) -> int:
+    return max(int(batch), int(edges * _GROWTH))
+
+
+def selective(wait: Waiting, sets: np.ndarray, edges: int, batch: int) -> bool:
+    """Whether a layer may leave edges waiting: two or more sets hold targets and more than
+    ``max(batch, edges * _GROWTH)`` edges wait."""
+    return sets.shape[0] >= 2 and wait.n > _quota(edges, batch)
+
+
+def select(wait: Waiting, roots: np.ndarray, sets: np.ndarray, edges: int, batch: int):
+    """Rows of ``wait`` (priorities measured) to expand this layer (bool (n,)), or None for all
+    of them.
+
+    All of them unless :func:`selective`, or when a target set has nothing waiting (it is a
+    whole component: the sets it was to meet can no longer meet it)."""
+    if not selective(wait, sets, edges, batch):
+        return None
+    quota = _quota(edges, batch)
+    er = roots[wait.labels]
+    share = max(1, quota // sets.shape[0])
+    sel = np.zeros(wait.n, bool)
+    for x in sets.tolist():
+        ix = np.flatnonzero(er == x)
+        if ix.size == 0:
+            return None
+        if ix.size > share:
+            ix = ix[np.argpartition(wait.prio[ix], share - 1)[:share]]
+        sel[ix] = True
+    return sel
