@@ -28,6 +28,11 @@ class Waiting:
     a lower priority is expanded first, ``inf`` last, NaN: not measured yet)."""
 
     def __init__(self) -> None:
+        #: set once a target set had nothing left to expand: focus is over for this trace
+        self.off = False
+        self._clear()
+
+    def _clear(self) -> None:
         self.keys = np.empty(0, np.int64)
         self.labels = np.empty(0, np.int64)
         self.fin = np.empty(0, bool)
@@ -56,7 +61,7 @@ class Waiting:
         in pool order."""
         if sel is None:
             out = self.keys, self.labels, self.fin
-            self.__init__()
+            self._clear()
             return out
         out = self.keys[sel], self.labels[sel], self.fin[sel]
         rest = ~sel
@@ -102,22 +107,20 @@ def selective(wait: Waiting, sets: np.ndarray, edges: int, batch: int) -> bool:
     return sets.shape[0] >= 2 and wait.n > _quota(edges, batch)
 
 
-def select(wait: Waiting, roots: np.ndarray, sets: np.ndarray, edges: int, batch: int):
-    """Rows of ``wait`` (priorities measured) to expand this layer (bool (n,)), or None for all
-    of them.
-
-    All of them unless :func:`selective`, or when a target set has nothing waiting (it is a
-    whole component: the sets it was to meet can no longer meet it)."""
-    if not selective(wait, sets, edges, batch):
-        return None
-    quota = _quota(edges, batch)
+def set_rows(wait: Waiting, roots: np.ndarray, sets: np.ndarray) -> list[np.ndarray] | None:
+    """Per target set, the rows of ``wait`` in it; None when one has none (it is a whole
+    component: the sets it was to meet can no longer meet it, so focus is over)."""
     er = roots[wait.labels]
-    share = max(1, quota // sets.shape[0])
+    rows = [np.flatnonzero(er == x) for x in sets.tolist()]
+    return None if any(r.size == 0 for r in rows) else rows
+
+
+def select(wait: Waiting, rows: list[np.ndarray], edges: int, batch: int) -> np.ndarray:
+    """Rows of ``wait`` (priorities measured) to expand this layer, bool (n,): per target set
+    (``rows`` from :func:`set_rows`), its share of the quota with the lowest priorities."""
+    share = max(1, _quota(edges, batch) // len(rows))
     sel = np.zeros(wait.n, bool)
-    for x in sets.tolist():
-        ix = np.flatnonzero(er == x)
-        if ix.size == 0:
-            return None
+    for ix in rows:
         if ix.size > share:
             ix = ix[np.argpartition(wait.prio[ix], share - 1)[:share]]
         sel[ix] = True

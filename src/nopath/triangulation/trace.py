@@ -196,21 +196,21 @@ class TraceConfig:
     the reduced visited set; results are identical, memory grows with the manifold)."""
     focus: Callable[[np.ndarray], np.ndarray] | None = None
     """Steer the search toward joining seeds' sets (best-first instead of breadth-first), for
-    callers whose ``stop`` waits for sets to meet. Called once per layer with the seeds'
-    current components (as ``stop``), it returns the indices of the *target* seeds (an empty
-    array: none). Once ``focus_after`` edges are traced, while the targets lie in two or more
-    sets and more than ``focus_batch`` edges wait to be expanded, each layer expands, for each
-    set holding a target, its share of ``max(focus_batch, edges traced / 128)`` waiting edges
-    of that set, those whose midpoints are nearest to a target seed of another set (measured
-    when first needed); the other edges wait for a later layer. Once a target set has nothing
-    left to expand (it is a whole component, so ``stop`` can no longer be waiting for it to
-    meet another) or fewer than two sets hold targets, every waiting edge is expanded. Only
-    the order changes: a trace that runs to its end finds the same edges, components, faces,
-    obstacle counts and unions as without ``focus`` (``layers``, ``layer_stats``, the stream's
-    order and ``fn_evals`` may differ); one cut short holds a different part. From the first
-    layer that leaves edges waiting, the visited set and the vertex cache keep everything
-    found from then on (as ``full_visited``), so memory grows with the traced part of the
-    manifold."""
+    callers whose ``stop`` waits for sets to meet. Called once per layer while focusing (from
+    ``focus_after`` edges on) with the seeds' current components (as ``stop``), it returns the
+    indices of the *target* seeds (an empty array: none). While the targets lie in two or more sets
+    and more than ``focus_batch`` edges wait to be expanded, each layer expands, for each set
+    holding a target, its share of ``max(focus_batch, edges traced / 128)`` waiting edges of that
+    set, those whose midpoints are nearest to a target seed of another set (measured when first
+    needed); the other edges wait for a later layer. Once a target set has nothing left to expand
+    (it is a whole component, so ``stop`` can no longer be waiting for it to meet another), focus is
+    over and the rest of the trace is breadth-first; while fewer than two sets hold targets, every
+    waiting edge is expanded. Only the order changes: a trace that runs to its end finds the same
+    edges, components, faces, obstacle counts and unions as without ``focus`` (``layers``,
+    ``layer_stats``, the stream's order and ``fn_evals`` may differ); one cut short holds a
+    different part. From the first layer that leaves edges waiting, the visited set and the vertex
+    cache keep everything found from then on (as ``full_visited``), so memory grows with the traced
+    part of the manifold."""
     focus_batch: int = 20_000
     """Smallest number of edges a focused layer expands (see ``focus``)."""
     focus_after: int = 1_000_000
@@ -1049,16 +1049,20 @@ def _focus_layer(tr: _Tracer, wait, seeds, keys, labels, fin, layer: int, run: _
     """Put the layer just counted into the pool; return the part of the pool to expand now
     (keys, labels, first-vertex signs). The first time part of it is left waiting, the
     visited set and the vertex cache start keeping everything (``_Tracer.keep_from``)."""
+    if keys.shape[0]:
+        tr._need(25 * (wait.n + keys.shape[0]))
+        wait.add(keys, labels, fin)
+    if wait.off or run.edges < tr.cfg.focus_after:
+        return wait.take(None)
     roots = _k.roots(tr.parent)
     sroots = np.where(tr.seed_has_edge, roots, -1)
     targets, troot = _focus.target_sets(sroots, tr.cfg.focus(sroots))
     sets = np.unique(troot)
-    if keys.shape[0]:
-        tr._need(25 * (wait.n + keys.shape[0]))
-        wait.add(keys, labels, fin)
-    if run.edges < tr.cfg.focus_after or not _focus.selective(
-        wait, sets, run.edges, tr.cfg.focus_batch
-    ):
+    if not _focus.selective(wait, sets, run.edges, tr.cfg.focus_batch):
+        return wait.take(None)
+    rows = _focus.set_rows(wait, roots, sets)
+    if rows is None:
+        wait.off = True
         return wait.take(None)
     new = np.flatnonzero(np.isnan(wait.prio))  # priorities are measured when first needed
     if new.size:
@@ -1066,8 +1070,8 @@ def _focus_layer(tr: _Tracer, wait, seeds, keys, labels, fin, layer: int, run: _
         mid = tr.edge_midpoints(wait.keys[new])
         wait.prio[new] = _focus.priorities(mid, roots[wait.labels[new]], seeds[targets], troot)
         del mid
-    sel = _focus.select(wait, roots, sets, run.edges, tr.cfg.focus_batch)
-    if sel is not None and tr.keep_from is None:
+    sel = _focus.select(wait, rows, run.edges, tr.cfg.focus_batch)
+    if tr.keep_from is None:
         tr.keep_from = layer
         tr.full = True
     return wait.take(sel)
