@@ -214,3 +214,15 @@ def test_certify_focus_gives_the_same_answer(monkeypatch):
     closed = run(False)
     assert closed.verdict == run(False, focus=False).verdict == "infeasible"
     assert seen[0] and not seen[1] and not seen[2], "focus is passed only with early_stop"
+
+
+def test_focused_trace_is_deterministic():
+    fn, lat, lo, hi, seeds = _blob_case(3, 0.1, 5)
+    cfg = TraceConfig(stream=True, **_focused(batch=3))
+    a = trace_components(fn, lat, lo, hi, seeds, cfg)
+    b = trace_components(fn, lat, lo, hi, seeds, cfg)
+    assert np.array_equal(a.edge_keys, b.edge_keys)
+    assert np.array_equal(a.edge_component, b.edge_component)
+    assert [(s.layer_edges, s.fn_evals) for s in a.layer_stats] == [
+        (s.layer_edges, s.fn_evals) for s in b.layer_stats
+    ]
