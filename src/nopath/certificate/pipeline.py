@@ -239,10 +239,8 @@ class _Run:
 
         def settled(roots: np.ndarray) -> str | None:
             # components only merge as tracing goes on, and a sum of even ones is even
-            r = roots[:n_seg]
-            if n_seg == 0 or np.any(r < 0) or np.any(np.bincount(r) % 2):
-                return None
-            return "parity_settled"
+            odd = _odd_sets(roots, n_seg)
+            return None if odd is None or odd.any() else "parity_settled"
 
         def focus(roots: np.ndarray) -> np.ndarray:
             return odd_segment_seeds(roots, n_seg)
@@ -427,13 +425,20 @@ def odd_segment_seeds(roots: np.ndarray, n_seg: int) -> np.ndarray:
     each seed's set, -1 for a seed without an edge) that lie in sets holding an odd number of
     them. Empty unless they lie in two or more such sets and every segment seed has an edge
     (the early stop waits for both)."""
+    odd = _odd_sets(roots, n_seg)
+    if odd is None or np.count_nonzero(odd) < 2:
+        return np.zeros(0, np.int64)
+    return np.flatnonzero(odd[np.asarray(roots[:n_seg], dtype=np.int64)])
+
+
+def _odd_sets(roots: np.ndarray, n_seg: int) -> np.ndarray | None:
+    """Per set (indexed by root), whether it holds an odd number of the ``n_seg`` segment
+    seeds (the first ``n_seg`` of ``roots``); None when there are none or one has no edge
+    (-1), so that parity cannot be read yet."""
     r = np.asarray(roots[:n_seg], dtype=np.int64)
     if n_seg == 0 or np.any(r < 0):
-        return np.zeros(0, np.int64)
-    odd = np.bincount(r) % 2 == 1
-    if np.count_nonzero(odd) < 2:
-        return np.zeros(0, np.int64)
-    return np.flatnonzero(odd[r])
+        return None
+    return np.bincount(r) % 2 == 1
 
 
 def _clamped(fn, lower: np.ndarray, upper: np.ndarray, periodic: np.ndarray):
