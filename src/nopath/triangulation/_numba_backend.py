@@ -46,6 +46,8 @@ from nopath.triangulation.results import TraceConfig
 #: table is rebuilt); larger keeps more values and saves re-evaluations, at some memory.
 _CACHE_WINDOW_LAYERS = 3
 _MIN_SHIFT_CAP = 10  # smallest hash table: 2^10 slots
+#: A table this many times larger than a layer needs is rebuilt smaller (``_fit_tables``).
+_SHRINK = 16
 #: Batches smaller than this run the serial build of a kernel (thread start-up dominates).
 _PARALLEL_MIN = 16_384
 #: Allocations smaller than this draw on a credit (see ``NumbaBackend.need``) instead of a full
@@ -210,6 +212,8 @@ class NumbaBackend:
         # BFS edge has neighbours in layers k-1..k+1 only, and every edge found later lies
         # beyond layer keep_from.
         self._keep_from: int | None = None
+        self._layer_edges: dict[int, int] = {}  # edges inserted per layer (``_fit_tables``)
+        self._vcache_scanned: tuple[int, int] | None = None  # (capacity, layer) of a scan
         self.full = bool(config.full_visited)
 
     def alloc_tables(self) -> None:
@@ -287,15 +291,23 @@ class NumbaBackend:
         tables = (self.vtab, self.vval, self.vobs, self.etab)
         self.table_bytes = sum(t.nbytes for t in tables if t is not None)
 
-    def _reserve_vcache(self, extra: int, layer: int) -> bool:
-        """Make room for ``extra`` inserts; returns True when the table was rebuilt."""
-        if 2 * (self.vcount + extra) <= self.vtab.shape[0]:
-            return False
-        min_stamp = layer - _CACHE_WINDOW_LAYERS
+    def _vcache_min_stamp(self, layer: int) -> int:
+        """Oldest stamp a vertex-cache rebuild keeps while layer ``layer`` is expanded."""
         if self._keep_from is not None:  # focused: edges wait, their endpoints must stay
-            min_stamp = self._keep_from - _CACHE_WINDOW_LAYERS
-        live = _k.count_live(self.vtab, min_stamp)
-        shift = min(self.vshift, _shift_for(live + extra))
+            return self._keep_from - _CACHE_WINDOW_LAYERS
+        return layer - _CACHE_WINDOW_LAYERS
+
+    def _etable_min_layer(self, layer: int) -> int:
+        """Oldest layer a visited-table rebuild keeps while layer ``layer`` is expanded."""
+        if self.cfg.full_visited:
+            return -1
+        if self._keep_from is not None:
+            return self._keep_from - 1
+        return layer - 1
+
+    def _rebuild_vcache(self, shift: int, min_stamp: int) -> None:
+        """A new vertex cache of ``2^(64 - shift)`` slots with the entries stamped ``>=
+        min_stamp`` (larger or smaller than the old one)."""
         self.need(32 << (64 - shift))
         new = self._vcache_arrays(shift)
         self.vcount = _k.rebuild_vertex_cache(
@@ -304,25 +316,67 @@ class NumbaBackend:
         self.vtab, self.vval, self.vobs = new
         self.vshift = shift
         self._table_sizes()
-        return True
 
-    def _reserve_etable(self, extra: int, layer: int) -> None:
-        if 2 * (self.ecount + extra) <= self.etab.shape[0]:
-            return
-        if self.cfg.full_visited:
-            min_layer = -1
-        elif self._keep_from is not None:
-            min_layer = self._keep_from - 1
-        else:
-            min_layer = layer - 1
-        live = _k.count_live_edges(self.etab, min_layer)
-        shift = min(self.eshift, _shift_for(live + extra))
+    def _rebuild_etable(self, shift: int, min_layer: int) -> None:
+        """A new visited table of ``2^(64 - shift)`` slots with the edges of layers ``>=
+        min_layer``."""
         self.need(24 << (64 - shift))
         new = self._etable_arrays(shift)
         self.ecount = _k.rebuild_edge_table(self.etab, min_layer, new, shift)
         self.etab = new
         self.eshift = shift
         self._table_sizes()
+
+    def _reserve_vcache(self, extra: int, layer: int) -> bool:
+        """Make room for ``extra`` inserts; returns True when the table was rebuilt (sized for
+        the live entries plus ``extra``: it may come out smaller, the stale entries gone)."""
+        if 2 * (self.vcount + extra) <= self.vtab.shape[0]:
+            return False
+        min_stamp = self._vcache_min_stamp(layer)
+        live = _k.count_live(self.vtab, min_stamp)
+        self._rebuild_vcache(_shift_for(live + extra), min_stamp)
+        return True
+
+    def _reserve_etable(self, extra: int, layer: int) -> None:
+        if 2 * (self.ecount + extra) <= self.etab.shape[0]:
+            return
+        min_layer = self._etable_min_layer(layer)
+        live = _k.count_live_edges(self.etab, min_layer)
+        self._rebuild_etable(_shift_for(live + extra), min_layer)
+
+    def _fit_tables(self, layer: int, n_edges: int, n_slots: int) -> None:
+        """Shrink tables far larger than layer ``layer``'s expansion needs (after the peak of
+        the frontier): memory follows the frontier on the way down too.
+
+        The visited table keeps its window (the edges of layers ``>= layer - 1``, counted per
+        layer as they are inserted) plus room for ``n_edges`` new ones; it is rebuilt when that
+        needs a table at least ``_SHRINK`` times smaller. The vertex cache can gain at most
+        ``n_slots`` vertices in this layer; when it is ``_SHRINK`` times larger than a table
+        for that many, its live entries are counted (one scan, repeated for the same capacity
+        only after ``_CACHE_WINDOW_LAYERS`` layers) and it is rebuilt if a table ``_SHRINK``
+        times smaller holds them. Table sizes change no edge, union or count; a rebuild only
+        drops stale vertex values (which may be evaluated again later).
+        """
+        min_layer = self._etable_min_layer(layer)
+        if min_layer >= 0:
+            for old in [k for k in self._layer_edges if k < min_layer]:
+                del self._layer_edges[old]
+            live = sum(self._layer_edges.values())
+            shift = _shift_for(live + n_edges)
+            if _SHRINK << (64 - shift) <= self.etab.shape[0]:
+                self._rebuild_etable(shift, min_layer)
+        cap = self.vtab.shape[0]
+        if _SHRINK << (64 - _shift_for(n_slots)) > cap:
+            return
+        last = self._vcache_scanned
+        if last is not None and last[0] == cap and layer - last[1] < _CACHE_WINDOW_LAYERS:
+            return
+        min_stamp = self._vcache_min_stamp(layer)
+        live = _k.count_live(self.vtab, min_stamp)
+        shift = _shift_for(live + n_slots)
+        if _SHRINK << (64 - shift) <= cap:
+            self._rebuild_vcache(shift, min_stamp)
+        self._vcache_scanned = (self.vtab.shape[0], layer)
 
     def _insert_vertices(self, wslot, wkey, layer: int, n_miss: int) -> None:
         """Insert the ``-2`` slots' vertices (``n_miss`` of them), evaluate fn on the new ones."""
@@ -361,6 +415,7 @@ class NumbaBackend:
             self.full, keys, labels,
         )  # fmt: skip
         self.ecount += n
+        self._layer_edges[new_layer] = self._layer_edges.get(new_layer, 0) + n
         return keys[:n], labels[:n]
 
     def _endpoint_values(self, keys, layer: int):
@@ -449,6 +504,7 @@ class NumbaBackend:
         np.cumsum(self.ntri[fkeys & ((1 << d) - 1)], out=slot_off[1:])
         n_slots = int(slot_off[-1])
         self.tmp = [slot_off]
+        self._fit_tables(layer, n, n_slots)
         if n_slots <= self.cfg.layer_chunk_slots:  # one chunk
             keys, labels = self._expand_chunk(fkeys, flabel, fin_u, fdone, slot_off, layer)
             self.tmp = []
