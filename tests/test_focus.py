@@ -226,3 +226,33 @@ def test_focused_trace_is_deterministic():
     assert [(s.layer_edges, s.fn_evals) for s in a.layer_stats] == [
         (s.layer_edges, s.fn_evals) for s in b.layer_stats
     ]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 40), st.integers(0, 3)), min_size=1, max_size=12))
+def test_pool_takes_and_keeps_rows_in_order(steps):
+    """The pool against a plain list: adds, whole takes and selective takes (every third row,
+    say) give the same rows in the same order; the arrays it borrowed are never written."""
+    from nopath.triangulation._focus import Waiting
+
+    pool, model, serial = Waiting(), [], 0
+    for m, mode in steps:
+        keys = np.arange(serial, serial + m, dtype=np.int64)
+        serial += m
+        given_keys = keys.copy()
+        pool.add(keys, keys + 1000, keys % 2 == 0)
+        model += keys.tolist()
+        if mode == 0:
+            got = pool.take(None)
+            want, model = model, []
+        else:
+            sel = np.arange(pool.n) % (mode + 1) == 0
+            got = pool.take(sel)
+            want = [k for k, s in zip(model, sel.tolist(), strict=True) if s]
+            model = [k for k, s in zip(model, sel.tolist(), strict=True) if not s]
+        assert got[0].tolist() == want
+        assert got[1].tolist() == [k + 1000 for k in want]
+        assert got[2].tolist() == [k % 2 == 0 for k in want]
+        assert pool.keys.tolist() == model and pool.n == len(model)
+        assert pool.labels.tolist() == [k + 1000 for k in model]
+        assert np.array_equal(keys, given_keys), "the pool wrote into an array it borrowed"

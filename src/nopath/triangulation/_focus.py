@@ -7,12 +7,14 @@ share of the nearest waiting edges. The order is the only thing decided here; so
 not depend on it (every union the tracer makes joins two edges that share a triangle), and a
 pool that drains gives the tracer the same edges as a breadth-first search.
 
-Pure NumPy, no I/O.
+NumPy and one compiled kernel, no I/O.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from nopath.triangulation import _kernels as _k
 
 #: Most target seeds a priority is measured against (more are thinned evenly: the priority is
 #: a heuristic, and its cost is linear in the targets).
@@ -24,50 +26,93 @@ _GROWTH = 1 / 128
 
 
 class Waiting:
-    """Edges found and not yet expanded: keys, labels, first-vertex signs, priorities (all (n,);
-    a lower priority is expanded first, ``inf`` last, NaN: not measured yet)."""
+    """Edges found and not yet expanded: keys, labels, first-vertex signs, priorities (all (n,)
+    views of buffers that grow by doubling; a lower priority is expanded first, ``inf`` last,
+    NaN: not measured yet). Appending copies only the new rows, and taking a selection is one
+    compiled pass (:func:`nopath.triangulation._kernels.pool_split`)."""
 
     def __init__(self) -> None:
         #: set once a target set had nothing left to expand: focus is over for this trace
         self.off = False
-        self._clear()
-
-    def _clear(self) -> None:
-        self.keys = np.empty(0, np.int64)
-        self.labels = np.empty(0, np.int64)
-        self.fin = np.empty(0, bool)
-        self.prio = np.empty(0, np.float64)
+        self._empty()
 
     @property
-    def n(self) -> int:
-        return int(self.keys.shape[0])
+    def keys(self) -> np.ndarray:
+        return self._keys[: self.n]
+
+    @property
+    def labels(self) -> np.ndarray:
+        return self._labels[: self.n]
+
+    @property
+    def fin(self) -> np.ndarray:
+        return self._fin[: self.n]
+
+    @property
+    def prio(self) -> np.ndarray:
+        return self._prio[: self.n]
 
     def arrays(self) -> list[np.ndarray]:
-        return [self.keys, self.labels, self.fin, self.prio]
+        """The buffers (for memory accounting: their whole capacity is held)."""
+        return [self._keys, self._labels, self._fin, self._prio]
+
+    def grow_bytes(self, m: int) -> int:
+        """Bytes :meth:`add` of ``m`` rows allocates (0 when they fit)."""
+        if self.n == 0:
+            return 8 * m  # the priorities; the rows themselves are borrowed
+        if self.n + m > self._keys.shape[0] or self._borrowed:
+            return 25 * max(2 * self._keys.shape[0], self.n + m, 1024)
+        return 0
 
     def add(self, keys, labels, fin) -> None:
-        """Append edges; their priorities are NaN until measured."""
-        prio = np.full(keys.shape[0], np.nan)
-        if not self.n:
-            self.keys, self.labels, self.fin, self.prio = keys, labels, fin, prio
+        """Append edges; their priorities are NaN until measured. Into an empty pool the
+        arrays are borrowed, not copied (a layer that is taken whole costs no copy); they are
+        copied before anything is written to them."""
+        m = keys.shape[0]
+        if self.n == 0:
+            self._keys, self._labels, self._fin = keys, labels, fin
+            self._prio = np.full(m, np.nan)
+            self.n, self._borrowed = m, True
             return
-        self.keys = np.concatenate([self.keys, keys])
-        self.labels = np.concatenate([self.labels, labels])
-        self.fin = np.concatenate([self.fin, fin])
-        self.prio = np.concatenate([self.prio, prio])
+        if self.n + m > self._keys.shape[0] or self._borrowed:
+            cap = max(2 * self._keys.shape[0], self.n + m, 1024)
+            for name in ("_keys", "_labels", "_fin", "_prio"):
+                old = getattr(self, name)
+                grown = np.empty(cap, old.dtype)
+                grown[: self.n] = old[: self.n]
+                setattr(self, name, grown)
+            self._borrowed = False
+        a, b = self.n, self.n + m
+        self._keys[a:b] = keys
+        self._labels[a:b] = labels
+        self._fin[a:b] = fin
+        self._prio[a:b] = np.nan
+        self.n = b
 
     def take(self, sel: np.ndarray | None):
         """Remove and return (keys, labels, fin) of the rows ``sel`` (bool (n,); None: all),
         in pool order."""
         if sel is None:
             out = self.keys, self.labels, self.fin
-            self._clear()
+            self._empty()
             return out
-        out = self.keys[sel], self.labels[sel], self.fin[sel]
-        rest = ~sel
-        self.keys, self.labels = self.keys[rest], self.labels[rest]
-        self.fin, self.prio = self.fin[rest], self.prio[rest]
+        if self._borrowed:  # the rest is compacted in place: not in the caller's arrays
+            self._keys, self._labels = self._keys.copy(), self._labels.copy()
+            self._fin = self._fin.copy()
+            self._borrowed = False
+        m = int(np.count_nonzero(sel))
+        out = np.empty(m, np.int64), np.empty(m, np.int64), np.empty(m, bool)
+        taken = _k.pool_split(self._keys, self._labels, self._fin, self._prio, self.n, sel, *out)
+        self.n -= taken
         return out
+
+    def _empty(self) -> None:
+        self.n = 0
+        self._borrowed = False
+        self._keys = np.empty(0, np.int64)
+        self._labels = np.empty(0, np.int64)
+        self._fin = np.empty(0, bool)
+        self._prio = np.empty(0, np.float64)
 
 
 def target_sets(roots: np.ndarray, targets) -> tuple[np.ndarray, np.ndarray]:

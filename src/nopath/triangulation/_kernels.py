@@ -539,6 +539,29 @@ def count_live(vtab, min_stamp):
     return c
 
 
+@njit(cache=True)
+def pool_split(keys, labels, fin, prio, n, sel, out_keys, out_labels, out_fin):
+    """The focus pool's take (``_focus.Waiting.take``): rows ``i < n`` with ``sel[i]`` go to
+    ``out_*`` in pool order, the others are compacted to the front of ``keys, labels, fin,
+    prio`` in place (order kept). Returns how many were taken. One pass instead of eight
+    fancy-indexed copies."""
+    j = 0
+    r = 0
+    for i in range(n):
+        if sel[i]:
+            out_keys[j] = keys[i]
+            out_labels[j] = labels[i]
+            out_fin[j] = fin[i]
+            j += 1
+        else:
+            keys[r] = keys[i]
+            labels[r] = labels[i]
+            fin[r] = fin[i]
+            prio[r] = prio[i]
+            r += 1
+    return j
+
+
 def _clear_keys(tab):
     """Mark every row of a new table empty (column 0 = -1). A large table is fresh memory, and
     the first write to each page is a page fault: threaded, the faults are taken on every core

@@ -166,7 +166,7 @@ def _focus_layer(
     (keys, labels, first-vertex signs). The first time part of it is left waiting, the
     backend is told to keep everything from then on (:meth:`TraceBackend.keep_from`)."""
     if keys.shape[0]:
-        tr.need(25 * (wait.n + keys.shape[0]))
+        tr.need(wait.grow_bytes(keys.shape[0]))
         wait.add(keys, labels, fin)
     if wait.off or run.edges < cfg.focus_after:
         return wait.take(None)
