@@ -164,7 +164,14 @@ class StageProfile:
 
     def __init__(self):
         from nopath.triangulation import _kernels as kernels
-        from nopath.triangulation import trace as tracer
+
+        try:  # the driver and backends (this tree)
+            from nopath.triangulation._numba_backend import NumbaBackend as tracer_cls
+            from nopath.triangulation.backend import Evaluator as evaluator_cls
+        except ImportError:  # one tracer class (revisions before the backend protocol)
+            from nopath.triangulation import trace as tracer
+
+            tracer_cls, evaluator_cls = tracer._Tracer, tracer._Evaluator
 
         self.seconds: dict[str, float] = collections.defaultdict(float)
         self.calls: dict[str, int] = collections.defaultdict(int)
@@ -174,8 +181,8 @@ class StageProfile:
             stage = STAGES.get(name.removesuffix("_serial"))
             if stage is not None:
                 self._wrap(kernels, name, stage)
-        self._wrap(tracer._Evaluator, "__call__", "fn")
-        self._wrap(tracer._Tracer, "record", "record")
+        self._wrap(evaluator_cls, "__call__", "fn")
+        self._wrap(tracer_cls, "record", "record")
 
     def _wrap(self, owner, name: str, stage: str) -> None:
         inner = getattr(owner, name)
