@@ -8,6 +8,7 @@ reconnects them. The expected verdicts are therefore independent of the tracer.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -302,3 +303,137 @@ def test_early_stop_gives_the_full_trace_answer(d):
     assert full.trace.stopped is None
     assert fast.trace.stopped == "parity_settled"
     assert fast.edges < full.edges
+
+
+# ---------------------------------------------------------------- unknown reasons, peak memory
+_SHELL_ARGS = ([-1] * 3, [1] * 3, [-0.3, 0, 0], [0.7, 0, 0])
+
+
+def test_every_unknown_reason_has_a_meaning():
+    from nopath.certificate import reasons
+
+    constants = {v for k, v in vars(reasons).items() if k.isupper() and isinstance(v, str)}
+    assert constants == set(reasons.UNKNOWN_REASONS), "every constant is a registered reason"
+    for code, text in reasons.UNKNOWN_REASONS.items():
+        assert text and "\n" not in text and len(text) < 200, f"{code}: one line, please"
+    with pytest.raises(ValueError, match=r"not in nopath\.certificate\.reasons"):
+        reasons.check_reason("out_of_luck")
+
+
+@pytest.mark.parametrize(
+    ("config", "reason"),
+    [
+        (CertifyConfig(max_edges=100), "max_edges"),
+        (CertifyConfig(max_seconds=1e-9), "max_seconds"),
+        (CertifyConfig(max_memory_bytes=1), "max_memory"),
+    ],
+)
+def test_budget_reasons_are_registered(config, reason):
+    from nopath.certificate.reasons import UNKNOWN_REASONS
+
+    fn = _union(shell([-0.3, 0.0, 0.0], 0.45, 0.1))
+    cfg = dataclasses.replace(config, witness_time=0.0)
+    cert = certify_function(fn, *_SHELL_ARGS, resolution=0.05, rays=0, config=cfg)
+    assert (cert.verdict, cert.incomplete) == ("unknown", reason)
+    assert cert.incomplete in UNKNOWN_REASONS
+
+
+def test_every_reason_the_pipeline_gives_is_registered():
+    """Each ``Verdict(...)`` of the pipeline names a registry constant, or passes the trace's
+    own stop reason on (the budgets, checked above by running them)."""
+    import ast
+    import inspect
+
+    from nopath.certificate import pipeline, reasons
+
+    tree = ast.parse(inspect.getsource(pipeline))
+    calls = [
+        n
+        for n in ast.walk(tree)
+        if isinstance(n, ast.Call) and isinstance(n.func, ast.Name) and n.func.id == "Verdict"
+    ]
+    why = [c.args[1] for c in calls if len(c.args) > 1]
+    assert len(why) >= 5, "the walk found the pipeline's unknown verdicts"
+    for arg in why:
+        if isinstance(arg, ast.Attribute):
+            assert ast.unparse(arg) == "trace.incomplete", ast.unparse(arg)
+        else:
+            assert isinstance(arg, ast.Name), f"a reason must be a registry constant: {arg}"
+            assert getattr(reasons, arg.id) in reasons.UNKNOWN_REASONS, arg.id
+    with pytest.raises(ValueError, match=r"not in nopath\.certificate\.reasons"):
+        pipeline.Verdict("unknown", "a_typo")
+
+
+def test_report_says_what_an_unknown_reason_means():
+    from nopath.certificate.reasons import UNKNOWN_REASONS
+    from nopath.cli.report import format_certificate
+
+    fn = _union(shell([-0.3, 0.0, 0.0], 0.45, 0.1))
+    cfg = CertifyConfig(max_edges=100, witness_time=0.0)
+    cert = certify_function(fn, *_SHELL_ARGS, resolution=0.05, rays=0, config=cfg)
+    assert f"Reason: max_edges: {UNKNOWN_REASONS['max_edges']}" in format_certificate(cert)
+
+
+def test_peak_memory_per_stage_in_timings_and_json():
+    import os
+
+    from nopath.certificate.memory import METHODS
+    from nopath.cli.report import format_certificate
+
+    machine = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    fn = _union(shell([-0.3, 0.0, 0.0], 0.45, 0.1))
+    cert = certify_function(fn, *_SHELL_ARGS, resolution=0.08, rays=4, seed=3)
+    pr = cert.peak_rss
+    assert pr is not None and pr.method in METHODS
+    if pr.method != "unavailable":
+        assert {"seeding", "trace", "witness", "total", "process"} <= set(pr.bytes)
+        for stage, n in pr.bytes.items():
+            assert 0 < n <= machine, f"{stage}: {n} bytes (machine: {machine})"
+        assert max(pr.bytes[k] for k in ("seeding", "trace", "witness")) <= pr.bytes["total"]
+        assert pr.bytes["total"] <= pr.bytes["process"]
+        assert "  peak memory     seeding " in format_certificate(cert)
+    d = json.loads(json.dumps(cert.to_dict()))
+    assert d["timings"]["peak_rss"] == pr.to_dict()
+    assert set(d["timings"]["peak_rss"]) == {"method", "bytes"}
+
+
+def test_peak_memory_resets_between_stages():
+    from nopath.certificate import memory
+
+    meter = memory.StageMemory()
+    if meter.method != memory.PER_STAGE:
+        pytest.skip(f"the high-water mark cannot be reset here ({meter.method})")
+    meter.begin()
+    big = np.ones(50_000_000)  # 400 MB, touched
+    meter.end("big")
+    del big
+    meter.begin()
+    small = np.ones(10)
+    meter.end("small")
+    del small
+    got = meter.result().bytes
+    assert got["big"] - got["small"] > 300e6, got
+    assert got["total"] >= got["big"] and got["process"] >= got["total"]
+
+
+def test_peak_memory_without_reset_is_cumulative():
+    from nopath.certificate import memory
+
+    meter = memory.StageMemory(method=memory.CUMULATIVE)
+    seen = []
+    for stage in ("a", "b", "c"):
+        meter.begin()
+        meter.end(stage)
+        seen.append(meter.result().bytes[stage])
+    assert seen == sorted(seen) and seen[0] > 0, "ru_maxrss never goes down"
+
+
+def test_removed_aliases_of_0_1_0():
+    fn = _union(shell([-0.3, 0.0, 0.0], 0.45, 0.1))
+    with pytest.raises(TypeError, match="sigma_max"):
+        certify_function(fn, *_SHELL_ARGS, resolution=0.08, sigma_max=1.0)
+    cert = certify_function(fn, *_SHELL_ARGS, resolution=0.08, rays=0)
+    assert not hasattr(cert, "seeds")
+    d = cert.to_dict()
+    assert "seeds" not in d and "seed" not in d["timings"]
+    assert d["trace_seeds"] == cert.trace_seeds and "seeding" in d["timings"]

@@ -403,7 +403,7 @@ def test_properties_and_empty_cases():
     np.testing.assert_array_equal(sd.lower, robot.lower)
     np.testing.assert_array_equal(sd.upper, robot.upper)
     assert sd.obstacle_names == ("floor", "shelf", "ball", "pole", "rail")
-    assert sd.sigma_max == robot.sigma_max()
+    assert sd.speed_bound == robot.speed_bound()
     assert sd.rho_min == pytest.approx(0.05)
     Q = np.zeros((3, 5))
     np.testing.assert_array_equal(sd(Q)[0], sd.sdf(Q)[0])

@@ -19,8 +19,9 @@ of the process. The near-contact poses are built from coal's witness normals, so
 a pair (and its oracle values) depended on which pairs had run before it: ``[box-cylinder]``
 failed after the other pairs ("GJK distance differs from coal by 2.8x tolerance") and passed
 alone. In a fresh interpreter a batch's answer depends on the batch only (checked by
-``test_coal_oracle_is_history_free``; the pose and oracle digests of every pair are printed by
-``test_print_agreement_stats`` with ``-s``); our kernels are pure.
+``test_coal_oracle_is_history_free``; a failing pair's message carries the digests of its poses
+and of coal's answers); our kernels are pure. Each pair also checks that the oracle decided
+almost every pose (``MAX_EXCLUDED``, ``MAX_COAL_OVERRULED``), so agreement is never vacuous.
 
 Where coal and we disagree, the closed-form certificates of ``tests/data/proofs.py`` (a point
 inside both solids, a separating direction) decide. ``pair_clearance`` is checked on the same
@@ -77,7 +78,6 @@ GJK_ACCURATE_BEYOND = 1e-4
 #: The largest duality gap U - L seen after a final GJK stall (1.24e-8 m over 1.2 million
 #: random and near-contact GJK-pair poses), with margin.
 GJK_GAP_MAX = 2e-8
-GJK_DIST_REL = 1e-7
 #: A positive clearance c must be proven: true distance >= c - this (the allowance for the
 #: rounding of the oracles' own arithmetic; nopath's CLEARANCE_ROUNDING_M is the caller's).
 CLEARANCE_CHECK_TOL = 1e-12
@@ -91,8 +91,13 @@ N_RANDOM = 20_000
 N_NEAR = 20_000
 N_SLOW = 100_000
 
-#: per-pair agreement statistics of the coal runs (printed with -s by the last test)
-STATS: dict[str, dict] = {}
+#: Most poses of a pair that coal may leave undecided (its collide and distance disagree, it
+#: fails, or |distance| is inside BAND): measured at most 3.4 % (cylinder-cylinder, 1376 of
+#: 40,000; box-cylinder 0.9 %, cylinder-box 0.6 %, every closed-form pair 0).
+MAX_EXCLUDED = 0.10
+#: Most counted poses where coal's sign is proven wrong by the closed-form certificates:
+#: measured at most 0.14 % (cylinder-box, 54 of 39,704).
+MAX_COAL_OVERRULED = 0.01
 
 #: Pairs whose positive value is the exact Euclidean distance.
 EXACT_PAIRS = {
@@ -679,21 +684,22 @@ def _check_pair(ka, kb, n_random, n_near, seed):
         bad[idx[proven_ours]] = False
         counted[idx[proven_ours]] = False  # coal's value is wrong there: no distance check
     n_bad = int(np.count_nonzero(bad))
-    STATS[pair_name(ka, kb)] = dict(
-        counted=int(counted.sum()),
-        excluded=n_ambiguous,
-        coal_wrong=n_coal_wrong,
-        disagree=n_bad,
-        poses=digest(*poses),
-        coal=digest(oracle["d"], oracle["hit"]),
-    )
+    digests = f"poses {digest(*poses)}, coal {digest(oracle['d'], oracle['hit'])}"
     worst = ""
     if n_bad:
         i = int(np.argmax(np.where(bad, np.abs(d), -1)))
         worst = f"; worst: coal d={d[i]:.3e} hit={hit[i]} ours={ours[i]:.3e} (index {i})"
     assert n_bad == 0, (
         f"{name}: {n_bad} sign disagreements of {int(counted.sum())} counted poses "
-        f"({n_ambiguous} excluded as coal-ambiguous){worst}; params {pa} {pb}"
+        f"({n_ambiguous} excluded as coal-ambiguous){worst}; params {pa} {pb}; {digests}"
+    )
+    assert n_ambiguous <= MAX_EXCLUDED * d.size, (
+        f"{name}: coal left {n_ambiguous} of {d.size} poses undecided (> {MAX_EXCLUDED:.0%}): "
+        f"the agreement would say little; {digests}"
+    )
+    assert n_coal_wrong <= MAX_COAL_OVERRULED * max(int(counted.sum()) + n_coal_wrong, 1), (
+        f"{name}: coal's sign was proven wrong at {n_coal_wrong} poses (> "
+        f"{MAX_COAL_OVERRULED:.0%}): check the oracle before trusting either; {digests}"
     )
     near = np.arange(d.size) >= n_rand
     n_near_counted = int(np.count_nonzero(counted & near))
@@ -722,10 +728,6 @@ def _check_pair(ka, kb, n_random, n_near, seed):
     else:
         far = apart & (d > GJK_ACCURATE_BEYOND)
         rel = np.abs(ours[far] - d[far]) / (GJK_DIST_ABS + GJK_STALL_REL * d[far])
-        n_loose = int(np.count_nonzero(np.abs(ours[far] - d[far]) > GJK_DIST_REL * d[far]))
-        STATS[name]["gjk_loose"] = n_loose
-        worst = np.abs(ours[far] - d[far]) / d[far]
-        STATS[name]["gjk_worst_rel"] = float(f"{worst.max():.2e}") if worst.size else 0.0
         j = int(np.argmax(rel)) if rel.size else 0
         assert rel.size == 0 or rel.max() <= 1.0, (
             f"{name}: GJK distance differs from coal by {rel.max():.3e} x tolerance "
@@ -736,13 +738,10 @@ def _check_pair(ka, kb, n_random, n_near, seed):
         # second oracle proves a gap at least as large
         ap = np.flatnonzero(apart)
         over = ap[ours[ap] - d[ap] > DIST_TOL]
-        n_coal_low = 0
         if over.size:
             sep, _ = certified_gap(ka, pa, kb, pb, poses, oracle, over, ours[over] - DIST_TOL)
             proven = ours[over] <= sep + DIST_TOL
             d[over[proven]] = sep[proven]
-            n_coal_low = int(proven.sum())
-        STATS[name]["coal_low"] = n_coal_low
         below = ours[apart] - d[apart]
         assert below.size == 0 or below.max() <= DIST_TOL, (
             f"{name}: GJK value exceeds coal's distance by {below.max():.3e}"
@@ -766,11 +765,8 @@ def _check_clearance(ka, pa, kb, pb, ours, poses, oracle, d_coal, name):
     hit = oracle["hit"]
     need = (c > 0) & (hit | ~(np.abs(d_coal) < 1e300) | (d_coal < c - CLEARANCE_CHECK_TOL))
     idx = np.flatnonzero(need)
-    n_search = 0
     if idx.size:
-        gap, n_search = certified_gap(
-            ka, pa, kb, pb, poses, oracle, idx, c[idx] - CLEARANCE_CHECK_TOL
-        )
+        gap, _ = certified_gap(ka, pa, kb, pb, poses, oracle, idx, c[idx] - CLEARANCE_CHECK_TOL)
         bad = gap < c[idx] - CLEARANCE_CHECK_TOL
         if bad.any():
             m = int(np.argmax(np.where(bad, c[idx] - gap, -1)))
@@ -780,12 +776,6 @@ def _check_clearance(ka, pa, kb, pb, ours, poses, oracle, d_coal, name):
                 f"{c[i]!r}, coal d={d_coal[i]!r} hit={hit[i]}, best separating-direction gap "
                 f"{gap[m]!r} (index {i})"
             )
-    STATS[name].update(
-        clearance_pos=int((c > 0).sum()),
-        clearance_lt_sep=int((c < ours).sum()),
-        clearance_by_direction=int(idx.size) - n_search,
-        clearance_by_search=n_search,
-    )
 
 
 @pytest.mark.parametrize(("ka", "kb"), PAIRS, ids=[pair_name(a, b) for a, b in PAIRS])
@@ -797,11 +787,6 @@ def test_sign_agreement_with_coal(ka, kb):
 @pytest.mark.parametrize(("ka", "kb"), PAIRS, ids=[pair_name(a, b) for a, b in PAIRS])
 def test_sign_agreement_with_coal_100k(ka, kb):
     _check_pair(ka, kb, N_SLOW, N_SLOW, seed=2000 + 10 * ka + kb)
-
-
-def test_print_agreement_stats():
-    for k, v in sorted(STATS.items()):
-        print(f"{k:22s} {v}")
 
 
 def test_reverse_order_with_coal():

@@ -18,7 +18,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "nopath"
 #: Room -> level. Lower levels never import higher ones; rooms on one level never import each
 #: other (they are independent).
 LEVELS = {
-    "base": 0,  # errors, notes, tolerances, _validate
+    "base": 0,  # errors, notes, tolerances, _validate, _optional
     "geometry": 1,
     "model": 2,
     "triangulation": 2,
@@ -34,7 +34,7 @@ LEVELS = {
     "cli": 9,
     "api": 10,  # nopath/__init__.py: the public face re-exports every room
 }
-BASE = {"errors", "notes", "tolerances", "_validate", "_version"}
+BASE = {"errors", "notes", "tolerances", "_validate", "_version", "_optional"}
 
 
 def _room(module: str) -> str:

@@ -53,7 +53,7 @@ def _assert_valid_witness(res: PlanResult, fn, start, goal):
     assert res.path.dtype == np.float64 and res.path.shape[1] == len(start)
     np.testing.assert_array_equal(res.path[0], start, err_msg="path must start at the start")
     np.testing.assert_array_equal(res.path[-1], goal, err_msg="path must end at the goal")
-    assert res.min_clearance > 0, "a validated path has positive clearance"
+    assert res.min_clearance_bound > 0, "a validated path has positive clearance"
     assert res.checked >= len(res.path), "every waypoint is checked"
     assert _dense_free(fn, res.path) > 0, "independent fine sampling found a collision"
 
@@ -84,7 +84,7 @@ def test_detour_path_in_open_scenario():
 @requires_ompl
 def test_enclosed_goal_has_no_path():
     res = plan("planar-2dof", planner="rrtconnect", time=1.0, seed=0)
-    assert not res.found and res.path is None and res.min_clearance is None
+    assert not res.found and res.path is None and res.min_clearance_bound is None
     assert "solution" in res.reason
     assert res.time >= 1.0
 
@@ -168,7 +168,7 @@ def test_recheck_budget_and_floor_fail_closed():
 def test_plan_result_path_of_the_planner_is_rechecked():
     """Whatever OMPL returns, `found` implies the re-check passed on the returned path."""
     sc = load_scenario(OPEN)
-    res = plan(sc, time=5.0, seed=1, config=PlanConfig(simplify_seconds=0.0))
+    res = plan(sc, time=5.0, seed=1, config=PlanConfig(simplify_rounds=0))
     assert res.found
     again = check_path(sc.sdf, res.path, sc.sdf.lipschitz)
     assert again.valid and again.checked == res.checked

@@ -2,7 +2,7 @@
 
 The oracle is independent of nopath's lattice and tracer: a regular grid over the joint box,
 8-connected flood fill of free cells. It is made rigorous by a margin: with ``m`` at least the
-largest workspace motion between adjacent grid nodes (``sigma_max`` times the grid diagonal),
+largest workspace motion between adjacent grid nodes (``speed_bound`` times the grid diagonal),
 
 * grid-connected with the disks grown by ``m`` => a collision-free path exists (every grid step
   moves the robot by less than its clearance), and
@@ -63,9 +63,9 @@ def _node(q, n: int) -> tuple[int, int]:
     return int(idx[0]), int(idx[1])
 
 
-def _classify(sdf, start, goal, sigma_max, n=N_GRID):
+def _classify(sdf, start, goal, speed_bound, n=N_GRID):
     """'connected', 'disconnected' (both proven, see the module docstring) or None."""
-    m = sigma_max * 2 * np.pi / (n - 1) * np.sqrt(2.0)
+    m = speed_bound * 2 * np.pi / (n - 1) * np.sqrt(2.0)
     s, g = _node(start, n), _node(goal, n)
     for q, node in ((start, s), (goal, g)):
         # the nearest grid node must be free in the shrunk and grown scenes alike
@@ -91,7 +91,7 @@ def test_planar_disks_never_false_infeasible():
         scene = _scene(rng)
         sdf = SignedDistance(robot, scene)
         start, goal = rng.uniform(-np.pi, np.pi, size=(2, 2))
-        kind = _classify(sdf, start, goal, robot.sigma_max())
+        kind = _classify(sdf, start, goal, robot.speed_bound())
         if kind is None:
             continue
         cert = certify_function(
@@ -126,7 +126,7 @@ def test_builtin_planar_matches_grid(drop):
     sc = load_scenario("planar-2dof")
     scene = Scene(tuple(o for o in sc.scene.obstacles if o.name != drop))
     sdf = SignedDistance(sc.robot, scene)
-    kind = _classify(sdf, sc.start, sc.goal, sc.robot.sigma_max(), n=900)
+    kind = _classify(sdf, sc.start, sc.goal, sc.robot.speed_bound(), n=900)
     cert = certify_function(
         sdf,
         sc.lower,

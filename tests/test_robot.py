@@ -1,4 +1,4 @@
-"""Robot kinematics from URDF: closed-form and pinocchio oracles, sigma_max bound, error cases."""
+"""Robot kinematics from URDF: closed-form and pinocchio oracles, the speed bound, error cases."""
 
 from __future__ import annotations
 
@@ -283,7 +283,7 @@ def test_every_current_paper_urdf_loads_with_visual_geometry():
         Robot.from_urdf(PAPER_ROBOTS / "Universal.urdf", geometry="visual")
 
 
-# ---------------------------------------------------------------------- sigma_max
+# -------------------------------------------------------------------- speed_bound
 
 
 def _sample_points(prim, rng, n: int) -> np.ndarray:
@@ -327,36 +327,36 @@ def _max_fd_jacobian_norm(robot: Robot, n_cfg: int, seed: int) -> float:
     return worst
 
 
-def test_sigma_max_bounds_jacobian_planar3():
+def test_speed_bound_bounds_jacobian_planar3():
     robot = Robot.from_urdf(DATA / "planar3.urdf")
-    sigma = robot.sigma_max()
+    sigma = robot.speed_bound()
     fd = _max_fd_jacobian_norm(robot, 40, 4)
-    assert sigma >= fd * (1 + 1e-6), f"sigma_max {sigma} below measured {fd}"
+    assert sigma >= fd * (1 + 1e-6), f"speed_bound {sigma} below measured {fd}"
     # Straight arm, tip sphere's far point at 1.23 m: the bound is not absurdly loose.
     assert sigma < 3.0 * 1.23
 
 
-def test_sigma_max_bounds_jacobian_tree():
+def test_speed_bound_bounds_jacobian_tree():
     robot = Robot.from_urdf(DATA / "tree.urdf", base_pose=([1, 2, 3], [0.3, 0.2, 0.1]))
-    sigma = robot.sigma_max()
+    sigma = robot.speed_bound()
     fd = _max_fd_jacobian_norm(robot, 40, 5)
-    assert sigma >= fd * (1 + 1e-6), f"sigma_max {sigma} below measured {fd}"
-    sub = robot.sigma_max(lower=np.zeros(5), upper=np.full(5, 0.01))
+    assert sigma >= fd * (1 + 1e-6), f"speed_bound {sigma} below measured {fd}"
+    sub = robot.speed_bound(lower=np.zeros(5), upper=np.full(5, 0.01))
     assert sub <= sigma, "a smaller box has a smaller prismatic travel"
 
 
 @pytest.mark.parametrize("name", sorted(PAPER_ROBOT_FILES))
-def test_sigma_max_bounds_jacobian_paper(name):
+def test_speed_bound_bounds_jacobian_paper(name):
     robot = Robot.from_urdf(PAPER_ROBOT_FILES[name])
-    sigma = robot.sigma_max()
+    sigma = robot.speed_bound()
     fd = _max_fd_jacobian_norm(robot, 15, 6)
-    assert sigma >= fd * (1 + 1e-6), f"{name}: sigma_max {sigma} below measured {fd}"
+    assert sigma >= fd * (1 + 1e-6), f"{name}: speed_bound {sigma} below measured {fd}"
 
 
-def test_sigma_max_validates_shape():
+def test_speed_bound_validates_shape():
     robot = Robot.from_urdf(DATA / "planar3.urdf")
     with pytest.raises(InputError, match="shape"):
-        robot.sigma_max(lower=np.zeros(2))
+        robot.speed_bound(lower=np.zeros(2))
 
 
 # ---------------------------------------------------------------------- URDF errors
@@ -624,7 +624,7 @@ def test_mimic_joints_follow_their_master(tmp_path):
     np.testing.assert_allclose(mimic.fk(Q), free.fk(Qf), rtol=0, atol=1e-15)
     # the distance bounds count the mimic joints' motion on their master's coordinate
     fd = _max_fd_jacobian_norm(mimic, 25, 1)
-    assert mimic.sigma_max() >= fd * (1 + 1e-6)
+    assert mimic.speed_bound() >= fd * (1 + 1e-6)
     reach = mimic.primitive_reach()
     hand = next(i for i, p in enumerate(mimic.primitives) if mimic.link_names[p.link] == "hand")
     # the hand turns with j2 directly and with j3 at half the rate: more than j2 alone

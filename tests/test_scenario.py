@@ -47,7 +47,7 @@ def test_builtin_registry():
 def test_lambda_max_formula():
     sc = load_scenario("planar-2dof")
     c = math.sqrt(2 * 4 / (6 * 3))  # d = 2
-    assert sc.lambda_max() == pytest.approx(sc.scene.rho_min / (c * sc.robot.sigma_max()))
+    assert sc.lambda_max() == pytest.approx(sc.scene.rho_min / (c * sc.robot.speed_bound()))
 
 
 def test_scenario_file_roundtrip(tmp_path):

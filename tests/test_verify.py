@@ -186,7 +186,9 @@ def test_the_verifier_imports_none_of_the_code_it_checks():
         elif isinstance(node, ast.Import):
             imported.update(a.name for a in node.names)
     ours = {m for m in imported if m.startswith("nopath")}
-    assert ours <= {"nopath.errors", "nopath.proof.export", "nopath.scenarios"}, ours
+    # _optional only imports coal (or says which extra to install): it computes nothing
+    allowed = {"nopath.errors", "nopath._optional", "nopath.proof.export", "nopath.scenarios"}
+    assert ours <= allowed, ours
     for call in (".sdf_with_pairs(", ".clearance_bound(", ".check_fn(", "sd.fn(", ".evaluate_sdf("):
         assert call not in src, call
 

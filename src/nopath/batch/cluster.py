@@ -22,6 +22,7 @@ import threading
 import uuid
 from collections.abc import Callable, Iterator, Sequence
 
+from nopath._optional import require
 from nopath.batch.cache import TraceCache
 from nopath.batch.queries import Query
 from nopath.batch.runner import BatchOptions, answer
@@ -43,14 +44,7 @@ class BatchError(RuntimeError):
 
 def require_distributed():
     """The ``distributed`` module, or an InputError naming the extra to install."""
-    try:
-        import distributed
-    except ImportError:
-        raise InputError(
-            "--dask and --workers need Dask's distributed scheduler, which is not installed: "
-            f"pip install 'nopath[{EXTRA}]'"
-        ) from None
-    return distributed
+    return require("distributed", EXTRA, "--dask and --workers")
 
 
 @contextlib.contextmanager

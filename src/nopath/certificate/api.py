@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -59,7 +58,6 @@ def certify_function(
     lipschitz: float | None = None,
     periodic=None,
     clearance_bound: Callable[[np.ndarray], object] | None = None,
-    sigma_max: float | None = None,
 ) -> Certificate:
     """Certify whether ``goal`` is separated from ``start`` by the zero set of ``fn``.
 
@@ -84,11 +82,7 @@ def certify_function(
         clearance_bound: the function that certifies paths: like ``fn`` but every positive
             value is a guaranteed lower bound of the clearance. Default ``fn`` itself, which
             must then be one.
-        sigma_max: deprecated name of ``lipschitz``.
     """
-    if sigma_max is not None:
-        warnings.warn("sigma_max is renamed lipschitz", DeprecationWarning, stacklevel=2)
-        lipschitz = sigma_max if lipschitz is None else lipschitz
     prob = Problem.from_function(
         fn,
         lower,

@@ -27,7 +27,15 @@ import numpy as np
 
 from nopath.certificate.attribution import Attribution, attribute
 from nopath.certificate.config import CertifyConfig
+from nopath.certificate.memory import StageMemory
 from nopath.certificate.parity import ParityWalks, walk_parity
+from nopath.certificate.reasons import (
+    CONTINUOUS_JOINT_WRAP,
+    ENDPOINT_WITHIN_ONE_CELL,
+    SAMPLED_PARITY_UNCONFIRMED,
+    UNATTRIBUTED_CROSSINGS,
+    check_reason,
+)
 from nopath.certificate.result import Certificate
 from nopath.certificate.seeds import inside_midpoints, ray_seeds
 from nopath.certificate.witness_search import WitnessSearch
@@ -62,6 +70,10 @@ class Verdict:
 
     verdict: str
     incomplete: str | None = None
+    """None, or a code of :data:`nopath.certificate.reasons.UNKNOWN_REASONS`."""
+
+    def __post_init__(self) -> None:
+        check_reason(self.incomplete)
 
 
 def certify_problem(
@@ -86,7 +98,7 @@ def certify_problem(
     run.tracer = tracer or trace_components
     run.note_resolution()
     run.note_dimension()
-    run.witness.run(min(cfg.witness_first, 0.2 * cfg.witness_time))  # 1. witness slice
+    run.witness_slice(min(cfg.witness_first, 0.2 * cfg.witness_time))  # 1. witness slice
     if run.witness.found:
         run.note("witness_before_trace", "the witness planner found a path before tracing")
         return run.finish(Verdict("feasible"))
@@ -138,6 +150,7 @@ class _Run:
         self.t_seed = time.perf_counter()
         self.t_seed_end = self.t_seed
         self.witness = WitnessSearch(prob, config, seed, self.notes)
+        self.memory = StageMemory()
         self.hints = np.zeros((0, prob.dim))
         self.tracer = trace_components
 
@@ -172,9 +185,16 @@ class _Run:
             )
 
     # -- stages -------------------------------------------------------------------------
+    def witness_slice(self, seconds: float) -> None:
+        """Stage 1: the first slice of the witness search."""
+        self.memory.begin()
+        self.witness.run(seconds)
+        self.memory.end("witness")
+
     def segment(self) -> SegmentCrossings:
         """Sampled crossings of the start→goal segment (Alg. 1, line 1)."""
         p = self.prob
+        self.memory.begin()
         self.t_seed = time.perf_counter()
         length = float(np.linalg.norm(p.goal - p.start))
         samples = max(
@@ -184,6 +204,7 @@ class _Run:
         self.fn_evals += seg.fn_evals
         self.seg_crossings = len(seg.t)
         self.t_seed_end = time.perf_counter()
+        self.memory.end("seeding")
         return seg
 
     def ray_seeds(self, seg: SegmentCrossings) -> np.ndarray:
@@ -224,6 +245,8 @@ class _Run:
         self.notes.extend(walks.notes)
         self.n_segment = walks.n_segment
         self.t_seed_end = time.perf_counter()
+        self.memory.end("seeding")  # the peak since the segment began: rays and domain too
+        self.memory.begin()  # the trace stage: tracing, attribution, verdict
         return walks
 
     def trace(self, dom: Domain, walks: ParityWalks, seg, rseeds) -> TraceResult:
@@ -297,14 +320,14 @@ class _Run:
         if trace.incomplete is not None:
             return Verdict("unknown", trace.incomplete)
         if att.unattributed:
-            return Verdict("unknown", "unattributed_crossings")
+            return Verdict("unknown", UNATTRIBUTED_CROSSINGS)
         if walks.endpoint_inside:
-            return Verdict("unknown", "endpoint_within_one_cell")
+            return Verdict("unknown", ENDPOINT_WITHIN_ONE_CELL)
         if self.config.parity == "sampled" and self._sampled_disagrees(trace, walks, att):
-            return Verdict("unknown", "sampled_parity_unconfirmed")
+            return Verdict("unknown", SAMPLED_PARITY_UNCONFIRMED)
         if att.separating:
             if att.loops_unattributed:
-                return Verdict("unknown", "unattributed_crossings")
+                return Verdict("unknown", UNATTRIBUTED_CROSSINGS)
             return Verdict("infeasible")
         if att.odd:
             self.note(
@@ -313,7 +336,7 @@ class _Run:
                 "continuous joint or is crossed an odd number of times by a loop round one: a "
                 "path may go round the other way, so this cannot be certified",
             )
-            return Verdict("unknown", "continuous_joint_wrap")
+            return Verdict("unknown", CONTINUOUS_JOINT_WRAP)
         return Verdict("not_separated")
 
     def _sampled_disagrees(self, trace, walks, att) -> bool:
@@ -334,12 +357,20 @@ class _Run:
         """The witness rest (after ``infeasible``), then the certificate."""
         traced = verdict.verdict
         t_trace_end = time.perf_counter()
-        proof = self.prove() if traced == "infeasible" and self.config.prove else None
+        if trace is not None:
+            self.memory.end("trace")
+        proof = None
+        if traced == "infeasible" and self.config.prove:
+            self.memory.begin()
+            proof = self.prove()
+            self.memory.end("proof")
         t_proof_end = time.perf_counter()
+        self.memory.begin()
         if traced == "infeasible" and not (proof is not None and proof.proven):
             self.witness.run(self.witness.left)
         elif traced in ("not_separated", "unknown"):
             self.witness.guided(self.hints)
+        self.memory.end("witness")
         final = traced
         if self.witness.found:
             if traced == "infeasible":
@@ -361,6 +392,7 @@ class _Run:
                 "proof": t_proof_end - t_trace_end,
                 "total": time.perf_counter() - self.t0,
             },
+            peak_rss=self.memory.result(),
             resolution=self.lattice.resolution,
             circumradius=self.lattice.circumradius,
             lambda_max=p.lambda_max,

@@ -18,11 +18,12 @@ Verdicts:
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from nopath.certificate.memory import PeakMemory
+from nopath.certificate.reasons import check_reason
 from nopath.notes import Note
 from nopath.proof.prover import Proof
 from nopath.triangulation.lattice import Lattice
@@ -81,7 +82,7 @@ class Certificate:
     """Every traced component, in a deterministic order."""
     timings: dict[str, float]
     """Wall seconds per phase: ``seeding`` (segment, parity walks, rays), ``trace``,
-    ``witness`` and ``total``."""
+    ``witness``, ``proof`` and ``total`` (peak memory per phase: :attr:`peak_rss`)."""
     resolution: float
     """Lattice resolution λ."""
     circumradius: float
@@ -94,7 +95,8 @@ class Certificate:
     """Configurations evaluated by seeding and tracing (the witness search is not counted: it is
     time-bounded, so its count depends on the machine)."""
     incomplete: str | None
-    """None, or why the answer is ``"unknown"``."""
+    """None, or why the answer is ``"unknown"``: a code of
+    :data:`nopath.certificate.reasons.UNKNOWN_REASONS`, which says what it means."""
     seed: int
     """Random seed of the lattice offset and the ray directions (the ``seed`` argument)."""
     segment_crossings: int
@@ -141,22 +143,23 @@ class Certificate:
     lambda_max_sampled: float | None = None
     """λ_max from sampled Jacobian norms, as in the paper (reported beside the guaranteed
     :attr:`lambda_max`; a heuristic, not a bound)."""
+    peak_rss: PeakMemory | None = field(default=None, compare=False)
+    """The process's peak resident memory per phase of :attr:`timings` (how it was measured:
+    :mod:`nopath.certificate.memory`); None when not measured."""
 
-    @property
-    def seeds(self) -> int:
-        """Deprecated name of :attr:`trace_seeds` (kept for one release)."""
-        warnings.warn("Certificate.seeds is renamed trace_seeds", DeprecationWarning, stacklevel=2)
-        return self.trace_seeds
+    def __post_init__(self) -> None:
+        check_reason(self.incomplete)
 
     def to_dict(self) -> dict:
         """JSON-serialisable form (everything but ``trace`` and ``lattice``).
 
-        The keys ``seeds`` and ``timings["seed"]`` repeat ``trace_seeds`` and
-        ``timings["seeding"]`` under their old names for one release.
+        What depends on the machine and the moment sits in ``timings``: the seconds per phase
+        and, under ``timings["peak_rss"]``, the peak resident memory per phase
+        (``{"method": ..., "bytes": {phase: bytes}}``, see :class:`PeakMemory`).
         """
-        timings = {k: float(v) for k, v in self.timings.items()}
-        if "seeding" in timings:
-            timings["seed"] = timings["seeding"]
+        timings: dict = {k: float(v) for k, v in self.timings.items()}
+        if self.peak_rss is not None:
+            timings["peak_rss"] = self.peak_rss.to_dict()
         return {
             "problem": self.problem,
             "verdict": self.verdict,
@@ -175,7 +178,6 @@ class Certificate:
             "parity": self.parity,
             "rays": int(self.rays),
             "trace_seeds": int(self.trace_seeds),
-            "seeds": int(self.trace_seeds),
             "notes": [n.to_dict() for n in self.notes],
             "dim": int(self.dim),
             "start": [float(x) for x in self.start],

@@ -10,11 +10,11 @@ passages there. A found path makes the verdict ``feasible``.
 
 from __future__ import annotations
 
-import importlib.util
 import time
 
 import numpy as np
 
+from nopath._optional import available
 from nopath.certificate.config import CertifyConfig
 from nopath.cspace.problem import Problem
 from nopath.evidence.witness import PlanConfig, plan_problem
@@ -41,7 +41,7 @@ class WitnessSearch:
             self.disabled = "disabled (witness_time = 0)"
         elif prob.lipschitz is None:
             self.disabled = "not run: fn has no Lipschitz bound for the dense re-check"
-        elif importlib.util.find_spec("ompl") is None:
+        elif not available("ompl"):
             self.disabled = "not run: OMPL is not installed (pip install 'nopath[plan]')"
             notes.append(
                 Note(
@@ -115,7 +115,6 @@ class WitnessSearch:
             "found": bool(r.found),
             "budget": float(self.used),
             "min_clearance_bound": bound,
-            "min_clearance": bound,  # old name, kept for one release
             "waypoints": None if r.path is None else len(r.path),
             "checked": int(r.checked),
             "reason": r.reason,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from nopath.certificate.memory import METHODS
+from nopath.certificate.reasons import CONTINUOUS_JOINT_WRAP, ENDPOINT_WITHIN_ONE_CELL, meaning
 from nopath.certificate.result import Certificate
 
 _HEADLINE = {
@@ -25,13 +27,13 @@ _GUARANTEE = {
         "component separates start and goal at this resolution. A planner can find the path."
     ),
     "unknown": "Raise the budget or coarsen the resolution and run again.",
-    "unknown:continuous_joint_wrap": (
+    f"unknown:{CONTINUOUS_JOINT_WRAP}": (
         "No answer: a traced boundary separates the cut joint box, but it reaches the cut of a "
         "continuous joint or winds round it, so a path may go round the other way. The witness "
         "planner (SO(2) for continuous joints) is the way to show a path; bounding the joint in "
         "the scenario's joint_limits makes the box the configuration space."
     ),
-    "unknown:endpoint_within_one_cell": (
+    f"unknown:{ENDPOINT_WITHIN_ONE_CELL}": (
         "No answer: an endpoint lies within one lattice cell of an obstacle. Refine the "
         "resolution (or give fn a Lipschitz bound, so that a free anchor can be verified)."
     ),
@@ -49,6 +51,10 @@ _GUARANTEE = {
 
 def _fmt_s(x: float) -> str:
     return f"{x:.3f} s" if x < 10 else f"{x:.1f} s"
+
+
+def _fmt_bytes(n: int) -> str:
+    return f"{n / 2**20:.0f} MiB" if n < 2**30 else f"{n / 2**30:.2f} GiB"
 
 
 def format_certificate(cert: Certificate, title: str | None = None) -> str:
@@ -79,7 +85,7 @@ def _head(cert: Certificate, title: str | None) -> list[str]:
                 "but a path exists, so a passage is narrower than the resolution."
             )
     if cert.incomplete:
-        lines.append(f"Reason: {cert.incomplete.replace('_', ' ')}")
+        lines.append(f"Reason: {cert.incomplete}: {meaning(cert.incomplete)}")
     return lines
 
 
@@ -117,6 +123,7 @@ def _evidence(cert: Certificate) -> list[str]:
         f"  timings         seeding {seed_s}, trace {trace_s}, witness search {wit_s}, "
         f"total {total_s}"
     )
+    lines += _memory_lines(cert)
     w = cert.witness or {}
     if w.get("ran"):
         found = "path found" if w.get("found") else f"no path ({w.get('reason')})"
@@ -128,6 +135,17 @@ def _evidence(cert: Certificate) -> list[str]:
     lines += _proof_lines(cert)
     lines += [f"  note            {note}" for note in cert.notes]
     return lines
+
+
+def _memory_lines(cert: Certificate) -> list[str]:
+    """The peak resident memory per phase, in the order of the timings line."""
+    pr = cert.peak_rss
+    if pr is None or not pr.bytes:
+        return []
+    names = {"seeding": "seeding", "trace": "trace", "proof": "proof"}
+    names |= {"witness": "witness search", "total": "total"}
+    parts = [f"{label} {_fmt_bytes(pr.bytes[k])}" for k, label in names.items() if k in pr.bytes]
+    return [f"  peak memory     {', '.join(parts)} (resident; {METHODS[pr.method]})"]
 
 
 def _model_line(m: dict) -> str:

@@ -157,9 +157,9 @@ class SignedDistance:
         return self._tables["names"]
 
     @cached_property
-    def sigma_max(self) -> float:
-        """Bound on ``||d x / d q||_2`` for every robot geometry point (see Robot.sigma_max)."""
-        return self.robot.sigma_max()
+    def speed_bound(self) -> float:
+        """Bound on ``||d x / d q||_2`` for every robot geometry point (see Robot.speed_bound)."""
+        return self.robot.speed_bound()
 
     @cached_property
     def lipschitz(self) -> float:

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nopath._optional import missing_message, require
 from nopath.cspace.evaluate import evaluate
 from nopath.cspace.lines import segment_crossings
 from nopath.cspace.problem import Problem
@@ -41,7 +42,7 @@ from nopath.triangulation.lattice import Lattice
 from nopath.triangulation.trace import TraceConfig, trace_components
 
 #: Message of the InputError raised when scikit-learn is not installed.
-SKLEARN_MISSING = "the SVM proof needs scikit-learn: pip install 'nopath[svm]'"
+SKLEARN_MISSING = missing_message("sklearn", "svm", "the SVM proof")
 
 
 @dataclass(frozen=True)
@@ -62,7 +63,8 @@ class SVMConfig:
     """Most failing crossing points added as samples per iteration."""
     facet_margin: float = 0.0
     """Facet check threshold: crossing points must have ``sdf <= -facet_margin``. With
-    ``sigma_max`` times the lattice's longest edge it bounds whole facets (see docs/svm.md)."""
+    the Lipschitz bound of ``sdf`` times the lattice's longest edge it bounds whole facets (see
+    docs/svm.md)."""
     max_iterations: int = 1000
     """Most train–trace–check rounds."""
     max_edges: int = 5_000_000
@@ -134,14 +136,12 @@ class SVMResult:
 
 
 def _import_sklearn():
-    try:
-        from scipy.sparse import coo_matrix
-        from scipy.sparse.csgraph import connected_components
-        from scipy.spatial import cKDTree
-        from sklearn.svm import SVC
-    except ImportError:
-        raise InputError(SKLEARN_MISSING) from None
-    return SVC, cKDTree, coo_matrix, connected_components
+    what = "the SVM proof"
+    sparse = require("scipy.sparse", "svm", what)
+    csgraph = require("scipy.sparse.csgraph", "svm", what)
+    spatial = require("scipy.spatial", "svm", what)
+    svm = require("sklearn.svm", "svm", what)
+    return svm.SVC, spatial.cKDTree, sparse.coo_matrix, csgraph.connected_components
 
 
 def _values(fn, Q: np.ndarray) -> np.ndarray:
@@ -391,7 +391,7 @@ def svm_proof_function(
     upper,
     start,
     goal,
-    sigma_max: float,
+    lipschitz: float,
     resolution: float = 0.1,
     time: float = 60.0,
     seed: int = 0,
@@ -399,6 +399,6 @@ def svm_proof_function(
     config: SVMConfig | None = None,
 ) -> SVMResult:
     """:func:`svm_proof_problem` for a plain function ``fn`` (values, or ``(values, ids)``) with
-    Lipschitz bound ``sigma_max``; ``fn`` also certifies the roadmap's edges."""
-    prob = Problem.from_function(fn, lower, upper, start, goal, lipschitz=sigma_max, name="fn")
+    Lipschitz bound ``lipschitz``; ``fn`` also certifies the roadmap's edges."""
+    prob = Problem.from_function(fn, lower, upper, start, goal, lipschitz=lipschitz, name="fn")
     return svm_proof_problem(prob, resolution=resolution, time=time, seed=seed, config=config)

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from nopath._optional import missing_message, require
 from nopath.cspace.problem import Problem
 from nopath.errors import InputError
 from nopath.evidence.paths import PathCheck, Wrap, _check_intervals, _Counter, check_path
@@ -30,7 +31,7 @@ from nopath.scenarios import as_problem
 from nopath.tolerances import CLEARANCE_ROUNDING_M
 
 #: Message of the InputError raised when OMPL is not installed.
-OMPL_MISSING = "the witness planner needs OMPL: pip install 'nopath[plan]'"
+OMPL_MISSING = missing_message("ompl", "plan", "the witness planner")
 
 
 @dataclass(frozen=True)
@@ -68,13 +69,10 @@ def planner_names() -> list[str]:
 class PlanConfig:
     """Options of :func:`plan` / :func:`plan_problem` beyond the main arguments."""
 
-    simplify_seconds: float | None = None
-    """Deprecated, ignored beyond ``0`` (which disables simplification): the simplifier runs
-    :attr:`simplify_rounds` rounds, not for a time, so that the same seed gives the same path on
-    a loaded machine as on an idle one."""
     simplify_rounds: int = 4
     """Rounds of OMPL's vertex reduction and close-vertex collapse on a found path (each a
-    fixed number of steps, so the result does not depend on the machine's speed); 0 disables."""
+    fixed number of steps, not a time, so that the same seed gives the same path on a loaded
+    machine as on an idle one); 0 disables."""
     step_floor: float = 1e-9
     """An interval shorter than this that still needs splitting fails the dense check."""
     max_checks: int = 2_000_000
@@ -91,8 +89,6 @@ class PlanConfig:
     """Spread of the samples around a hint; ``None``: 1 % of the box diagonal."""
 
     def __post_init__(self) -> None:
-        if self.simplify_seconds is not None and not self.simplify_seconds >= 0:
-            raise InputError(f"simplify_seconds must be >= 0, got {self.simplify_seconds!r}")
         if self.hints is not None:
             try:
                 h = np.asarray(self.hints, dtype=np.float64)
@@ -146,11 +142,6 @@ class PlanResult:
     plan_time: float = 0.0
     """Wall seconds spent in OMPL's ``solve``."""
 
-    @property
-    def min_clearance(self) -> float | None:
-        """Deprecated name of :attr:`min_clearance_bound` (kept for one release)."""
-        return self.min_clearance_bound
-
     def to_dict(self) -> dict:
         """JSON-serialisable form."""
         return {
@@ -170,13 +161,8 @@ class PlanResult:
 
 
 def _import_ompl():
-    try:
-        from ompl import base as ob
-        from ompl import geometric as og
-        from ompl import util as ou
-    except ImportError:
-        raise InputError(OMPL_MISSING) from None
-    return ob, og, ou
+    what = "the witness planner"
+    return tuple(require(f"ompl.{sub}", "plan", what) for sub in ("base", "geometric", "util"))
 
 
 class _Space:
@@ -489,7 +475,7 @@ def _checked_solution(setup: _Setup, status, time: float, cfg: PlanConfig):
         return None, None, reason
     raw = _states_to_array(ss.getSolutionPath(), sp)
     candidates = []
-    rounds = 0 if cfg.simplify_seconds == 0 else int(cfg.simplify_rounds)
+    rounds = int(cfg.simplify_rounds)
     if rounds > 0 and raw.shape[0] > 2:
         # Step-bounded, not time-bounded: OMPL's simplifySolution(seconds) stops wherever the
         # clock says, so the same seed gave different paths under load.
@@ -555,7 +541,7 @@ def plan_function(
     upper,
     start,
     goal,
-    sigma_max: float,
+    lipschitz: float,
     planner: str = "rrtconnect",
     time: float = 10.0,
     seed: int = 0,
@@ -564,9 +550,9 @@ def plan_function(
     periodic=None,
 ) -> PlanResult:
     """:func:`plan_problem` for a plain function: ``fn`` is a clearance bound (positive values
-    are guaranteed lower bounds) with Lipschitz bound ``sigma_max``; ``periodic`` as in
+    are guaranteed lower bounds) with Lipschitz bound ``lipschitz``; ``periodic`` as in
     :class:`~nopath.cspace.Problem`."""
     prob = Problem.from_function(
-        fn, lower, upper, start, goal, periodic=periodic, lipschitz=sigma_max, name="fn"
+        fn, lower, upper, start, goal, periodic=periodic, lipschitz=lipschitz, name="fn"
     )
     return plan_problem(prob, planner=planner, time=time, seed=seed, config=config)

@@ -50,13 +50,9 @@ from pathlib import Path
 
 import numpy as np
 
+from nopath._optional import install_hint, require
 from nopath.errors import InputError
 from nopath.geometry import CONVEX
-
-#: What to install for mesh links (named in errors).
-MESH_EXTRA = "pip install 'nopath[mesh]'"
-#: What to install for convex decompositions of mesh links (named in errors).
-DECOMPOSE_EXTRA = "pip install 'nopath[decompose]'"
 
 _PREPROCESS = ("auto", "on", "off")
 
@@ -195,13 +191,7 @@ def resolve_mesh_uri(uri: str, urdf_path: Path, package_paths=(), where: str = "
 
 
 def _trimesh():
-    try:
-        import trimesh
-    except ImportError:
-        raise InputError(
-            f"mesh geometry needs trimesh, which is not installed: {MESH_EXTRA}"
-        ) from None
-    return trimesh
+    return require("trimesh", "mesh", "mesh geometry")
 
 
 def _unit_scale(metadata: dict) -> float:
@@ -235,7 +225,9 @@ def _load_mesh(path: str, mtime_ns: int, size: int) -> tuple[np.ndarray, np.ndar
     try:
         scene = trimesh.load(path, force="scene", process=False)
     except ImportError as exc:  # a format whose reader is missing (DAE without pycollada)
-        raise InputError(f"{path}: cannot read this mesh format ({exc}): {MESH_EXTRA}") from None
+        raise InputError(
+            f"{path}: cannot read this mesh format ({exc}): {install_hint('mesh')}"
+        ) from None
     except Exception as exc:
         raise InputError(f"{path}: cannot read mesh ({type(exc).__name__}: {exc})") from None
     parts = []
@@ -284,11 +276,10 @@ def hull_vertices(points) -> np.ndarray:
     P = np.unique(np.asarray(points, dtype=np.float64).reshape(-1, 3), axis=0)
     if len(P) <= 4:
         return P
-    from scipy.spatial import ConvexHull, QhullError
-
+    spatial = require("scipy.spatial", "mesh", "the convex hull of a mesh")
     try:
-        hull = ConvexHull(P)
-    except (QhullError, ValueError):
+        hull = spatial.ConvexHull(P)
+    except (spatial.QhullError, ValueError):
         return P
     keep = np.zeros(len(P), dtype=bool)
     keep[hull.vertices] = True
@@ -309,15 +300,12 @@ def load_mesh(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _coacd():
-    try:
-        import coacd
-    except ImportError:
-        raise InputError(
-            f"convex decomposition of mesh links needs coacd, which is not installed: "
-            f"{DECOMPOSE_EXTRA} (or leave out mesh_decomposition: every mesh is then its "
-            "convex hull)"
-        ) from None
-    return coacd
+    return require(
+        "coacd",
+        "decompose",
+        "convex decomposition of mesh links",
+        alternative="leave out mesh_decomposition: every mesh is then its convex hull",
+    )
 
 
 def decompose_mesh(vertices, faces, options: MeshDecomposition) -> tuple[np.ndarray, ...]:

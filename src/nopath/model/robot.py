@@ -538,7 +538,7 @@ class Robot:
         local = np.array([p.pose for p in self.primitives]).reshape(-1, 4, 4)
         return np.einsum("nkij,kjl->nkil", T[:, links], local)
 
-    def sigma_max(self, lower=None, upper=None) -> float:
+    def speed_bound(self, lower=None, upper=None) -> float:
         """Upper bound on the speed of any robot geometry point per unit joint motion.
 
         Returns ``B >= max ||J_p(q)||_2`` over every point ``p`` of every primitive and every ``q``
@@ -583,7 +583,7 @@ class Robot:
         lo = self.lower if lower is None else np.asarray(lower, dtype=np.float64)
         hi = self.upper if upper is None else np.asarray(upper, dtype=np.float64)
         if lo.shape != (self.dof,) or hi.shape != (self.dof,):
-            raise InputError(f"sigma_max: lower/upper must have shape ({self.dof},)")
+            raise InputError(f"lower/upper must have shape ({self.dof},)")
         out = np.zeros((len(self.primitives), self.dof))
         coupling = self._coupling
         for n, prim in enumerate(self.primitives):

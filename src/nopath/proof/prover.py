@@ -622,9 +622,34 @@ class _Search:
         the weighted mean absolute deviation is at most half the range). On the unrefined
         simplices ``m_PL = -eps`` on ``S`` by construction.
         """
+        V0 = sx.vertices(T_base, T_perm)
+        c = self.refine_cells(V0, eps)
+        entry = {**entry, "leaves": c.checked, "depth": c.deepest, "worst": c.worst}
+        common = dict(
+            resolution=self.lat.resolution,
+            simplices=len(T_base),
+            leaves=c.checked,
+            depth=c.deepest,
+            worst_margin=c.worst,
+        )
+        if c.failing:
+            attempts.append({**entry, "outcome": "a cell not shown in collision"})
+            return not_proven(
+                f"cells of the surface at depth {eps:.4g} m are not shown in collision after "
+                f"{c.deepest} halvings (worst bound {c.worst:+.3g} m)",
+                epsilon=eps,
+                **common,
+            )
+        attempts.append({**entry, "outcome": "proven"})
+        data = self.proof_data(T_base, T_perm, V0, eps, path, c.leaves)
+        return Proof(proven=True, method=METHOD, failed="", epsilon=float(eps), data=data, **common)
+
+    def refine_cells(self, V0: np.ndarray, eps: float) -> _Cover:
+        """Bound fn on every cell of the simplices with vertices ``V0`` (N, d+1, d) that meets
+        the surface inside the box, halving the cells whose bound is not below ``-margin``
+        until each is (or ``max_depth`` is reached: the cover then fails)."""
         d, lat, cfg = self.d, self.lat, self.cfg
         lo, hi = self.p.lower, self.p.upper
-        V0 = sx.vertices(T_base, T_perm)
         sval = self.lookup(V0) + eps  # (N, d+1) shifted values defining S
         scale = max(1.0, float(np.max(np.abs(sval))))
         tol = 1e-9 * scale
@@ -685,28 +710,19 @@ class _Search:
             )
             rb, cb_ = root[bad][par], code[bad][par]
             stack.append((level + 1, rb, cb_ | (kid << (_CODE_BITS * level)), Yc, ec, Xc))
-        entry = {**entry, "leaves": checked, "depth": deepest, "worst": worst}
-        if failing:
-            attempts.append({**entry, "outcome": "a cell not shown in collision"})
-            return not_proven(
-                f"cells of the surface at depth {eps:.4g} m are not shown in collision after "
-                f"{deepest} halvings (worst bound {worst:+.3g} m)",
-                epsilon=eps,
-                resolution=lat.resolution,
-                simplices=len(T_base),
-                leaves=checked,
-                depth=deepest,
-                worst_margin=worst,
-            )
-        attempts.append({**entry, "outcome": "proven"})
-        Vf = V0.reshape(-1, d)
+        return _Cover(leaves, worst, checked, failing, deepest)
+
+    def proof_data(self, T_base, T_perm, V0, eps, path, leaves: dict) -> ProofData:
+        """The proof file's content: the surface's simplices, their vertex values and pairs,
+        and the cover's leaves."""
+        Vf = V0.reshape(-1, self.d)
         uk, idx = np.unique(self.vkey(Vf), return_index=True)
         pos = np.searchsorted(self.keys, uk)
-        data = ProofData(
-            lattice=lat,
+        return ProofData(
+            lattice=self.lat,
             epsilon=float(eps),
-            lower=np.array(lo),
-            upper=np.array(hi),
+            lower=np.array(self.p.lower),
+            upper=np.array(self.p.upper),
             path=np.array(path),
             bases=T_base,
             perms=T_perm,
@@ -722,18 +738,23 @@ class _Search:
             reach=self.oracle.reach,
             lipschitz=self.oracle.lipschitz,
         )
-        return Proof(
-            proven=True,
-            method=METHOD,
-            failed="",
-            epsilon=float(eps),
-            resolution=lat.resolution,
-            simplices=len(T_base),
-            leaves=checked,
-            depth=deepest,
-            worst_margin=worst,
-            data=data,
-        )
+
+
+@dataclass(frozen=True, eq=False)
+class _Cover:
+    """What :meth:`_Search.refine_cells` found."""
+
+    leaves: dict
+    """Per accepted cell: ``simplex`` (index into the surface), ``level``, ``code`` (the path
+    of halvings) and ``bound``, each a list of arrays to concatenate."""
+    worst: float
+    """Largest bound among the accepted cells and the first failing batch."""
+    checked: int
+    """Cells bounded, at every level."""
+    failing: int
+    """Cells still not below ``-margin`` at ``max_depth`` (0: the cover closes)."""
+    deepest: int
+    """Deepest refinement level reached."""
 
 
 #: Depths tried by default, as fractions of the deepest penetration along the segment from start

@@ -83,6 +83,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nopath._optional import require
 from nopath.errors import InputError
 from nopath.proof.export import FORMAT, VERSION, model_digest, read_proof, unpack
 
@@ -224,13 +225,7 @@ def verify_proof(
 
 
 def _import_coal():
-    try:
-        import coal
-    except ImportError:
-        raise InputError(
-            "nopath verify needs coal: install the verify extra: pip install 'nopath[verify]'"
-        ) from None
-    return coal
+    return require("coal", "verify", "nopath verify")
 
 
 def _load(path_or_doc) -> dict:

@@ -169,12 +169,12 @@ class Scenario:
         """Heuristic largest safe resolution ρ_min / (c σ_max) (paper §VI-A), *guaranteed* σ.
 
         ρ_min is the thinnest obstacle width, σ_max a bound on the speed of any robot point per
-        unit joint motion that holds for every configuration (``Robot.sigma_max``), c = R/λ the
+        unit joint motion that holds for every configuration (``Robot.speed_bound``), c = R/λ the
         circumradius factor of the lattice.
         """
         d = self.dof
         c = math.sqrt(d * (d + 2) / (6.0 * (d + 1)))
-        sigma = float(self.robot.sigma_max())
+        sigma = float(self.robot.speed_bound())
         rho = float(self.scene.rho_min)
         if not math.isfinite(rho) or sigma <= 0:
             return math.inf

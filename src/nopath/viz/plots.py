@@ -22,6 +22,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from nopath._optional import require
 from nopath.errors import InputError
 from nopath.geometry import BOX, CAPSULE, CYLINDER, HALFSPACE, SPHERE
 
@@ -43,16 +44,9 @@ _LIGHT = np.array([0.35, -0.45, 0.82]) / np.linalg.norm([0.35, -0.45, 0.82])
 
 def require_matplotlib():
     """Import matplotlib with the headless Agg backend, or raise InputError naming the extra."""
-    try:
-        import matplotlib
-    except ImportError:
-        raise InputError(
-            "plotting needs matplotlib: install the extra with  pip install 'nopath[plot]'"
-        ) from None
+    matplotlib = require("matplotlib", "plot", "plotting")
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return require("matplotlib.pyplot", "plot", "plotting")
 
 
 class WorkspacePlot(NamedTuple):
