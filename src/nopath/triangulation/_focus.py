@@ -34,6 +34,8 @@ class Waiting:
     def __init__(self) -> None:
         #: set once a target set had nothing left to expand: focus is over for this trace
         self.off = False
+        #: some edges were left waiting since the pool was last taken whole
+        self.held_back = False
         self._empty()
 
     @property

@@ -520,6 +520,23 @@ def gather_done(keys, etab, eshift, out):
 
 
 @njit(cache=True)
+def restamp_edges(keys, etab, eshift, layer):
+    """Set the layer of edges ``keys`` in the visited table to ``layer`` (labels and ``done``
+    bits kept); returns how many were not in the table (0 unless there is a bug)."""
+    n = keys.shape[0]
+    missing = 0
+    for i in range(n):
+        if i + _AHEAD < n:
+            _prefetch_row(etab, _home(keys[i + _AHEAD], eshift))
+        j = _find_row(etab, keys[i], eshift, 0)
+        if j < 0:
+            missing += 1
+            continue
+        etab[j, 1] = (np.int64(layer) << 32) | (etab[j, 1] & _LABEL_MASK)
+    return missing
+
+
+@njit(cache=True)
 def count_live_edges(etab, min_layer):
     """Rows of the visited table with a key and layer ``>= min_layer``."""
     c = 0

@@ -213,6 +213,7 @@ class NumbaBackend:
         # beyond layer keep_from.
         self._keep_from: int | None = None
         self._layer_edges: dict[int, int] = {}  # edges inserted per layer (``_fit_tables``)
+        self._resume_at: int | None = None  # ``resume_window``: the layer of the drain
         self._vcache_scanned: tuple[int, int] | None = None  # (capacity, layer) of a scan
         self.full = bool(config.full_visited)
 
@@ -350,7 +351,8 @@ class NumbaBackend:
 
         The visited table keeps its window (the edges of layers ``>= layer - 1``, counted per
         layer as they are inserted) plus room for ``n_edges`` new ones; it is rebuilt when that
-        needs a table at least ``_SHRINK`` times smaller. The vertex cache can gain at most
+        needs a table at least ``_SHRINK`` times smaller (not while it keeps every edge:
+        ``full_visited`` or focusing). The vertex cache can gain at most
         ``n_slots`` vertices in this layer; when it is ``_SHRINK`` times larger than a table
         for that many, its live entries are counted (one scan, repeated for the same capacity
         only after ``_CACHE_WINDOW_LAYERS`` layers) and it is rebuilt if a table ``_SHRINK``
@@ -358,7 +360,7 @@ class NumbaBackend:
         drops stale vertex values (which may be evaluated again later).
         """
         min_layer = self._etable_min_layer(layer)
-        if min_layer >= 0:
+        if self._keep_from is None and not self.cfg.full_visited:  # else: everything is kept
             for old in [k for k in self._layer_edges if k < min_layer]:
                 del self._layer_edges[old]
             live = sum(self._layer_edges.values())
@@ -488,6 +490,9 @@ class NumbaBackend:
             return self._expand(fkeys, flabel, fin_u, fdone, layer, check)
         finally:
             self.held = held
+            if self._resume_at == layer:  # the drained pool is expanded: BFS window again
+                self._keep_from = self._resume_at = None
+                self.full = bool(self.cfg.full_visited)
 
     def _expand(self, fkeys, flabel, fin_u, fdone, layer: int, check):
         """Layer ``layer + 1`` from layer ``layer`` (``fkeys``, ``flabel``, their first
@@ -660,6 +665,20 @@ class NumbaBackend:
         if self._keep_from is None:
             self._keep_from = int(layer)
             self.full = True
+
+    def resume_window(self, keys, layer: int) -> None:
+        """The whole pool ``keys`` is expanded at ``layer``: every found, unexpanded edge is in
+        it, so no edge found later has a neighbour among the edges expanded before (it would
+        have been found by them), and the two-layer window is exact again from the next layer
+        on. The pool's edges are stamped ``layer``, and after this expansion (which still sees
+        every edge kept) the visited table and vertex cache keep a window again."""
+        if self._keep_from is None:
+            return
+        missing = _k.restamp_edges(keys, self.etab, self.eshift, layer)
+        if missing:  # pragma: no cover - an internal invariant
+            raise RuntimeError(f"tracer bug: {missing} waiting edges missing from the table")
+        self._layer_edges = {int(layer): int(keys.shape[0])}
+        self._resume_at = int(layer)
 
     def hold(self, arrays) -> None:
         self.held = list(arrays)

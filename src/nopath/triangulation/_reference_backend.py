@@ -217,6 +217,9 @@ class ReferenceBackend:
     def keep_from(self, layer: int) -> None:
         """Nothing to do: every edge and vertex value is kept anyway."""
 
+    def resume_window(self, keys, layer: int) -> None:
+        """Nothing to do: every edge and vertex value is kept anyway."""
+
     def hold(self, arrays) -> None:
         self.held = list(arrays)
 

@@ -157,6 +157,13 @@ class TraceBackend(Protocol):
         dedup stays exact (a backend that keeps everything anyway does nothing)."""
         ...
 
+    def resume_window(self, keys: np.ndarray, layer: int) -> None:
+        """After :meth:`keep_from`: the frontier ``keys`` about to be expanded at ``layer`` is
+        every edge found and not yet expanded (the focus pool, drained). No edge found later
+        is adjacent to an edge expanded before, so once this layer is expanded a backend may
+        keep only the edges of layers ``>= layer`` again (counting ``keys`` as of ``layer``)."""
+        ...
+
     def hold(self, arrays: Sequence[np.ndarray]) -> None:
         """The driver's own arrays alive now (frontier, focus pool), for the memory budget."""
         ...

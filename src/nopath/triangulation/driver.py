@@ -163,32 +163,45 @@ def _focus_layer(
     tr: TraceBackend, cfg: TraceConfig, wait, seeds, keys, labels, fin, layer: int, run: _LayerRun
 ):
     """Put the layer just counted into the pool; return the part of the pool to expand now
-    (keys, labels, first-vertex signs). The first time part of it is left waiting, the
-    backend is told to keep everything from then on (:meth:`TraceBackend.keep_from`)."""
+    (keys, labels, first-vertex signs). While part of it is left waiting the backend keeps
+    every edge (:meth:`TraceBackend.keep_from`); when the pool is taken whole after that, it may
+    keep a window again (:meth:`TraceBackend.resume_window`)."""
     if keys.shape[0]:
         tr.need(wait.grow_bytes(keys.shape[0]))
         wait.add(keys, labels, fin)
+    sel = _focus_selection(tr, cfg, wait, seeds, run)
+    if sel is None:
+        picked = wait.take(None)
+        if wait.held_back:  # the pool drains: breadth-first again from here
+            tr.resume_window(picked[0], layer)
+            wait.held_back = False
+        return picked
+    tr.keep_from(layer)
+    wait.held_back = True
+    return wait.take(sel)
+
+
+def _focus_selection(tr: TraceBackend, cfg: TraceConfig, wait, seeds, run: _LayerRun):
+    """The rows of the pool to expand now (bool (n,)), or None for all of them."""
     if wait.off or run.edges < cfg.focus_after:
-        return wait.take(None)
+        return None
     roots = tr.roots()
     sroots = np.where(tr.seeds_with_edges(), roots, -1)
     targets, troot = _focus.target_sets(sroots, cfg.focus(sroots))
     sets = np.unique(troot)
     if not _focus.selective(wait, sets, run.edges, cfg.focus_batch):
-        return wait.take(None)
+        return None
     rows = _focus.set_rows(wait, roots, sets)
     if rows is None:
         wait.off = True
-        return wait.take(None)
+        return None
     new = np.flatnonzero(np.isnan(wait.prio))  # priorities are measured when first needed
     if new.size:
         tr.need((16 * tr.dim + 16) * new.size)
         mid = tr.midpoints(wait.keys[new])
         wait.prio[new] = _focus.priorities(mid, roots[wait.labels[new]], seeds[targets], troot)
         del mid
-    sel = _focus.select(wait, rows, run.edges, cfg.focus_batch)
-    tr.keep_from(layer)
-    return wait.take(sel)
+    return _focus.select(wait, rows, run.edges, cfg.focus_batch)
 
 
 def _layer_stats(tr: TraceBackend, layer: int, keys, edges: int, elapsed: float, complete: bool):
