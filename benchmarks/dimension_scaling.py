@@ -11,8 +11,10 @@ Rows (each one ``nopath.certify`` at its resolution, seed 0, the default witness
   (primitives, fingers locked, SRDF pairs), when that package is installed (``nopath[robots]``).
 
 Per row: verdict, seconds (seeding, trace, witness, total), crossing edges, BFS layers, peak
-frontier, the tracer's peak memory, and per layer (``TraceResult.layer_stats``) the layer's
-edges, total edges, fn evaluations, seconds and bytes held. JSON under benchmarks/results/.
+frontier, the tracer's peak memory (its own count of array bytes), the process's peak resident
+memory per stage (``Certificate.peak_rss``, where the revision has it), and per layer
+(``TraceResult.layer_stats``) the layer's edges, total edges, fn evaluations, seconds and bytes
+held. JSON under benchmarks/results/.
 
 Run:  python benchmarks/dimension_scaling.py [ROW ...] [--threads 2] [--budget 600]
 """
@@ -85,6 +87,10 @@ def _row(name: str, budget: float) -> dict:
         "model": cert.model,
         "notes": [n.code for n in cert.notes],
     }
+    peak = getattr(cert, "peak_rss", None)  # per stage (older revisions: none)
+    if peak is not None:
+        out["peak_rss_bytes"] = dict(peak.bytes)
+        out["peak_rss_method"] = peak.method
     if tr is not None:
         out.update(
             layers=tr.layers,
@@ -114,13 +120,14 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{name:18s} skipped: {row['skipped']}")
             continue
         mem = row.get("peak_memory_bytes", 0) / 2**20
+        rss = row.get("peak_rss_bytes", {}).get("process", 0) / 2**20
         print(
             f"{name:18s} d={row['dim']} lambda={row['resolution']:g} "
             f"(lambda_max {row['lambda_max']:.3g}, sampled {row['lambda_max_sampled']:.3g}) "
             f"{row['verdict']:13s} "
             f"{row['seconds']['total']:8.1f} s  edges {row['edges']:>11,}  "
             f"layers {row.get('layers', 0):4d}  peak frontier {row.get('peak_frontier', 0):>10,}"
-            f"  peak memory {mem:8.1f} MiB"
+            f"  tracer peak {mem:8.1f} MiB  process peak RSS {rss:8.1f} MiB"
             + (f"  ({row['incomplete']})" if row["incomplete"] else "")
         )
     path = write_result(
