@@ -731,3 +731,56 @@ def test_per_layer_counting_helpers_equal_numpy_unique(values):
         cells, cnt = _unique_counts(x, bound)
         cells_ref, cnt_ref = np.unique(x, return_counts=True)
         assert np.array_equal(cells, cells_ref) and np.array_equal(cnt, cnt_ref)
+
+
+def _probing_invariant(tab, low, shift):
+    """Every occupied row is reachable from its home without crossing an empty row."""
+    from nopath.triangulation import _kernels as k
+
+    cap = tab.shape[0]
+    for j in np.flatnonzero(tab[:, 0] != -1).tolist():
+        i = int(k._home(np.int64(tab[j, 0] >> low), shift))
+        while i != j:
+            assert tab[i, 0] != -1, f"row {j} cut off from its home {i}"
+            i = (i + 1) % cap
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(10, 13), st.floats(0.05, 0.5), st.integers(0, 10), st.integers(0, 2**31))
+def test_purge_in_place_keeps_exactly_the_live_rows(bits, load, cut, seed):
+    """purge_table (used when a table is rebuilt to its own size) against a set model: the live
+    rows stay findable with their payloads, the dead ones are gone, nothing else moves out."""
+    from nopath.triangulation import _kernels as k
+
+    rng = np.random.default_rng(seed)
+    cap = 1 << bits
+    shift = 64 - bits
+    n = int(load * cap)
+    keys = rng.choice(1 << 40, size=n, replace=False).astype(np.int64)
+    layers = rng.integers(0, 10, size=n)
+    src = np.full((n, 3), -1, np.int64)
+    src[:, 0], src[:, 1], src[:, 2] = keys, (layers << 32) | 7, keys % 1000
+    tab = np.full((cap, 3), -1, np.int64)
+    assert k.rebuild_edge_table(src, -1, tab, shift) == n
+    none = np.empty(0, np.int64)
+    left = k.purge_table(tab, 0, 32, cut, shift, none, none, False)
+    live = layers >= cut
+    assert left == int(live.sum())
+    _probing_invariant(tab, 0, shift)
+    assert k.restamp_edges(keys[live], tab, shift, 3) == 0, "a live row was lost"
+    assert k.restamp_edges(keys[~live], tab, shift, 3) == int((~live).sum()), "a dead row stayed"
+    out = np.empty(int(live.sum()), np.int64)
+    k.gather_done(keys[live], tab, shift, out)
+    assert np.array_equal(out, keys[live] % 1000), "a row's payload moved without it"
+    # the vertex cache's layout: key << 1 | sign, stamp; values and ids beside the rows
+    vt = np.full((cap, 2), -1, np.int64)
+    src2 = np.stack([(keys << 1) | (keys & 1), layers], axis=1)
+    vv, vo = np.empty(cap), np.empty(cap, np.int64)
+    assert k.rebuild_vertex_cache(src2, keys * 0.5, keys % 7, -1, vt, vv, vo, shift) == n
+    assert k.purge_table(vt, 1, 0, cut, shift, vv, vo, True) == int(live.sum())
+    _probing_invariant(vt, 1, shift)
+    rows = np.flatnonzero(vt[:, 0] != -1)
+    got = np.stack([vt[rows, 0] >> 1, vv[rows] * 2, vo[rows]], axis=1)
+    want = np.stack([keys[live], keys[live], keys[live] % 7], axis=1)
+    got, want = got[np.argsort(got[:, 0])], want[np.argsort(want[:, 0])]
+    assert np.array_equal(got.astype(np.int64), want)

@@ -510,6 +510,49 @@ def rebuild_edge_table(etab, min_layer, new, shift):
 
 
 @njit(cache=True)
+def purge_table(tab, low, sh, min_value, shift, pa, pb, payload):
+    """Delete, in place, every row of an open-addressing table whose ``tab[i, 1] >> sh`` is
+    below ``min_value`` (the vertex cache: ``low = 1, sh = 0``, stamps; the visited table:
+    ``low = 0, sh = 32``, layers), keeping every other row findable; ``pa``, ``pb`` (with
+    ``payload``) are per-row arrays moved with the rows. Returns the rows left.
+
+    Backward-shift deletion for linear probing: after a row is emptied, each following row of
+    its cluster moves back into the hole unless its home lies cyclically in (hole, row]; so no
+    row is ever separated from its home by an empty row. A second table, as a rebuild needs, is
+    not allocated: a rebuild to the same size costs no memory.
+    """
+    m = tab.shape[0] - 1
+    ncol = tab.shape[1]
+    for i in range(tab.shape[0]):
+        while tab[i, 0] != -1 and (tab[i, 1] >> sh) < min_value:
+            hole = i
+            j = i
+            while True:
+                j = (j + 1) & m
+                k = tab[j, 0]
+                if k == -1:
+                    break
+                home = _home(k >> low, shift)
+                if hole <= j:
+                    stays = hole < home and home <= j
+                else:
+                    stays = home > hole or home <= j
+                if not stays:
+                    for c in range(ncol):
+                        tab[hole, c] = tab[j, c]
+                    if payload:
+                        pa[hole] = pa[j]
+                        pb[hole] = pb[j]
+                    hole = j
+            tab[hole, 0] = -1
+    count = 0
+    for i in range(tab.shape[0]):
+        if tab[i, 0] != -1:
+            count += 1
+    return count
+
+
+@njit(cache=True)
 def gather_done(keys, etab, eshift, out):
     """``out[i]``: the ``done`` mask of edge ``keys[i]`` (every key is in the table)."""
     n = keys.shape[0]

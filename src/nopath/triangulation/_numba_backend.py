@@ -307,8 +307,13 @@ class NumbaBackend:
         return layer - 1
 
     def _rebuild_vcache(self, shift: int, min_stamp: int) -> None:
-        """A new vertex cache of ``2^(64 - shift)`` slots with the entries stamped ``>=
-        min_stamp`` (larger or smaller than the old one)."""
+        """A vertex cache of ``2^(64 - shift)`` slots with the entries stamped ``>=
+        min_stamp`` (larger or smaller than the old one; the same size: purged in place)."""
+        if shift == self.vshift:
+            self.vcount = _k.purge_table(
+                self.vtab, 1, 0, min_stamp, shift, self.vval, self.vobs, True
+            )
+            return
         self.need(32 << (64 - shift))
         new = self._vcache_arrays(shift)
         self.vcount = _k.rebuild_vertex_cache(
@@ -320,7 +325,11 @@ class NumbaBackend:
 
     def _rebuild_etable(self, shift: int, min_layer: int) -> None:
         """A new visited table of ``2^(64 - shift)`` slots with the edges of layers ``>=
-        min_layer``."""
+        min_layer`` (the same size: purged in place)."""
+        if shift == self.eshift:
+            none = np.empty(0, np.int64)
+            self.ecount = _k.purge_table(self.etab, 0, 32, min_layer, shift, none, none, False)
+            return
         self.need(24 << (64 - shift))
         new = self._etable_arrays(shift)
         self.ecount = _k.rebuild_edge_table(self.etab, min_layer, new, shift)
