@@ -262,7 +262,8 @@ def test_breadth_first_window_resumes_after_the_pool_drains(monkeypatch):
     """Two balls of different sizes, a target on each: focus holds edges back until the small
     ball is traced whole, then the pool drains and the rest is breadth-first with a two-layer
     window again (``resume_window``). The trace still equals the enumeration, edge for edge,
-    and the window did resume (the big ball's later layers are not all kept)."""
+    and the window did resume: at the end the visited table holds fewer edges than a trace
+    that keeps every edge (``full_visited``)."""
     from nopath.triangulation._numba_backend import NumbaBackend
 
     d = 3
@@ -271,22 +272,25 @@ def test_breadth_first_window_resumes_after_the_pool_drains(monkeypatch):
     R = np.array([0.2, 0.45])
     f = blobs(C, R)
     seeds = np.array([C[0] + [R[0], 0, 0], C[1] - [R[1], 0, 0]])
-    calls = []
-    inner = NumbaBackend.resume_window
+    calls, kept = [], []
+    inner, release = NumbaBackend.resume_window, NumbaBackend.release
 
     def spy(self, keys, layer):
         calls.append((layer, keys.shape[0], self._keep_from))
         return inner(self, keys, layer)
 
+    def count_then_release(self):
+        kept.append(int(np.count_nonzero(self.etab[:, 0] != -1)))
+        release(self)
+
     monkeypatch.setattr(NumbaBackend, "resume_window", spy)
+    monkeypatch.setattr(NumbaBackend, "release", count_then_release)
     cfg = {"focus": lambda comp: np.flatnonzero(comp >= 0), "focus_after": 0, "focus_batch": 64}
     res, _ = check_against_oracle(f, lat, -np.ones(d), np.ones(d), seeds, **cfg)
     assert res.incomplete is None and len(res.components) == 2
     assert calls and calls[0][2] is not None, "the pool never drained after holding edges back"
     full = trace_components(
-        f, lat, -np.ones(d), np.ones(d), seeds, TraceConfig(full_visited=True, stream=True, **cfg)
+        f, lat, -np.ones(d), np.ones(d), seeds, TraceConfig(full_visited=True, **cfg)
     )
-    assert full.edges == res.edges
-    # the visited table is rebuilt to a window after the drain (both stream their edges)
-    last, last_full = res.layer_stats[-1].memory_bytes, full.layer_stats[-1].memory_bytes
-    assert 3 * last < 2 * last_full, f"memory at the end {last} vs {last_full} with every edge kept"
+    assert full.edges == res.edges and kept[-1] == full.edges
+    assert 2 * kept[0] < kept[-1], f"{kept[0]} edges kept at the end, {kept[-1]} when all are"

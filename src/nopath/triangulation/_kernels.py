@@ -282,29 +282,45 @@ def _lookup_third_vertices(
 
 
 @njit(cache=True)
-def insert_missing(slots, wslot, wkey, vtab, vshift, layer, new_idx, new_keys):
-    """Insert the vertices of the ``-2`` slots ``slots`` (their indices, increasing) into the
-    cache (deduplicated); returns how many are new.
+def insert_missing(slots, start, wslot, wkey, vtab, vshift, layer, new_idx, new_keys):
+    """Insert the vertices of the ``-2`` slots ``slots[start:]`` (slot indices, increasing)
+    into the cache (deduplicated), at most ``new_idx.shape[0]`` new ones; returns ``(n, stop)``:
+    how many are new, and the position in ``slots`` where it stopped (``slots.shape[0]`` when
+    done; else the next slot's vertex is new and there was no room).
 
     Their rows go to ``new_idx[:n]`` and to their slots, their keys to ``new_keys[:n]``; their
     values (and sign bits) must be filled in with :func:`store_values`.
     """
     n_new = 0
+    room = new_idx.shape[0]
     n = slots.shape[0]
-    for a in range(n):
+    for a in range(start, n):
         if a + _AHEAD < n:
             _prefetch_row(vtab, _home(wkey[slots[a + _AHEAD]], vshift))
         sl = slots[a]
         k = wkey[sl]
         i = _probe_row(vtab, k, vshift, 1)
         if vtab[i, 0] == -1:
+            if n_new == room:
+                return n_new, a
             vtab[i, 0] = k << 1
             new_idx[n_new] = i
             new_keys[n_new] = k
             n_new += 1
         vtab[i, 1] = layer
         wslot[sl] = i
-    return n_new
+    return n_new, n
+
+
+@njit(cache=True)
+def slot_signs(slots, stop, wslot, vval):
+    """Slots ``slots[:stop]`` that hold a cache row get the sign code instead (``-4`` inside,
+    ``-3`` outside, as pass A writes for cached vertices), so the cache may be rebuilt."""
+    for a in range(stop):
+        sl = slots[a]
+        i = wslot[sl]
+        if i >= 0:
+            wslot[sl] = -4 if vval[i] <= 0.0 else -3
 
 
 @njit(cache=True)
@@ -404,23 +420,27 @@ def _expand_candidates(
 @njit(cache=True)
 def insert_candidates(
     cand, hitlab, fkeys, slot_off, flabel, d, start, near_dk, rev_near, rev_far, tri, parent,
-    etab, eshift, new_layer, full, out_keys, out_labels,
+    etab, eshift, new_layer, full, out_keys, out_labels, i0, sl0, n0, room,
 ):  # fmt: skip
     """Pass C (serial, deterministic): dedup candidates into layer ``new_layer``, union labels,
     set the ``done`` bits of the triangles through which the new layer's edges were found
     (``tri``: the slots are the triangles of the frontier edges ``fkeys``; False for the seed
     layer, whose candidates come from no triangle).
 
-    Returns the number of new edges, written to ``out_keys/out_labels[:n]`` in slot order.
+    Starts at frontier edge ``i0``, slot ``sl0``, with ``n0`` edges already written to
+    ``out_keys/out_labels``, and inserts at most ``room`` new edges: returns ``(n, i, sl)``, the
+    edges written in all (in slot order) and where it stopped (``i == fkeys.shape[0]`` when
+    done; else slot ``sl`` holds a new edge and there was no room: call again from there once
+    the table is larger; a slot's union is made again then, which changes nothing).
     """
-    n_out = 0
+    n_out = n0
     smask = (np.int64(1) << d) - 1
     n_slots = cand.shape[0]
-    for i in range(flabel.shape[0]):
+    for i in range(i0, flabel.shape[0]):
         lab = flabel[i]
         key = fkeys[i]
         t0 = start[key & smask] if tri else 0
-        for sl in range(slot_off[i], slot_off[i + 1]):
+        for sl in range(max(sl0, slot_off[i]), slot_off[i + 1]):
             if sl + _AHEAD < n_slots and cand[sl + _AHEAD] >= 0:
                 _prefetch_row(etab, _home(cand[sl + _AHEAD], eshift))
             h = hitlab[sl]
@@ -444,13 +464,15 @@ def insert_candidates(
                 if (info >> 32) == new_layer:
                     etab[j, 2] |= bit
             else:
+                if n_out - n0 == room:
+                    return n_out, i, sl
                 etab[j, 0] = k
                 etab[j, 1] = (np.int64(new_layer) << 32) | lab
                 etab[j, 2] = bit
                 out_keys[n_out] = k
                 out_labels[n_out] = lab
                 n_out += 1
-    return n_out
+    return n_out, flabel.shape[0], n_slots
 
 
 def _endpoint_values(keys, d, mask_dk, vtab, vval, vobs, vshift, layer, fa, fb, oa, ob):

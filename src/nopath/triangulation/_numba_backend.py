@@ -46,6 +46,11 @@ from nopath.triangulation.results import TraceConfig
 #: table is rebuilt); larger keeps more values and saves re-evaluations, at some memory.
 _CACHE_WINDOW_LAYERS = 3
 _MIN_SHIFT_CAP = 10  # smallest hash table: 2^10 slots
+#: The visited table grows when this full (the vertex cache at 1/2). Linear probing stays short
+#: at 3/4 (unsuccessful probes ~8.5 rows, in one or two cache lines of 24-byte rows), and a BFS
+#: window of a 6-D arm holds ~8 M edges: at 1/2 the table doubled to 768 MB in the largest
+#: layers of ur5-cabinet.
+_MAX_EDGE_LOAD = 0.75
 #: A table this many times larger than a layer needs is rebuilt smaller (``_fit_tables``).
 _SHRINK = 16
 #: Batches smaller than this run the serial build of a kernel (thread start-up dominates).
@@ -213,8 +218,8 @@ class NumbaBackend:
         # beyond layer keep_from.
         self._keep_from: int | None = None
         self._layer_edges: dict[int, int] = {}  # edges inserted per layer (``_fit_tables``)
+        self._vpurged = 0  # vertex-cache entries right after its last purge (``_fit_tables``)
         self._resume_at: int | None = None  # ``resume_window``: the layer of the drain
-        self._vcache_scanned: tuple[int, int] | None = None  # (capacity, layer) of a scan
         self.full = bool(config.full_visited)
 
     def alloc_tables(self) -> None:
@@ -347,26 +352,18 @@ class NumbaBackend:
         self._rebuild_vcache(_shift_for(live + extra), min_stamp)
         return True
 
-    def _reserve_etable(self, extra: int, layer: int) -> None:
-        if 2 * (self.ecount + extra) <= self.etab.shape[0]:
-            return
-        min_layer = self._etable_min_layer(layer)
-        live = _k.count_live_edges(self.etab, min_layer)
-        self._rebuild_etable(_shift_for(live + extra), min_layer)
-
     def _fit_tables(self, layer: int, n_edges: int, n_slots: int) -> None:
-        """Shrink tables far larger than layer ``layer``'s expansion needs (after the peak of
-        the frontier): memory follows the frontier on the way down too.
+        """Fit the tables to layer ``layer``'s expansion, before it starts (so the same for any
+        chunking): memory follows the frontier up and down.
 
         The visited table keeps its window (the edges of layers ``>= layer - 1``, counted per
         layer as they are inserted) plus room for ``n_edges`` new ones; it is rebuilt when that
         needs a table at least ``_SHRINK`` times smaller (not while it keeps every edge:
-        ``full_visited`` or focusing). The vertex cache can gain at most
-        ``n_slots`` vertices in this layer; when it is ``_SHRINK`` times larger than a table
-        for that many, its live entries are counted (one scan, repeated for the same capacity
-        only after ``_CACHE_WINDOW_LAYERS`` layers) and it is rebuilt if a table ``_SHRINK``
-        times smaller holds them. Table sizes change no edge, union or count; a rebuild only
-        drops stale vertex values (which may be evaluated again later).
+        ``full_visited`` or focusing). The vertex cache drops the entries out of its window
+        when it is over a quarter full (purged in place, or into a smaller table), and moves to
+        a smaller table when it is ``_SHRINK`` times larger than four times its entries. Both
+        grow on demand while the layer is inserted. Table sizes change no edge, union or count;
+        dropping vertex values only means evaluating them again when they are needed.
         """
         min_layer = self._etable_min_layer(layer)
         if self._keep_from is None and not self.cfg.full_visited:  # else: everything is kept
@@ -377,57 +374,82 @@ class NumbaBackend:
             if _SHRINK << (64 - shift) <= self.etab.shape[0]:
                 self._rebuild_etable(shift, min_layer)
         cap = self.vtab.shape[0]
-        if _SHRINK << (64 - _shift_for(n_slots)) > cap:
-            return
-        last = self._vcache_scanned
-        if last is not None and last[0] == cap and layer - last[1] < _CACHE_WINDOW_LAYERS:
-            return
-        min_stamp = self._vcache_min_stamp(layer)
-        live = _k.count_live(self.vtab, min_stamp)
-        shift = _shift_for(live + n_slots)
-        if _SHRINK << (64 - shift) <= cap:
+        # over a quarter full, and an eighth of the table inserted since the last purge
+        filling = 4 * self.vcount > cap and 8 * (self.vcount - self._vpurged) > cap
+        empty = _SHRINK * 4 * self.vcount < cap and cap > 1 << (64 - _shift_for(256))
+        if filling or empty:
+            min_stamp = self._vcache_min_stamp(layer)
+            live = _k.count_live(self.vtab, min_stamp)
+            shift = max(_shift_for(live), self.vshift) if filling else _shift_for(live)
             self._rebuild_vcache(shift, min_stamp)
-        self._vcache_scanned = (self.vtab.shape[0], layer)
+            self._vpurged = self.vcount
 
     def _insert_vertices(self, wslot, wkey, layer: int, n_miss: int) -> None:
-        """Insert the ``-2`` slots' vertices (``n_miss`` of them), evaluate fn on the new ones."""
-        self.need(wslot.shape[0] + 24 * n_miss)
+        """Insert the ``-2`` slots' vertices (``n_miss`` slots, repeats included), evaluate fn
+        on the new ones. The cache grows when it is half full (doubling, every entry kept),
+        so it is sized by the distinct vertices, not by the slots; the slots done before a
+        growth get their sign codes (their rows move)."""
+        self.need(wslot.shape[0] + 8 * n_miss)
         slots = np.flatnonzero(wslot == -2)  # a vectorised scan; the inserts are serial
-        new_idx = np.empty(n_miss, np.int64)
-        new_keys = np.empty(n_miss, np.int64)
-        n_new = _k.insert_missing(
-            slots, wslot, wkey, self.vtab, self.vshift, layer, new_idx, new_keys
-        )
-        del slots
-        self.vcount += n_new
-        if n_new:
-            # X, fn's values and ids
-            self.need((8 * self.d + 16) * n_new)
-            X = np.empty((n_new, self.d), np.float64)
-            _build("vertex_points", n_new)(
-                new_keys[:n_new], self.d, self.shifts, self.fmask, self.origin, self.mat,
-                self.lam, self.off, X,
-            )  # fmt: skip
-            vals, ids = self.ev(X)
-            _k.store_values(new_idx[:n_new], vals, ids, self.vtab, self.vval, self.vobs)
+        a = 0
+        while a < slots.shape[0]:
+            room = min(self.vtab.shape[0] // 2 - self.vcount, slots.shape[0] - a)
+            if room <= 0:
+                _k.slot_signs(slots, a, wslot, self.vval)
+                self._rebuild_vcache(_shift_for(self.vcount), -(1 << 62))  # grow, keep all
+                continue
+            self.need(16 * room)
+            new_idx = np.empty(room, np.int64)
+            new_keys = np.empty(room, np.int64)
+            n_new, a = _k.insert_missing(
+                slots, a, wslot, wkey, self.vtab, self.vshift, layer, new_idx, new_keys
+            )
+            self.vcount += n_new
+            if n_new:
+                # X, fn's values and ids
+                self.need((8 * self.d + 16) * n_new)
+                X = np.empty((n_new, self.d), np.float64)
+                _build("vertex_points", n_new)(
+                    new_keys[:n_new], self.d, self.shifts, self.fmask, self.origin, self.mat,
+                    self.lam, self.off, X,
+                )  # fmt: skip
+                vals, ids = self.ev(X)
+                _k.store_values(new_idx[:n_new], vals, ids, self.vtab, self.vval, self.vobs)
 
     def _insert_edges(
         self, cand, hitlab, fkeys, slot_off, flabel, new_layer: int, n_cand: int, tri: bool = True
     ):
-        """Pass C on candidates ``cand`` (``n_cand`` of them ``>= 0``), the slots of the
-        frontier edges ``fkeys`` (``tri``; False: no triangles, the seed layer)."""
-        self._reserve_etable(n_cand, new_layer - 1)
+        """Pass C on candidates ``cand`` (``n_cand`` of them ``>= 0``, repeats included), the
+        slots of the frontier edges ``fkeys`` (``tri``; False: no triangles, the seed layer).
+        The visited table grows when it is three quarters full (so it is sized by the distinct
+        new edges; _MAX_EDGE_LOAD says why that load)."""
         self.need(16 * n_cand)
         keys = np.empty(n_cand, np.int64)
         labels = np.empty(n_cand, np.int64)
-        n = _k.insert_candidates(
-            cand, hitlab, fkeys, slot_off, flabel, self.d, self.tri_start, self.near_dk,
-            self.rev_near, self.rev_far, tri, self.parent, self.etab, self.eshift, new_layer,
-            self.full, keys, labels,
-        )  # fmt: skip
-        self.ecount += n
+        n, i, sl = 0, 0, 0
+        while i < fkeys.shape[0]:
+            room = int(self.etab.shape[0] * _MAX_EDGE_LOAD) - self.ecount
+            if room <= 0:
+                self._grow_etable(new_layer - 1)
+                continue
+            n0 = n
+            n, i, sl = _k.insert_candidates(
+                cand, hitlab, fkeys, slot_off, flabel, self.d, self.tri_start, self.near_dk,
+                self.rev_near, self.rev_far, tri, self.parent, self.etab, self.eshift,
+                new_layer, self.full, keys, labels, i, sl, n, room,
+            )  # fmt: skip
+            self.ecount += n - n0
         self._layer_edges[new_layer] = self._layer_edges.get(new_layer, 0) + n
         return keys[:n], labels[:n]
+
+    def _grow_etable(self, layer: int) -> None:
+        """Room in a full visited table (while layer ``layer`` is expanded): its rows out
+        of the window purged in place when that leaves it at most half full, else a table
+        twice as large."""
+        min_layer = self._etable_min_layer(layer)
+        live = _k.count_live_edges(self.etab, min_layer)
+        shift = self.eshift if 2 * live <= self.etab.shape[0] else self.eshift - 1
+        self._rebuild_etable(shift, min_layer)
 
     def _endpoint_values(self, keys, layer: int):
         n = keys.shape[0]
@@ -524,18 +546,6 @@ class NumbaBackend:
             self.tmp = []
             return keys, labels, None
         bounds = chunk_bounds(slot_off, int(self.cfg.layer_chunk_slots))
-        if 2 * (self.vcount + n_slots) > self.vtab.shape[0]:
-            # Resize the vertex cache for the whole layer now, as a single pass would.
-            # (pass A that only counts its misses and stamps: write=False)
-            count = _build("lookup_third_vertices", n_slots)
-            none = np.empty(0, np.int64)
-            n_miss = count(
-                fkeys, fdone, slot_off, d, self.shifts, self.fmask, self.origin, self.mat,
-                self.lam, self.off, self.lo, self.hi, self.inner_lo, self.inner_hi, self.tri_start,
-                self.w_off, self.w_dk, self.vtab, self.vshift, layer, none, none, False,
-            )  # fmt: skip
-            if n_miss:
-                self._reserve_vcache(n_miss, layer)
         parts: list[tuple[np.ndarray, np.ndarray]] = []
         n_new = 0
         reason = None
@@ -578,9 +588,6 @@ class NumbaBackend:
             self.w_dk, self.vtab, self.vshift, layer, wslot, wkey, True,
         )  # fmt: skip
         if n_miss:
-            # The slots hold signs and keys, not cache rows, so a rebuild here (which moves
-            # rows and keeps every entry pass A just stamped) leaves them valid.
-            self._reserve_vcache(n_miss, layer)
             self._insert_vertices(wslot, wkey, layer, n_miss)
         cand = np.empty(n_slots, np.int64)
         hitlab = np.empty(n_slots, np.int64)
