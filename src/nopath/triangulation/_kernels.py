@@ -203,7 +203,7 @@ def _box_faces(y, mat, lam, off, lo, hi):
 
 def _lookup_third_vertices(
     fkeys, fdone, slot_off, d, shifts, fmask, origin, mat, lam, off, lo, hi, inner_lo,
-    inner_hi, start, w_off, w_dk, vtab, vshift, layer, wslot, wkey, write,
+    inner_hi, start, w_off, w_dk, vtab, vshift, layer, wslot, wkey,
 ):  # fmt: skip
     """Pass A: third vertex of every triangle of every frontier edge.
 
@@ -214,12 +214,6 @@ def _lookup_third_vertices(
     when inserted). Returns the number of ``-2`` slots. An edge whose base lies in
     ``[inner_lo, inner_hi]`` (the box shrunk by the triangles' reach plus a rounding margin)
     has every third vertex in the box, so the exact test is skipped.
-
-    With ``write`` False only the stamps are written and ``wslot``, ``wkey`` are not touched
-    (``slot_off`` must still have n + 1 entries): the misses of the whole frontier, counted
-    with the cached third vertices stamped the same way, let a layer expanded in chunks decide
-    the vertex-cache rebuild exactly as one pass over the whole layer would (so the cache, and
-    hence ``fn_evals``, do not depend on chunking).
     """
     n = fkeys.shape[0]
     smask = (np.int64(1) << d) - 1
@@ -246,17 +240,15 @@ def _lookup_third_vertices(
                 sl = base + t
                 wks[t - t0] = -1
                 if done != 0 and _done(done, t - t0):
-                    if write:
-                        wslot[sl] = -5
+                    wslot[sl] = -5
                     continue
                 if not interior:
                     for j in range(d):
                         w[j] = u[j] + w_off[t, j]
                     faces = _box_faces(w, mat, lam, off, lo, hi)
                     if faces != 0:
-                        if write:
-                            wslot[sl] = -1
-                            wkey[sl] = faces
+                        wslot[sl] = -1
+                        wkey[sl] = faces
                         continue
                 wk = vk + w_dk[t]
                 wks[t - t0] = wk
@@ -267,17 +259,13 @@ def _lookup_third_vertices(
                     continue
                 sl = base + t
                 idx = _find_row(vtab, wk, vshift, 1)
+                wkey[sl] = wk
                 if idx >= 0:
                     vtab[idx, 1] = layer
-                elif not write:
+                    wslot[sl] = -3 - (vtab[idx, 0] & 1)
+                else:
+                    wslot[sl] = -2
                     n_miss += 1
-                if write:
-                    wkey[sl] = wk
-                    if idx >= 0:
-                        wslot[sl] = -3 - (vtab[idx, 0] & 1)
-                    else:
-                        wslot[sl] = -2
-                        n_miss += 1
     return n_miss
 
 

@@ -585,7 +585,7 @@ class NumbaBackend:
         n_miss = lookup(
             fkeys, fdone, slot_off, d, self.shifts, self.fmask, self.origin, self.mat, self.lam,
             self.off, self.lo, self.hi, self.inner_lo, self.inner_hi, self.tri_start, self.w_off,
-            self.w_dk, self.vtab, self.vshift, layer, wslot, wkey, True,
+            self.w_dk, self.vtab, self.vshift, layer, wslot, wkey,
         )  # fmt: skip
         if n_miss:
             self._insert_vertices(wslot, wkey, layer, n_miss)
