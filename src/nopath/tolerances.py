@@ -52,6 +52,20 @@ CULL_RADIUS_REL = 1e-9
 #: Absolute part of the cull-radius inflation (metres); covers rounding at poses up to ~1 km
 #: from the origin.
 CULL_RADIUS_ABS_M = 1e-12
+#: A cull bound is a lower bound of the solids' signed distance, but a pair decided by GJK
+#: (:func:`nopath.geometry.gjk._gjk_separation`) returns, when apart, GJK's own lower bound L:
+#: within its stopping gap (GJK_TOL + GJK_REL_TOL x value) below the distance when it converges,
+#: and within the measured stall band (<= 1.3e-8 m, tests/test_geometry.py) when it stalls.
+#: The sdf kernel therefore lowers the bound of every pair with a cylinder or a convex hull by
+#: this (metres) plus CULL_GJK_MARGIN_REL x |bound| before skipping it: ~10^5 x the stopping gap,
+#: ~8x the stall band. A larger margin only evaluates a few more pairs, never changes a result.
+CULL_GJK_MARGIN_ABS_M = 1e-7
+CULL_GJK_MARGIN_REL = 1e-7
+#: GJK called with a running minimum ``bound`` (``pair_value``) stops as soon as its lower
+#: bound L of the core distance proves the pair's value above ``bound + this`` (metres): every
+#: value GJK/EPA could return later is >= L - radii up to rounding (see ``_gjk_separation``),
+#: which this absorbs many times over.
+GJK_ABOVE_MARGIN_M = 1e-9
 
 # ---------------------------------------------------------------------- certificate and witness
 #: The traced domain grows each bounded coordinate by one simplex diameter times this factor, so

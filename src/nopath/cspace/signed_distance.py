@@ -32,7 +32,7 @@ import numpy as np
 
 from nopath.cspace._kernels import pair_values, sdf_kernel
 from nopath.errors import InputError
-from nopath.geometry import CONVEX, HALFSPACE, bounding_radius
+from nopath.geometry import BOX, CAPSULE, CONVEX, CYLINDER, HALFSPACE, SPHERE, bounding_radius
 from nopath.model.robot import Robot
 from nopath.model.scene import Scene
 from nopath.tolerances import CULL_RADIUS_ABS_M, CULL_RADIUS_REL
@@ -47,6 +47,11 @@ DEFAULT_BLOCK = 64
 #: either way: a plain serial build of the same loop measured 2.5-3x slower per configuration
 #: (4dof-link2, one thread, the tracer's own batches: 0.34 s against 0.13 s).
 SERIAL_MAX = 2048
+
+#: The kernel bounds self pairs by the ball about each link's solids first (one bound per link
+#: pair) when there are at least this many primitive pairs per link pair on average (the
+#: Panda's sphere models: 12.6), else each pair by its own bound (the UR5-class arms: 1.85).
+SELF_GROUP_MIN_PAIRS = 3
 
 #: Prefix of self-collision pair names.
 SELF_PREFIX = "self:"
@@ -282,9 +287,11 @@ class SignedDistance:
     def _kernel(self, Q_arr, k, t, static, cull, clearance, values, ids, pair) -> None:
         sdf_kernel(
             Q_arr, k.order, k.parent, k.jtype, k.qidx, k.origin_R, k.origin_t, k.axis,
-            t["r_link"], t["r_kind"], t["r_params"], t["r_R"], t["r_t"], t["r_rad"], k.verts,
-            t["o_kind"], t["o_params"], t["o_R"], t["o_t"], t["o_rad"], t["o_n"], t["o_off"],
-            t["o_verts"], t["op_a"], t["op_b"], t["op_id"], t["sp_a"], t["sp_b"], t["sp_id"],
+            t["r_link"], t["r_kind"], t["r_params"], t["r_R"], t["r_t"], t["r_c"], t["r_e"],
+            t["r_rad"], k.verts, t["o_kind"], t["o_params"], t["o_R"], t["o_t"], t["o_c"],
+            t["o_e"], t["o_rad"], t["o_n"], t["o_off"], t["o_verts"], t["frames"], t["o_frame"],
+            t["o_cf"], t["op_a"], t["op_b"], t["op_id"], t["sp_a"], t["sp_b"], t["sp_id"],
+            t["sp_g"], t["g_a"], t["g_b"], t["g_ok"], t["lk_c"], t["lk_r"],
             static[0], static[1], self.block, cull, clearance, values, ids, pair,
         )  # fmt: skip
 
@@ -354,6 +361,8 @@ class SignedDistance:
         def rows(a):
             return np.ascontiguousarray(a[u]) if u.size else np.ascontiguousarray(a[:0])
 
+        centre, half, radius = _enclosures(robot)
+
         tables = {
             "names": tuple(names),
             "all_pairs": tuple(pairs),
@@ -363,12 +372,15 @@ class SignedDistance:
             "r_params": rows(k.prim_params),
             "r_R": rows(k.prim_R),
             "r_t": rows(k.prim_t),
-            "r_rad": rows(k.prim_radius * (1.0 + CULL_RADIUS_REL) + CULL_RADIUS_ABS_M),
+            "r_c": rows(centre),
+            "r_e": rows(half),
+            "r_rad": rows(radius * (1.0 + CULL_RADIUS_REL) + CULL_RADIUS_ABS_M),
             **obs,
             "lipschitz": float(lip),
         }
         for key, lst in (("op", lists(False)), ("sp", lists(True))):
             tables[f"{key}_a"], tables[f"{key}_b"], tables[f"{key}_id"] = lst
+        tables.update(_link_balls(robot, u, centre, radius, tables["sp_a"], tables["sp_b"]))
         tables["static"], tables["static_clear"] = self._fixed_minimum(fixed, obs, pid)
         return tables
 
@@ -485,15 +497,138 @@ def _obstacle_tables(scene: Scene) -> dict:
     o_n = np.ascontiguousarray(o_R[:, :, 2])
     o_off = np.einsum("oi,oi->o", o_n, o_t)
     o_off[o_kind != HALFSPACE] = 0.0
+    o_e = np.array([_primitive_half_extents(o.kind, o.params) for o in obs]).reshape(O, 3)
+    # the distinct orientations of the boxes (frames), each box's frame and its centre in it
+    frames: list[np.ndarray] = []
+    o_frame = np.full(O, -1, dtype=np.int64)
+    o_cf = np.zeros((O, 3))
+    for n in np.flatnonzero(o_kind == BOX):
+        same = [f for f, F in enumerate(frames) if np.array_equal(F, o_R[n])]
+        if not same:
+            same = [len(frames)]
+            frames.append(o_R[n].copy())
+        o_frame[n] = same[0]
+        o_cf[n] = o_R[n].T @ o_t[n]
     return {
         "o_verts": np.empty((0, 3)),  # obstacles are primitives (no hulls yet)
         "o_kind": o_kind,
         "o_params": o_params,
         "o_R": o_R,
         "o_t": o_t,
+        "o_c": o_t.copy(),  # bound centres (world): the primitives' origins
+        "o_e": o_e,
+        "frames": np.array(frames, dtype=np.float64).reshape(len(frames), 3, 3),
+        "o_frame": o_frame,
+        "o_cf": o_cf,
         "o_rad": o_rad,
         "o_n": o_n,
         "o_off": o_off,
+    }
+
+
+def _primitive_half_extents(kind: int, params) -> np.ndarray:
+    """Half extents (3,) of a box about a primitive's origin, axes its own, that contains it
+    (zeros for a halfspace; the kernel reads it for boxes and convex hulls only)."""
+    p = np.asarray(params, dtype=np.float64)
+    if kind == BOX:
+        return p[:3].copy()
+    if kind == SPHERE:
+        return np.full(3, p[0])
+    if kind == CAPSULE:
+        return np.array([p[0], p[0], p[0] + p[1]])
+    if kind == CYLINDER:
+        return np.array([p[0], p[0], p[1]])
+    return np.zeros(3)
+
+
+def _enclosures(robot: Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per robot primitive (P rows): bound centre (P, 3) in the primitive's frame, half extents
+    (P, 3) of a box about it (the primitive's axes) that contains the solid, and the radius (P,)
+    of a ball about it that contains the solid (not yet inflated for the kernel's rounding).
+
+    Primitive kinds: their origin and bounding radius. A convex hull: the centre of its
+    vertices' bounding box in its frame, that box (rounded outward), and the largest vertex
+    distance from the centre; both contain the hull far more tightly than a ball about the link
+    origin when the mesh sits off it.
+    """
+    P = len(robot.primitives)
+    centre = np.zeros((P, 3))
+    half = np.zeros((P, 3))
+    radius = np.array([p.bounding_radius for p in robot.primitives], dtype=np.float64).reshape(P)
+    for n, p in enumerate(robot.primitives):
+        if p.kind != CONVEX:
+            half[n] = _primitive_half_extents(p.kind, p.params)
+            continue
+        V = np.asarray(p.vertices, dtype=np.float64).reshape(-1, 3)
+        lo, hi = V.min(axis=0), V.max(axis=0)
+        c = 0.5 * (lo + hi)
+        e = np.maximum(hi - c, c - lo)
+        # outward by a few units of rounding: every vertex inside in exact arithmetic
+        e = np.nextafter(np.nextafter(e * (1.0 + 1e-12), np.inf), np.inf)
+        centre[n] = c
+        half[n] = e
+        r = float(np.sqrt(np.max(np.einsum("ij,ij->i", V - c, V - c))))
+        radius[n] = min(r * (1.0 + 1e-12) + 1e-15, radius[n] + float(np.linalg.norm(c)))
+    return centre, half, radius
+
+
+def _link_balls(robot: Robot, used, centre, radius, sp_a, sp_b) -> dict:
+    """The self pairs' link-pair groups (the kernel's coarse self-pair bounds).
+
+    ``sp_g[j]``: the group of self pair ``j`` (its two links ``g_a``/``g_b``, in order of
+    first appearance); ``g_ok``: False for a group holding a box-box pair (a ball bound is no
+    lower bound of a SAT value); per link (all links, unused ones unread) a ball centre
+    ``lk_c`` in the link frame and radius ``lk_r`` (inflated as the cull radii) containing
+    the bounding ball of each of its primitives in some self pair.
+    """
+    k = robot._tables
+    L = len(robot.link_names)
+    link = k.prim_link[used] if len(used) else np.zeros(0, dtype=np.int64)
+    # each primitive's bound centre in its link's frame, and its ball radius about it
+    pc = np.array([k.prim_R[p] @ centre[p] + k.prim_t[p] for p in used]).reshape(-1, 3)
+    pr = radius[used] if len(used) else np.zeros(0)
+    members: dict[int, set[int]] = {}
+    groups: dict[tuple[int, int], int] = {}
+    sp_g = np.empty(len(sp_a), dtype=np.int64)
+    box_box: set[int] = set()
+    for j, (a, b) in enumerate(zip(sp_a, sp_b, strict=True)):
+        key = (int(link[a]), int(link[b]))
+        g = groups.setdefault(key, len(groups))
+        sp_g[j] = g
+        members.setdefault(key[0], set()).add(int(a))
+        members.setdefault(key[1], set()).add(int(b))
+        if k.prim_kind[used[a]] == BOX and k.prim_kind[used[b]] == BOX:
+            box_box.add(g)
+    lk_c = np.zeros((L, 3))
+    lk_r = np.zeros(L)
+    for lnk, ps in members.items():
+        idx = np.array(sorted(ps))
+        lo = np.min(pc[idx] - pr[idx, None], axis=0)
+        hi = np.max(pc[idx] + pr[idx, None], axis=0)
+        c = 0.5 * (lo + hi)
+        r = float(np.max(np.linalg.norm(pc[idx] - c, axis=1) + pr[idx]))
+        lk_c[lnk] = c
+        lk_r[lnk] = r * (1.0 + CULL_RADIUS_REL) + CULL_RADIUS_ABS_M
+    G = len(groups)
+    keys = sorted(groups, key=groups.get)
+    if len(sp_a) < SELF_GROUP_MIN_PAIRS * G:
+        # few pairs per link pair: one group whose ball bound is never used (-inf), so that
+        # the kernel bounds every self pair up front (the coarse pass would not pay)
+        return {
+            "sp_g": np.zeros(len(sp_a), dtype=np.int64),
+            "g_a": np.zeros(min(G, 1), dtype=np.int64),
+            "g_b": np.zeros(min(G, 1), dtype=np.int64),
+            "g_ok": np.zeros(min(G, 1), dtype=np.bool_),
+            "lk_c": lk_c,
+            "lk_r": lk_r,
+        }
+    return {
+        "sp_g": sp_g,
+        "g_a": np.array([a for a, _ in keys], dtype=np.int64).reshape(G),
+        "g_b": np.array([b for _, b in keys], dtype=np.int64).reshape(G),
+        "g_ok": np.array([g not in box_box for g in range(G)], dtype=np.bool_).reshape(G),
+        "lk_c": lk_c,
+        "lk_r": lk_r,
     }
 
 

@@ -17,6 +17,7 @@ from nopath.geometry.kinds import BOX, CAPSULE, CONVEX, CYLINDER
 from nopath.tolerances import (
     EPA_REL_TOL,
     EPA_TOL,
+    GJK_ABOVE_MARGIN_M,
     GJK_MAX_ITERS,
     GJK_MAX_RESTARTS,
     GJK_REL_TOL,
@@ -354,7 +355,7 @@ def _epa_horizon(F, N, alive, nf, V, wx, wy, wz, E, NF):
 
 
 @njit(cache=True, fastmath=False)
-def _epa_depth(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, W, n):
+def _epa_depth(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, W, n, stop):
     """Expanding-polytope decision: (rho, sep) for the cores, with the origin in or near D.
 
     Starts from the GJK simplex W[0:n] (points of D), completes it to a tetrahedron with support
@@ -365,10 +366,15 @@ def _epa_depth(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, W, n):
     Every support query along a unit normal u also gives sep = -max_{x in D} u.x; sep > 0 proves
     the cores apart by at least sep (a separating plane). Returns (max(rho, 0), best sep); both
     are 0 / -inf when nothing could be proven (D flat, or the origin on its boundary).
+
+    Returns early with (0, sep) as soon as ``sep > stop`` (a caller that needs only values up
+    to some bound; ``stop = inf`` never returns early): every support query along a unit u
+    bounds the core depth, depth <= h_D(u), so sep <= -depth, and sep <= the core distance
+    when the cores are apart.
     """
     V = np.empty((_EPA_MAX_V, 3))
     ok, sep = _epa_tetrahedron(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, W, n, V)
-    if not ok:
+    if not ok or sep > stop:
         return 0.0, sep
     nv = 4
     cx = 0.25 * (V[0, 0] + V[1, 0] + V[2, 0] + V[3, 0])
@@ -408,6 +414,8 @@ def _epa_depth(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, W, n):
         wx, wy, wz = _support_diff(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, nx, ny, nz)
         hw = nx * wx + ny * wy + nz * wz
         sep = max(sep, -hw)
+        if sep > stop:
+            return 0.0, sep
         if hw - dmin <= EPA_TOL + EPA_REL_TOL * abs(dmin):
             break
         if nv >= _EPA_MAX_V:
@@ -452,7 +460,7 @@ def _epa_depth(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, W, n):
 
 
 @njit(cache=True, fastmath=False)
-def _gjk_bounds(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, W):
+def _gjk_bounds(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, W, stop):
     """GJK on the Minkowski difference D = core A - core B with exact support functions.
 
     Returns ``(lower, (ux, uy, uz), upper, n, inside, restarts, stalled)`` and leaves the final
@@ -467,7 +475,9 @@ def _gjk_bounds(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, W):
     separating plane: D lies in {x : v.x >= v.w}). The loop stops when
     U - L <= GJK_TOL + GJK_REL_TOL * |U - rs|,
     or when a tetrahedron of D-points contains the origin (``inside``; U is then meaningless),
-    or after GJK_MAX_ITERS support queries.
+    or after GJK_MAX_ITERS support queries, or as soon as ``lower - rs > stop`` (a caller that
+    only needs values up to ``stop``; ``stop = inf`` never stops early, and the iterations up to
+    a stop are the same operations as without one).
 
     When a new simplex brings no progress (its closest point is not strictly closer than v:
     rounding in the barycentric solve of a sliver simplex next to the origin), the simplex is
@@ -517,6 +527,8 @@ def _gjk_bounds(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, W):
             ux = vx
             uy = vy
             uz = vz
+            if lower - rs > stop:
+                break
         if vn - lower <= GJK_TOL + GJK_REL_TOL * abs(vn - rs):
             break
         W[n, 0] = wx
@@ -558,7 +570,7 @@ def _gjk_bounds(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, W):
 
 
 @njit(cache=True, fastmath=False)
-def _gjk_separation(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, clearance):
+def _gjk_separation(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, clearance, bound):
     """Signed separation (``clearance`` False) or proven clearance (``clearance`` True) of
     (core A ⊕ ball rs_a) and (core B ⊕ ball rs_b), rs = rs_a + rs_b, from :func:`_gjk_bounds`
     (bounds L <= d <= U of the core distance d) and, where GJK leaves the sign undecided, the
@@ -585,9 +597,26 @@ def _gjk_separation(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, clearance):
     GJK_REL_TOL*|value| when GJK converges; after a stall that the restarts of
     :func:`_gjk_bounds` do not cure it was measured <= 1.3e-8 m (tests/test_geometry.py,
     GJK_STALL_REL).
+
+    ``bound``: a caller that needs the value only where it is ``<= bound`` (a running minimum;
+    ``inf`` for the value itself). GJK stops as soon as its lower bound L proves
+    ``L - rs > bound + GJK_ABOVE_MARGIN_M`` and returns ``L - rs``; likewise the expanding
+    polytope with its separating-plane bound S. That is sound: L and S are at most the signed
+    core distance (a separating plane when apart; when the cores overlap, minus the support of
+    D along a unit direction, which is at least the depth), and every value above is ``>= L -
+    rs`` and ``>= S - rs`` for every L and S proved: the proven-apart value is the final
+    (largest) L - rs; U - rs >= L - rs; EPA's -(rs + rho) with rho <= the depth <= -L, -S;
+    EPA's separating bound is max(S, L). So the value without the stop is above ``bound`` as
+    well (the margin absorbs rounding), and whenever it is ``<= bound`` no stop happens and it
+    is bit-identical.
     """
     W = np.empty((4, 3))
-    lower, _, upper, n, inside, _, _ = _gjk_bounds(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, W)
+    stop = bound + GJK_ABOVE_MARGIN_M
+    lower, _, upper, n, inside, _, _ = _gjk_bounds(
+        ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, W, stop
+    )
+    if lower - rs > stop:
+        return lower - rs  # proven above the caller's bound
     if not inside:
         if lower - rs > 0.0:
             return lower - rs  # proven apart
@@ -599,7 +628,9 @@ def _gjk_separation(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, clearance):
             return lower - rs if clearance else upper - rs
     # GJK enclosed the origin, or stopped (stall, iteration limit) with an undecided gap: the
     # expanding polytope decides with a proof either way.
-    rho, sep = _epa_depth(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, W, n)
+    rho, sep = _epa_depth(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, W, n, stop + rs)
+    if sep - rs > stop:
+        return sep - rs  # proven above the caller's bound
     if rho > 0.0:
         return -(rs + rho)
     sep = max(sep, lower)

@@ -50,7 +50,9 @@ def pair_separation_above(ka, pa, Ra, ta, kb, pb, Rb, tb, bound):
     For a caller that only needs the pair's value when it is at most ``bound`` (a running
     minimum): whenever the exact value is ``<= bound`` it is returned, bit-identical to
     :func:`pair_separation`; otherwise the result may be any number ``> bound``. Box-box stops at
-    the first separating-axis gap above ``bound``; the other pairs are evaluated in full.
+    the first separating-axis gap above ``bound``, the GJK pairs as soon as GJK's lower bound is
+    above it (:func:`nopath.geometry.gjk._gjk_separation`); the closed-form pairs are evaluated in
+    full.
     """
     if ka == BOX and kb == BOX:
         return _box_box_above(pa, Ra, ta, pb, Rb, tb, bound)
@@ -120,19 +122,20 @@ def pair_value(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, bound, clearance):
         return _box_box_above(pa, Ra, ta, pb, Rb, tb, bound)
     if ka > kb:
         # re-dispatch rather than swap locals: the two poses may have different array layouts
-        return _pair_ordered(kb, pb, Rb, tb, Vb, ka, pa, Ra, ta, Va, clearance)
-    return _pair_ordered(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance)
+        return _pair_ordered(kb, pb, Rb, tb, Vb, ka, pa, Ra, ta, Va, clearance, bound)
+    return _pair_ordered(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance, bound)
 
 
 @njit(cache=True, fastmath=False)
-def _pair_ordered(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance):
-    """pair_separation (``clearance`` False) or pair_clearance (True) for ka <= kb."""
+def _pair_ordered(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance, bound):
+    """pair_separation (``clearance`` False) or pair_clearance (True) for ka <= kb; a GJK pair
+    may stop early with some value ``> bound`` (:func:`pair_value`)."""
     if kb == CONVEX:
         if ka == HALFSPACE:
             return _halfspace_convex(pb, Rb, tb, Vb, Ra, ta)
         # sphere and capsule: GJK on their cores (a point, a segment) plus the radius
         rs = pa[0] if (ka == SPHERE or ka == CAPSULE) else 0.0
-        return _gjk_separation(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, clearance)
+        return _gjk_separation(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, clearance, bound)
     if ka == SPHERE:
         return _sphere_vs(pa, ta, kb, pb, Rb, tb)
     if kb == HALFSPACE:
@@ -142,11 +145,11 @@ def _pair_ordered(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance):
             return _capsule_capsule(pa, Ra, ta, pb, Rb, tb)
         if kb == BOX:
             return _capsule_box(pa, Ra, ta, pb, Rb, tb)
-        return _gjk_separation(CAPSULE, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, pa[0], clearance)
+        return _gjk_separation(CAPSULE, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, pa[0], clearance, bound)
     if ka == BOX and kb == BOX:
         return _box_box(pa, Ra, ta, pb, Rb, tb)
     # box-cylinder, cylinder-cylinder
-    return _gjk_separation(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, 0.0, clearance)
+    return _gjk_separation(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, 0.0, clearance, bound)
 
 
 @njit(cache=True, fastmath=False)
@@ -216,7 +219,9 @@ def _gjk_direction_batch(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, out):
     W = np.empty((4, 3))
     rs = pa[0] if (ka == CAPSULE or ka == SPHERE) else 0.0
     for i in range(out.shape[0]):
-        _, u, _, _, _, _, _ = _gjk_bounds(ka, pa, Ra[i], ta[i], Va, kb, pb, Rb[i], tb[i], Vb, rs, W)
+        _, u, _, _, _, _, _ = _gjk_bounds(
+            ka, pa, Ra[i], ta[i], Va, kb, pb, Rb[i], tb[i], Vb, rs, W, np.inf
+        )
         out[i, 0] = u[0]
         out[i, 1] = u[1]
         out[i, 2] = u[2]
