@@ -10,9 +10,10 @@ A large layer is expanded in chunks of consecutive frontier edges (at most
 ``TraceConfig.layer_chunk_slots`` triangles each, three passes per chunk), so the scratch
 arrays stay bounded and the budgets are checked between chunks. Chunking does not change the
 result: chunks run in slot order, an edge a chunk finds in the next layer (added by an earlier
-chunk) is a union exactly as the serial pass would have made it, and before the first chunk a
-counting pass over the whole layer makes room in the vertex cache exactly as one pass over the
-layer would (so the cache evicts the same entries and ``fn`` sees the same points).
+chunk) is a union exactly as the serial pass would have made it, and the tables drop stale
+entries only before the first chunk (:meth:`NumbaBackend._fit_tables`); while a layer is
+inserted they only grow, keeping everything, so the cache evicts the same entries and ``fn``
+sees the same points whatever the chunking.
 
 The visited table holds the last two layers (in a BFS, neighbours of layer ``k`` lie in
 layers ``k-1..k+1``), or everything with ``full_visited`` and once focusing
@@ -42,8 +43,8 @@ from nopath.triangulation.backend import (
 from nopath.triangulation.lattice import Lattice, LatticeBox, triangle_table
 from nopath.triangulation.results import TraceConfig
 
-#: Vertex-cache entries unused for more than this many layers may be dropped (only when the
-#: table is rebuilt); larger keeps more values and saves re-evaluations, at some memory.
+#: Vertex-cache entries unused for more than this many layers may be dropped (at the start of
+#: a layer, ``_fit_tables``); larger keeps more values and saves re-evaluations, at some memory.
 _CACHE_WINDOW_LAYERS = 3
 _MIN_SHIFT_CAP = 10  # smallest hash table: 2^10 slots
 #: The visited table grows when this full (the vertex cache at 1/2). Linear probing stays short
@@ -342,17 +343,17 @@ class NumbaBackend:
         self.eshift = shift
         self._table_sizes()
 
-    def _reserve_vcache(self, extra: int, layer: int) -> bool:
-        """Make room for ``extra`` inserts; returns True when the table was rebuilt (sized for
-        the live entries plus ``extra``: it may come out smaller, the stale entries gone)."""
+    def _reserve_vcache(self, extra: int, layer: int) -> None:
+        """Room for ``extra`` inserts before they start, for the seed layer, which reads the
+        new rows' values afterwards (a growth inside :meth:`_insert_vertices` turns rows into
+        sign codes)."""
         if 2 * (self.vcount + extra) <= self.vtab.shape[0]:
-            return False
+            return
         min_stamp = self._vcache_min_stamp(layer)
         live = _k.count_live(self.vtab, min_stamp)
         self._rebuild_vcache(_shift_for(live + extra), min_stamp)
-        return True
 
-    def _fit_tables(self, layer: int, n_edges: int, n_slots: int) -> None:
+    def _fit_tables(self, layer: int, n_edges: int) -> None:
         """Fit the tables to layer ``layer``'s expansion, before it starts (so the same for any
         chunking): memory follows the frontier up and down.
 
@@ -376,7 +377,7 @@ class NumbaBackend:
         cap = self.vtab.shape[0]
         # over a quarter full, and an eighth of the table inserted since the last purge
         filling = 4 * self.vcount > cap and 8 * (self.vcount - self._vpurged) > cap
-        empty = _SHRINK * 4 * self.vcount < cap and cap > 1 << (64 - _shift_for(256))
+        empty = _SHRINK * 4 * self.vcount < cap and cap > 1 << _MIN_SHIFT_CAP
         if filling or empty:
             min_stamp = self._vcache_min_stamp(layer)
             live = _k.count_live(self.vtab, min_stamp)
@@ -540,7 +541,7 @@ class NumbaBackend:
         np.cumsum(self.ntri[fkeys & ((1 << d) - 1)], out=slot_off[1:])
         n_slots = int(slot_off[-1])
         self.tmp = [slot_off]
-        self._fit_tables(layer, n, n_slots)
+        self._fit_tables(layer, n)
         if n_slots <= self.cfg.layer_chunk_slots:  # one chunk
             keys, labels = self._expand_chunk(fkeys, flabel, fin_u, fdone, slot_off, layer)
             self.tmp = []
