@@ -150,3 +150,128 @@ def test_package_paths_validation(tmp_path):
     (tmp_path / "pkgs").mkdir()
     data["robot"]["package_paths"] = ["pkgs"]
     assert load_scenario(_write(tmp_path, data)).dof == 2
+
+
+# ---------------------------------------------------------------------- attached solids
+
+
+def _held(tmp_path, attached, obstacles):
+    data = _base()
+    data["scene"] = {"obstacles": obstacles}
+    data["attached"] = attached
+    return load_scenario(_write(tmp_path, data))
+
+
+def test_attached_solid_distance_by_hand(tmp_path):
+    """A ball held at the forearm's tip (0.1 m beyond its 0.8 m link, radius 0.1) against a
+    0.1 m ball obstacle on the x axis: at q = 0 the held ball's centre is at x = 1.9, so the
+    gap is 2.3 - 1.9 - 0.2 = 0.2 m, where the bare arm's capsule (tip at x = 1.85) has 0.35 m.
+    At (0.3, -0.3) the forearm is parallel to x, 0.3 rad up: the held ball is nearest."""
+    obstacle = [{"name": "post", "type": "sphere", "center": [2.3, 0.0, 0.0], "radius": 0.1}]
+    bare = _held(tmp_path, [], obstacle)
+    held = _held(
+        tmp_path,
+        [
+            {
+                "name": "ball",
+                "link": "forearm",
+                "type": "sphere",
+                "center": [0.9, 0, 0],
+                "radius": 0.1,
+            }
+        ],
+        obstacle,
+    )
+    q0 = np.array([[0.0, 0.0]])
+    assert bare.sdf(q0)[0][0] == pytest.approx(0.35, abs=1e-9)
+    assert held.sdf(q0)[0][0] == pytest.approx(0.2, abs=1e-9)
+    q1 = np.array([[0.3, -0.3]])
+    gap = math.hypot(2.3 - math.cos(0.3) - 0.9, math.sin(0.3)) - 0.2
+    assert held.sdf(q1)[0][0] == pytest.approx(gap, abs=1e-9)
+    assert [n.code for n in held.notes] == ["attached_solid"]
+    names = [p.name for p in held.robot.primitives]
+    links = [p.link for p in held.robot.primitives]
+    assert names.count("ball") == 1 and links == sorted(links)  # after the forearm's capsule
+
+
+def test_attached_box_matches_the_same_solid_in_the_urdf(tmp_path):
+    """An attached, rotated box gives the signed distance of the same box written into the
+    link's <collision> in the URDF, at random configurations."""
+    rpy = [0.3, -0.2, 0.7]
+    box = {"name": "tray", "link": "forearm", "type": "box", "center": [0.7, 0.1, 0.05],
+           "size": [0.3, 0.2, 0.04], "rpy": rpy}  # fmt: skip
+    obstacles = [
+        {"name": "ball", "type": "sphere", "center": [1.4, 0.6, 0], "radius": 0.45},
+        {"name": "wall", "type": "box", "center": [-1.2, 0.3, 0], "size": [0.2, 1.0, 0.5]},
+    ]
+    held = _held(tmp_path, [box], obstacles)
+    text = Path(URDF).read_text()
+    extra = (
+        '<collision><origin xyz="0.7 0.1 0.05" rpy="0.3 -0.2 0.7"/>'
+        '<geometry><box size="0.3 0.2 0.04"/></geometry></collision>'
+    )
+    head, tail = text.split('<link name="forearm">', 1)
+    (tmp_path / "arm.urdf").write_text(head + '<link name="forearm">' + extra + tail)
+    data = _base()
+    data["robot"] = {"urdf": str(tmp_path / "arm.urdf")}
+    data["scene"] = {"obstacles": obstacles}
+    written = load_scenario(_write(tmp_path, data, "w.yaml"))
+    Q = np.random.default_rng(3).uniform(-math.pi, math.pi, (200, 2))
+    np.testing.assert_allclose(held.sdf(Q)[0], written.sdf(Q)[0], atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("attached", "message"),
+    [
+        ({"name": "a"}, "attached: must be a list"),
+        (
+            [{"name": "a", "type": "sphere", "center": [0, 0, 0], "radius": 0.1}],
+            r"attached\[0\]\.link: must name a robot link",
+        ),
+        (
+            [{"name": "a", "link": "hand", "type": "sphere", "center": [0, 0, 0], "radius": 0.1}],
+            r"attached\[0\]\.link: must name a robot link, got 'hand'; links: base",
+        ),
+        (
+            [
+                {
+                    "name": "a",
+                    "link": "forearm",
+                    "type": "halfspace",
+                    "normal": [0, 0, 1],
+                    "offset": 0,
+                }
+            ],
+            r"attached\[0\]\.type: a half-space cannot be attached",
+        ),
+        (
+            [{"name": "a", "link": "forearm", "type": "sphere", "center": [0, 0, 0]}],
+            r"attached\[0\]\.radius: missing",
+        ),
+        (
+            [{"name": "a", "link": "forearm", "type": "sphere", "center": [0, 0], "radius": 0.1}],
+            r"attached\[0\]\.center",
+        ),
+        (
+            [{"name": "a", "link": "forearm", "type": "sphere", "center": [0, 0, 0], "radius": 0.1}]
+            * 2,
+            r"attached\[1\]\.name: duplicate name 'a'",
+        ),
+        (
+            [
+                {
+                    "name": "post",
+                    "link": "forearm",
+                    "type": "sphere",
+                    "center": [0, 0, 0],
+                    "radius": 0.1,
+                }
+            ],
+            r"attached: name\(s\) also used by an obstacle: post",
+        ),
+    ],
+)
+def test_attached_validation(tmp_path, attached, message):
+    obstacle = [{"name": "post", "type": "sphere", "center": [2.3, 0.0, 0.0], "radius": 0.1}]
+    with pytest.raises(nopath.InputError, match=message):
+        _held(tmp_path, attached, obstacle)

@@ -143,6 +143,9 @@ class Primitive:
     convex hull, scaled); None for the primitive kinds."""
     source: str = ""
     """CONVEX only: the mesh file the hull was computed from (for reports)."""
+    name: str = ""
+    """A solid attached by the scenario (:meth:`Robot.with_attached`): its name, for reports;
+    empty for the solids of the robot description."""
 
     def __post_init__(self) -> None:
         if self.kind not in _KIND_NAMES:

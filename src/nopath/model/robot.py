@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -492,6 +493,33 @@ class Robot:
             locked=self.locked + tuple(sorted(vals.items())),
             frozen=self.frozen + tuple(frozen),
         )
+
+    def with_attached(self, solids: Sequence[Primitive]) -> Robot:
+        """This robot carrying extra solids (a held tool or part, MoveIt's attached collision
+        objects), each fixed to its :attr:`Primitive.link`.
+
+        An attached solid is part of its link: it moves with it, is checked against every
+        obstacle, and for self-collision it is checked against exactly the links its own link
+        is checked against. Each solid goes after its link's own solids, so
+        :attr:`primitives` stays in link order. Raises InputError for an unknown link, a
+        half-space, or a name used twice.
+        """
+        extra = tuple(solids)
+        names = [p.name for p in self.primitives if p.name] + [p.name for p in extra]
+        for p in extra:
+            if not isinstance(p, Primitive) or not 0 <= p.link < len(self.link_names):
+                raise InputError(f"{self.source}: attached solid {p!r} is not on a robot link")
+            if not p.name:
+                raise InputError(f"{self.source}: an attached solid needs a name")
+            if names.count(p.name) > 1:
+                raise InputError(f"{self.source}: attached solid name {p.name!r} is used twice")
+        rows = [(float(n), p) for n, p in enumerate(self.primitives)]
+        for m, p in enumerate(extra):
+            # after the last solid of a link at or before this one in file order
+            before = [n for n, q in enumerate(self.primitives) if q.link <= p.link]
+            rows.append(((before[-1] if before else -1) + 0.5 + m * 1e-6, p))
+        rows.sort(key=lambda row: row[0])
+        return dataclasses.replace(self, primitives=tuple(p for _, p in rows))
 
     @cached_property
     def _tables(self) -> _Tables:

@@ -241,6 +241,12 @@ def _scalar(source: str, where: str, v, positive=True) -> float:
     return float(v)
 
 
+def solid_from_mapping(source: str, where: str, item) -> Obstacle:
+    """One solid from its mapping (the fields of a scene's obstacle entry), checked; errors
+    name ``source`` and the entry ``where`` (e.g. ``attached[0]``)."""
+    return _obstacle(source, where, item)
+
+
 def _obstacle(source: str, where: str, item) -> Obstacle:
     if not isinstance(item, dict):
         raise InputError(f"{source}: {where}: must be a mapping, got {_fmt(item)}")

@@ -20,6 +20,8 @@ A scenario file (YAML or JSON) reads::
       shoulder: [-1.0, 1.0]
     locked:                         # optional: joints held fixed at a value (not coordinates)
       wrist: 0.0
+    attached:                       # optional: solids the robot holds, fixed to a link
+      - {name: part, link: tool0, type: sphere, center: [0, 0, 0.1], radius: 0.05}
     start: [0.0, 0.0]               # radians / metres, one entry per moving joint ...
     goal: {shoulder: 1.2, elbow: 0.4}   # ... or a map by joint name (every moving joint)
     resolution: 0.1                 # optional defaults for certify
@@ -29,18 +31,20 @@ Continuous joints (no limits in the URDF, none in ``joint_limits``) wrap: their 
 angle, start and goal are taken modulo 2 pi into [-pi, pi), and certificates account for paths
 that go round (see :mod:`nopath.certificate`).
 
-``locked`` joints become fixed joints at their value (exactly as if the URDF said
-``type="fixed"`` with that pose; ``joint_limits`` apply first, and the value must lie within the
-limits); start and goal then list the remaining joints only. Mimic joints of the URDF follow
-their master and are never listed. Mesh links (``<mesh>``, read with the optional extra
-``mesh``) become their convex hulls, which over-approximate them (see
-:mod:`nopath.model.meshes`); ``package://`` URIs are resolved against ``robot.package_paths``
-(relative to this file), then ``ROS_PACKAGE_PATH``, ``AMENT_PREFIX_PATH`` and installed
-Python packages (e.g. ``pip install example-robot-data``). With ``robot.mesh_decomposition`` (a
-mapping of :class:`nopath.model.meshes.MeshDecomposition`'s fields -- ``threshold``,
-``max_pieces``, ``resolution``, ``mcts_iterations``, ``preprocess``, ``seed`` -- or ``{}`` /
-``true`` for the defaults; the extra ``decompose``) each mesh becomes CoACD's convex pieces
-instead: they approximate the mesh within the concavity threshold but need not contain it, so
+``locked`` joints become fixed joints at their value (exactly as if the URDF said ``type="fixed"``
+with that pose; ``joint_limits`` apply first, and the value must lie within the limits); start and
+goal then list the remaining joints only. Mimic joints of the URDF follow their master and are never
+listed. ``attached`` solids (a held part or tool, as MoveIt's attached collision objects) take an
+obstacle entry's fields plus ``link``; ``center`` and ``rpy`` / ``quaternion`` are in that link's
+frame. Each becomes part of its link: checked against every obstacle, and against the links its link
+is checked against. Mesh links (``<mesh>``, read with the optional extra ``mesh``) become their
+convex hulls, which over-approximate them (see :mod:`nopath.model.meshes`); ``package://`` URIs are
+resolved against ``robot.package_paths`` (relative to this file), then ``ROS_PACKAGE_PATH``,
+``AMENT_PREFIX_PATH`` and installed Python packages (e.g. ``pip install example-robot-data``). With
+``robot.mesh_decomposition`` (a mapping of :class:`nopath.model.meshes.MeshDecomposition`'s fields
+-- ``threshold``, ``max_pieces``, ``resolution``, ``mcts_iterations``, ``preprocess``, ``seed`` --
+or ``{}`` / ``true`` for the defaults; the extra ``decompose``) each mesh becomes CoACD's convex
+pieces instead: they approximate the mesh within the concavity threshold but need not contain it, so
 a ``feasible`` path is then not automatically safe for the real link.
 
 Built-in scenarios ship inside this package (``nopath/scenarios/*.yaml``); ``load_scenario``
@@ -57,9 +61,11 @@ import numpy as np
 from nopath._validate import read_mapping_file
 from nopath.errors import InputError
 from nopath.model.meshes import MeshDecomposition, resolve_mesh_uri
+from nopath.model.parts import Primitive
 from nopath.model.robot import Robot
-from nopath.model.scene import Scene
+from nopath.model.scene import Scene, solid_from_mapping
 from nopath.model.srdf import read_srdf_disabled
+from nopath.model.transforms import make_pose
 from nopath.notes import Note
 from nopath.scenarios.scenario import Scenario
 
@@ -78,6 +84,7 @@ _TOP_FIELDS = {
     "allowed_collisions",
     "joint_limits",
     "locked",
+    "attached",
 }
 _ROBOT_FIELDS = {
     "urdf",
@@ -132,6 +139,9 @@ def scenario_from_file(path: str | Path, name: str | None = None) -> Scenario:
             raise _err(src, key, "missing")
     robot, geometry, allowed, notes = _robot_section(src, path, data)
     scene = _scene_section(src, path, data["scene"])
+    clash = sorted({p.name for p in robot.primitives if p.name} & set(scene.names))
+    if clash:
+        raise _err(src, "attached", f"name(s) also used by an obstacle: {', '.join(clash)}")
     allowed |= _allowed_collisions(src, data.get("allowed_collisions", []), robot, scene)
     self_collision = data.get("self_collision", True)
     if not isinstance(self_collision, bool):
@@ -209,6 +219,17 @@ def _robot_section(src: str, path: Path, data: dict):
     locked = _locked(src, data.get("locked", {}), robot)
     if locked:
         robot = robot.with_locked(locked)
+    solids = _attached(src, data.get("attached", []), robot)
+    if solids:
+        robot = robot.with_attached(solids)
+        for p in solids:
+            notes.append(
+                Note(
+                    "attached_solid",
+                    f"{p.kind_name} {p.name!r} attached to link {robot.link_names[p.link]}: "
+                    "part of the robot's collision model",
+                )
+            )
     allowed: set[tuple[str, str]] = set()
     if "srdf" in rob:
         if not isinstance(rob["srdf"], str):
@@ -357,6 +378,42 @@ def _joint_limits(source: str, v, robot: Robot) -> dict[str, tuple[float, float]
             )
         if not known[name].moving:
             raise _err(source, f"joint_limits.{name}", "is a fixed joint")
+    return out
+
+
+def _attached(source: str, v, robot: Robot) -> list[Primitive]:
+    """The scenario's ``attached`` list: solids fixed to robot links (poses in the link frame)."""
+    if not isinstance(v, list):
+        raise _err(source, "attached", "must be a list of solids, each with a 'link'")
+    out: list[Primitive] = []
+    seen: dict[str, int] = {}
+    for i, item in enumerate(v):
+        where = f"attached[{i}]"
+        if not isinstance(item, dict):
+            raise _err(source, where, f"must be a mapping, got {item!r}")
+        link = item.get("link")
+        if not isinstance(link, str) or link not in robot.link_names:
+            raise _err(
+                source,
+                f"{where}.link",
+                f"must name a robot link, got {link!r}; links: {', '.join(robot.link_names)}",
+            )
+        if item.get("type") == "halfspace":
+            raise _err(source, f"{where}.type", "a half-space cannot be attached to a link")
+        solid = solid_from_mapping(source, where, {k: x for k, x in item.items() if k != "link"})
+        if solid.name in seen:
+            also = f"also attached[{seen[solid.name]}]"
+            raise _err(source, f"{where}.name", f"duplicate name {solid.name!r} ({also})")
+        seen[solid.name] = i
+        out.append(
+            Primitive(
+                robot.link_names.index(link),
+                solid.kind,
+                solid.params,
+                make_pose(solid.R, solid.t),
+                name=solid.name,
+            )
+        )
     return out
 
 
