@@ -29,7 +29,8 @@ from nopath.triangulation.backend import (
 from nopath.triangulation.lattice import LatticeBox
 from nopath.triangulation.trace import TraceConfig, trace_components
 
-check_against_oracle = load("lattice_oracle").check_against_oracle
+_oracle = load("lattice_oracle")
+check_against_oracle = _oracle.check_against_oracle
 
 BACKENDS = backend_names()
 DIMS = [2, 3, 4, 5, pytest.param(6, marks=pytest.mark.slow)]
@@ -71,9 +72,12 @@ def same_trace(a, b, what: str) -> None:
     assert [s.complete for s in a.layer_stats] == [s.complete for s in b.layer_stats], what
     assert len(a.components) == len(b.components), f"{what}: number of components"
     for x, y in zip(a.components, b.components, strict=True):
-        assert (x.edges, x.faces, x.reaches_boundary) == (y.edges, y.faces, y.reaches_boundary), (
-            f"{what}: component {x.id}"
-        )
+        assert (x.edges, x.faces, x.reaches_boundary, x.complete) == (
+            y.edges,
+            y.faces,
+            y.reaches_boundary,
+            y.complete,
+        ), f"{what}: component {x.id}"
         assert np.array_equal(x.seeds, y.seeds), f"{what}: seeds of component {x.id}"
         assert np.array_equal(x.obstacle_ids, y.obstacle_ids), f"{what}: obstacles of {x.id}"
         assert np.array_equal(x.obstacle_counts, y.obstacle_counts), f"{what}: counts of {x.id}"
@@ -185,6 +189,46 @@ def test_stop_rule_stops_at_the_same_layer(backend):
     assert len(seen[1]) == len(seen[2])
     for x, y in zip(seen[1], seen[2], strict=True):
         assert np.array_equal(x, y), "the stop rule saw different components"
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("d", [3, 4])
+def test_settle_stops_when_a_set_is_whole_and_that_set_is_the_whole_component(backend, d):
+    """``settle`` is told which seeds' sets still have edges to expand. Stopping at the first
+    set with none, that set is a whole component: its edges are exactly the enumeration's
+    component (not one edge more can join it), and the sets left open are flagged."""
+    lam, h = SIZES[d]
+    # a small ball (closes first) and a large one cut by the box
+    C = np.array([[0.55] + [0.3] * (d - 1), [-0.45] + [-0.2] * (d - 1)])
+    R = np.array([0.3, 0.7])
+    fn = blobs(C, R)
+    seeds = C + R[:, None] * np.eye(d)[0]
+    lat = Lattice.create(d, lam, seed=d)
+    lo, hi = -np.full(d, h), np.full(d, h)
+    calls = []
+
+    def first_whole(roots, is_open):
+        calls.append((roots.copy(), is_open.copy()))
+        return "whole" if np.any((roots >= 0) & ~is_open) else None
+
+    got = trace_components(
+        fn, lat, lo, hi, seeds, TraceConfig(backend=backend, stream=True, settle=first_whole)
+    )
+    assert got.stopped == "whole" and got.incomplete is None
+    assert [c.complete for c in got.components] == [True, False]
+    assert all(is_open.all() for _, is_open in calls[:-1])
+    orc = _oracle.Oracle(fn, lat, lo, hi)
+    small = got.components[0]
+    keys = np.sort(got.edge_keys[got.edge_component == small.id])
+    assert np.array_equal(keys, orc.component_keys(orc.seed_components(seeds[0])))
+    big = orc.component_keys(orc.seed_components(seeds[1]))
+    assert 0 < got.components[1].edges < len(big), "the large ball was still being traced"
+    ref = trace_components(
+        fn, lat, lo, hi, seeds, TraceConfig(backend="reference", stream=True, settle=first_whole)
+    )
+    same_trace(got, ref, f"{backend} settle")
+    full = trace_components(fn, lat, lo, hi, seeds, TraceConfig(backend=backend))
+    assert all(c.complete for c in full.components) and full.stopped is None
 
 
 @pytest.mark.parametrize("backend", BACKENDS)

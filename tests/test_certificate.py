@@ -437,3 +437,25 @@ def test_removed_aliases_of_0_1_0():
     d = cert.to_dict()
     assert "seeds" not in d and "seed" not in d["timings"]
     assert d["trace_seeds"] == cert.trace_seeds and "seeding" in d["timings"]
+
+
+@pytest.mark.parametrize("name", ["planar-2dof", "shoulder-joint", "4dof-link3"])
+def test_a_whole_separating_component_ends_the_trace_with_the_full_traces_answer(name):
+    """The early stop at a whole odd component: the verdict of the trace run to its end, the
+    component itself equal to one of that trace's separating components, culprits a subset of
+    its culprits, and the components left open marked partial (never separating)."""
+    early = nopath.certify(name, config=CertifyConfig(witness_time=0))
+    full = nopath.certify(name, config=CertifyConfig(witness_time=0, early_stop=False))
+    assert early.verdict == full.verdict == "infeasible"
+    assert "separation_settled" in [n.code for n in early.notes]
+    assert "separation_settled" not in [n.code for n in full.notes]
+    assert all(c.complete for c in full.components)
+    sep = [c for c in early.components if c.separating]
+    assert sep and all(c.complete and c.crossings % 2 for c in sep)
+    whole = {
+        (c.edges, c.crossings, frozenset(c.obstacles)) for c in full.components if c.separating
+    }
+    for c in sep:
+        assert (c.edges, c.crossings, frozenset(c.obstacles)) in whole
+    assert not any(c.separating for c in early.components if not c.complete)
+    assert set(early.culprits) <= set(full.culprits)

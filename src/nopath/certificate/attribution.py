@@ -59,13 +59,15 @@ def attribute(prob: Problem, trace: TraceResult, walks: ParityWalks) -> Attribut
     for i in np.flatnonzero(prob.periodic):
         cut_bits |= 3 << (2 * int(i))
     wraps = [bool(tc.faces & cut_bits) for tc in trace.components]
+    # a component still being traced is not a surface yet: it separates nothing
+    eligible = [not w and tc.complete for w, tc in zip(wraps, trace.components, strict=True)]
     vectors = []
     for tc in trace.components:
         v = int(counts[tc.id] % 2)
         for j, lcount in enumerate(loops):
             v |= int(lcount[tc.id] % 2) << (j + 1)
         vectors.append(v)
-    separating = separating_set(vectors, wraps)
+    separating = separating_set(vectors, [not e for e in eligible])
     sep = set(separating)
     comps = []
     weight: dict[str, int] = {}
@@ -80,6 +82,7 @@ def attribute(prob: Problem, trace: TraceResult, walks: ParityWalks) -> Attribut
                 reaches_boundary=bool(tc.reaches_boundary),
                 loop_crossings=[int(lc[tc.id]) for lc in loops],
                 wraps=wraps[tc.id],
+                complete=bool(tc.complete),
             )
         )
         if tc.id in sep:

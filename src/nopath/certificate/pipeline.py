@@ -268,6 +268,13 @@ class _Run:
         def focus(roots: np.ndarray) -> np.ndarray:
             return odd_segment_seeds(roots, n_seg)
 
+        def separated(roots: np.ndarray, is_open: np.ndarray) -> str | None:
+            return "separated" if closed_odd_set(roots, is_open, n_seg) else None
+
+        # Without continuous joints a whole component crossed an odd number of times separates
+        # on its own (attribution's rule), and no later edge changes it: the verdict is settled.
+        settle = separated if cfg.early_stop and not np.any(self.prob.periodic) else None
+
         memory = {} if cfg.max_memory_bytes is None else {"max_memory_bytes": cfg.max_memory_bytes}
         trace = self.tracer(
             dom.fn,
@@ -282,6 +289,7 @@ class _Run:
                 stream=bool(cfg.stream),
                 progress=cfg.progress,
                 stop=settled if cfg.early_stop else None,
+                settle=settle,
                 focus=focus if cfg.early_stop and cfg.focus else None,
                 **memory,
             ),
@@ -295,6 +303,13 @@ class _Run:
                 f"tracing stopped after {trace.layers} layers: every component the segment "
                 "crosses already had even parity, and merging components cannot make it odd "
                 "(components are reported partially traced)",
+            )
+        if trace.stopped == "separated":
+            self.note(
+                "separation_settled",
+                f"tracing stopped after {trace.layers} layers: a component the segment crosses "
+                "an odd number of times was traced to its end, and no further tracing can change "
+                "it (the components still open are reported partially traced)",
             )
         return trace
 
@@ -461,6 +476,16 @@ def odd_segment_seeds(roots: np.ndarray, n_seg: int) -> np.ndarray:
     if odd is None or np.count_nonzero(odd) < 2:
         return np.zeros(0, np.int64)
     return np.flatnonzero(odd[np.asarray(roots[:n_seg], dtype=np.int64)])
+
+
+def closed_odd_set(roots: np.ndarray, is_open: np.ndarray, n_seg: int) -> bool:
+    """Some set holding an odd number of the ``n_seg`` segment seeds (the first of ``roots``)
+    has no edge left to expand (``is_open`` (K,) False): a whole component that separates."""
+    odd = _odd_sets(roots, n_seg)
+    if odd is None:
+        return False
+    r = np.asarray(roots[:n_seg], dtype=np.int64)
+    return bool(np.any(odd[r] & ~np.asarray(is_open[:n_seg], dtype=bool)))
 
 
 def _odd_sets(roots: np.ndarray, n_seg: int) -> np.ndarray | None:

@@ -54,6 +54,9 @@ class Component:
     order); empty without continuous joints."""
     wraps: bool = False
     """True if it reaches a cut face of a continuous coordinate (it cannot certify)."""
+    complete: bool = True
+    """True if it was traced to its end. False when a budget cut the trace short or an early
+    stop left it open: it is part of a surface, not a whole one, and separates nothing."""
 
     def to_dict(self) -> dict:
         return {
@@ -65,6 +68,7 @@ class Component:
             "reaches_boundary": self.reaches_boundary,
             "loop_crossings": list(self.loop_crossings),
             "wraps": self.wraps,
+            "complete": self.complete,
         }
 
 

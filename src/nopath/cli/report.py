@@ -187,15 +187,18 @@ def _component_lines(cert: Certificate) -> list[str]:
     lines = [f"  components      {len(cert.components)} traced"]
     for c in cert.components:
         tag = "separating" if c.separating else "not separating"
+        if not c.complete:
+            tag = "partial"
         parity = "odd" if c.crossings % 2 else "even"
         obst = ", ".join(c.obstacles) if c.obstacles else "-"
         bnd = ", cut by the joint limits" if c.reaches_boundary and not c.wraps else ""
         if c.wraps:
             bnd = ", reaches the cut of a continuous joint"
         loops = ", loops " + "/".join(str(n) for n in c.loop_crossings) if c.loop_crossings else ""
+        part = " so far" if not c.complete else ""
         lines.append(
             f"    #{c.id:<3d} {tag:<15s} crossings {c.crossings} ({parity}){loops}, "
-            f"{c.edges:,} edges{bnd}; obstacles: {obst}"
+            f"{c.edges:,} edges{part}{bnd}; obstacles: {obst}"
         )
     return lines
 

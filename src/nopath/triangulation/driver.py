@@ -10,7 +10,8 @@ everything else:
 * **focus** (``TraceConfig.focus``): found edges wait in a pool
   (:mod:`nopath.triangulation._focus`) and each layer expands the part nearest to the targets;
   only the order changes;
-* **early stop** (``TraceConfig.stop``) once per layer, with the seeds' current components;
+* **early stop** (``TraceConfig.stop``, then ``TraceConfig.settle``) once per layer, with the
+  seeds' current components (and, for ``settle``, which of them still have edges to expand);
 * **budgets**: ``max_edges`` and ``max_seconds`` between layers and (through the backend's
   ``check``) between chunks of a layer; ``max_memory_bytes`` by the backend's accounting,
   which raises :class:`~nopath.triangulation.backend.MemoryBudget`;
@@ -48,6 +49,8 @@ class _LayerRun:
     stats: list = field(default_factory=list)
     incomplete: str | None = None
     stopped: str | None = None
+    open_roots: np.ndarray | None = None
+    """After a ``stop``/``settle`` stop: the roots of the sets that still had edges to expand."""
 
 
 def drive(backend: TraceBackend, seeds: np.ndarray, cfg: TraceConfig, t0: float) -> TraceResult:
@@ -55,7 +58,7 @@ def drive(backend: TraceBackend, seeds: np.ndarray, cfg: TraceConfig, t0: float)
     (``time.perf_counter``) the budgets and ``elapsed`` count from."""
     run = _run_layers(backend, seeds, cfg, t0)
     totals = backend.totals()
-    components, seed_component, label_comp = _components(totals)
+    components, seed_component, label_comp = _components(totals, _complete_roots(run, totals))
     backend.release()  # the stream's concatenation may need the tables' room
     stream_fields: dict[str, np.ndarray] = {}
     peak = backend.peak_bytes
@@ -79,6 +82,43 @@ def drive(backend: TraceBackend, seeds: np.ndarray, cfg: TraceConfig, t0: float)
         peak_memory_bytes=int(peak),
         **stream_fields,
     )
+
+
+def _complete_roots(run: _LayerRun, totals: LabelTotals) -> np.ndarray:
+    """(K,) bool per root label: its set was traced to its end. Every set of a trace that ran
+    to its end; none of one a budget cut short (it may have stopped mid-layer); after an early
+    stop, the sets with no edge left to expand."""
+    K = totals.roots.shape[0]
+    if run.incomplete is not None:
+        return np.zeros(K, bool)
+    done = np.ones(K, bool)
+    if run.open_roots is not None:
+        done[run.open_roots] = False
+    return done
+
+
+def _open_roots(tr: TraceBackend, labels: np.ndarray, wait) -> np.ndarray:
+    """Sorted unique roots of the sets that still have edges to expand: the frontier's
+    ``labels`` and the focus pool's."""
+    roots = tr.roots()
+    parts = [roots[np.asarray(labels, dtype=np.int64)]]
+    if wait is not None and wait.n:
+        parts.append(roots[np.asarray(wait.labels, dtype=np.int64)])
+    return np.unique(np.concatenate(parts))
+
+
+def _early_stop(tr: TraceBackend, cfg: TraceConfig, labels, wait, run: _LayerRun) -> bool:
+    """Ask ``cfg.stop`` and then ``cfg.settle`` whether tracing may end here (after a whole
+    layer, with more to trace); record the answer and the open sets."""
+    if cfg.stop is not None:
+        run.stopped = cfg.stop(_seed_roots(tr))
+    if run.stopped is None and cfg.settle is not None:
+        open_roots = _open_roots(tr, labels, wait)
+        is_open = np.isin(tr.roots(), open_roots) & tr.seeds_with_edges()
+        run.stopped = cfg.settle(_seed_roots(tr), is_open)
+    if run.stopped is not None:
+        run.open_roots = _open_roots(tr, labels, wait)
+    return run.stopped is not None
 
 
 def _seed_roots(backend: TraceBackend) -> np.ndarray:
@@ -142,10 +182,8 @@ def _run_layers(tr: TraceBackend, seeds: np.ndarray, cfg: TraceConfig, t0: float
                 cut_short = True
                 continue
             more = keys.shape[0] + waiting()
-            if more and cfg.stop is not None:
-                run.stopped = cfg.stop(_seed_roots(tr))
-                if run.stopped is not None:
-                    break
+            if more and _early_stop(tr, cfg, labels, wait, run):
+                break
             # A budget makes the result incomplete only if there is more to trace.
             if more and run.edges + keys.shape[0] > cfg.max_edges:
                 run.incomplete = "max_edges"
@@ -216,9 +254,10 @@ def _layer_stats(tr: TraceBackend, layer: int, keys, edges: int, elapsed: float,
     )
 
 
-def _components(t: LabelTotals):
+def _components(t: LabelTotals, complete: np.ndarray):
     """(components, seed_component (K,), label_comp (K,)): roots are the smallest seed index of
-    each set, components ordered by it."""
+    each set, components ordered by it; ``complete`` (K,) says per root whether its set was
+    traced to its end."""
     K = t.roots.shape[0]
     root = t.roots
     comp_roots = np.unique(root[t.has_edge])
@@ -251,6 +290,7 @@ def _components(t: LabelTotals):
                 seeds=seed_order[seed_start[c] : seed_start[c + 1]].copy(),
                 reaches_boundary=bool(comp_faces[c] != 0),
                 faces=int(comp_faces[c]),
+                complete=bool(complete[comp_roots[c]]),
             )
         )
     return components, seed_component, label_comp

@@ -133,6 +133,12 @@ class TraceConfig:
     smallest seed index of its union-find set, -1 if the seed owns no crossing edge). A
     returned string stops tracing early; it is reported as ``TraceResult.stopped`` (the
     caller decided the rest cannot change its answer, so the result is not incomplete)."""
+    settle: Callable[[np.ndarray, np.ndarray], str | None] | None = None
+    """Called once per layer after ``stop`` (when it did not stop) with the seeds' current
+    components (as ``stop``) and (K,) bool: the seed's set still has edges waiting to be
+    expanded. A set with none is a whole component: no later edge joins it, so its parity and
+    obstacles are final. A returned string stops tracing early, as ``stop`` does; the sets
+    still open are then reported with ``TracedComponent.complete`` False."""
     full_visited: bool = False
     """Keep every traced edge in the visited set instead of the last two layers (a check of
     the reduced visited set; results are identical, memory grows with the manifold)."""
@@ -221,6 +227,11 @@ class TracedComponent:
     triple of a simplex is a lattice triangle, so an out-of-box vertex of a seed simplex that
     has a traced edge sets its bits from layer 0 on, even if a budget stops the trace before
     layer 0 is expanded; for a complete trace this adds nothing the expansion does not find)."""
+    complete: bool = True
+    """The component was traced to its end: every triangle of its edges was looked at, so no
+    further tracing can add to it or join it to another. False for every component of a trace a
+    budget cut short, and for the components still being traced when ``stop`` or ``settle``
+    ended the trace early."""
 
 
 @dataclass(frozen=True, eq=False)
