@@ -8,7 +8,9 @@ Rows (each one ``nopath.certify`` at its resolution, seed 0, the default witness
   is axisymmetric), at the built-in resolution and finer ones;
 * ``ur5-post`` -- the feasible built-in (6 coordinates);
 * ``erd-ur5-post``, ``erd-panda-post`` -- example-robot-data's UR5 (mesh links as hulls) and Panda
-  (primitives, fingers locked, SRDF pairs), when that package is installed (``nopath[robots]``).
+  (primitives, fingers locked, SRDF pairs), when that package is installed (``nopath[robots]``);
+* ``panda-jar`` -- the 7-DOF built-in (that Panda, a ball held inside a jar), and
+  ``panda-jar-own-limits`` -- the same with the Panda's own joint limits (not a default row).
 
 Per row: verdict, seconds (seeding, trace, witness, total), crossing edges, BFS layers, peak
 frontier, the tracer's peak memory (its own count of array bytes), the process's peak resident
@@ -48,6 +50,8 @@ ROWS = {
     "ur5-post": ("ur5-post", None, None),
     "erd-ur5-post": (str(ERD / "erd-ur5-post.yaml"), None, "budget"),
     "erd-panda-post": (str(ERD / "erd-panda-post.yaml"), None, "budget"),
+    "panda-jar": ("panda-jar", None, "budget"),
+    "panda-jar-own-limits": (str(ERD / "panda-jar-own-limits.yaml"), None, "budget"),
 }
 DEFAULT_ROWS = [
     "ur5-cabinet-locked",
@@ -56,6 +60,7 @@ DEFAULT_ROWS = [
     "erd-ur5-post",
     "erd-panda-post",
     "ur5-cabinet",
+    "panda-jar",
 ]
 
 

@@ -110,6 +110,18 @@ def test_plot_without_matplotlib_names_the_extra(tmp_path, capsys, monkeypatch):
     assert "nopath[plot]" in capsys.readouterr().err
 
 
+def test_scenarios_lists_a_builtin_whose_robot_is_missing_with_the_extra(capsys, monkeypatch):
+    """Without example-robot-data, ``panda-jar`` is listed as unavailable, with the extra that
+    installs it, and the other built-ins are listed as usual."""
+    from nopath.model import meshes
+
+    monkeypatch.setattr(meshes, "find_package", lambda name, search: None)
+    assert main(["scenarios"]) == 0
+    lines = {ln.split()[0]: ln for ln in capsys.readouterr().out.splitlines() if ln.strip()}
+    assert "unavailable here: pip install 'nopath[robots]'" in lines["panda-jar"]
+    assert "2 DOF" in lines["planar-2dof"]
+
+
 def test_scenarios_lists_builtins(capsys):
     assert main(["scenarios"]) == 0
     assert "planar-2dof" in capsys.readouterr().out

@@ -180,7 +180,7 @@ def test_package_uri_resolution(tmp_path, monkeypatch):
     urdf = _urdf(tmp_path, '<mesh filename="package://my_robot/meshes/cube.stl"/>')
     monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
     monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
-    with pytest.raises(InputError, match=r"link body: package 'my_robot' of mesh") as info:
+    with pytest.raises(InputError, match=r"link body: package 'my_robot' of 'package:") as info:
         Robot.from_urdf(urdf)
     assert str(urdf) in str(info.value) and "package_paths" in str(info.value)
     # an explicit search path: its subdirectory, or the package directory itself
@@ -376,3 +376,13 @@ def test_example_mesh_arm_certifies():
     assert cert.model["hull_links"] == ["forearm", "gripper", "pedestal", "upper_arm"]
     text = format_certificate(cert)
     assert "convex hulls" in text and "over-approximate" in text
+
+
+def test_a_missing_example_robot_data_names_the_extra(tmp_path, monkeypatch):
+    """A description from example-robot-data that is not installed: the error says which
+    extra installs it."""
+    monkeypatch.setattr(meshes, "find_package", lambda name, search: None)
+    with pytest.raises(InputError, match=r"pip install 'nopath\[robots\]'"):
+        meshes.resolve_mesh_uri(
+            "package://example-robot-data/robots/x.urdf", tmp_path / "s.yaml", [], "robot.urdf"
+        )

@@ -450,7 +450,7 @@ URDF_ERRORS = {
     "mesh_package": (
         '<link name="a"><collision><geometry><mesh filename="package://no_such_pkg/m.stl"/>'
         "</geometry></collision></link>",
-        r"link a: package 'no_such_pkg' of mesh 'package://no_such_pkg/m\.stl' not found",
+        r"link a: package 'no_such_pkg' of 'package://no_such_pkg/m\.stl' not found",
     ),
     "mesh_scheme": (
         '<link name="a"><collision><geometry><mesh filename="http://x/m.stl"/>'

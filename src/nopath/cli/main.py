@@ -356,7 +356,12 @@ def _cmd_scenarios(args) -> int:
     from nopath.scenarios import builtin_names, load_scenario
 
     for name in builtin_names():
-        sc = load_scenario(name)
+        try:
+            sc = load_scenario(name)
+        except InputError as exc:  # a built-in whose robot an extra installs
+            why = str(exc).split("Install it with ", 1)[-1].split(", or give", 1)[0]
+            print(f"{name:<18s} unavailable here: {why}")
+            continue
         print(f"{name:<18s} {sc.dof} DOF  {sc.description[:90]}")
     return 0
 

@@ -156,6 +156,10 @@ def find_package(name: str, search: list[Path]) -> Path | None:
     return None
 
 
+#: Packages of robot descriptions that an extra of nopath installs.
+_EXTRA_OF_PACKAGE = {"example-robot-data": "robots"}
+
+
 def resolve_mesh_uri(uri: str, urdf_path: Path, package_paths=(), where: str = "") -> Path:
     """The file a URDF mesh ``filename`` names (see the module docs); InputError naming
     ``where`` (the link) and the path when it does not exist."""
@@ -169,8 +173,10 @@ def resolve_mesh_uri(uri: str, urdf_path: Path, package_paths=(), where: str = "
         pkg = find_package(name, search)
         if pkg is None:
             dirs = ", ".join(str(d) for d in search if d.is_dir()) or "(no existing directory)"
+            hint = _EXTRA_OF_PACKAGE.get(name)
+            install = f"Install it with pip install 'nopath[{hint}]', or give" if hint else "Give"
             raise InputError(
-                f"{prefix}package {name!r} of mesh {uri!r} not found; searched {dirs}. Give "
+                f"{prefix}package {name!r} of {uri!r} not found; searched {dirs}. {install} "
                 "the directory that holds it in the scenario's robot.package_paths (or "
                 "ROS_PACKAGE_PATH)"
             )
