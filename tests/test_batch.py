@@ -1,9 +1,11 @@
 """Many queries of one scene (``nopath.certify_many``, ``nopath batch``): the same verdicts as
 separate ``certify`` calls, the trace cache's soundness, the query and result files, Dask.
 
-The oracle is ``nopath.certify(problem.with_endpoints(s, g), config=CertifyConfig(witness_time=0))``
-per query (its own trace, early stop and ray seeds): every verdict and culprit list must be
-equal, and for ``infeasible`` answers (whose trace is complete) the crossed components too.
+The oracle is ``nopath.certify(problem.with_endpoints(s, g), config=CertifyConfig(witness_time=0,
+settle=False))`` per query (its own trace, early stop and ray seeds; ``settle=False`` traces a
+separating component's neighbours to their end too, as the cache does): every verdict and
+culprit list must be equal, and for ``infeasible`` answers (whose trace is complete) the crossed
+components too. With the default ``settle`` the verdicts are equal and the culprits a subset.
 """
 
 from __future__ import annotations
@@ -30,7 +32,8 @@ from nopath.triangulation.lattice import Lattice
 from nopath.triangulation.trace import TraceConfig, trace_components
 
 DATA = Path(__file__).resolve().parent / "data"
-OFF = CertifyConfig(witness_time=0)
+OFF = CertifyConfig(witness_time=0, settle=False)
+SETTLE = CertifyConfig(witness_time=0)
 
 
 def _crossed(cert):
@@ -56,6 +59,9 @@ def _compare(problem, pairs, certs):
     for (s, g), b in zip(pairs, certs, strict=True):
         one = nopath.certify(problem.with_endpoints(s, g), config=OFF)
         assert (b.verdict, b.culprits, b.incomplete) == (one.verdict, one.culprits, one.incomplete)
+        if one.verdict == "infeasible":  # the default settles at the first whole separating one
+            early = nopath.certify(problem.with_endpoints(s, g), config=SETTLE)
+            assert early.verdict == "infeasible" and set(early.culprits) <= set(b.culprits)
         assert b.parity_crossings == one.parity_crossings
         # certify may stop tracing early (its note); a batch traces every component whole
         assert codes(b.notes) == [c for c in codes(one.notes) if c != "parity_settled"]

@@ -164,7 +164,11 @@ def test_an_obstacle_on_the_separating_boundary_whose_removal_alone_does_not_hel
     cert = nopath.certify(prob, config=CertifyConfig(witness_time=0))
     # the segment from the start does not pass the blob: aim it through the blob instead
     _, prob = _problem(members, start=[0.9, 0.0], goal=[0.0, 0.0])
-    cert = nopath.certify(prob, config=CertifyConfig(witness_time=0))
+    # both separating surfaces traced to their end (settle=False): the ring's inner one, and
+    # the outer one of ring and blob; the default stops at the first whole one, the inner
+    early = nopath.certify(prob, config=CertifyConfig(witness_time=0))
+    assert early.verdict == "infeasible" and set(early.culprits) == {"ring"}
+    cert = nopath.certify(prob, config=CertifyConfig(witness_time=0, settle=False))
     assert cert.verdict == "infeasible" and set(cert.culprits) == {"ring", "blob"}
     exp = nopath.explain(prob, certificate=cert, max_size=2, time=60)
     assert _sets(exp, "sufficient") == {frozenset(["ring"])}

@@ -117,8 +117,10 @@ def certify_many(
 
     The obstacle boundary is traced once and shared (:class:`~nopath.batch.cache.TraceCache`):
     each verdict and its culprits are those of ``nopath.certify(problem.with_endpoints(start,
-    goal), ...)`` with the same resolution and seed whenever that call's trace is not cut by a
-    budget (budgets bound each query's *new* tracing here).
+    goal), ...)`` with the same resolution and seed and ``settle=False`` whenever that call's
+    trace is not cut by a budget (budgets bound each query's *new* tracing here). With its
+    default ``settle=True`` a separate call gives the same verdict and a subset of the culprits
+    (those of the first whole separating component).
 
     Args:
         problem: a :class:`~nopath.cspace.Problem`, a scenario, a built-in name or a file.
@@ -128,8 +130,8 @@ def certify_many(
         rays: ray seeds per inside midpoint; default 0 (ray seeds only add parallel fronts,
             and in a batch they would trace components no segment crosses). None: the
             problem's own.
-        config: further options (:class:`~nopath.CertifyConfig`); ``early_stop`` is not used
-            (a component is traced to completion so later queries can reuse it) and
+        config: further options (:class:`~nopath.CertifyConfig`); ``early_stop`` and ``settle``
+            are not used (a component is traced to completion so later queries can reuse it) and
             ``stream`` must be off.
         witness: when to search a witness path (:data:`WITNESS_POLICIES`); default
             ``"never"``. ``config.witness_time`` is the budget per query.

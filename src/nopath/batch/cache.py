@@ -285,7 +285,7 @@ class TraceCache:
                 lower,
                 upper,
                 seeds[new],
-                dataclasses.replace(cfg, stream=True, stop=None, focus=None),
+                dataclasses.replace(cfg, stream=True, stop=None, settle=None, focus=None),
             )
             sc = traced.seed_component
             on = sc >= 0

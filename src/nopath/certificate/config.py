@@ -43,6 +43,13 @@ class CertifyConfig:
     """Stop tracing as soon as every component the segment crosses has even parity: components
     only merge as tracing goes on, and a sum of even components is even, so the answer
     (``not_separated``) cannot change. The components are then reported partially traced."""
+    settle: bool = True
+    """With ``early_stop``, and without continuous joints: stop tracing as soon as a component
+    the segment crosses an odd number of times is traced to its end. It separates on its own and
+    no later edge can change it, so the verdict (``infeasible``) is the one a trace run to its
+    end gives; the culprits are then that component's obstacles, a subset of the full trace's
+    (which adds those of every other odd component), and the components still open are reported
+    partial (``Component.complete``). False: trace every crossed component to its end."""
     focus: bool = True
     """With ``early_stop``: while the segment's crossings lie in two or more odd-parity sets,
     trace best-first toward joining them (``TraceConfig.focus``) instead of breadth-first. It

@@ -273,7 +273,8 @@ class _Run:
 
         # Without continuous joints a whole component crossed an odd number of times separates
         # on its own (attribution's rule), and no later edge changes it: the verdict is settled.
-        settle = separated if cfg.early_stop and not np.any(self.prob.periodic) else None
+        on = cfg.early_stop and cfg.settle and not np.any(self.prob.periodic)
+        settle = separated if on else None
 
         memory = {} if cfg.max_memory_bytes is None else {"max_memory_bytes": cfg.max_memory_bytes}
         trace = self.tracer(
