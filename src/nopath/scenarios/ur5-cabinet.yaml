@@ -5,15 +5,16 @@
 # disc cannot come out, so the goal cannot be reached, and the certificate names the
 # cabinet's front boards and walls.
 #
-# All six joints are coordinates: the complete 6-D trace at the resolution below takes about
-# 4 to 6 minutes and 2.5 GB on 2 cores (benchmarks/dimension_scaling.py). ur5-cabinet-locked is the
+# All six joints are coordinates: the 6-D trace at the resolution below stops once the boundary
+# round the goal's pocket is closed, after about 5 M crossing edges, 35 s and 0.6 GB on 2 cores
+# (benchmarks/dimension_scaling.py). ur5-cabinet-locked is the
 # same scene with wrist_3 locked, exact and faster (no solid depends on wrist_3). The joint
 # limits are the scenario's work window around the cabinet (the real arm's are +-2 pi).
 name: ur5-cabinet
 description: >
   UR5-class 6-DOF arm on its table, self-collision on, its sanding disc inside a cabinet behind
-  a shelf: the disc is wider than the cabinet's window, so it cannot be taken out. A complete
-  6-D trace (4 to 6 minutes on 2 cores).
+  a shelf: the disc is wider than the cabinet's window, so it cannot be taken out. A 6-D
+  trace (about 35 s on 2 cores).
 robot:
   urdf: ur5_arm.urdf
 scene:
