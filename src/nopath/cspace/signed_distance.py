@@ -32,7 +32,8 @@ import numpy as np
 
 from nopath.cspace._kernels import pair_values, sdf_kernel
 from nopath.errors import InputError
-from nopath.geometry import BOX, CAPSULE, CONVEX, CYLINDER, HALFSPACE, SPHERE, bounding_radius
+from nopath.geometry import BOX, CONVEX, HALFSPACE, bounding_radius
+from nopath.model.kinds import spec as kind_spec
 from nopath.model.robot import Robot
 from nopath.model.scene import Scene
 from nopath.tolerances import CULL_RADIUS_ABS_M, CULL_RADIUS_REL
@@ -529,16 +530,7 @@ def _obstacle_tables(scene: Scene) -> dict:
 def _primitive_half_extents(kind: int, params) -> np.ndarray:
     """Half extents (3,) of a box about a primitive's origin, axes its own, that contains it
     (zeros for a halfspace; the kernel reads it for boxes and convex hulls only)."""
-    p = np.asarray(params, dtype=np.float64)
-    if kind == BOX:
-        return p[:3].copy()
-    if kind == SPHERE:
-        return np.full(3, p[0])
-    if kind == CAPSULE:
-        return np.array([p[0], p[0], p[0] + p[1]])
-    if kind == CYLINDER:
-        return np.array([p[0], p[0], p[1]])
-    return np.zeros(3)
+    return kind_spec(kind).half_extents(np.asarray(params, dtype=np.float64))
 
 
 def _enclosures(robot: Robot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

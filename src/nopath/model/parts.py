@@ -9,7 +9,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from nopath.errors import InputError
-from nopath.geometry import BOX, CAPSULE, CONVEX, CYLINDER, SPHERE, bounding_radius
+from nopath.geometry import bounding_radius
+from nopath.model.kinds import ROBOT_KINDS
 
 #: Joint type codes used in the kinematic tables.
 JOINT_FIXED, JOINT_REVOLUTE, JOINT_PRISMATIC = 0, 1, 2
@@ -21,13 +22,6 @@ _JOINT_CODES = {
     "prismatic": JOINT_PRISMATIC,
 }
 _UNSUPPORTED_JOINTS = ("floating", "planar")
-_KIND_NAMES = {
-    SPHERE: "sphere",
-    CAPSULE: "capsule",
-    BOX: "box",
-    CYLINDER: "cylinder",
-    CONVEX: "convex",
-}
 
 
 @dataclass(frozen=True)
@@ -148,13 +142,14 @@ class Primitive:
     empty for the solids of the robot description."""
 
     def __post_init__(self) -> None:
-        if self.kind not in _KIND_NAMES:
+        spec = ROBOT_KINDS.get(self.kind)
+        if spec is None:
             raise InputError(f"primitive on link {self.link}: unsupported kind {self.kind}")
-        if (self.kind == CONVEX) != (self.vertices is not None):
+        if spec.hull != (self.vertices is not None):
             raise InputError(
                 f"primitive on link {self.link}: vertices go with the convex kind, and only it"
             )
-        if self.kind == CONVEX:
+        if spec.hull:
             V = np.array(self.vertices, dtype=np.float64).reshape(-1, 3)
             if len(V) == 0 or not np.all(np.isfinite(V)):
                 raise InputError(f"hull on link {self.link}: needs finite vertices (n >= 1, 3)")
@@ -177,7 +172,7 @@ class Primitive:
     @property
     def kind_name(self) -> str:
         """Readable kind (``"box"``, ``"sphere"``, ...)."""
-        return _KIND_NAMES[self.kind]
+        return ROBOT_KINDS[self.kind].name
 
     @property
     def bounding_radius(self) -> float:

@@ -29,33 +29,13 @@ import numpy as np
 
 from nopath._validate import read_mapping_file
 from nopath.errors import InputError
-from nopath.geometry import BOX, CAPSULE, CYLINDER, HALFSPACE, SPHERE
-from nopath.model.transforms import (
-    frame_with_z_axis,
-    matrix_to_rpy,
-    quaternion_to_matrix,
-    rpy_to_matrix,
-)
+from nopath.model.kinds import SCENE_TYPES
+from nopath.model.kinds import spec as kind_spec
+from nopath.model.transforms import quaternion_to_matrix, rpy_to_matrix
 from nopath.tolerances import QUATERNION_NORM_TOL
 
-_KIND_BY_TYPE = {
-    "box": BOX,
-    "sphere": SPHERE,
-    "cylinder": CYLINDER,
-    "capsule": CAPSULE,
-    "halfspace": HALFSPACE,
-}
-_TYPE_BY_KIND = {v: k for k, v in _KIND_BY_TYPE.items()}
-
-#: Required fields per type (beyond name and type), and the optional orientation fields.
-_REQUIRED = {
-    "box": ("center", "size"),
-    "sphere": ("center", "radius"),
-    "cylinder": ("center", "radius", "height"),
-    "capsule": ("center", "radius", "length"),
-    "halfspace": ("normal", "offset"),
-}
-_ORIENTED = ("box", "cylinder", "capsule")
+#: Obstacle kinds by code (the registry's kinds that have a scene entry).
+_SCENE_KINDS = {s.code: s for s in SCENE_TYPES.values()}
 
 
 @dataclass(frozen=True)
@@ -76,7 +56,7 @@ class Obstacle:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise InputError(f"obstacle name must be a non-empty string, got {self.name!r}")
-        if self.kind not in _TYPE_BY_KIND:
+        if self.kind not in _SCENE_KINDS:
             raise InputError(f"obstacle {self.name}: unknown kind {self.kind}")
         params = np.array(self.params, dtype=np.float64)
         R = np.array(self.R, dtype=np.float64)
@@ -96,7 +76,7 @@ class Obstacle:
     @property
     def type(self) -> str:
         """Readable type: box, sphere, cylinder, capsule or halfspace."""
-        return _TYPE_BY_KIND[self.kind]
+        return _SCENE_KINDS[self.kind].name
 
     @property
     def thickness(self) -> float:
@@ -105,37 +85,12 @@ class Obstacle:
         The thinnest obstacle sets how fine the lattice must be (``rho_min``, reported as
         the heuristic lambda_max beside every certificate).
         """
-        p = self.params
-        if self.kind == BOX:
-            return float(2.0 * min(p[0], p[1], p[2]))
-        if self.kind in (SPHERE, CAPSULE):
-            return float(2.0 * p[0])
-        if self.kind == CYLINDER:
-            return float(2.0 * min(p[0], p[1]))
-        return math.inf
+        return kind_spec(self.kind).thickness(self.params)
 
     def to_dict(self) -> dict:
         """This obstacle as a scene-file entry (inverse of the reader, up to rounding)."""
         d: dict = {"name": self.name, "type": self.type}
-        if self.kind == HALFSPACE:
-            n = self.R[:, 2]
-            d["normal"] = [float(v) for v in n]
-            d["offset"] = float(n @ self.t)
-            return d
-        d["center"] = [float(v) for v in self.t]
-        p = self.params
-        if self.kind == BOX:
-            d["size"] = [float(2.0 * v) for v in p[:3]]
-        elif self.kind == SPHERE:
-            d["radius"] = float(p[0])
-        elif self.kind == CYLINDER:
-            d["radius"] = float(p[0])
-            d["height"] = float(2.0 * p[1])
-        elif self.kind == CAPSULE:
-            d["radius"] = float(p[0])
-            d["length"] = float(2.0 * p[1])
-        if self.kind != SPHERE:
-            d["rpy"] = [float(v) + 0.0 for v in matrix_to_rpy(self.R)]
+        d.update(kind_spec(self.kind).write_scene(self.params, self.R, self.t))
         return d
 
 
@@ -258,58 +213,65 @@ def _obstacle(source: str, where: str, item) -> Obstacle:
     if "type" not in item:
         raise InputError(f"{source}: {where}.type: missing")
     typ = item["type"]
-    if typ not in _KIND_BY_TYPE:
-        valid = ", ".join(_KIND_BY_TYPE)
+    if typ not in SCENE_TYPES:
+        valid = ", ".join(SCENE_TYPES)
         raise InputError(f"{source}: {where}.type: unknown type {_fmt(typ)} (valid: {valid})")
-    allowed = {"name", "type", *_REQUIRED[typ]}
-    if typ in _ORIENTED:
+    spec = SCENE_TYPES[typ]
+    allowed = {"name", "type", *spec.fields}
+    if spec.oriented:
         allowed |= {"rpy", "quaternion"}
     for key in item:
         if key not in allowed:
             raise InputError(f"{source}: {where}.{key}: unknown field for type {typ}")
-    for key in _REQUIRED[typ]:
+    for key in spec.fields:
         if key not in item:
             raise InputError(f"{source}: {where}.{key}: missing (required for type {typ})")
+    params, R, t = spec.read_scene(_Fields(source, where, item))
+    return Obstacle(name, spec.code, params, R, t)
 
-    def at(key: str) -> str:
-        return f"{where}.{key}"
 
-    params = np.zeros(4)
-    R = np.eye(3)
-    if typ == "halfspace":
-        n = _vector(source, at("normal"), item["normal"], 3)
-        nrm = float(np.linalg.norm(n))
-        if nrm < 1e-12:
-            raise InputError(
-                f"{source}: {at('normal')}: must be nonzero, got {_fmt(item['normal'])}"
-            )
-        offset = _scalar(source, at("offset"), item["offset"], positive=False)
-        n_hat = n / nrm
-        R = frame_with_z_axis(n_hat)
-        return Obstacle(name, HALFSPACE, params, R, n_hat * (offset / nrm))
+class _Fields:
+    """The checked reader of one scene entry (``source``: the file, ``where``: the entry) that
+    a kind's :attr:`~nopath.model.kinds.spec.KindSpec.read_scene` reads its fields with."""
 
-    center = _vector(source, at("center"), item["center"], 3)
-    if typ == "box":
-        params[:3] = 0.5 * _vector(source, at("size"), item["size"], 3, positive=True)
-    elif typ == "sphere":
-        params[0] = _scalar(source, at("radius"), item["radius"])
-    elif typ == "cylinder":
-        params[0] = _scalar(source, at("radius"), item["radius"])
-        params[1] = 0.5 * _scalar(source, at("height"), item["height"])
-    elif typ == "capsule":
-        params[0] = _scalar(source, at("radius"), item["radius"])
-        params[1] = 0.5 * _scalar(source, at("length"), item["length"])
-    if "rpy" in item and "quaternion" in item:
-        raise InputError(f"{source}: {where}: give rpy or quaternion, not both")
-    if "rpy" in item:
-        R = rpy_to_matrix(_vector(source, at("rpy"), item["rpy"], 3))
-    elif "quaternion" in item:
-        q = _vector(source, at("quaternion"), item["quaternion"], 4)
-        nq = float(np.linalg.norm(q))
-        if abs(nq - 1.0) > QUATERNION_NORM_TOL:
-            raise InputError(
-                f"{source}: {at('quaternion')}: must be a unit quaternion [w, x, y, z], "
-                f"got norm {nq:.6g}"
-            )
-        R = quaternion_to_matrix(q)
-    return Obstacle(name, _KIND_BY_TYPE[typ], params, R, center)
+    def __init__(self, source: str, where: str, item: dict) -> None:
+        self.source = source
+        self.where = where
+        self.item = item
+
+    def at(self, key: str) -> str:
+        return f"{self.where}.{key}"
+
+    def vector(self, key: str, n: int, positive: bool = False) -> np.ndarray:
+        """Field ``key`` as n finite (or positive) numbers, (n,) float64."""
+        return _vector(self.source, self.at(key), self.item[key], n, positive=positive)
+
+    def scalar(self, key: str, positive: bool = True) -> float:
+        """Field ``key`` as a positive (or finite) number."""
+        return _scalar(self.source, self.at(key), self.item[key], positive=positive)
+
+    def fmt(self, key: str) -> str:
+        """Field ``key`` as the user wrote it, for messages."""
+        return _fmt(self.item[key])
+
+    def error(self, key: str, msg: str) -> InputError:
+        """An error about field ``key``."""
+        return InputError(f"{self.source}: {self.at(key)}: {msg}")
+
+    def orientation(self) -> np.ndarray:
+        """Rotation (3, 3) from the optional ``rpy`` or ``quaternion`` (identity without)."""
+        source, where, item, at = self.source, self.where, self.item, self.at
+        if "rpy" in item and "quaternion" in item:
+            raise InputError(f"{source}: {where}: give rpy or quaternion, not both")
+        if "rpy" in item:
+            return rpy_to_matrix(_vector(source, at("rpy"), item["rpy"], 3))
+        if "quaternion" in item:
+            q = _vector(source, at("quaternion"), item["quaternion"], 4)
+            nq = float(np.linalg.norm(q))
+            if abs(nq - 1.0) > QUATERNION_NORM_TOL:
+                raise InputError(
+                    f"{source}: {at('quaternion')}: must be a unit quaternion [w, x, y, z], "
+                    f"got norm {nq:.6g}"
+                )
+            return quaternion_to_matrix(q)
+        return np.eye(3)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from nopath.errors import InputError
-from nopath.geometry import BOX, CAPSULE, CYLINDER, SPHERE
+from nopath.model.kinds import URDF_TAGS
 from nopath.model.parts import _JOINT_CODES, _UNSUPPORTED_JOINTS, Joint, Mimic, Primitive
 from nopath.model.transforms import pose_from_xyz_rpy
 
@@ -96,25 +96,7 @@ def _primitives(ctx: _Ctx, link_name: str, link_index: int, elem, tag: str) -> t
     if len(geom) > 1:
         raise ctx.error(where, "<geometry> must hold exactly one shape")
     shape = geom[0]
-    params = np.zeros(4)
-    if shape.tag == "box":
-        size = _floats(ctx, f"{where} box size", shape.get("size"), 3)
-        if np.any(size < 0):
-            raise ctx.error(f"{where} box size", f"must be >= 0, got {shape.get('size')!r}")
-        kind = BOX
-        params[:3] = 0.5 * size
-    elif shape.tag == "sphere":
-        kind = SPHERE
-        params[0] = _size(ctx, f"{where} sphere", shape, "radius")
-    elif shape.tag == "cylinder":
-        kind = CYLINDER
-        params[0] = _size(ctx, f"{where} cylinder", shape, "radius")
-        params[1] = 0.5 * _size(ctx, f"{where} cylinder", shape, "length")
-    elif shape.tag == "capsule":
-        kind = CAPSULE
-        params[0] = _size(ctx, f"{where} capsule", shape, "radius")
-        params[1] = 0.5 * _size(ctx, f"{where} capsule", shape, "length")
-    elif shape.tag == "mesh":
+    if shape.tag == "mesh":
         from nopath.model.meshes import mesh_primitives
 
         filename = shape.get("filename")
@@ -131,9 +113,37 @@ def _primitives(ctx: _Ctx, link_name: str, link_index: int, elem, tag: str) -> t
             ctx.package_paths,
             ctx.mesh_decomposition,
         )
-    else:
+    spec = URDF_TAGS.get(shape.tag)
+    if spec is None:
         raise ctx.error(where, f"unknown geometry <{shape.tag}>")
-    return (Primitive(link_index, kind, params, _origin(ctx, where, elem)),)
+    params = spec.read_urdf(_Shape(ctx, f"{where} {shape.tag}", shape))
+    return (Primitive(link_index, spec.code, params, _origin(ctx, where, elem)),)
+
+
+class _Shape:
+    """The checked reader of one URDF shape element (``where``: e.g. ``link l <collision>
+    box``) that a kind's :attr:`~nopath.model.kinds.spec.KindSpec.read_urdf` reads with."""
+
+    def __init__(self, ctx: _Ctx, where: str, elem) -> None:
+        self.ctx = ctx
+        self.where = where
+        self.elem = elem
+
+    def floats(self, attr: str, n: int) -> np.ndarray:
+        """Attribute ``attr`` as n finite numbers, (n,) float64."""
+        return _floats(self.ctx, f"{self.where} {attr}", self.elem.get(attr), n)
+
+    def size(self, attr: str) -> float:
+        """Attribute ``attr`` as one number >= 0."""
+        return _size(self.ctx, self.where, self.elem, attr)
+
+    def raw(self, attr: str) -> str | None:
+        """Attribute ``attr`` as written, for messages."""
+        return self.elem.get(attr)
+
+    def error(self, attr: str, msg: str) -> InputError:
+        """An error about attribute ``attr``."""
+        return self.ctx.error(f"{self.where} {attr}", msg)
 
 
 def parse_urdf(path: Path, geometry: str, package_paths=(), mesh_decomposition=None):

@@ -18,11 +18,10 @@ the axis): 0.51 against 1.06 m for the base yaw of the 4-DOF arm's upper arm.
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 
 from nopath.cspace.signed_distance import SignedDistance
+from nopath.model.kinds import spec as kind_spec
 from nopath.model.robot import Robot
 
 
@@ -32,21 +31,10 @@ def _extreme_points(prim) -> tuple[np.ndarray, float]:
     ends; a sphere's centre; a convex hull's bounding box corners in its own frame, the box
     holding every vertex and so the hull; otherwise the centre and the bounding radius)."""
     R, t = prim.pose[:3, :3], prim.pose[:3, 3]
-    p = prim.params
-    name = prim.kind_name
-    if name == "box":
-        corners = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T * p[:3]
-        return t + corners @ R.T, 0.0
-    if name in ("capsule", "cylinder"):
-        ends = np.array([[0.0, 0.0, -p[1]], [0.0, 0.0, p[1]]])
-        return t + ends @ R.T, float(p[0])
-    if name == "sphere":
-        return t[None, :].copy(), float(p[0])
-    if name == "convex" and prim.vertices is not None:
-        V = prim.vertices
-        lo, hi = V.min(axis=0), V.max(axis=0)
-        corners = np.array(list(itertools.product(*zip(lo, hi, strict=True))))
-        return t + corners @ R.T, 0.0
+    points = kind_spec(prim.kind).extreme_points
+    out = None if points is None else points(prim.params, prim.vertices, R, t)
+    if out is not None:
+        return out
     return t[None, :].copy(), float(prim.bounding_radius)
 
 

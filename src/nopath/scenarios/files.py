@@ -60,6 +60,7 @@ import numpy as np
 
 from nopath._validate import read_mapping_file
 from nopath.errors import InputError
+from nopath.model.kinds import SCENE_TYPES
 from nopath.model.meshes import MeshDecomposition, resolve_mesh_uri
 from nopath.model.parts import Primitive
 from nopath.model.robot import Robot
@@ -398,8 +399,9 @@ def _attached(source: str, v, robot: Robot) -> list[Primitive]:
                 f"{where}.link",
                 f"must name a robot link, got {link!r}; links: {', '.join(robot.link_names)}",
             )
-        if item.get("type") == "halfspace":
-            raise _err(source, f"{where}.type", "a half-space cannot be attached to a link")
+        kind = SCENE_TYPES.get(item.get("type")) if isinstance(item.get("type"), str) else None
+        if kind is not None and not kind.on_robot:
+            raise _err(source, f"{where}.type", f"a {kind.readable} cannot be attached to a link")
         solid = solid_from_mapping(source, where, {k: x for k, x in item.items() if k != "link"})
         if solid.name in seen:
             also = f"also attached[{seen[solid.name]}]"

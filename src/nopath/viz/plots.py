@@ -15,7 +15,6 @@ matplotlib is imported lazily, inside the functions, with the Agg backend; witho
 
 from __future__ import annotations
 
-import itertools
 import textwrap
 from pathlib import Path
 from typing import NamedTuple
@@ -24,7 +23,7 @@ import numpy as np
 
 from nopath._optional import require
 from nopath.errors import InputError
-from nopath.geometry import BOX, CAPSULE, CYLINDER, HALFSPACE, SPHERE
+from nopath.model.kinds import BY_CODE
 
 #: Face colours of the workspace picture (RGB in [0, 1]).
 CULPRIT_COLOR = (0.84, 0.15, 0.16)
@@ -63,54 +62,13 @@ class WorkspacePlot(NamedTuple):
 # ---------------------------------------------------------------------------------- meshes
 
 
-def _box_faces(h) -> list[np.ndarray]:
-    hx, hy, hz = h
-    c = np.array(
-        [[sx * hx, sy * hy, sz * hz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
-    )
-    quads = ((0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3))
-    return [c[list(q)] for q in quads]
-
-
-def _lathe_faces(profile: np.ndarray, n_around: int = 18) -> list[np.ndarray]:
-    """Quads of the surface of revolution about local z of a (K, 2) profile of (radius, z)."""
-    phi = np.linspace(0.0, 2.0 * np.pi, n_around + 1)
-    cos, sin = np.cos(phi), np.sin(phi)
-    faces = []
-    for (r0, z0), (r1, z1) in itertools.pairwise(profile):
-        for k in range(n_around):
-            faces.append(
-                np.array(
-                    [
-                        [r0 * cos[k], r0 * sin[k], z0],
-                        [r0 * cos[k + 1], r0 * sin[k + 1], z0],
-                        [r1 * cos[k + 1], r1 * sin[k + 1], z1],
-                        [r1 * cos[k], r1 * sin[k], z1],
-                    ]
-                )
-            )
-    return faces
-
-
 def _solid_faces(kind: int, params, T: np.ndarray, n_around: int = 18) -> list[np.ndarray]:
     """World-frame polygons (each (k, 3)) of a primitive solid with pose T (4, 4); coarse."""
     p = np.asarray(params, dtype=np.float64)
-    if kind == BOX:
-        local = _box_faces(p[:3])
-    elif kind == SPHERE:
-        th = np.linspace(np.pi, 0.0, 9)
-        local = _lathe_faces(np.stack([p[0] * np.sin(th), p[0] * np.cos(th)], axis=1), n_around)
-    elif kind == CYLINDER:
-        r, h = p[0], p[1]
-        local = _lathe_faces(np.array([[0.0, -h], [r, -h], [r, h], [0.0, h]]), n_around)
-    elif kind == CAPSULE:
-        r, h = p[0], p[1]
-        th = np.linspace(np.pi, np.pi / 2, 5)
-        lower = np.stack([r * np.sin(th), -h + r * np.cos(th)], axis=1)
-        upper = np.stack([r * np.sin(th[::-1]), h - r * np.cos(th[::-1])], axis=1)
-        local = _lathe_faces(np.concatenate([lower, upper]), n_around)
-    else:
+    spec = BY_CODE.get(kind)
+    if spec is None or spec.faces is None:
         raise InputError(f"cannot draw primitive kind {kind}")
+    local = spec.faces(p, n_around)
     R, t = T[:3, :3], T[:3, 3]
     return [f @ R.T + t for f in local]
 
@@ -287,7 +245,7 @@ def _workspace_3d(plt, sc, colors, figsize, dpi, elev, azim):
             rgba.append(_shade(solid, ROBOT_COLOR, alpha))
     halfspaces = []
     for ob in sc.scene.obstacles:
-        if ob.kind == HALFSPACE:
+        if BY_CODE[ob.kind].plane:
             halfspaces.append(ob)
             continue
         T = np.eye(4)
@@ -344,7 +302,7 @@ def _workspace_top(plt, sc, colors, figsize, dpi):
     fig, ax = plt.subplots(figsize=figsize, dpi=dpi)
     pts = []
     for ob in sc.scene.obstacles:
-        if ob.kind == HALFSPACE:
+        if BY_CODE[ob.kind].plane:
             continue  # planar arms: a floor under the plane has no top-view shadow
         T = np.eye(4)
         T[:3, :3], T[:3, 3] = ob.R, ob.t
