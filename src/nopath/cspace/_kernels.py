@@ -95,6 +95,8 @@ from nopath.geometry import (
     sphere_box_sd,
 )
 from nopath.geometry.closed_form import _dist_segment_segment
+from nopath.geometry.kinds import half_width as _half_width
+from nopath.geometry.pairs import decided_by_gjk
 from nopath.model.robot import _fk_into
 from nopath.tolerances import (
     CULL_GJK_MARGIN_ABS_M,
@@ -102,25 +104,6 @@ from nopath.tolerances import (
     CULL_RADIUS_ABS_M,
     CULL_RADIUS_REL,
 )
-
-
-@njit(cache=True, inline="always")
-def _half_width(k, p0, p1, e, R, ux, uy, uz):
-    """``max u.(x - c)`` over a solid for a unit world direction ``u``, ``c`` its bound centre:
-    exact for the primitive kinds (kind ``k``, params ``p0``, ``p1``), that of its enclosing box
-    (half extents ``e``, the solid's axes) for a convex hull. ``R``: rotation, row-major
-    9-tuple. Scalar arguments only: an array argument of a helper costs atomic reference
-    counts per call, which dominated this loop."""
-    if k == SPHERE:
-        return p0
-    lx = R[0] * ux + R[3] * uy + R[6] * uz
-    ly = R[1] * ux + R[4] * uy + R[7] * uz
-    lz = R[2] * ux + R[5] * uy + R[8] * uz
-    if k == CAPSULE:
-        return p0 + p1 * abs(lz)
-    if k == CYLINDER:
-        return p0 * math.sqrt(lx * lx + ly * ly) + p1 * abs(lz)
-    return e[0] * abs(lx) + e[1] * abs(ly) + e[2] * abs(lz)
 
 
 @njit(cache=True, inline="always")
@@ -145,10 +128,7 @@ def _own_axis_width(k, p0, p1, e, m, seg):
 @njit(cache=True, inline="always")
 def _gjk_margin(kA, kB, lb):
     """``lb`` lowered by the GJK margin when the pair is decided by GJK (tolerances)."""
-    cyl = kA == CYLINDER or kB == CYLINDER
-    if kA == HALFSPACE or kB == HALFSPACE:
-        return lb
-    if kA == CONVEX or kB == CONVEX or (cyl and kA != SPHERE and kB != SPHERE):
+    if decided_by_gjk(kA, kB):
         return lb - (CULL_GJK_MARGIN_ABS_M + CULL_GJK_MARGIN_REL * abs(lb))
     return lb
 

@@ -8,7 +8,6 @@ import math
 import numpy as np
 from numba import njit
 
-from nopath.geometry.kinds import BOX, CAPSULE, CYLINDER, SPHERE
 from nopath.tolerances import SIMPLEX_DEGENERATE_REL
 
 
@@ -189,28 +188,6 @@ def _min_sd_segment_box(px, py, pz, dx, dy, dz, h, hx, hy, hz):
     return best
 
 
-@njit(cache=True, fastmath=False)
-def _sphere_vs(pa, ta, kb, pb, Rb, tb):
-    """Sphere (pa, centre ta) against a primitive kb: signed distance of the centre minus r."""
-    r = pa[0]
-    if kb == SPHERE:
-        dx = ta[0] - tb[0]
-        dy = ta[1] - tb[1]
-        dz = ta[2] - tb[2]
-        return math.sqrt(dx * dx + dy * dy + dz * dz) - r - pb[0]
-    if kb == CAPSULE:
-        d = _dist_point_segment(
-            ta[0], ta[1], ta[2], tb[0], tb[1], tb[2], Rb[0, 2], Rb[1, 2], Rb[2, 2], pb[1]
-        )
-        return d - r - pb[0]
-    x, y, z = _to_local(Rb, tb, ta[0], ta[1], ta[2])
-    if kb == BOX:
-        return _sd_point_box(x, y, z, pb[0], pb[1], pb[2]) - r
-    if kb == CYLINDER:
-        return _sd_point_cylinder(x, y, z, pb[0], pb[1]) - r
-    return z - r  # HALFSPACE
-
-
 @njit(cache=True, fastmath=False, inline="always")
 def sphere_box_sd(c, r, rb, tb, hb):
     """Sphere (centre ``c`` 3-tuple, radius ``r``) against the box (rotation ``rb`` 9-tuple
@@ -225,34 +202,6 @@ def sphere_box_sd(c, r, rb, tb, hb):
     y = r01 * dx + r11 * dy + r21 * dz
     z = r02 * dx + r12 * dy + r22 * dz
     return _sd_point_box(x, y, z, hb[0], hb[1], hb[2]) - r
-
-
-@njit(cache=True, fastmath=False)
-def _halfspace_gap(ka, pa, Ra, ta, Rh, th):
-    """Signed separation of a bounded primitive from the halfspace (Rh, th): the height of the
-    primitive's lowest point above the plane (support function along -n), exact both signs."""
-    nx = Rh[0, 2]
-    ny = Rh[1, 2]
-    nz = Rh[2, 2]
-    zc = (ta[0] - th[0]) * nx + (ta[1] - th[1]) * ny + (ta[2] - th[2]) * nz
-    if ka == SPHERE:
-        return zc - pa[0]
-    # components of n in the primitive's local frame
-    l0 = Ra[0, 0] * nx + Ra[1, 0] * ny + Ra[2, 0] * nz
-    l1 = Ra[0, 1] * nx + Ra[1, 1] * ny + Ra[2, 1] * nz
-    l2 = Ra[0, 2] * nx + Ra[1, 2] * ny + Ra[2, 2] * nz
-    if ka == CAPSULE:
-        return zc - pa[1] * abs(l2) - pa[0]
-    if ka == BOX:
-        return zc - pa[0] * abs(l0) - pa[1] * abs(l1) - pa[2] * abs(l2)
-    if ka == CYLINDER:
-        # radial part |n - (n.a) a| = sqrt(l0^2 + l1^2), free of the cancellation in 1 - l2^2
-        return zc - pa[1] * abs(l2) - pa[0] * math.sqrt(l0 * l0 + l1 * l1)
-    # HALFSPACE-HALFSPACE: apart only when exactly antiparallel with a gap between the planes.
-    dot = l2
-    if dot <= -1.0 + 1e-15:
-        return -zc
-    return -np.inf
 
 
 @njit(cache=True, fastmath=False)

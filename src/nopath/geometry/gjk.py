@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from nopath.geometry.kinds import BOX, CAPSULE, CONVEX, CYLINDER
+from nopath.geometry.kinds import support as _support
 from nopath.tolerances import (
     EPA_REL_TOL,
     EPA_TOL,
@@ -28,54 +28,6 @@ from nopath.tolerances import (
 _EPA_MAX_V = 64
 _EPA_MAX_F = 2 * _EPA_MAX_V
 _EPA_MAX_ITERS = _EPA_MAX_V - 4
-
-
-@njit(cache=True, fastmath=False)
-def _support(kind, p, R, t, V, dx, dy, dz):
-    """World support point of the *core* of a primitive in world direction d.
-
-    Cores: sphere -> its centre, capsule -> its segment, box, cylinder and convex hull ->
-    themselves. The swept radius (sphere, capsule) is handled by the caller. Ties (d orthogonal
-    to a face) pick the face centre, which attains the maximum, so the support *value* is exact
-    to rounding. A convex hull's support point is its vertex (rows ``p[0] .. p[0] + p[1] - 1``
-    of ``V``) of largest ``v . R^T d``, found by enumeration: the support function of a finite
-    point set is that of its convex hull, so the value is exact to rounding as well.
-    """
-    lx = R[0, 0] * dx + R[1, 0] * dy + R[2, 0] * dz
-    ly = R[0, 1] * dx + R[1, 1] * dy + R[2, 1] * dz
-    lz = R[0, 2] * dx + R[1, 2] * dy + R[2, 2] * dz
-    sx = 0.0
-    sy = 0.0
-    sz = 0.0
-    if kind == CAPSULE:
-        sz = p[1] * np.sign(lz)
-    elif kind == BOX:
-        sx = p[0] * np.sign(lx)
-        sy = p[1] * np.sign(ly)
-        sz = p[2] * np.sign(lz)
-    elif kind == CYLINDER:
-        rho = math.sqrt(lx * lx + ly * ly)
-        if rho > 0.0:
-            sx = p[0] * lx / rho
-            sy = p[0] * ly / rho
-        sz = p[1] * np.sign(lz)
-    elif kind == CONVEX:
-        first = np.int64(p[0])
-        best = -np.inf
-        bi = first
-        for i in range(first, first + np.int64(p[1])):
-            h = V[i, 0] * lx + V[i, 1] * ly + V[i, 2] * lz
-            if h > best:
-                best = h
-                bi = i
-        sx = V[bi, 0]
-        sy = V[bi, 1]
-        sz = V[bi, 2]
-    return (
-        t[0] + R[0, 0] * sx + R[0, 1] * sy + R[0, 2] * sz,
-        t[1] + R[1, 0] * sx + R[1, 1] * sy + R[1, 2] * sz,
-        t[2] + R[2, 0] * sx + R[2, 1] * sy + R[2, 2] * sz,
-    )
 
 
 @njit(cache=True, fastmath=False)

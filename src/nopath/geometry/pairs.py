@@ -6,24 +6,20 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from nopath.geometry.closed_form import (
-    _capsule_box,
-    _capsule_capsule,
-    _halfspace_convex,
-    _halfspace_gap,
-    _sphere_vs,
-)
+from nopath.geometry.closed_form import _capsule_box, _capsule_capsule, _halfspace_convex
 from nopath.geometry.gjk import _gjk_bounds, _gjk_separation
 from nopath.geometry.kinds import (
     BOX,
     CAPSULE,
     CONVEX,
-    CYLINDER,
     HALFSPACE,
     KIND_NAMES,
     NO_VERTICES,
     SPHERE,
+    has_point_distance,
 )
+from nopath.geometry.kinds import halfspace_gap as _halfspace_gap
+from nopath.geometry.kinds import sphere_vs as _sphere_vs
 from nopath.geometry.sat import _box_box, _box_box_above
 
 
@@ -136,10 +132,12 @@ def _pair_ordered(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance, bound):
         # sphere and capsule: GJK on their cores (a point, a segment) plus the radius
         rs = pa[0] if (ka == SPHERE or ka == CAPSULE) else 0.0
         return _gjk_separation(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, clearance, bound)
-    if ka == SPHERE:
+    if ka == SPHERE and has_point_distance(kb):
         return _sphere_vs(pa, ta, kb, pb, Rb, tb)
     if kb == HALFSPACE:
         return _halfspace_gap(ka, pa, Ra, ta, Rb, tb)
+    if ka == HALFSPACE:  # a kind whose code is above HALFSPACE's (CONVEX is handled above)
+        return _halfspace_gap(kb, pb, Rb, tb, Ra, ta)
     if ka == CAPSULE:
         if kb == CAPSULE:
             return _capsule_capsule(pa, Ra, ta, pb, Rb, tb)
@@ -148,8 +146,27 @@ def _pair_ordered(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance, bound):
         return _gjk_separation(CAPSULE, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, pa[0], clearance, bound)
     if ka == BOX and kb == BOX:
         return _box_box(pa, Ra, ta, pb, Rb, tb)
-    # box-cylinder, cylinder-cylinder
+    # box-cylinder, cylinder-cylinder, and every pair of a kind without a closed form
     return _gjk_separation(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, 0.0, clearance, bound)
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def decided_by_gjk(ka, kb):
+    """True for the pairs :func:`pair_value` decides by GJK/EPA (:func:`_pair_ordered`'s
+    routing): a convex hull with anything but a halfspace, a cylinder with anything but a
+    sphere or a halfspace, and every pair of a kind without a closed form with anything but a
+    halfspace."""
+    lo = min(ka, kb)
+    hi = max(ka, kb)
+    if lo == HALFSPACE or hi == HALFSPACE:
+        return False
+    if hi == CONVEX:
+        return True
+    if lo == SPHERE and has_point_distance(hi):
+        return False
+    if lo == CAPSULE and (hi == CAPSULE or hi == BOX):
+        return False
+    return not (lo == BOX and hi == BOX)
 
 
 @njit(cache=True, fastmath=False)
@@ -247,9 +264,7 @@ def _gjk_lower_bound_directions(
     flip = ka > kb
     if flip:
         ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb = kb, pb, Rb, tb, Vb, ka, pa, Ra, ta, Va
-    gjk = (ka == CAPSULE and kb == CYLINDER) or (ka in (BOX, CYLINDER) and kb == CYLINDER)
-    gjk = gjk or (kb == CONVEX and ka != HALFSPACE)
-    if not gjk:
+    if not decided_by_gjk(ka, kb):
         raise ValueError(f"not a GJK pair: {KIND_NAMES[ka]}-{KIND_NAMES[kb]}")
     Ra = np.ascontiguousarray(Ra, dtype=np.float64).reshape(-1, 3, 3)
     Rb = np.ascontiguousarray(Rb, dtype=np.float64).reshape(-1, 3, 3)
