@@ -99,6 +99,30 @@ class KindSpec:
 # ------------------------------------------------------------------ helpers of the specs
 
 
+def read_round(f: SceneFields, length_key: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A round kind's scene entry (capsule, cylinder): ``params [radius, length / 2, 0, 0]``
+    from ``radius`` and ``length_key``, with its placement."""
+    t = f.vector("center", 3)
+    params = np.zeros(4)
+    params[0] = f.scalar("radius")
+    params[1] = 0.5 * f.scalar(length_key)
+    return params, f.orientation(), t
+
+
+def write_round(p: np.ndarray, R: np.ndarray, t: np.ndarray, length_key: str) -> dict:
+    """Inverse of :func:`read_round`."""
+    fields = {"radius": float(p[0]), length_key: float(2.0 * p[1])}
+    return placed_entry(R, t, fields, oriented=True)
+
+
+def read_round_urdf(f: UrdfFields) -> np.ndarray:
+    """A URDF ``<cylinder>`` / ``<capsule>`` shape: ``radius`` and ``length`` (full)."""
+    params = np.zeros(4)
+    params[0] = f.size("radius")
+    params[1] = 0.5 * f.size("length")
+    return params
+
+
 def placed_entry(R: np.ndarray, t: np.ndarray, fields: dict, oriented: bool) -> dict:
     """A bounded solid's scene fields: ``center``, its own ``fields``, then ``rpy`` when
     oriented (the matrix_to_rpy of ``R``)."""
