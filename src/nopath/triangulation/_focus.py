@@ -24,6 +24,12 @@ _MAX_TARGETS = 64
 #: that does not meet (its targets lie on different components) ends in few, large layers.
 _GROWTH = 1 / 128
 
+#: Pacing: no target set expands more of its waiting edges in a layer than the target set with
+#: the fewest waiting ones has, or than this many, whichever is more. A small closed surface
+#: (a pocket round the goal) is then traced to its end at the pace of its own frontier, not
+#: after as many layers of a large one (scara-big: 47 k edges instead of 161 k).
+_PACE = 256
+
 
 class Waiting:
     """Edges found and not yet expanded: keys, labels, first-vertex signs, priorities (all (n,)
@@ -164,8 +170,10 @@ def set_rows(wait: Waiting, roots: np.ndarray, sets: np.ndarray) -> list[np.ndar
 
 def select(wait: Waiting, rows: list[np.ndarray], edges: int, batch: int) -> np.ndarray:
     """Rows of ``wait`` (priorities measured) to expand this layer, bool (n,): per target set
-    (``rows`` from :func:`set_rows`), its share of the quota with the lowest priorities."""
+    (``rows`` from :func:`set_rows`), its share of the quota with the lowest priorities, paced
+    (``_PACE``) by the set with the fewest waiting edges."""
     share = max(1, _quota(edges, batch) // len(rows))
+    share = min(share, max(_PACE, min(ix.size for ix in rows)))
     sel = np.zeros(wait.n, bool)
     for ix in rows:
         if ix.size > share:

@@ -159,12 +159,13 @@ class TraceConfig:
     different part. From the first layer that leaves edges waiting, the visited set and the vertex
     cache keep everything found from then on (as ``full_visited``), so memory grows with the traced
     part of the manifold."""
-    focus_batch: int = 20_000
-    """Smallest number of edges a focused layer expands (see ``focus``)."""
-    focus_after: int = 1_000_000
-    """``focus`` starts once this many edges are traced: a smaller trace is breadth-first
-    throughout (about a second of tracing on two cores; it would gain little and pay for the
-    larger tables)."""
+    focus_batch: int = 2_000
+    """Smallest number of edges a focused layer expands (see ``focus``); no set expands more
+    than the target set with the fewest waiting edges has, or 256 (``_focus._PACE``)."""
+    focus_after: int = 0
+    """``focus`` starts once this many edges are traced (a smaller trace is breadth-first).
+    From the start by default: on the robot scenes it settles both kinds of answer sooner
+    (crossings on one component meet, a small separating component closes) and holds less."""
     backend: str = "numba"
     """Which registered backend does the array work (``nopath.triangulation.backend.
     backend_names()``; an unknown name is an ``InputError`` when the trace starts):
