@@ -139,3 +139,16 @@ def test_bench_command_end_to_end(tmp_path, capsys):
 def test_bench_bad_trials_exit_2(capsys):
     assert main(["bench", "planar-2dof", "--trials", "0"]) == 2
     assert "trials" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("flag", ["--proof", "--plot"])
+def test_an_output_path_that_cannot_be_written_is_refused_before_any_work(flag, tmp_path, capsys):
+    """A missing folder, or a folder given as the file: exit 2 at once, naming the flag, not a
+    traceback after the work."""
+    missing = str(tmp_path / "no_such_folder" / "out.json")
+    assert main(["certify", "planar-2dof", flag, missing]) == 2
+    out = capsys.readouterr()
+    assert f"{flag}: folder" in out.err and "does not exist" in out.err
+    assert "Traceback" not in out.err and "tracing" not in out.err  # nothing was certified
+    assert main(["certify", "planar-2dof", flag, str(tmp_path)]) == 2
+    assert "is a folder" in capsys.readouterr().err

@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
+from pathlib import Path
 
 from nopath._version import __version__
 from nopath.errors import InputError
@@ -256,6 +258,9 @@ def _cmd_certify(args) -> int:
         raise InputError(f"--max-seconds must be > 0, got {args.max_seconds}")
     if args.max_memory is not None and not args.max_memory > 0:
         raise InputError(f"--max-memory must be > 0 (GB), got {args.max_memory}")
+    for flag, path in (("--proof", args.proof), ("--plot", args.plot)):
+        if path:
+            _check_output(flag, path)
     sc = load_scenario(args.scenario)
     if args.plot and sc.dof != 2:
         raise InputError(f"--plot draws the C-space of 2-DOF scenarios; {sc.name} has {sc.dof} DOF")
@@ -294,10 +299,15 @@ def _cmd_certify(args) -> int:
     proof_msg = _write_proof(args.proof, cert, sc) if args.proof else None
     if progress is not None:
         progress.close()
+    plot_msg = None
     if args.plot:
         from nopath.viz.plots import plot_cspace_2d
 
-        plot_cspace_2d(sc, cert, args.plot)
+        try:
+            plot_cspace_2d(sc, cert, args.plot)
+            plot_msg = f"C-space picture written to {args.plot}"
+        except OSError as exc:  # the folder went away or filled up while certifying
+            plot_msg = f"Could not write the C-space picture to {args.plot}: {exc}"
     exp = None
     if args.explain and cert.verdict == "infeasible":
         from nopath.removal import explain
@@ -314,8 +324,8 @@ def _cmd_certify(args) -> int:
             from nopath.cli.explain import format_explanation
 
             print("\nWhat to change\n" + format_explanation(exp))
-        if args.plot:
-            print(f"\nC-space picture written to {args.plot}")
+        if plot_msg:
+            print(f"\n{plot_msg}")
         if proof_msg:
             print(f"\n{proof_msg}")
     return 0
@@ -328,8 +338,24 @@ def _write_proof(path: str, cert, scenario) -> str:
         return f"No proof written to {path}: {why}."
     from nopath.proof.export import write_proof
 
-    write_proof(path, cert.proof, scenario)
+    try:
+        write_proof(path, cert.proof, scenario)
+    except OSError as exc:  # the folder went away or filled up while certifying
+        return f"Could not write the proof to {path}: {exc}"
     return f"Proof written to {path}; check it independently with: nopath verify {path}"
+
+
+def _check_output(flag: str, path: str) -> None:
+    """Refuse, before any work, an output file that cannot be written: InputError naming the
+    flag (a folder given as the file, a missing or read-only folder)."""
+    p = Path(path)
+    if p.is_dir():
+        raise InputError(f"{flag}: {path} is a folder; give a file name")
+    folder = p.parent
+    if not folder.is_dir():
+        raise InputError(f"{flag}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise InputError(f"{flag}: folder {folder} is not writable")
 
 
 def _cmd_plan(args) -> int:
