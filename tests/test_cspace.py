@@ -44,7 +44,11 @@ coal = pytest.importorskip("coal")
 
 DATA = Path(__file__).resolve().parent / "data"
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "reference" / "paper_scenes"
-needs_paper = pytest.mark.skipif(not PAPER.is_dir(), reason="paper_scenes not available")
+needs_paper = pytest.mark.skipif(
+    not PAPER.is_dir(),
+    reason="reference-only: paper_scenes is absent; on a clone the same numbers are checked from "
+    "tests/data/paper_facts.json by test_builtin_scenarios::test_builtin_carries_the_paper_numbers",
+)
 
 
 #: The paper's Table I robot / scene pairs (paper_scenes/scenarios.json), as the package's

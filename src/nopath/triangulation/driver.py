@@ -110,14 +110,15 @@ def _open_roots(tr: TraceBackend, labels: np.ndarray, wait) -> np.ndarray:
 def _early_stop(tr: TraceBackend, cfg: TraceConfig, labels, wait, run: _LayerRun) -> bool:
     """Ask ``cfg.stop`` and then ``cfg.settle`` whether tracing may end here (after a whole
     layer, with more to trace); record the answer and the open sets."""
+    seed_roots = _seed_roots(tr)
     if cfg.stop is not None:
-        run.stopped = cfg.stop(_seed_roots(tr))
+        run.stopped = cfg.stop(seed_roots)
+    open_roots = None
     if run.stopped is None and cfg.settle is not None:
         open_roots = _open_roots(tr, labels, wait)
-        is_open = np.isin(tr.roots(), open_roots) & tr.seeds_with_edges()
-        run.stopped = cfg.settle(_seed_roots(tr), is_open)
+        run.stopped = cfg.settle(seed_roots, np.isin(seed_roots, open_roots) & (seed_roots >= 0))
     if run.stopped is not None:
-        run.open_roots = _open_roots(tr, labels, wait)
+        run.open_roots = _open_roots(tr, labels, wait) if open_roots is None else open_roots
     return run.stopped is not None
 
 
