@@ -19,7 +19,7 @@ if proof.proven:
         f"worst bound {proof.worst_margin:+.2g} m"
     )
     with tempfile.TemporaryDirectory() as tmp:
-        path = write_proof(Path(tmp) / "planar-2dof.proof.json", proof, scenario)
+        path = write_proof(Path(tmp) / "planar-2dof.proof.npz", proof, scenario)
         try:
             report = verify_proof(path)
         except nopath.InputError as exc:  # coal is the `verify` extra

@@ -229,10 +229,10 @@ def test_scenario_option_errors_name_the_field(tmp_path):
         _scenario(tmp_path, "mesh_decomposition: 0.1")
 
 
-def test_prover_proves_and_verifier_refuses_as_for_hulls(tmp_path):
+def test_prover_proves_and_verifier_checks_the_pieces_as_hulls(tmp_path):
     """The prover bounds the pieces like hulls (CONVEX primitives) and proves the notch
-    scenario; the verifier, which evaluates primitives with coal only, refuses convex
-    primitives, exactly as for a hull model."""
+    scenario; the verifier re-checks it with coal's hull of each piece's vertices, exactly as
+    for a hull model."""
     pytest.importorskip("coacd")
     pytest.importorskip("coal")
     from nopath.proof import prove
@@ -243,9 +243,8 @@ def test_prover_proves_and_verifier_refuses_as_for_hulls(tmp_path):
     sc = _scenario(tmp_path, fields)
     p = prove(sc.problem(), 0.05)
     assert p.proven, p.failed
-    path = tmp_path / "l.json"
-    write_proof(path, p, sc)
+    path = write_proof(tmp_path / "l.proof.npz", p, sc)
     r = verify_proof(path, sc)
-    assert not r.ok
+    assert r.ok, r.failed
     pairs = next(c for c in r.checks if c.name == "pairs")
-    assert not pairs.ok and "a robot primitive is a convex" in pairs.detail
+    assert "convex hulls" in pairs.detail

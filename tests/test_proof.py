@@ -63,7 +63,7 @@ def test_wall_across_the_box_is_proven():
     p = prove(problem(boxes), 0.1, seed=0)
     assert p.proven, p.failed
     assert p.worst_margin < 0 and p.epsilon > 0
-    assert p.data is not None and 1 <= len(p.data.leaf_simplex) <= p.leaves
+    assert p.data is not None and 1 <= p.data.leaves <= p.leaves
 
 
 def slit_wall(gap):
@@ -206,8 +206,48 @@ def test_a_robot_passage_narrower_than_the_lattice_is_never_proven(tmp_path):
         + [plan.path[-1:]]
     )
     dist = _Distances(__import__("coal"), sc, sc.sdf.dynamic_pairs)
-    value, _, _, _ = dist.evaluate(pts)
+    value, _, _ = dist.evaluate(pts)
     assert np.all(value > 0), "the oracle path touches an obstacle"
     for lam in (0.05, 0.2):
         p = prove(prob, lam, seed=0, config=ProofConfig(time_budget=30))
         assert not p.proven, f"a proof was claimed at λ = {lam} although a path exists"
+
+
+def test_the_box_box_upper_bound_is_at_least_coals_distance():
+    """nopath's box-box value when apart is a separating-axis gap, a *lower* bound of the
+    distance; the cover needs an upper one (``_k.box_box_distance_above``: two points of the
+    boxes). Oracle: coal's distance of random separated pairs; the gap falls short of it where
+    the boxes are apart along a diagonal, so the replacement matters."""
+    coal = pytest.importorskip("coal")
+    from scipy.spatial.transform import Rotation
+
+    from nopath.geometry.sat import box_box_sat
+    from nopath.proof import _kernels as k
+
+    rng = np.random.default_rng(7)
+    n = 400
+    RA = Rotation.random(n, random_state=1).as_matrix()
+    RB = Rotation.random(n, random_state=2).as_matrix()
+    hA, hB = rng.uniform(0.05, 0.4, (n, 3)), rng.uniform(0.05, 0.4, (n, 3))
+    tA = np.zeros((n, 3))
+    tB = rng.normal(size=(n, 3))
+    tB *= (rng.uniform(0.3, 1.5, n) / np.linalg.norm(tB, axis=1))[:, None] + 0.7
+    up = k.box_box_distance_above(RA, tA, hA, RB, tB, hB, 24)
+    req = coal.DistanceRequest()
+    checked, short = 0, 0
+    for i in range(n):
+        res = coal.DistanceResult()
+        d = coal.distance(
+            coal.Box(*(2 * hA[i])), coal.Transform3s(RA[i], tA[i]),
+            coal.Box(*(2 * hB[i])), coal.Transform3s(RB[i], tB[i]), req, res,
+        )  # fmt: skip
+        if d <= 1e-3:
+            continue
+        checked += 1
+        assert up[i] >= d - 1e-9
+        assert up[i] <= d + 5e-3 * (1 + d)
+        gap = box_box_sat(tuple(hA[i]), tuple(RA[i].ravel()), tuple(tA[i]), tuple(hB[i]),
+                          tuple(RB[i].ravel()), tuple(tB[i]), np.inf)  # fmt: skip
+        assert gap <= d + 1e-9
+        short += gap < d - 1e-3
+    assert checked > 200 and short > 20

@@ -1,10 +1,10 @@
-"""The prover on the models of real arms: mimic joints are refused, locked joints and convex
-hulls are bounded soundly, the independent verifier checks a locked model's proof and refuses
-hulls, proof digests bind hull vertices and mimic couplings, and the sampled λ_max works for
-all of them.
+"""The prover on the models of real arms: mimic joints, locked joints and convex hulls are
+bounded soundly, the independent verifier checks their proofs, proof digests bind hull
+vertices, mimic couplings and the base pose, and the sampled λ_max works for all of them.
 
 Oracles: the construction of the test robots (a mimic joint moves its link at ``multiplier``
-times its master's rate, so a bound that counts each coordinate once is wrong); the hull's
+times its master's rate, so a bound that counts each coordinate once is wrong), finite
+differences of the model's kinematics; the hull's
 vertices placed by forward kinematics and their distances to each joint axis, computed here
 from the link poses (not from the prover's bounding-box construction); the prover's cell
 inequality checked at sampled pairs of configurations with the model's own signed distance.
@@ -72,29 +72,75 @@ def _scenario(tmp_path, tag, locked=""):
     return load_scenario(path)
 
 
-def test_prover_refuses_mimic_joints(tmp_path):
-    """A mimic joint has no coordinate: the lever arms would miss its motion, so the prover
-    refuses the model (never a proof on a bound that does not hold)."""
+def test_mimic_joints_count_at_their_rate(tmp_path):
+    """A mimic joint has no coordinate of its own: it turns at ``multiplier`` times its
+    master's rate, so its lever arm counts ``|multiplier|`` times in the master's column.
+    Oracle: the tip's points moved by finite differences of the model's own kinematics."""
     sc = _scenario(tmp_path, "mimic")
     assert sc.dof == 3 and [j.name for j in sc.robot.mimic_joints] == ["j3"]
-    p = prove(sc.problem(), 0.1)
-    assert not p.proven
-    assert p.failed.startswith("unsupported_model: mimic joints (j3)"), p.failed
-    for bound in (pair_reach, LocalReach):
-        with pytest.raises(ValueError, match="every moving joint to be a coordinate"):
-            bound(sc.sdf)
-    # the construction: the tip turns at 2.5x the rate of j2 about the hand's axis; a point of
-    # the tip moves faster than the bound that counts j2 once would allow
-    Q = np.array([[0.3, 0.2, 0.0]])
-    dq = 1e-6
-    T0 = sc.robot.fk(Q)[0]
-    T1 = sc.robot.fk(Q + np.array([0.0, dq, 0.0]))[0]
-    tip = sc.robot.link_names.index("tip")
-    hand = sc.robot.link_names.index("hand")
-    point = np.array([0.175, 0.0, 0.0, 1.0])  # the tip box's far end, in the tip frame
-    speed = np.linalg.norm(T1[tip] @ point - T0[tip] @ point) / dq
-    r_j2_only = np.linalg.norm((T0[tip] @ point)[:3] - T0[hand][:3, 3])  # to j2's axis
-    assert speed > r_j2_only  # why the model must be refused rather than bounded per joint
+    robot = sc.robot
+    tip = robot.link_names.index("tip")
+    hand = robot.link_names.index("hand")
+    lr = LocalReach(sc.sdf)
+    k = next(i for i, p in enumerate(robot.primitives) if p.link == tip)
+    rng = np.random.default_rng(3)
+    C = rng.uniform(sc.lower, sc.upper, (50, 3))
+    R = lr.prim_reach(C)[:, lr.index[k]]  # (n, dof)
+    corners = np.array([[x, y, z, 1.0] for x in (0.025, 0.175) for y in (-0.02, 0.02)
+                        for z in (-0.02, 0.02)])  # fmt: skip
+    dq = 1e-7
+    for n, c in enumerate(C):
+        T0 = robot.fk(c)[tip]
+        for q in range(3):
+            e = np.zeros(3)
+            e[q] = dq
+            speed = np.max(np.linalg.norm((robot.fk(c + e)[tip] - T0) @ corners.T, axis=0)) / dq
+            assert speed <= R[n, q] * (1 + 1e-6) + 1e-9, (n, q, speed, R[n, q])
+    # counting j2 once would not do: the tip turns 2.5 times as fast as j2 about the hand
+    c = np.array([0.3, 0.2, 0.0])
+    e = np.array([0.0, dq, 0.0])
+    T0, T1 = robot.fk(c), robot.fk(c + e)
+    far = np.array([0.175, 0.0, 0.0, 1.0])
+    speed = np.linalg.norm(T1[tip] @ far - T0[tip] @ far) / dq
+    assert speed > np.linalg.norm((T0[tip] @ far)[:3] - T0[hand][:3, 3])
+    # the global reach bounds the local one
+    G = pair_reach(sc.sdf)
+    local = lr.pair_reach(C, np.zeros(len(C), dtype=np.int64))
+    assert np.all(local <= G[0] + 1e-12)
+
+
+def test_the_mimic_cell_inequality_holds(tmp_path):
+    """sd(x) <= sd_p(c) + sum_j rho_j(c) |x_j - c_j| on the mimic model, at sampled c, x."""
+    sc = _scenario(tmp_path, "mimic")
+    sd = sc.sdf
+    lr = LocalReach(sd)
+    rng = np.random.default_rng(4)
+    C = rng.uniform(sc.lower, sc.upper, (4000, 3))
+    X = np.clip(C + rng.uniform(-0.4, 0.4, C.shape), sc.lower, sc.upper)
+    v, _, pair = sd.sdf_with_pairs(C)
+    ok = pair >= 0
+    bound = v[ok] + np.einsum("nj,nj->n", lr.pair_reach(C[ok], pair[ok]), np.abs(X[ok] - C[ok]))
+    assert ok.sum() > 1000
+    assert np.all(sd.sdf(X[ok])[0] <= bound + 1e-7)
+
+
+def test_a_mimic_model_is_proven_and_verified(tmp_path):
+    """The wall blocks the arm near j1 = pi/2 whatever j2 (and j3, which follows it) do: the
+    prover proves it and the verifier, with its own mimic kinematics and coal, agrees."""
+    pytest.importorskip("coal")
+    from nopath.proof.export import write_proof
+    from nopath.proof.verify import verify_proof
+
+    sc = _scenario(tmp_path, "mimic")
+    Q = np.linspace(sc.start, sc.goal, 400)
+    assert sc.sdf(Q)[0].min() < 0
+    p = prove(sc.problem(), 0.05)
+    assert p.proven, p.failed
+    path = write_proof(tmp_path / "mimic.proof.npz", p, sc)
+    r = verify_proof(path, sc)
+    assert r.ok, r.failed
+    pairs = next(c for c in r.checks if c.name == "pairs")
+    assert "mimic joints j3" in pairs.detail
 
 
 def test_locked_master_is_proved_like_a_fixed_joint(tmp_path):
@@ -207,30 +253,45 @@ def test_a_locked_model_proof_verifies(tmp_path):
     sc = _scenario(tmp_path, "locked", locked="locked: {j2: 0.4}")
     p = prove(sc.problem(), 0.05)
     assert p.proven, p.failed
-    path = tmp_path / "locked.json"
-    write_proof(path, p, sc)
+    path = write_proof(tmp_path / "locked.proof.npz", p, sc)
     r = verify_proof(path, sc)
     assert r.ok, r.failed
 
 
 @pytest.mark.slow
-def test_the_mesh_arm_is_proven_for_its_hulls(mesh_arm, tmp_path):
+def test_the_mesh_arm_is_proven_and_verified_for_its_hulls(mesh_arm, tmp_path):
     """The example mesh arm's goal (its gripper, wider than the lid's slot, inside the bin) is
-    proven unreachable for the hull model; the verifier, which evaluates primitives with coal
-    only, refuses to re-check hulls and says so (about 25 s on 2 cores with the check)."""
+    proven unreachable for the hull model, and the verifier re-checks it with coal's hulls of
+    the vertices the digest binds; moving one hull vertex out fails it (about 40 s)."""
     pytest.importorskip("coal")
+    import dataclasses
+
     from nopath.proof import ProofConfig
     from nopath.proof.export import write_proof
     from nopath.proof.verify import verify_proof
 
     p = prove(mesh_arm.problem(), 0.05, config=ProofConfig(time_budget=240))
     assert p.proven, p.failed
-    path = tmp_path / "mesh.json"
-    write_proof(path, p, mesh_arm)
+    path = write_proof(tmp_path / "mesh.proof.npz", p, mesh_arm)
     r = verify_proof(path, mesh_arm)
-    assert not r.ok
+    assert r.ok, r.failed
     pairs = next(c for c in r.checks if c.name == "pairs")
-    assert not pairs.ok and "a robot primitive is a convex" in pairs.detail
+    assert "convex hulls" in pairs.detail
+    # the gripper's hull shrunk to a tenth: the digest fails, and without the digest the
+    # recorded values disagree with coal's
+    robot = mesh_arm.robot
+    k = max(
+        (i for i, q in enumerate(robot.primitives) if q.kind_name == "convex"),
+        key=lambda i: robot.primitives[i].link,
+    )
+    prims = list(robot.primitives)
+    prims[k] = dataclasses.replace(prims[k], vertices=prims[k].vertices * 0.1)
+    robot = dataclasses.replace(robot, primitives=tuple(prims))
+    small = dataclasses.replace(mesh_arm, robot=robot, _sdf=[])
+    bad = verify_proof(path, small)
+    assert not bad.ok and not next(c for c in bad.checks if c.name == "digest").ok
+    bad = verify_proof(path, small, check_digest=False)
+    assert not bad.ok and {c.name for c in bad.checks if not c.ok} & {"values", "cover"}
 
 
 def test_the_digest_binds_hull_vertices_and_mimic_couplings(tmp_path, mesh_arm):
@@ -267,3 +328,70 @@ def test_the_digest_binds_hull_vertices_and_mimic_couplings(tmp_path, mesh_arm):
     pairs = zip(a.robot.joints, b.robot.joints, strict=True)
     assert all(np.array_equal(x.origin, y.origin) for x, y in pairs)
     assert digest(a) != digest(a, b.robot)
+
+
+def _planar_with(tmp_path, old: str, new: str):
+    from nopath.scenarios.files import SCENARIO_DIR
+
+    text = (SCENARIO_DIR / "planar-2dof.yaml").read_text()
+    assert old in text
+    (tmp_path / "planar_2dof.urdf").write_text((SCENARIO_DIR / "planar_2dof.urdf").read_text())
+    path = tmp_path / "moved.yaml"
+    path.write_text(text.replace(old, new))
+    return load_scenario(path)
+
+
+def test_the_digest_binds_the_base_pose(tmp_path):
+    """A base 1 mm higher is another model: the digest differs and the verifier says so in its
+    digest check (not only in the values)."""
+    pytest.importorskip("coal")
+    from nopath.proof.export import model_digest, write_proof
+    from nopath.proof.verify import verify_proof
+
+    sc = load_scenario("planar-2dof")
+    moved = _planar_with(
+        tmp_path,
+        "  geometry: collision\n",
+        "  geometry: collision\n  base_xyz: [0.0, 0.0, 0.001]\n",
+    )
+    assert moved.robot.base_pose[2, 3] == pytest.approx(0.001)
+
+    def digest(s):
+        return model_digest(s.sdf, s.lower, s.upper, s.start, s.goal)
+
+    assert digest(sc) != digest(moved)
+    turned = _planar_with(
+        tmp_path,
+        "  geometry: collision\n",
+        "  geometry: collision\n  base_rpy: [0.0, 0.0, 0.001]\n",
+    )
+    assert len({digest(sc), digest(moved), digest(turned)}) == 3
+    p = prove(sc.problem(), 0.05)
+    assert p.proven, p.failed
+    path = write_proof(tmp_path / "planar.proof.npz", p, sc)
+    r = verify_proof(path, moved)
+    check = next(c for c in r.checks if c.name == "digest")
+    assert not r.ok and not check.ok and "base pose" in check.detail
+
+
+def test_a_bounded_continuous_joint_is_recorded_and_reported(tmp_path):
+    """The wrap-around arm with its continuous shoulder bounded to [-3, 3] by the scenario:
+    the proof holds inside those limits, and the file and the verifier's report say so."""
+    pytest.importorskip("coal")
+    from nopath.proof.export import read_proof, write_proof
+    from nopath.proof.verify import verify_proof
+
+    data = ROOT / "tests" / "data"
+    (tmp_path / "continuous_arm.urdf").write_text((data / "continuous_arm.urdf").read_text())
+    text = (data / "wrap_around.yaml").read_text() + "joint_limits: {shoulder: [-3.0, 3.0]}\n"
+    (tmp_path / "bounded.yaml").write_text(text)
+    sc = load_scenario(tmp_path / "bounded.yaml")
+    assert sc.robot.bounded_continuous == ("shoulder",)
+    p = prove(sc.problem(), 0.05)
+    assert p.proven, p.failed
+    path = write_proof(tmp_path / "bounded.proof.npz", p, sc)
+    assert read_proof(path)["bounded_continuous"] == ["shoulder"]
+    r = verify_proof(path, sc)
+    assert r.ok, r.failed
+    check = next(c for c in r.checks if c.name == "digest")
+    assert "shoulder" in check.detail and "inside those limits" in check.detail

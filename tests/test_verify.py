@@ -34,7 +34,7 @@ def proof_file(tmp_path_factory):
     sc = nopath.load_scenario(NAME)
     p = prove(sc.problem(), 0.05, seed=0, config=ProofConfig(time_budget=60))
     assert p.proven, p.failed
-    path = tmp_path_factory.mktemp("proof") / "planar.json"
+    path = tmp_path_factory.mktemp("proof") / "planar.proof.npz"
     write_proof(path, p, sc)
     return path
 
@@ -60,13 +60,30 @@ def test_a_proof_of_an_enclosed_goal_holds(proof_file):
     assert d["ok"] is True and d["scenario"] == NAME
 
 
-LEAF_ARRAYS = ("leaf_simplex", "leaf_level", "leaf_code", "leaf_bound")
+def mask_bits(a: dict) -> np.ndarray:
+    """The mask's bits without the padding of its last byte."""
+    bits = np.unpackbits(a["split_mask"]).astype(bool)
+    d = len(a["simplex_base"][0])
+    used = len(a["simplex_base"]) + sum(rows * 2**d for _, rows in level_rows(a, d))
+    return bits[:used]
 
 
-def keep_leaves(arrays: dict, keep: np.ndarray) -> None:
-    """Keep only the cells where ``keep`` (in place)."""
-    for k in LEAF_ARRAYS:
-        arrays[k] = arrays[k][keep]
+def set_mask(a: dict, bits: np.ndarray) -> None:
+    a["split_mask"] = np.packbits(bits.astype(np.uint8))
+
+
+def level_rows(a: dict, d: int) -> list[tuple[int, int]]:
+    """(start bit, rows) of each level-L >= 1 block of the mask: one row of 2^d bits per cell
+    halved at level L - 1."""
+    bits = np.unpackbits(a["split_mask"]).astype(bool)
+    n = len(a["simplex_base"])
+    out, at, halved = [], n, int(bits[:n].sum())
+    while halved and at + halved * 2**d <= len(bits):
+        out.append((at, halved))
+        block = bits[at : at + halved * 2**d]
+        at += halved * 2**d
+        halved = int(block.sum())
+    return out
 
 
 def test_a_wrong_vertex_value_is_caught(doc):
@@ -79,28 +96,82 @@ def test_a_wrong_vertex_value_is_caught(doc):
 
 
 def test_a_dropped_simplex_opens_the_surface(doc):
+    # drop a simplex that the cover did not halve and whose vertices all belong to others (the
+    # vertex table, derived from the simplices, stays the same)
+    from nopath.proof.verify import permutations, simplex_vertices
+
     bad = copy.deepcopy(doc)
     a = bad["arrays"]
-    keep = np.ones(len(a["simplex_base"]), bool)
-    keep[len(keep) // 2] = False
-    old = np.flatnonzero(keep)
-    remap = np.full(len(keep), -1)
-    remap[old] = np.arange(len(old))
+    d = len(a["simplex_base"][0])
+    V = simplex_vertices(a["simplex_base"].astype(np.int64), permutations(d)[a["simplex_perm"]])
+    _, inv, count = np.unique(V.reshape(-1, d), axis=0, return_inverse=True, return_counts=True)
+    shared = np.all(count[inv.reshape(len(V), d + 1)] > 1, axis=1)
+    bits = mask_bits(a)
+    n = len(V)
+    start, rows = level_rows(a, d)[0]
+    block = bits[start : start + rows * 2**d].reshape(rows, 2**d)
+    row_of = np.full(n, -1)
+    row_of[np.flatnonzero(bits[:n])] = np.arange(rows)
+    # not halved, or halved with no half halved again: its bits are easy to take out
+    easy = ~bits[:n] | ((row_of >= 0) & ~block[np.maximum(row_of, 0)].any(axis=1))
+    i = int(np.flatnonzero(shared & easy)[0])
+    keep = np.ones(n, bool)
+    keep[i] = False
     a["simplex_base"], a["simplex_perm"] = a["simplex_base"][keep], a["simplex_perm"][keep]
-    keep_leaves(a, remap[a["leaf_simplex"]] >= 0)
-    a["leaf_simplex"] = remap[a["leaf_simplex"]].astype(np.int32)
+    drop = [i]
+    if row_of[i] >= 0:
+        drop += list(range(start + row_of[i] * 2**d, start + (row_of[i] + 1) * 2**d))
+    set_mask(a, np.delete(bits, drop))
     r = verify_proof(bad)
-    assert not r.ok and "closure" in failed(r)
+    assert failed(r) == {"closure"}, r.to_dict()
 
 
-def test_a_dropped_cell_leaves_the_surface_uncovered(doc):
+def test_a_cell_not_halved_leaves_the_surface_uncovered(doc):
+    # a simplex the cover halved, whose halves it did not halve again: mark it a leaf
     bad = copy.deepcopy(doc)
     a = bad["arrays"]
-    keep = np.ones(len(a["leaf_simplex"]), bool)
-    keep[0] = False
-    keep_leaves(a, keep)
+    d = len(a["simplex_base"][0])
+    bits = mask_bits(a)
+    n = len(a["simplex_base"])
+    start, rows = level_rows(a, d)[0]
+    block = bits[start : start + rows * 2**d].reshape(rows, 2**d)
+    j = int(np.flatnonzero(~block.any(axis=1))[0])  # its children: none halved
+    i = int(np.flatnonzero(bits[:n])[j])
+    bits[i] = False
+    bits = np.delete(bits, np.arange(start + j * 2**d, start + (j + 1) * 2**d))
+    set_mask(a, bits)
     r = verify_proof(bad)
-    assert not r.ok and "cover" in failed(r)
+    assert failed(r) == {"cover"}, r.to_dict()
+
+
+def test_a_mask_with_bits_past_its_end_is_malformed(doc):
+    bad = copy.deepcopy(doc)
+    a = bad["arrays"]
+    a["split_mask"] = np.concatenate([a["split_mask"], np.array([255], np.uint8)])
+    r = verify_proof(bad)
+    assert "format" in failed(r)
+
+
+def test_a_missing_vertex_value_is_malformed(doc):
+    bad = copy.deepcopy(doc)
+    bad["arrays"]["values"] = bad["arrays"]["values"][:-1]
+    r = verify_proof(bad)
+    assert "format" in failed(r)
+
+
+def test_a_lower_margin_in_the_file_is_not_accepted(doc):
+    # the verifier demands its own margin (1e-4 m) even when the file asks for less
+    from nopath.proof.verify import MARGIN
+
+    bad = copy.deepcopy(doc)
+    bad["margin"] = 0.0
+    r = verify_proof(bad)
+    assert r.ok
+    fmt = next(c for c in r.checks if c.name == "format")
+    assert f"margin {MARGIN:g} m" in fmt.detail
+    bad["margin"] = 10.0  # a larger one is demanded: the cover cannot meet it
+    r = verify_proof(bad)
+    assert failed(r) == {"cover"}
 
 
 @pytest.mark.parametrize("epsilon", [0.0, -0.05, 5.0])
@@ -141,16 +212,59 @@ def test_thinner_obstacles_fail_the_cover_not_only_the_digest(proof_file, tmp_pa
     assert failed(r) & {"values", "cover"}
 
 
+def _rewrite(src, dst, **changes):
+    """Copy a proof file, changing fields of its header."""
+    import zipfile
+
+    with zipfile.ZipFile(src) as z, zipfile.ZipFile(dst, "w") as out:
+        for name in z.namelist():
+            data = z.read(name)
+            if name == "header.json":
+                header = json.loads(data)
+                header.update(changes)
+                data = json.dumps(header).encode()
+            out.writestr(name, data)
+    return dst
+
+
 def test_cli_exit_status(proof_file, tmp_path, capsys):
     assert main(["verify", str(proof_file), "--quiet"]) == 0
     out = capsys.readouterr().out
     assert out.startswith("PROOF HOLDS")
-    doc = json.loads(proof_file.read_text())
-    doc["epsilon"] = -0.05
-    bad = tmp_path / "bad.json"
-    bad.write_text(json.dumps(doc))
+    bad = _rewrite(proof_file, tmp_path / "bad.proof.npz", epsilon=-0.05)
     assert main(["verify", str(bad), "--json"]) == 1
     assert json.loads(capsys.readouterr().out)["ok"] is False
+
+
+def test_the_file_is_compact_and_written_whole(proof_file, tmp_path):
+    import zipfile
+
+    with zipfile.ZipFile(proof_file) as z:
+        names = set(z.namelist())
+        header = json.loads(z.read("header.json"))
+    assert {"header.json", "split_mask.npy", "values.npy"} <= names
+    assert header["version"] == 2 and header["refinement"]["halved"][0] > 0
+    assert not list(proof_file.parent.glob(".*.tmp"))  # the temporary file was renamed
+
+
+def test_a_version_1_file_is_refused_by_its_version(tmp_path, capsys):
+    path = tmp_path / "old.json"
+    path.write_text(json.dumps({"format": "nopath-proof", "version": 1, "arrays": {}}))
+    with pytest.raises(InputError, match="version 1"):
+        read_proof(path)
+    assert main(["verify", str(path)]) == 2
+    assert "version 1" in capsys.readouterr().err
+
+
+def test_a_header_that_misstates_an_array_is_refused(proof_file, tmp_path):
+    header = read_proof(proof_file)
+    arrays = {
+        k: {"dtype": v.dtype.str, "shape": list(v.shape)} for k, v in header["arrays"].items()
+    }
+    arrays["values"]["shape"] = [3]
+    bad = _rewrite(proof_file, tmp_path / "lie.proof.npz", arrays=arrays)
+    with pytest.raises(InputError, match="array values"):
+        read_proof(bad)
 
 
 @pytest.mark.parametrize(
@@ -210,7 +324,7 @@ def test_capsules_against_boxes_verify(tmp_path):
     assert {o.type for o in sc.scene.obstacles} == {"box"}
     p = prove(sc.problem(), 0.05, seed=0)
     assert p.proven, p.failed
-    out = tmp_path / "blocks.json"
+    out = tmp_path / "blocks.proof.npz"
     write_proof(out, p, sc)
     r = verify_proof(out)
     assert r.ok, r.failed

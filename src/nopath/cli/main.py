@@ -100,7 +100,8 @@ def _add_certify(sub) -> None:
     p.add_argument(
         "--proof",
         metavar="FILE",
-        help="like --prove, and write the proof to FILE (JSON) for 'nopath verify'",
+        help="like --prove, and write the proof to FILE for 'nopath verify' (a zip archive of "
+        "a JSON header and compressed arrays; FILE.proof.npz, say)",
     )
     p.add_argument(
         "--proof-time", type=float, default=60.0, help="seconds for the proof search (default 60)"

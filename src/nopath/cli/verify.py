@@ -1,12 +1,14 @@
-"""``nopath verify PROOF.json``: re-check an exported proof independently (coal, own geometry)."""
+"""``nopath verify PROOF``: re-check an exported proof independently (coal, own geometry)."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 
+from nopath.errors import InputError
 from nopath.proof.verify import VerifyReport, verify_proof
 
 
@@ -17,6 +19,12 @@ def add_verify_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="SCENARIO",
         default=None,
         help="built-in name or scenario file the proof is about (default: the one the file names)",
+    )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="processes that check the cover (default: the machine's cores, at most 8)",
     )
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
     parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
@@ -58,7 +66,12 @@ def run_verify_command(args) -> int:
         print(f"[{time.perf_counter() - t0:6.1f} s] {msg}", file=sys.stderr, flush=True)
 
     quiet = args.quiet or args.json
-    report = verify_proof(args.proof, args.scenario, progress=None if quiet else progress)
+    workers = args.workers if args.workers is not None else min(8, os.cpu_count() or 1)
+    if workers < 1:
+        raise InputError(f"--workers must be >= 1, got {workers}")
+    report = verify_proof(
+        args.proof, args.scenario, progress=None if quiet else progress, workers=workers
+    )
     if args.json:
         print(json.dumps(report.to_dict(), indent=1))
     else:

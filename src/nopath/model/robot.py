@@ -123,6 +123,9 @@ class Robot:
     """Every joint :meth:`with_locked` fixed (the locked ones and the mimic joints that follow
     them): still joints for :meth:`adjacent_links`, so locking keeps the robot's self-collision
     pairs."""
+    bounded_continuous: tuple[str, ...] = ()
+    """Continuous joints of the description that :meth:`with_joint_limits` turned into bounded
+    revolute joints (a proof records them: it holds within those limits only)."""
     mesh_decomposition: MeshDecomposition | None = None
     """How the mesh links' CONVEX primitives were made: None, each mesh is its convex hull; else
     the CoACD options its convex pieces came from (:mod:`nopath.model.meshes`), for reports."""
@@ -427,13 +430,18 @@ class Robot:
                     f"got [{lo}, {hi}]"
                 )
         joints = []
+        bounded = list(self.bounded_continuous)
         for j in self.joints:
             if j.name in limits:
                 lo, hi = limits[j.name]
+                if j.type == "continuous":
+                    bounded.append(j.name)
                 jtype = "revolute" if j.type == "continuous" else j.type
                 j = dataclasses.replace(j, type=jtype, lower=lo, upper=hi)
             joints.append(j)
-        return dataclasses.replace(self, joints=tuple(joints))
+        return dataclasses.replace(
+            self, joints=tuple(joints), bounded_continuous=tuple(dict.fromkeys(bounded))
+        )
 
     def with_locked(self, values: dict[str, float]) -> Robot:
         """This robot with the named configuration joints locked at ``values`` (rad or m).

@@ -122,13 +122,18 @@ def cell_bounds(ell, m, rho, X, tol, euclid):
 
 
 @njit(cache=True, parallel=True)
-def lever_arms(T, links, points, npoints, rest, ch_link, ch_q, ch_prism, ch_axis, nchain, out):
+def lever_arms(
+    T, links, points, npoints, rest, ch_link, ch_q, ch_prism, ch_axis, ch_mult, nchain, out
+):
     """Per configuration and primitive, the largest distance of the primitive's points to each
-    ancestor joint's axis (1 for a prismatic joint), written into ``out`` (n, P, dof).
+    ancestor joint's axis (1 for a prismatic joint), times ``|ch_mult|``, *added* into ``out``
+    (n, P, dof), which the caller zeroes.
 
     ``T`` (n, L, 4, 4) link poses; per primitive ``i``: its link ``links[i]``, ``npoints[i]``
     points ``points[i]`` (link frame) within ``rest[i]`` of the solid; its ``nchain[i]``
-    ancestor joints: child link, q index, prismatic flag, axis (child-link frame).
+    ancestor joints: child link, the coordinate that moves it, prismatic flag, axis (child-link
+    frame) and the rate at which it follows that coordinate (1; a mimic joint's multiplier,
+    so a coordinate that moves several joints of the chain gets the sum of their arms).
     """
     n = T.shape[0]
     P = links.shape[0]
@@ -137,8 +142,9 @@ def lever_arms(T, links, points, npoints, rest, ch_link, ch_q, ch_prism, ch_axis
             L = links[i]
             for c in range(nchain[i]):
                 q = ch_q[i, c]
+                rate = abs(ch_mult[i, c])
                 if ch_prism[i, c]:
-                    out[s, i, q] = 1.0
+                    out[s, i, q] += rate
                     continue
                 J = ch_link[i, c]
                 # axis through the child link's origin, direction R_J @ axis
@@ -162,7 +168,7 @@ def lever_arms(T, links, points, npoints, rest, ch_link, ch_q, ch_prism, ch_axis
                     along = w[0] * a0 + w[1] * a1 + w[2] * a2
                     e0, e1, e2 = w[0] - along * a0, w[1] - along * a1, w[2] - along * a2
                     best = max(best, e0 * e0 + e1 * e1 + e2 * e2)
-                out[s, i, q] = np.sqrt(best) + rest[i]
+                out[s, i, q] += rate * (np.sqrt(best) + rest[i])
 
 
 @njit(cache=True)
@@ -188,3 +194,35 @@ def union_labels(n, a, b):
             r = parent[r]
         parent[i] = r
     return parent
+
+
+@njit(cache=True)
+def _into_box(x, R, t, h, out):
+    """The point of the box (rotation ``R``, centre ``t``, half extents ``h``) nearest ``x``."""
+    for r in range(3):
+        out[r] = t[r]
+    for c in range(3):
+        u = R[0, c] * (x[0] - t[0]) + R[1, c] * (x[1] - t[1]) + R[2, c] * (x[2] - t[2])
+        u = min(max(u, -h[c]), h[c])
+        for r in range(3):
+            out[r] += R[r, c] * u
+
+
+@njit(cache=True, parallel=True)
+def box_box_distance_above(RA, tA, hA, RB, tB, hB, iters):
+    """(n,) an upper bound of the distance of box A (n, 3, 3), (n, 3), half extents (n, 3) and
+    box B, from alternating projections: ``p`` in A, ``q`` in B, ``|p - q|`` after ``iters``
+    rounds (each round moves ``q`` to B's point nearest ``p`` and ``p`` to A's nearest ``q``;
+    the distance never grows and tends to the boxes' distance). Every ``|p - q|`` is the
+    distance of a point of A to a point of B, so it is at least the boxes' distance."""
+    n = RA.shape[0]
+    out = np.empty(n)
+    for i in prange(n):
+        p = tA[i].copy()
+        q = np.empty(3)
+        for _ in range(iters):
+            _into_box(p, RB[i], tB[i], hB[i], q)
+            _into_box(q, RA[i], tA[i], hA[i], p)
+        _into_box(p, RB[i], tB[i], hB[i], q)
+        out[i] = np.sqrt((p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 + (p[2] - q[2]) ** 2)
+    return out

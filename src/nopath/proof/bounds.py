@@ -38,17 +38,26 @@ def _extreme_points(prim) -> tuple[np.ndarray, float]:
     return t[None, :].copy(), float(prim.bounding_radius)
 
 
-def _check_coordinates(robot: Robot) -> None:
-    """Every moving joint must be a coordinate: the reach of a mimic joint (``q_index`` -1)
-    would land in the wrong column (see :func:`nopath.proof.prover.unsupported_model`)."""
-    bad = [j.name for j in robot.joints if j.moving and not 0 <= j.q_index < robot.dof]
-    if bad:
-        raise ValueError(f"lever arms need every moving joint to be a coordinate: {bad}")
+def _coupling(robot: Robot) -> list[tuple[int, float]]:
+    """Per joint of ``robot.joints``: the coordinate that moves it and the rate (1 for a
+    coordinate joint, the resolved multiplier for a mimic joint; ``(-1, 0)`` when fixed).
+
+    Moving the joints one at a time (module docstring) works joint by joint, not coordinate by
+    coordinate: a mimic joint turns by ``|m|`` times its coordinate's change, so its arm counts
+    ``|m|`` times in that coordinate's column, beside the master's own."""
+    out = []
+    for j, (c, mult, _) in zip(robot.joints, robot._coupling, strict=True):
+        if j.moving and not 0 <= c < robot.dof:
+            raise ValueError(f"lever arms: joint {j.name} has no coordinate")
+        out.append((int(c), float(mult)) if j.moving else (-1, 0.0))
+    return out
 
 
 def primitive_axis_reach(robot: Robot) -> np.ndarray:
-    """(P, dof) per primitive and moving joint: the reach ``r_j`` (module docstring)."""
-    _check_coordinates(robot)
+    """(P, dof) per primitive and coordinate: the reach ``r_j`` (module docstring; a mimic
+    joint adds ``|m|`` times its own to its coordinate's)."""
+    coupling = _coupling(robot)
+    lo, hi = robot.lower, robot.upper
     out = np.zeros((len(robot.primitives), robot.dof))
     parent_joint = robot._parent_joint
     for n, prim in enumerate(robot.primitives):
@@ -56,17 +65,23 @@ def primitive_axis_reach(robot: Robot) -> np.ndarray:
         link = prim.link
         while (k := parent_joint[link]) >= 0:
             j = robot.joints[k]
+            q, rate = coupling[k]
             R, t = j.origin[:3, :3], j.origin[:3, 3]
             a = np.asarray(j.axis, dtype=np.float64)
             if j.type == "prismatic":
-                out[n, j.q_index] = 1.0
-                mid = 0.5 * (j.lower + j.upper)
+                out[n, q] += abs(rate)
+                if j.mimic is None:
+                    travel = (j.lower, j.upper)
+                else:  # the mimic joint's travel over its coordinate's range
+                    off = robot._coupling[k][2]
+                    travel = sorted((rate * lo[q] + off, rate * hi[q] + off))
+                mid = 0.5 * (travel[0] + travel[1])
                 exact = t + (exact + mid * a) @ R.T
-                rest += 0.5 * abs(j.upper - j.lower)
+                rest += 0.5 * abs(travel[1] - travel[0])
             elif j.moving:
                 axial = exact @ a
                 across = exact - axial[:, None] * a
-                out[n, j.q_index] = float(np.max(np.linalg.norm(across, axis=1))) + rest
+                out[n, q] += abs(rate) * (float(np.max(np.linalg.norm(across, axis=1))) + rest)
                 # after the rotation only the distance to a point of the axis is known
                 c = 0.5 * (axial.min() + axial.max())
                 rest += float(np.max(np.linalg.norm(exact - c * a, axis=1)))
@@ -99,7 +114,7 @@ class LocalReach:
 
     def __init__(self, sd: SignedDistance):
         robot = sd.robot
-        _check_coordinates(robot)
+        coupling = _coupling(robot)
         self.robot = robot
         self.pairs = sd.dynamic_pairs
         self.dof = robot.dof
@@ -125,7 +140,8 @@ class LocalReach:
             while (k := robot._parent_joint[link]) >= 0:
                 j = robot.joints[k]
                 if j.moving:
-                    chain.append((j.child, j.q_index, j.type == "prismatic", np.asarray(j.axis)))
+                    q, rate = coupling[k]
+                    chain.append((j.child, q, j.type == "prismatic", np.asarray(j.axis), rate))
                 link = j.parent
             self.ancestors.append(chain)
         self.npoints = np.array(
@@ -137,11 +153,13 @@ class LocalReach:
         ch_q = np.zeros((P, C), np.int64)
         ch_prism = np.zeros((P, C), np.bool_)
         ch_axis = np.zeros((P, C, 3))
+        ch_mult = np.zeros((P, C))
         for i, chain in enumerate(self.ancestors):
-            for c, (child, q, prism, axis) in enumerate(chain):
+            for c, (child, q, prism, axis, rate) in enumerate(chain):
                 ch_link[i, c], ch_q[i, c], ch_prism[i, c], ch_axis[i, c] = child, q, prism, axis
+                ch_mult[i, c] = rate
         nchain = np.array([len(c) for c in self.ancestors], dtype=np.int64)
-        self.chain = (ch_link, ch_q, ch_prism, ch_axis, nchain)
+        self.chain = (ch_link, ch_q, ch_prism, ch_axis, ch_mult, nchain)
 
     def prim_reach(self, C: np.ndarray, chunk: int = 100_000) -> np.ndarray:
         """(N, dof) configurations -> (N, P_used, dof) lever arms ``rho_j(c)``."""

@@ -1,18 +1,20 @@
 """Proof files: the JSON that ``nopath certify X --proof FILE`` writes and ``nopath verify``
 reads, and the digest that ties a proof to one robot, scene and collision model.
 
-Layout (``docs/proofs.md`` §"The proof file"): top-level fields say what is claimed and about
-what (scenario, digest, box, start, goal, the lattice, the depth ``epsilon``, the pairs); the
-arrays (simplices, vertices and their values, cells) are stored under ``"arrays"`` as
-``{"dtype", "shape", "zlib_base64"}`` (little-endian bytes, zlib-compressed, base64).
+Layout (``docs/proofs.md`` §"The proof file"): a zip archive holding ``header.json``, whose
+fields say what is claimed and about what (scenario, digest, base pose, box, start, goal, the
+lattice, the depth ``epsilon``, the margin, the pairs, the refinement's counts), and one
+``.npy`` member per array (:data:`ARRAYS`: the surface's simplices, their vertices' values and
+pairs, and a bit mask of the cells the cover halved), LZMA-compressed.
 """
 
 from __future__ import annotations
 
-import base64
 import hashlib
+import io
 import json
-import zlib
+import os
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +25,7 @@ from nopath.errors import InputError
 from nopath.proof.prover import Proof
 
 FORMAT = "nopath-proof"
-VERSION = 1
+VERSION = 2
 
 #: What a proof file claims, in words (also in the file).
 CLAIM = (
@@ -48,8 +50,9 @@ def _hull(p) -> list:
 
 
 def model_digest(sd: SignedDistance, lower, upper, start, goal) -> str:
-    """sha256 over the exact robot (joints, primitives), obstacles, collision model pairs, box,
-    start and goal (floats as hex, so any change of any number changes the digest)."""
+    """sha256 over the exact robot (joints, primitives, base pose, the continuous joints the
+    scenario bounded), obstacles, collision model pairs, box, start and goal (floats as hex,
+    so any change of any number changes the digest)."""
     robot, scene = sd.robot, sd.scene
     doc = {
         "links": list(robot.link_names),
@@ -77,6 +80,8 @@ def model_digest(sd: SignedDistance, lower, upper, start, goal) -> str:
         ],
         "pairs": [list(map(int, p)) for p in sd.dynamic_pairs],
         "model": sd.model,
+        "bounded_continuous": list(robot.bounded_continuous),
+        "base": _hex(robot.base_pose),
         "box": [_hex(lower), _hex(upper)],
         "endpoints": [_hex(start), _hex(goal)],
     }
@@ -84,28 +89,108 @@ def model_digest(sd: SignedDistance, lower, upper, start, goal) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _pack(a: np.ndarray) -> dict:
-    a = np.ascontiguousarray(a)
-    dt = a.dtype.newbyteorder("<")
-    raw = a.astype(dt, copy=False).tobytes()
+#: Arrays of a proof file: dtype and shape, in terms of ``d`` (the dimension), ``N`` (the
+#: surface's simplices), ``V`` (their vertices) and ``B`` (bytes of the refinement mask).
+ARRAYS = {
+    "simplex_base": ("<i4", ("N", "d")),
+    "simplex_perm": ("<u2", ("N",)),
+    "values": ("<f8", ("V",)),
+    "vertex_pair": ("<i4", ("V",)),
+    "split_mask": ("|u1", ("B",)),
+}
+
+#: What the arrays mean (also in the header, for a reader without this module).
+LAYOUT = {
+    "simplex_base": "(N, d) base vertex of each simplex of the surface, rows sorted "
+    "lexicographically by (base, perm)",
+    "simplex_perm": "(N,) rank of the simplex's permutation among itertools.permutations(range(d))",
+    "values": "(V,) fn at each vertex of those simplices (clipped into [lower, upper]), "
+    "vertices in lexicographic order of their integer coordinates",
+    "vertex_pair": "(V,) index into pairs of each value's pair (-1: none)",
+    "split_mask": "bits (numpy.packbits, big-endian within a byte): N bits, the simplices the "
+    "cover halved; then per level L >= 1, for each cell halved at level L-1 in order, 2^d bits "
+    "for its children (child numbers in order) halved in turn. Cells at a level are ordered by "
+    "their parent's place and then their child number",
+}
+
+
+def _perm_rank(perm: np.ndarray) -> np.ndarray:
+    """(N, d) permutations -> (N,) ranks among ``itertools.permutations(range(d))``."""
+    n, d = perm.shape
+    rank = np.zeros(n, dtype=np.int64)
+    for i in range(d):
+        smaller = np.sum(perm[:, i + 1 :] < perm[:, i : i + 1], axis=1)
+        rank = rank * (d - i) + smaller
+    return rank
+
+
+def _canonical(data) -> dict:
+    """The proof's arrays in the file's canonical order (``LAYOUT``)."""
+    d = data.bases.shape[1]
+    rank = _perm_rank(data.perms)
+    order = np.lexsort((rank, *data.bases.T[::-1]))
+    new_index = np.empty(len(order), dtype=np.int64)
+    new_index[order] = np.arange(len(order))
+    vorder = np.lexsort(data.vertices.T[::-1])
+    # the halved cells, level by level, in the order the masks list them
+    bits = []
+    n = len(order)
+    root = new_index[data.split_simplex]
+    level, code = data.split_level, data.split_code
+    top = int(level.max()) + 1 if len(level) else 0
+    mask0 = np.zeros(n, dtype=bool)
+    mask0[root[level == 0]] = True
+    bits.append(mask0)
+    prev_root = np.flatnonzero(mask0)
+    prev_code = np.zeros(len(prev_root), dtype=np.int64)
+    counts = [len(prev_root)]
+    for L in range(1, top):
+        at = level == L
+        r, c = root[at], code[at]
+        parent = c & ((1 << (_CODE_BITS * (L - 1))) - 1)
+        q = (c >> (_CODE_BITS * (L - 1))) & ((1 << _CODE_BITS) - 1)
+        pos = _find_pairs(prev_root, prev_code, r, parent)
+        if np.any(pos < 0):  # pragma: no cover - the prover halves only cells it reached
+            raise AssertionError("a halved cell whose parent was not halved")
+        m = np.zeros((len(prev_root), 2**d), dtype=bool)
+        m[pos, q] = True
+        bits.append(m.ravel())
+        rows, qs = np.nonzero(m)
+        prev_root = prev_root[rows]
+        prev_code = prev_code[rows] | (qs.astype(np.int64) << (_CODE_BITS * (L - 1)))
+        counts.append(len(prev_root))
     return {
-        "dtype": dt.str,
-        "shape": list(a.shape),
-        "zlib_base64": base64.b64encode(zlib.compress(raw, 6)).decode("ascii"),
+        "simplex_base": data.bases[order].astype(np.int32),
+        "simplex_perm": rank[order].astype(np.uint16),
+        "values": data.values[vorder].astype(np.float64),
+        "vertex_pair": data.vertex_pairs[vorder].astype(np.int32),
+        "split_mask": np.packbits(np.concatenate(bits)),
+        "_halved": counts,
     }
 
 
-def unpack(entry: dict) -> np.ndarray:
-    """One ``"arrays"`` entry of a proof file -> the array."""
-    try:
-        raw = zlib.decompress(base64.b64decode(entry["zlib_base64"]))
-        return np.frombuffer(raw, dtype=np.dtype(entry["dtype"])).reshape(entry["shape"]).copy()
-    except (KeyError, ValueError, TypeError, zlib.error) as e:
-        raise InputError(f"proof file: a damaged array ({e})") from None
+def _find_pairs(keys_a, keys_b, a, b) -> np.ndarray:
+    """Index of each ``(a[i], b[i])`` among the pairs ``(keys_a, keys_b)`` (-1 if absent)."""
+
+    def pack(x, y):
+        z = np.stack([x, y], axis=1).astype(">u8")
+        return np.ascontiguousarray(z).view("V16").ravel()
+
+    k = pack(keys_a, keys_b)
+    order = np.argsort(k, kind="stable")
+    ks = k[order]
+    q = pack(a, b)
+    pos = np.minimum(np.searchsorted(ks, q), max(len(ks) - 1, 0))
+    hit = (len(ks) > 0) & (ks[pos] == q) if len(ks) else np.zeros(len(q), bool)
+    return np.where(hit, order[pos], -1)
+
+
+_CODE_BITS = 7
 
 
 def proof_document(proof: Proof, scenario, source: str) -> dict:
-    """The JSON document of a proven :class:`Proof` of ``scenario``'s problem."""
+    """The document of a proven :class:`Proof` of ``scenario``'s problem: the header's fields
+    and, under ``"arrays"``, the arrays (``ARRAYS``)."""
     if not proof.proven or proof.data is None:
         raise InputError(f"only a proven proof can be exported ({proof.failed})")
     data = proof.data
@@ -126,6 +211,8 @@ def proof_document(proof: Proof, scenario, source: str) -> dict:
             }
         )
     lat = data.lattice
+    arrays = _canonical(data)
+    halved = arrays.pop("_halved")
     return {
         "format": FORMAT,
         "version": VERSION,
@@ -135,6 +222,12 @@ def proof_document(proof: Proof, scenario, source: str) -> dict:
         "digest": model_digest(sd, prob.lower, prob.upper, prob.start, prob.goal),
         "model": prob.model,
         "joint_names": list(prob.joint_names),
+        "base_pose": np.asarray(robot.base_pose).tolist(),
+        "bounded_continuous": list(robot.bounded_continuous),
+        "mimic": [
+            {"joint": j.name, "follows": j.mimic.joint, "multiplier": j.mimic.multiplier}
+            for j in robot.mimic_joints
+        ],
         "lower": data.lower.tolist(),
         "upper": data.upper.tolist(),
         "start": prob.start.tolist(),
@@ -148,51 +241,116 @@ def proof_document(proof: Proof, scenario, source: str) -> dict:
             "M^T M = 2 (I - J / (d + 1)); Freudenthal-Kuhn simplices in y",
         },
         "epsilon": data.epsilon,
+        "margin": data.margin,
         "values_at": "vertex clipped into [lower, upper]",
+        "refinement": {
+            "halved": halved,
+            "leaves": int(data.leaves),
+            "code_bits": _CODE_BITS,
+        },
         "pairs": pairs,
         "summary": proof.to_dict(),
-        "arrays": {
-            "simplex_base": _pack(data.bases.astype(np.int32)),
-            "simplex_perm": _pack(data.perms.astype(np.int8)),
-            "vertices": _pack(data.vertices.astype(np.int32)),
-            "values": _pack(data.values.astype(np.float64)),
-            "vertex_pair": _pack(data.vertex_pairs.astype(np.int32)),
-            "leaf_simplex": _pack(data.leaf_simplex.astype(np.int32)),
-            "leaf_level": _pack(data.leaf_level.astype(np.int8)),
-            "leaf_code": _pack(data.leaf_code.astype(np.int64)),
-            "leaf_bound": _pack(data.leaf_bound.astype(np.float64)),
-        },
+        "layout": LAYOUT,
+        "arrays": arrays,
     }
 
 
-def write_proof(path, proof: Proof, scenario, source: str | None = None) -> Path:
-    """Write a proven :class:`Proof` of ``scenario`` to ``path`` (JSON); returns the path.
+#: Most bytes one array of a proof file may expand to when read (a proof file is untrusted
+#: input: a member claiming more is refused before it is read).
+MAX_ARRAY_BYTES = 1 << 32
 
-    ``source`` is how ``nopath verify`` finds the scenario again (default: its built-in name
-    or file path).
+
+def write_proof(path, proof: Proof, scenario, source: str | None = None) -> Path:
+    """Write a proven :class:`Proof` of ``scenario`` to ``path``; returns the path.
+
+    The file is a zip archive (``.npz``-like): ``header.json`` (the claim, digest, model,
+    lattice, refinement and summary) and one ``.npy`` member per array (``ARRAYS``),
+    compressed. It is written to a temporary file beside ``path`` and renamed, so a
+    half-written proof never looks complete. ``source`` is how ``nopath verify`` finds the
+    scenario again (default: its built-in name or file path).
     """
     src = source or _source_of(scenario)
     doc = proof_document(proof, scenario, src)
+    arrays = doc.pop("arrays")
+    doc["arrays"] = {k: {"dtype": v.dtype.str, "shape": list(v.shape)} for k, v in arrays.items()}
     p = Path(path)
-    p.write_text(json.dumps(doc, indent=1) + "\n")
+    tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
+    try:
+        with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_LZMA) as z:
+            z.writestr("header.json", json.dumps(doc, indent=1) + "\n")
+            for name, a in arrays.items():
+                buf = io.BytesIO()
+                np.lib.format.write_array(buf, np.ascontiguousarray(a), allow_pickle=False)
+                z.writestr(f"{name}.npy", buf.getvalue())
+        os.replace(tmp, p)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
     return p
 
 
 def read_proof(path) -> dict:
-    """The document of a proof file, arrays decoded (``doc["arrays"][name]`` is an ndarray)."""
+    """The document of a proof file: the header's fields, arrays decoded under ``"arrays"``.
+
+    Raises :class:`InputError` for a missing or damaged file, a version-1 (JSON) file, or an
+    array whose declared type or shape does not match the header."""
     p = Path(path)
     try:
-        doc = json.loads(p.read_text())
+        with open(p, "rb") as f:
+            head = f.read(4)
     except FileNotFoundError:
         raise InputError(f"no such proof file: {p}") from None
-    except (OSError, ValueError) as e:
-        raise InputError(f"{p}: not a proof file ({e})") from None
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        raise InputError(f"{p}: not a nopath proof file (format {doc.get('format')!r})")
-    if doc.get("version") != VERSION:
-        raise InputError(f"{p}: proof format version {doc.get('version')!r}, expected {VERSION}")
-    doc["arrays"] = {k: unpack(v) for k, v in doc.get("arrays", {}).items()}
-    return doc
+    except OSError as e:
+        raise InputError(f"{p}: cannot read the proof file ({e})") from None
+    if head[:1] == b"{":  # the JSON of version 1
+        try:
+            old = json.loads(p.read_text())
+        except (OSError, ValueError, UnicodeDecodeError) as e:
+            raise InputError(f"{p}: not a proof file ({e})") from None
+        if isinstance(old, dict) and old.get("format") == FORMAT:
+            raise InputError(
+                f"{p}: proof format version {old.get('version')!r} (JSON, written by nopath "
+                f"before 0.2); this nopath reads version {VERSION}: prove again with "
+                "'nopath certify ... --proof FILE'"
+            )
+        got = old.get("format") if isinstance(old, dict) else None
+        raise InputError(f"{p}: not a nopath proof file (format {got!r})")
+    try:
+        with zipfile.ZipFile(p) as z:
+            header = json.loads(z.read("header.json").decode("utf-8"))
+            if not isinstance(header, dict) or header.get("format") != FORMAT:
+                got = header.get("format") if isinstance(header, dict) else None
+                raise InputError(f"{p}: not a nopath proof file (format {got!r})")
+            if header.get("version") != VERSION:
+                raise InputError(
+                    f"{p}: proof format version {header.get('version')!r}, this nopath reads "
+                    f"version {VERSION}"
+                )
+            declared = header.get("arrays")
+            if not isinstance(declared, dict):
+                raise InputError(f"{p}: the header lists no arrays")
+            arrays = {}
+            for name, (dtype, _) in ARRAYS.items():
+                info = declared.get(name)
+                member = f"{name}.npy"
+                if not isinstance(info, dict) or member not in z.namelist():
+                    raise InputError(f"{p}: array {name} is missing")
+                if z.getinfo(member).file_size > MAX_ARRAY_BYTES:
+                    raise InputError(f"{p}: array {name} is larger than {MAX_ARRAY_BYTES} bytes")
+                with z.open(member) as f:
+                    a = np.lib.format.read_array(f, allow_pickle=False)
+                if a.dtype.str != dtype or list(a.shape) != list(info.get("shape", [])):
+                    raise InputError(
+                        f"{p}: array {name} is {a.dtype.str} {list(a.shape)}, the header says "
+                        f"{info.get('dtype')} {info.get('shape')} (expected type {dtype})"
+                    )
+                arrays[name] = a
+    except InputError:
+        raise
+    except (zipfile.BadZipFile, KeyError, ValueError, UnicodeDecodeError, OSError, EOFError) as e:
+        raise InputError(f"{p}: not a proof file ({type(e).__name__}: {e})") from None
+    header["arrays"] = arrays
+    return header
 
 
 def _source_of(scenario) -> str:

@@ -67,8 +67,9 @@ class ProofConfig:
     max_edges: int = 20_000_000
     """Most crossing edges traced for one surface."""
     margin: float = 1e-4
-    """A cell counts as in collision when its bound is below ``-margin`` (m): room for an
-    independent checker whose distances differ in the last digits (coal's EPA tolerance)."""
+    """A cell counts as in collision when its bound is below ``-margin`` (m), the margin the
+    verifier demands too (it is written in the proof file; the prover keeps a further 1e-6 m
+    for coal's distances, which differ from nopath's in the last digits)."""
 
     def __post_init__(self) -> None:
         if self.resolution is not None and not (
@@ -104,11 +105,11 @@ class ProofData:
     vertices: np.ndarray  # (V, d) int64 the simplices' vertices
     values: np.ndarray  # (V,) float64 fn(clip(x)) at each vertex (not shifted)
     vertex_pairs: np.ndarray  # (V,) int64 argmin pair per vertex (-1: none / not a robot)
-    leaf_simplex: np.ndarray  # (M,) int64 index into bases
-    leaf_level: np.ndarray  # (M,) int64 halvings
-    leaf_code: np.ndarray  # (M,) int64 child numbers, 7 bits per level, first level lowest
-    leaf_pair: np.ndarray  # (M,) int64 pair whose bound holds (-1: the function's bound)
-    leaf_bound: np.ndarray  # (M,) float64 the prover's upper bound of fn on the cell
+    split_simplex: np.ndarray  # (H,) int64 index into bases: the cells the cover halved
+    split_level: np.ndarray  # (H,) int64 their level (halvings above them)
+    split_code: np.ndarray  # (H,) int64 child numbers, 7 bits per level, first level lowest
+    leaves: int = 0  # cells accepted (every cell reached and not halved)
+    margin: float = 1e-4  # the bound every leaf is below, negated (m)
     pairs: tuple[tuple[int, int, bool], ...] = ()  # robot pairs (a, b, is_self)
     reach: np.ndarray | None = None  # (J, d) per-pair reach
     lipschitz: float | None = None  # the global bound for non-robot problems
@@ -132,7 +133,7 @@ class Proof:
     """Simplices of the surface component."""
     leaves: int = 0
     """Cells whose bound was checked (simplices and halves, the halved ones included); the proof
-    file keeps only the final cells, ``len(data.leaf_simplex)`` of them."""
+    file keeps only the cells it halved (``data.split_*``); ``data.leaves`` were accepted."""
     depth: int = 0
     """Deepest halving used."""
     worst_margin: float | None = None
@@ -171,19 +172,11 @@ def not_proven(reason: str, **kw) -> Proof:
 def unsupported_model(sd: SignedDistance) -> str:
     """Why the prover's cell bounds do not cover ``sd``'s collision model ('' when they do).
 
-    The lever arms (:mod:`nopath.proof.bounds`) follow each moving joint of a primitive's chain
-    once, with its own coordinate. A mimic joint moves with its master at ``multiplier`` times
-    its rate and has no coordinate of its own, so its motion would be left out of the bound:
-    refused (a proof must never be claimed on a bound that does not hold). Locked joints are
-    fixed joints of the robot (exact), and convex hulls are bounded by their bounding ball.
+    Every model nopath builds is covered: locked joints are fixed joints of the robot (exact),
+    a mimic joint's arm counts ``|multiplier|`` times in its coordinate's column
+    (:mod:`nopath.proof.bounds`), and convex hulls are bounded through their bounding box's
+    corners. Kept as the one place a future model the bounds do not cover is refused.
     """
-    robot = sd.robot
-    mimic = [j.name for j in robot.joints if j.moving and (j.mimic is not None or j.q_index < 0)]
-    if mimic:
-        return (
-            f"unsupported_model: mimic joints ({', '.join(mimic)}): the prover's lever arms do "
-            "not bound a joint that follows another (lock its master to prove the slice)"
-        )
     return ""
 
 
@@ -202,6 +195,7 @@ class _Oracle:
             self.pairs = fn.dynamic_pairs
             self.local = LocalReach(fn)
             self.lipschitz = None
+            self.box_pairs = _box_box_pairs(fn)
         elif problem.lipschitz is not None and problem.clearance_bound is None:
             self.sd = None
             self.reach = None
@@ -221,6 +215,49 @@ class _Oracle:
         v, _ = self.problem.fn(X)
         return np.asarray(v, dtype=np.float64), np.full(len(X), -1, dtype=np.int64)
 
+    def above(self, X: np.ndarray, v: np.ndarray, pair: np.ndarray) -> np.ndarray:
+        """Values ``v`` (N,) of the pairs ``pair`` at ``X`` (N, d), made upper bounds of the
+        pairs' signed distances: nopath's box-box value is a separating-axis gap, a *lower*
+        bound of the distance when positive, so there it is replaced by the distance of two
+        points of the boxes (:func:`_k.box_box_distance_above`). The cover needs upper bounds
+        (``sd(x) <= m_i + ...``); every other value is exact, or an upper bound (a GJK pair's
+        depth is at most the true depth), or within GJK's converged gap of exact."""
+        if self.sd is None or not len(self.box_pairs):
+            return v
+        sel = np.flatnonzero((v > 0) & np.isin(pair, self.box_pairs))
+        if not len(sel):
+            return v
+        sd = self.sd
+        robot, obs = sd.robot, sd.scene.obstacles
+        T = robot.fk(X[sel])  # (n, L, 4, 4)
+        out = v.copy()
+        for k in np.unique(pair[sel]):
+            rows = np.flatnonzero(pair[sel] == k)
+            a, b, is_self = sd.dynamic_pairs[int(k)]
+            pa = robot.primitives[a]
+            PA = T[rows, pa.link] @ pa.pose
+            if is_self:
+                pb = robot.primitives[b]
+                PB = T[rows, pb.link] @ pb.pose
+                hB = np.broadcast_to(np.asarray(pb.params[:3], float), (len(rows), 3))
+            else:
+                o = obs[b]
+                PB = np.broadcast_to(np.eye(4), (len(rows), 4, 4)).copy()
+                PB[:, :3, :3], PB[:, :3, 3] = o.R, o.t
+                hB = np.broadcast_to(np.asarray(o.params[:3], float), (len(rows), 3))
+            hA = np.broadcast_to(np.asarray(pa.params[:3], float), (len(rows), 3))
+            up = _k.box_box_distance_above(
+                np.ascontiguousarray(PA[:, :3, :3]),
+                np.ascontiguousarray(PA[:, :3, 3]),
+                np.ascontiguousarray(hA),
+                np.ascontiguousarray(PB[:, :3, :3]),
+                np.ascontiguousarray(PB[:, :3, 3]),
+                np.ascontiguousarray(hB),
+                _BOX_ROUNDS,
+            )
+            out[sel[rows]] = np.maximum(v[sel[rows]], up)
+        return out
+
     def rates(self, X: np.ndarray, pair: np.ndarray) -> np.ndarray:
         """(N, d) base points and their pairs -> (N, d) per-coordinate rates: ``fn`` moves by at
         most ``sum_j R[j] |x_j - X_j|`` away from ``X`` (robots: :class:`LocalReach`). For a
@@ -228,6 +265,24 @@ class _Oracle:
         if self.sd is not None:
             return self.local.pair_reach(X, pair)
         return np.full(X.shape, self.lipschitz)
+
+
+def _box_box_pairs(sd: SignedDistance) -> np.ndarray:
+    """Indices of ``sd``'s q-dependent pairs that are box against box."""
+    from nopath.geometry import BOX
+
+    robot, obs = sd.robot, sd.scene.obstacles
+    out = []
+    for k, (a, b, is_self) in enumerate(sd.dynamic_pairs):
+        kb = robot.primitives[b].kind if is_self else obs[b].kind
+        if robot.primitives[a].kind == BOX and kb == BOX:
+            out.append(k)
+    return np.array(out, dtype=np.int64)
+
+
+#: Rounds of alternating projections for a box-box distance bound (each round cannot increase
+#: it; the bound holds after any number).
+_BOX_ROUNDS = 24
 
 
 class _Refused(Exception):
@@ -641,27 +696,30 @@ class _Search:
                 **common,
             )
         attempts.append({**entry, "outcome": "proven"})
-        data = self.proof_data(T_base, T_perm, V0, eps, path, c.leaves)
+        data = self.proof_data(T_base, T_perm, V0, eps, path, c)
         return Proof(proven=True, method=METHOD, failed="", epsilon=float(eps), data=data, **common)
 
     def refine_cells(self, V0: np.ndarray, eps: float) -> _Cover:
         """Bound fn on every cell of the simplices with vertices ``V0`` (N, d+1, d) that meets
         the surface inside the box, halving the cells whose bound is not below ``-margin``
-        until each is (or ``max_depth`` is reached: the cover then fails)."""
+        until each is (or ``max_depth`` is reached: the cover then fails). Records the cells it
+        halved (the proof file's refinement); the others reached are the leaves."""
         d, lat, cfg = self.d, self.lat, self.cfg
         lo, hi = self.p.lower, self.p.upper
         sval = self.lookup(V0) + eps  # (N, d+1) shifted values defining S
         scale = max(1.0, float(np.max(np.abs(sval))))
-        tol = 1e-9 * scale
+        # looser than the verifier's 1e-9: every cell it finds meeting S, the prover has too
+        tol = _MEETS_TOL * scale
         euclid = self.oracle.sd is None
         caches = [_VertexCache(self, 0)]
-        leaves = {k: [] for k in ("simplex", "level", "code", "bound")}
-        worst, checked, failing, deepest = -np.inf, 0, 0, 0
+        splits = {k: [] for k in ("simplex", "level", "code")}
+        worst, checked, failing, deepest, leaves = -np.inf, 0, 0, 0, 0
         X0 = lat.to_cartesian(V0.reshape(-1, d)).reshape(V0.shape)
         keep = _k.meets_surface(sval, X0, lo, hi, tol)
         idx0 = np.flatnonzero(keep)
         stack = [(0, idx0, np.zeros(len(idx0), np.int64), V0[keep], sval[keep], X0[keep])]
         mid = np.ascontiguousarray(sx.child_vertex_parents(d))  # (2^d, d+1, 2)
+        need = -(cfg.margin + _VERIFY_ROOM)
         while stack:
             self.check_time("checking the cover")
             level, root, code, Yi, ell, X = stack.pop()
@@ -680,14 +738,8 @@ class _Search:
                 caches.append(_VertexCache(self, len(caches)))
             m, rho = caches[level].get(Yi, X)  # (n, d+1), (n, d+1, d)
             bound = _k.cell_bounds(ell, m, rho, X, tol, euclid)
-            ok = bound < -cfg.margin
-            for key, arr in (
-                ("simplex", root[ok]),
-                ("level", np.full(int(ok.sum()), level)),
-                ("code", code[ok]),
-                ("bound", bound[ok]),
-            ):
-                leaves[key].append(arr)
+            ok = bound < need
+            leaves += int(ok.sum())
             if np.any(ok):
                 worst = max(worst, float(bound[ok].max()))
             bad = ~ok
@@ -697,6 +749,9 @@ class _Search:
                 failing += int(bad.sum())
                 worst = max(worst, float(bound[bad].max()))
                 break
+            splits["simplex"].append(root[bad])
+            splits["level"].append(np.full(int(bad.sum()), level))
+            splits["code"].append(code[bad])
             # halve the failing cells (child vertices are midpoints of parent vertices) and
             # keep the halves that meet the surface inside the box
             par, kid, Yc, ec, Xc = _k.expand(
@@ -710,9 +765,9 @@ class _Search:
             )
             rb, cb_ = root[bad][par], code[bad][par]
             stack.append((level + 1, rb, cb_ | (kid << (_CODE_BITS * level)), Yc, ec, Xc))
-        return _Cover(leaves, worst, checked, failing, deepest)
+        return _Cover(splits, leaves, worst, checked, failing, deepest)
 
-    def proof_data(self, T_base, T_perm, V0, eps, path, leaves: dict) -> ProofData:
+    def proof_data(self, T_base, T_perm, V0, eps, path, c: _Cover) -> ProofData:
         """The proof file's content: the surface's simplices, their vertex values and pairs,
         and the cover's leaves."""
         Vf = V0.reshape(-1, self.d)
@@ -729,11 +784,11 @@ class _Search:
             vertices=Vf[idx],
             values=self.vals[pos],
             vertex_pairs=self.vpair[pos],
-            leaf_simplex=np.concatenate(leaves["simplex"]),
-            leaf_level=np.concatenate(leaves["level"]),
-            leaf_code=np.concatenate(leaves["code"]),
-            leaf_pair=np.zeros(0, np.int64),
-            leaf_bound=np.concatenate(leaves["bound"]),
+            split_simplex=np.concatenate([np.zeros(0, np.int64), *c.splits["simplex"]]),
+            split_level=np.concatenate([np.zeros(0, np.int64), *c.splits["level"]]),
+            split_code=np.concatenate([np.zeros(0, np.int64), *c.splits["code"]]),
+            leaves=c.leaves,
+            margin=float(self.cfg.margin),
             pairs=tuple(self.oracle.pairs),
             reach=self.oracle.reach,
             lipschitz=self.oracle.lipschitz,
@@ -744,9 +799,11 @@ class _Search:
 class _Cover:
     """What :meth:`_Search.refine_cells` found."""
 
-    leaves: dict
-    """Per accepted cell: ``simplex`` (index into the surface), ``level``, ``code`` (the path
-    of halvings) and ``bound``, each a list of arrays to concatenate."""
+    splits: dict
+    """Per halved cell: ``simplex`` (index into the surface), ``level`` and ``code`` (the path
+    of halvings), each a list of arrays to concatenate."""
+    leaves: int
+    """Cells accepted (bound below ``-margin``)."""
     worst: float
     """Largest bound among the accepted cells and the first failing batch."""
     checked: int
@@ -771,6 +828,15 @@ _CHUNK = 200_000
 
 #: Bits per level in a cell's code (child numbers < 2^d <= 128).
 _CODE_BITS = 7
+
+#: A cell meets the surface unless its values are all above ``+tol`` or all below ``-tol``,
+#: ``tol = _MEETS_TOL * max(1, max |g|)``: ten times the verifier's tolerance, so that the cells
+#: the verifier reaches are among those the prover checked or halved.
+_MEETS_TOL = 1e-8
+
+#: A cell is accepted when its bound is below ``-(margin + _VERIFY_ROOM)``: the verifier demands
+#: ``-margin`` with coal's distances, which may differ from nopath's in the last digits.
+_VERIFY_ROOM = 1e-6
 
 
 class _VertexCache:
@@ -811,6 +877,7 @@ class _VertexCache:
                 pair = self.s.vpair[np.searchsorted(self.s.keys, kk)]
             else:
                 v, pair = self.s.oracle.values(Xn)
+            v = self.s.oracle.above(Xn, v, pair)  # upper bounds (box-box gaps made distances)
             r = self.s.oracle.rates(Xn, pair)
             ins = np.searchsorted(self.keys, uk[new])
             self.keys = np.insert(self.keys, ins, uk[new])

@@ -82,13 +82,18 @@ from functools import cache
 from pathlib import Path
 
 import numpy as np
+from numba import njit, prange
 
 from nopath._optional import require
 from nopath.errors import InputError
-from nopath.proof.export import FORMAT, VERSION, model_digest, read_proof, unpack
+from nopath.proof.export import ARRAYS, FORMAT, VERSION, model_digest, read_proof
 
 #: Kinds of primitives the verifier evaluates with coal.
-KINDS = ("box", "sphere", "capsule", "cylinder")
+KINDS = ("box", "sphere", "capsule", "cylinder", "convex")
+
+#: Every cell of the cover must have a bound below ``-MARGIN`` m (or the file's margin, if
+#: larger): the prover's margin, so the two demand the same.
+MARGIN = 1e-4
 
 #: Deepest refinement level a leaf may have (7 bits per level in an int64 code).
 MAX_LEVEL = 8
@@ -116,9 +121,12 @@ COAL_MAX_ITER = 2000
 #: Cells per batch of the cover check.
 _CHUNK = 100_000
 
-#: Most cells halved by the cover check without a leaf of the file below them (cells whose
-#: surface part lies outside the box need this; a file missing cells makes it grow).
-_ORPHANS = 2_000_000
+#: Root simplices per chunk of the cover check: the vertex cache holds one chunk's cells.
+_ROOTS = 20_000
+
+#: A cover is split over several processes only when each gets this many root simplices
+#: (starting one costs about a second).
+_ROOTS_PER_WORKER = 2_000
 
 
 @dataclass(frozen=True)
@@ -184,6 +192,7 @@ def verify_proof(
     *,
     progress: Callable[[str], None] | None = None,
     check_digest: bool = True,
+    workers: int = 1,
 ) -> VerifyReport:
     """Re-check an exported proof from scratch (module docstring); returns a report.
 
@@ -191,6 +200,8 @@ def verify_proof(
     ``scenario`` a :class:`~nopath.scenarios.Scenario`, a built-in name or a scenario file
     (default: the file's ``scenario.source``). ``check_digest=False`` skips the digest
     comparison (for tests that change the scene on purpose; the report then never holds).
+    ``workers`` > 1 checks the cover in that many processes (spawned; the calling script needs
+    the usual ``if __name__ == "__main__":`` guard).
     Raises :class:`~nopath.errors.InputError` for an unreadable file, an unknown scenario or a
     missing coal.
     """
@@ -208,7 +219,10 @@ def verify_proof(
     say("verify: loading the scenario")
     sc = load_scenario(scenario)
     sd = sc.sdf
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InputError(f"workers must be an integer >= 1, got {workers!r}")
     run = _Run(doc, sc, sd, coal, say, check_digest)
+    run.workers = workers
     run.all()
     checks = tuple(run.checks)
     return VerifyReport(
@@ -233,9 +247,7 @@ def _load(path_or_doc) -> dict:
         doc = dict(path_or_doc)
         arrays = doc.get("arrays")
         if isinstance(arrays, dict):
-            doc["arrays"] = {
-                k: unpack(v) if isinstance(v, dict) else np.asarray(v) for k, v in arrays.items()
-            }
+            doc["arrays"] = {k: np.asarray(v) for k, v in arrays.items()}
         return doc
     if isinstance(path_or_doc, str | Path):
         return read_proof(path_or_doc)
@@ -249,6 +261,13 @@ def coxeter(dim: int) -> np.ndarray:
     """``M`` (d, d): upper triangular, ``Mᵀ M = 2 (I - J / (d + 1))``."""
     gram = 2.0 * (np.eye(dim) - np.full((dim, dim), 1.0 / (dim + 1)))
     return np.ascontiguousarray(np.linalg.cholesky(gram).T)
+
+
+@cache
+def permutations(dim: int) -> np.ndarray:
+    """(d!, d) the permutations of ``0..d-1`` in ``itertools`` (lexicographic) order: a proof
+    file names a simplex's permutation by its row here."""
+    return np.array(list(itertools.permutations(range(dim))), dtype=np.int64).reshape(-1, dim)
 
 
 def simplex_vertices(base: np.ndarray, perm: np.ndarray) -> np.ndarray:
@@ -322,18 +341,6 @@ def children(base: np.ndarray, perm: np.ndarray, which=None) -> tuple[np.ndarray
     cb = 2 * base[:, None, :].astype(np.int64) + shifted
     cp = np.take_along_axis(np.broadcast_to(perm[:, None, :], (n, c, d)), tau[None], axis=2)
     return cb, cp
-
-
-def leaf_simplex(base, perm, level: int, code: int) -> tuple[np.ndarray, np.ndarray]:
-    """The cell ``(level, code)`` of the simplex ``(base, perm)``: its base and perm in level
-    units (``code`` holds one child number per level, first level in the lowest bits)."""
-    b = np.asarray(base, dtype=np.int64)[None]
-    p = np.asarray(perm, dtype=np.int64)[None]
-    for k in range(level):
-        q = (int(code) >> (CODE_BITS * k)) & ((1 << CODE_BITS) - 1)
-        b, p = children(b, p, [q])
-        b, p = b[:, 0], p[:, 0]
-    return b[0], p[0]
 
 
 def segment_breakpoints(Ya: np.ndarray, Yb: np.ndarray) -> np.ndarray:
@@ -430,44 +437,66 @@ class _Robot:
         self.base = np.asarray(robot.base_pose, dtype=np.float64)
         self.nlinks = L
         self.prims = robot.primitives
+        self.rate = self._couplings(robot)
+
+    def _couplings(self, robot) -> dict:
+        """Per moving joint name: ``(coordinate, multiplier, offset)``; a mimic joint's value is
+        ``multiplier * q[coordinate] + offset`` (its master's, followed to a coordinate)."""
+        by_name = {j.name: j for j in robot.joints}
+        out = {}
+        for j in robot.joints:
+            if j.type == "fixed":
+                continue
+            mult, off, cur, seen = 1.0, 0.0, j, set()
+            while cur.mimic is not None:
+                if cur.name in seen or cur.mimic.joint not in by_name:
+                    raise InputError(f"joint {j.name}: its mimic chain does not end at a joint")
+                seen.add(cur.name)
+                mult, off = mult * cur.mimic.multiplier, off + mult * cur.mimic.offset
+                cur = by_name[cur.mimic.joint]
+            if not 0 <= cur.q_index < self.dof:
+                raise InputError(f"joint {j.name}: no coordinate moves it")
+            out[j.name] = (int(cur.q_index), float(mult), float(off))
+        return out
 
     def link_poses(self, Q: np.ndarray) -> np.ndarray:
         """(N, dof) -> (N, L, 4, 4) world poses of the links: a child's pose is the parent's
         times the joint origin times the joint motion (rotation about / translation along the
-        axis, in the joint frame)."""
+        axis, in the joint frame, by the joint's value: its coordinate, or for a mimic joint
+        ``multiplier * coordinate + offset``)."""
         N = Q.shape[0]
         T = np.empty((N, self.nlinks, 4, 4))
         T[:, self.root] = self.base
         for k in self.order[1:]:
             j = self.parent_joint[k]
-            if j.type != "fixed" and not 0 <= j.q_index < self.dof:
-                raise InputError(f"joint {j.name}: the verifier moves coordinate joints only")
             F = T[:, j.parent] @ j.origin
             a = np.asarray(j.axis, dtype=np.float64)
+            if j.type == "fixed":
+                T[:, k] = F
+                continue
+            c, mult, off = self.rate[j.name]
+            val = mult * Q[:, c] + off
             if j.type in ("revolute", "continuous"):
-                th = Q[:, j.q_index]
-                c, s = np.cos(th), np.sin(th)
+                cs, sn = np.cos(val), np.sin(val)
                 K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
                 R = (
-                    c[:, None, None] * np.eye(3)
-                    + (1.0 - c)[:, None, None] * np.outer(a, a)
-                    + s[:, None, None] * K
+                    cs[:, None, None] * np.eye(3)
+                    + (1.0 - cs)[:, None, None] * np.outer(a, a)
+                    + sn[:, None, None] * K
                 )
                 out = F.copy()
                 out[:, :3, :3] = F[:, :3, :3] @ R
                 T[:, k] = out
             elif j.type == "prismatic":
                 out = F.copy()
-                out[:, :3, 3] += Q[:, j.q_index, None] * (F[:, :3, :3] @ a)
+                out[:, :3, 3] += val[:, None] * (F[:, :3, :3] @ a)
                 T[:, k] = out
-            elif j.type == "fixed":
-                T[:, k] = F
             else:
                 raise InputError(f"joint {j.name}: the verifier cannot move a {j.type} joint")
         return T
 
     def chain(self, link: int) -> list:
-        """Moving joints from ``link`` up to the root: ``(joint, child link)``."""
+        """Moving joints from ``link`` up to the root."""
         out = []
         while (j := self.parent_joint[link]) is not None:
             if j.type != "fixed":
@@ -476,7 +505,7 @@ class _Robot:
         return out
 
 
-def _extreme_points(kind: str, p: np.ndarray) -> tuple[np.ndarray, float]:
+def _extreme_points(kind: str, p: np.ndarray, vertices) -> tuple[np.ndarray, float]:
     """Points (m, 3) in the solid's frame and a radius ``r``: every point of the solid is
     within ``r`` of their convex hull, so its largest distance to any line is at most the
     largest of the points' plus ``r`` (distance to a line is convex)."""
@@ -485,10 +514,12 @@ def _extreme_points(kind: str, p: np.ndarray) -> tuple[np.ndarray, float]:
         return c * p[:3], 0.0
     if kind in ("capsule", "cylinder"):
         return np.array([[0.0, 0.0, -p[1]], [0.0, 0.0, p[1]]]), float(p[0])
+    if kind == "convex":  # the hull's own vertices: it is their convex hull
+        return np.asarray(vertices, dtype=np.float64).reshape(-1, 3), 0.0
     return np.zeros((1, 3)), float(p[0])  # sphere
 
 
-def _bounding_radius(kind: str, p: np.ndarray) -> float:
+def _bounding_radius(kind: str, p: np.ndarray, vertices=None) -> float:
     """Radius of a ball about the solid's origin that contains it."""
     if kind == "box":
         return float(np.linalg.norm(p[:3]))
@@ -496,17 +527,25 @@ def _bounding_radius(kind: str, p: np.ndarray) -> float:
         return float(p[0] + p[1])
     if kind == "cylinder":
         return float(math.hypot(p[0], p[1]))
+    if kind == "convex":
+        return float(np.max(np.linalg.norm(np.asarray(vertices, float).reshape(-1, 3), axis=1)))
     return float(p[0])
 
 
-def _coal_shape(coal, kind: str, p: np.ndarray):
-    """coal's solid for a primitive (nopath half sizes -> coal full sizes)."""
+def _coal_shape(coal, kind: str, p: np.ndarray, vertices=None):
+    """coal's solid for a primitive (nopath half sizes -> coal full sizes; a convex hull is
+    coal's hull of the vertices the digest binds)."""
     if kind == "box":
         return coal.Box(2.0 * p[0], 2.0 * p[1], 2.0 * p[2])
     if kind == "sphere":
         return coal.Sphere(float(p[0]))
     if kind == "capsule":
         return coal.Capsule(float(p[0]), 2.0 * p[1])
+    if kind == "convex":
+        pts = coal.StdVec_Vec3s()
+        for v in np.asarray(vertices, dtype=np.float64).reshape(-1, 3):
+            pts.append(v)
+        return coal.ConvexBase.convexHull(pts, False, "")
     return coal.Cylinder(float(p[0]), 2.0 * p[1])
 
 
@@ -525,12 +564,19 @@ class _Distances:
         self.links = np.array([prims[p].link for p in used], dtype=np.int64)
         self.local = np.array([prims[p].pose for p in used]).reshape(-1, 4, 4)
         self.radius = np.array(
-            [_bounding_radius(prims[p].kind_name, prims[p].params) for p in used]
+            [
+                _bounding_radius(prims[p].kind_name, np.asarray(prims[p].params), prims[p].vertices)
+                for p in used
+            ]
         )
+        # a hull's frame origin need not lie in the hull: a point of it is within its radius
+        self.pad = np.where([prims[p].kind_name == "convex" for p in used], self.radius, 0.0)
         # lever-arm data per used primitive: extreme points in its link frame, slack, chain
         self.points, self.rest, self.chains = [], [], []
         for p in used:
-            E, r = _extreme_points(prims[p].kind_name, np.asarray(prims[p].params))
+            E, r = _extreme_points(
+                prims[p].kind_name, np.asarray(prims[p].params), prims[p].vertices
+            )
             pose = np.asarray(prims[p].pose)
             self.points.append(E @ pose[:3, :3].T + pose[:3, 3])
             self.rest.append(r)
@@ -543,8 +589,11 @@ class _Distances:
         req.gjk_max_iterations = COAL_MAX_ITER
         req.epa_max_iterations = COAL_MAX_ITER
         self.req = req
+        self.res = coal.DistanceResult()
+        self.tf_a, self.tf_b = coal.Transform3s(), coal.Transform3s()
         pshape = {
-            p: _coal_shape(coal, prims[p].kind_name, np.asarray(prims[p].params)) for p in used
+            p: _coal_shape(coal, prims[p].kind_name, np.asarray(prims[p].params), prims[p].vertices)
+            for p in used
         }
         self.keep = list(pshape.values())
         self.solvers, self.fixed, self.other_slot = [], [], []
@@ -570,103 +619,117 @@ class _Distances:
         self.ocentre = np.array(ocentre).reshape(-1, 3)
         self.orad = np.array(orad)
         self.failures = 0  # coal answers that were unusable (EPA failures)
+        self.calls = 0
+        self._arm_tables()
 
     def poses(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World link poses (N, L, 4, 4) and used primitives' poses (N, P, 4, 4)."""
         T = self.kin.link_poses(X)
         return T, T[:, self.links] @ self.local
 
-    def lever_arms(self, T: np.ndarray) -> np.ndarray:
-        """(N, L, 4, 4) link poses -> (N, P, dof): per used primitive and joint, the largest
-        distance of the primitive's points to the joint's axis (1: prismatic; 0: the joint
-        does not move it)."""
-        N = T.shape[0]
-        out = np.zeros((N, len(self.used), self.kin.dof))
-        for i, (E, r, chain) in enumerate(zip(self.points, self.rest, self.chains, strict=True)):
-            link = self.links[i]
-            W = np.einsum("nab,mb->nma", T[:, link, :3, :3], E) + T[:, link, None, :3, 3]
-            for j in chain:
-                if j.type == "prismatic":
-                    out[:, i, j.q_index] = 1.0
-                    continue
-                a = T[:, j.child, :3, :3] @ np.asarray(j.axis, dtype=np.float64)  # (N, 3)
-                w = W - T[:, j.child, None, :3, 3]
-                across = w - np.sum(w * a[:, None, :], axis=2)[..., None] * a[:, None, :]
-                out[:, i, j.q_index] = np.sqrt(np.max(np.sum(across**2, axis=2), axis=1)) + r
-        return out
+    def _arm_tables(self) -> None:
+        """The lever-arm data as arrays for :func:`_arms_kernel`."""
+        P = len(self.used)
+        mmax = max([len(E) for E in self.points] + [1])
+        C = max([len(c) for c in self.chains] + [1])
+        self.apoints = np.zeros((P, mmax, 3))
+        self.anpoints = np.array([len(E) for E in self.points], dtype=np.int64)
+        self.arest = np.array(self.rest, dtype=np.float64)
+        self.ach = np.zeros((P, C, 3), dtype=np.int64)
+        self.achx = np.zeros((P, C, 4))
+        self.anchain = np.array([len(c) for c in self.chains], dtype=np.int64)
+        for i, (E, chain) in enumerate(zip(self.points, self.chains, strict=True)):
+            self.apoints[i, : len(E)] = E
+            for c, j in enumerate(chain):
+                q, mult, _ = self.kin.rate[j.name]
+                self.ach[i, c] = (j.child, q, j.type == "prismatic")
+                self.achx[i, c, :3] = np.asarray(j.axis, dtype=np.float64)
+                self.achx[i, c, 3] = mult
 
-    def _transform(self, P: np.ndarray):
-        return self.coal.Transform3s(P[:3, :3], P[:3, 3])
+    def arms(self, T: np.ndarray, pair: np.ndarray) -> np.ndarray:
+        """(N, L, 4, 4) link poses and (N,) pairs -> (N, dof) the pairs' lever arms: per
+        coordinate, the sum over the joints of the primitives' chains that it moves of
+        ``|rate|`` times the largest distance of a primitive's points to the joint's axis (1
+        for a prismatic joint; ``rate`` 1, or a mimic joint's multiplier); NaN for -1."""
+        return _arms_kernel(
+            np.ascontiguousarray(T),
+            self.a_slot,
+            self.b_slot,
+            np.asarray(pair, dtype=np.int64),
+            self.links,
+            self.apoints,
+            self.anpoints,
+            self.arest,
+            self.ach,
+            self.achx,
+            self.anchain,
+            self.kin.dof,
+        )
 
-    def pair_value(self, k: int, tfs: list, Pi: np.ndarray) -> float:
-        """coal's signed distance of pair ``k`` (NaN when coal failed)."""
-        a, b = self.a_slot[k], self.b_slot[k]
-        if tfs[a] is None:
-            tfs[a] = self._transform(Pi[a])
-        if b >= 0:
-            if tfs[b] is None:
-                tfs[b] = self._transform(Pi[b])
-            tb = tfs[b]
-        else:
-            tb = self.fixed[k]
-        res = self.coal.DistanceResult()
-        v = float(self.solvers[k](tfs[a], tb, self.req, res))
-        if not math.isfinite(v) or abs(v) >= 1e300:
-            self.failures += 1
-            return math.nan
-        return v
+    def values_of(self, Pw: np.ndarray, cand: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Poses (N, P, 4, 4) of the used primitives and candidate pairs (N, c) (-1: none) ->
+        the least coal value over each row's candidates and its pair (NaN, -1 where none is
+        usable). Any pair's value is an upper bound of the model's signed distance, which is
+        the least over all pairs."""
+        N = cand.shape[0]
+        value = np.full(N, np.inf)
+        pair = np.full(N, -1, dtype=np.int64)
+        R = np.ascontiguousarray(Pw[:, :, :3, :3])
+        t = np.ascontiguousarray(Pw[:, :, :3, 3])
+        for k in np.unique(cand[cand >= 0]).tolist():
+            rows = np.flatnonzero(np.any(cand == k, axis=1))
+            a, b = int(self.a_slot[k]), int(self.b_slot[k])
+            solver, fixed = self.solvers[k], self.fixed[k]
+            vals = np.empty(len(rows))
+            res, req = self.res, self.req
+            ta = self.tf_a
+            tb = fixed if b < 0 else self.tf_b
+            for n, i in enumerate(rows.tolist()):
+                ta.setTransform(R[i, a], t[i, a])
+                if b >= 0:
+                    tb.setTransform(R[i, b], t[i, b])
+                res.clear()  # a result keeps the least distance it has seen: start afresh
+                vals[n] = solver(ta, tb, req, res)
+            self.calls += len(rows)
+            bad = ~np.isfinite(vals) | (np.abs(vals) >= 1e300)
+            self.failures += int(bad.sum())
+            vals[bad] = np.nan
+            better = vals < value[rows]  # NaN never wins
+            value[rows[better]] = vals[better]
+            pair[rows[better]] = k
+        value[pair < 0] = np.nan
+        return value, pair
 
-    def evaluate(self, X: np.ndarray, required: np.ndarray | None = None):
-        """(N, d) configurations (inside the box) -> ``(value, pair, rho, required_value)``: the
-        least coal value over the pairs (pairs in order of their bounding-sphere lower bound,
-        stopping when that bound passes the best value), its pair (-1: no usable value; the
-        value is then NaN), its lever arms (N, d) and the value of pair ``required[i]`` (NaN
-        where not asked or coal failed)."""
-        N = X.shape[0]
-        T, Pw = self.poses(X)
+    def culled_candidates(self, Pw: np.ndarray) -> np.ndarray:
+        """(N, J) every pair, in order of its bounding-sphere lower bound; pairs whose lower
+        bound is above the least upper bound (the nearest pair's centre distance plus radii)
+        cannot be the minimum and are left out (-1)."""
         cen = Pw[:, :, :3, 3]  # (N, P, 3)
         ca = cen[:, self.a_slot]
         cb = np.where(
             (self.b_slot >= 0)[None, :, None], cen[:, np.maximum(self.b_slot, 0)], self.ocentre
         )
         rb = np.where(self.b_slot >= 0, self.radius[np.maximum(self.b_slot, 0)], self.orad)
-        lb = np.linalg.norm(ca - cb, axis=2) - self.radius[self.a_slot] - rb  # (N, J)
-        order = np.argsort(lb, axis=1, kind="stable")
-        lbs = np.take_along_axis(lb, order, axis=1)
-        value = np.full(N, np.nan)
-        pair = np.full(N, -1, dtype=np.int64)
-        req_value = np.full(N, np.nan)
-        nP = len(self.used)
-        order_l, lbs_l = order.tolist(), lbs.tolist()
-        req_l = [-1] * N if required is None else np.asarray(required).tolist()
-        for i in range(N):
-            tfs = [None] * nP
-            Pi = Pw[i]
-            best, arg = math.inf, -1
-            r = req_l[i]
-            if 0 <= r < len(self.pairs):
-                v = self.pair_value(r, tfs, Pi)
-                req_value[i] = v
-                if v == v:
-                    best, arg = v, r
-            for k, bound in zip(order_l[i], lbs_l[i], strict=True):
-                if bound > best:
-                    break
-                if k == r:
-                    continue
-                v = self.pair_value(k, tfs, Pi)
-                if v < best:  # NaN never wins
-                    best, arg = v, k
-            if arg >= 0:
-                value[i], pair[i] = best, arg
-        arms = self.lever_arms(T)  # (N, P, d)
-        ok = pair >= 0
-        rows = np.arange(N)
-        pa = self.a_slot[np.maximum(pair, 0)]
-        pb = self.b_slot[np.maximum(pair, 0)]
-        rho = arms[rows, pa] + np.where((pb >= 0)[:, None], arms[rows, np.maximum(pb, 0)], 0.0)
-        rho[~ok] = np.nan
-        return value, pair, rho, req_value
+        dist = np.linalg.norm(ca - cb, axis=2)
+        lb = dist - self.radius[self.a_slot] - rb  # (N, J): no pair's value is below this
+        # the distance of two points of the solids bounds the pair's value from above: the
+        # centres (a hull's: within its radius of its frame's origin)
+        pb = np.where(self.b_slot >= 0, self.pad[np.maximum(self.b_slot, 0)], 0.0)
+        ub = dist + self.pad[self.a_slot] + pb
+        best_ub = ub.min(axis=1, keepdims=True)
+        cand = np.broadcast_to(np.arange(len(self.pairs)), lb.shape).copy()
+        cand[lb > best_ub] = -1
+        return cand
+
+    def evaluate(self, X: np.ndarray, cand: np.ndarray | None = None):
+        """(N, d) configurations (inside the box) -> ``(value, pair, rho)``: the least coal
+        value over the candidate pairs (N, c) (default: every pair that can be the least),
+        its pair (-1: no usable value; the value is then NaN) and its lever arms (N, d)."""
+        T, Pw = self.poses(X)
+        if cand is None:
+            cand = self.culled_candidates(Pw)
+        value, pair = self.values_of(Pw, cand)
+        return value, pair, self.arms(T, pair)
 
 
 # ---------------------------------------------------------------------- the checks
@@ -681,6 +744,7 @@ class _Run:
         self.checks: list[Check] = []
         self.cells = 0
         self.worst = math.nan
+        self.workers = 1
 
     def add(self, name: str, ok: bool, detail: str) -> bool:
         self.checks.append(Check(name, bool(ok), detail))
@@ -702,20 +766,18 @@ class _Run:
         self.digest()
         self.say("verify: pairs")
         pairs_ok = self.pairs()
+        self.mixed()  # the vertex table and labels (a failure is reported, the rest goes on)
         if pairs_ok:
             self.dist = _Distances(self.coal, self.sc, self.sd.dynamic_pairs)
             self.say(f"verify: {len(self.vertices)} vertex values with coal")
             self.values()
         else:
             self.skip(["values"], "the pairs cannot be evaluated")
-        self.say(f"verify: {len(self.base)} simplices (mixed, closure)")
-        if not self.mixed():
-            self.skip(["closure", "parity", "cover"], "simplices refer to missing vertices")
-            return
+        self.say(f"verify: {len(self.base)} simplices (closure)")
         self.closure()
         self.say("verify: parity")
         self.parity()
-        if pairs_ok:
+        if pairs_ok and self.m0 is not None:
             self.cover()
         else:
             self.skip(["cover"], "the pairs cannot be evaluated")
@@ -734,25 +796,14 @@ class _Run:
             self.lam = float(lat["resolution"])
             self.offset = np.array(lat["offset"], dtype=np.float64).reshape(-1)
             self.eps = float(doc["epsilon"])
+            self.margin = max(MARGIN, float(doc.get("margin", MARGIN)))
             self.lower = np.array(doc["lower"], dtype=np.float64).reshape(-1)
             self.upper = np.array(doc["upper"], dtype=np.float64).reshape(-1)
             self.start = np.array(doc["start"], dtype=np.float64).reshape(-1)
             self.goal = np.array(doc["goal"], dtype=np.float64).reshape(-1)
             self.path = np.array(doc["path"], dtype=np.float64).reshape(-1, d)
             arrays = doc["arrays"]
-            A = {
-                k: np.asarray(arrays[k])
-                for k in (
-                    "simplex_base",
-                    "simplex_perm",
-                    "vertices",
-                    "values",
-                    "vertex_pair",
-                    "leaf_simplex",
-                    "leaf_level",
-                    "leaf_code",
-                )
-            }
+            A = {k: np.asarray(arrays[k]) for k in ARRAYS}
         except (KeyError, TypeError, ValueError) as e:
             raise _Failed(f"a field is missing or malformed ({e!r})") from None
         self.d = d
@@ -766,6 +817,8 @@ class _Run:
         finite = [self.lam, self.eps, *self.offset, *self.lower, *self.upper, *self.path.ravel()]
         if not all(math.isfinite(x) for x in finite) or not self.lam > 0:
             raise _Failed("non-finite numbers, or a resolution <= 0")
+        if not (math.isfinite(self.margin) and self.eps > 0):
+            raise _Failed("the depth epsilon must be > 0 and the margin finite")
         if len(self.path) < 2:
             raise _Failed("the parity path needs at least two points")
         if doc.get("values_at") != "vertex clipped into [lower, upper]":
@@ -773,62 +826,85 @@ class _Run:
         ints = [k for k, v in A.items() if k != "values" and not np.issubdtype(v.dtype, np.integer)]
         if ints:
             raise _Failed(f"arrays {ints} must be integers")
-        N, V, Mleaf = len(A["simplex_base"]), len(A["vertices"]), len(A["leaf_simplex"])
-        shapes = {
-            "simplex_base": (N, d),
-            "simplex_perm": (N, d),
-            "vertices": (V, d),
-            "values": (V,),
-            "vertex_pair": (V,),
-            "leaf_simplex": (Mleaf,),
-            "leaf_level": (Mleaf,),
-            "leaf_code": (Mleaf,),
-        }
-        for k, shp in shapes.items():
-            if A[k].shape != shp:
-                raise _Failed(f"array {k} has shape {A[k].shape}, expected {shp}")
+        base, rank = A["simplex_base"], A["simplex_perm"]
+        N = len(base)
+        if base.shape != (N, d) or rank.shape != (N,):
+            raise _Failed(
+                f"simplex arrays have shapes {base.shape} and {rank.shape}, expected "
+                f"({N}, {d}) and ({N},)"
+            )
         if N == 0:
             raise _Failed("the proof has no simplices")
-        self.base = A["simplex_base"].astype(np.int64)
-        self.perm = A["simplex_perm"].astype(np.int64)
-        if not np.array_equal(np.sort(self.perm, axis=1), np.broadcast_to(np.arange(d), (N, d))):
-            raise _Failed("a simplex_perm row is not a permutation of 0..d-1")
-        self.vertices = A["vertices"].astype(np.int64)
-        self.values_rec = A["values"].astype(np.float64)
+        perms = permutations(d)
+        if rank.min() < 0 or rank.max() >= len(perms):
+            raise _Failed(f"a simplex_perm rank is outside 0..{len(perms) - 1}")
+        self.base = base.astype(np.int64)
+        self.perm = perms[rank.astype(np.int64)]
+        # the vertex table: the simplices' vertices in lexicographic order
+        V = simplex_vertices(self.base, self.perm)  # (N, d+1, d)
+        self.vertices, inv = np.unique(V.reshape(-1, d), axis=0, return_inverse=True)
+        self.sidx = inv.reshape(N, d + 1)
+        self.V = V
+        values, vpair = A["values"], A["vertex_pair"]
+        if values.shape != (len(self.vertices),) or vpair.shape != values.shape:
+            raise _Failed(
+                f"{values.size} values and {vpair.size} pairs for the simplices' "
+                f"{len(self.vertices)} vertices"
+            )
+        self.values_rec = values.astype(np.float64)
         if not np.all(np.isfinite(self.values_rec)):
             raise _Failed("non-finite vertex values")
-        self.vpair = A["vertex_pair"].astype(np.int64)
-        self.leaf_simplex = A["leaf_simplex"].astype(np.int64)
-        self.leaf_level = A["leaf_level"].astype(np.int64)
-        self.leaf_code = A["leaf_code"].astype(np.int64)
-        if Mleaf and (self.leaf_simplex.min() < 0 or self.leaf_simplex.max() >= N):
-            raise _Failed("a leaf refers to a simplex that is not in the proof")
-        if Mleaf and (self.leaf_level.min() < 0 or self.leaf_level.max() > MAX_LEVEL):
-            raise _Failed(f"leaf levels must be 0..{MAX_LEVEL}")
-        if Mleaf and self.leaf_code.min() < 0:
-            raise _Failed("negative leaf codes")
-        self.leaf_bound = np.asarray(arrays.get("leaf_bound", np.full(Mleaf, np.nan)), float)
-        if self.leaf_bound.shape != (Mleaf,):
-            self.leaf_bound = np.full(Mleaf, np.nan)
+        self.vpair = vpair.astype(np.int64)
+        self.splits = self._decode_splits(A["split_mask"], N, d)
         self.M = coxeter(d)
-        self.vindex = _Rows.of(self.vertices)
-        if self.vindex.duplicates():
-            raise _Failed(f"{self.vindex.duplicates()} vertices appear twice in the table")
+        self.m0 = None
+        halved = sum(len(r) for r, _ in self.splits)
         self.add(
             "format",
             True,
-            f"{FORMAT} v{VERSION}: {N} simplices, {V} vertices, {Mleaf} cells, d = {d}, "
-            f"λ = {self.lam:g}, ε = {self.eps:.6g} m",
+            f"{FORMAT} v{VERSION}: {N} simplices, {len(self.vertices)} vertices, {halved} cells "
+            f"halved to level {len(self.splits)}, d = {d}, λ = {self.lam:g}, "
+            f"ε = {self.eps:.6g} m, margin {self.margin:g} m",
         )
 
-    def cartesian(self, Y: np.ndarray) -> np.ndarray:
-        """(..., d) lattice coordinates -> Cartesian points ``λ M y + offset`` (the summation
-        order of nopath's lattice, so recorded vertices map to the same floats)."""
-        Y = np.asarray(Y, dtype=np.float64)
-        acc = np.zeros(Y.shape)
-        for j in range(self.d):
-            acc += Y[..., j : j + 1] * self.M[:, j]
-        return acc * self.lam + self.offset
+    def _decode_splits(self, mask: np.ndarray, N: int, d: int) -> list:
+        """The halved cells per level, ``[(roots, codes), ...]``, from the file's bit mask."""
+        bits = np.unpackbits(np.asarray(mask, dtype=np.uint8))
+        if len(bits) < N:
+            raise _Failed(f"the refinement mask has {len(bits)} bits, fewer than {N} simplices")
+        out = []
+        root = np.flatnonzero(bits[:N]).astype(np.int64)
+        code = np.zeros(len(root), dtype=np.int64)
+        at = N
+        level = 0
+        while len(root):
+            out.append((root, code))
+            if level >= MAX_LEVEL:
+                raise _Failed(f"cells halved beyond level {MAX_LEVEL}")
+            want = len(root) * 2**d
+            if at + want > len(bits):
+                if np.any(bits[at:]):
+                    raise _Failed("the refinement mask ends inside a level")
+                break
+            m = bits[at : at + want].reshape(len(root), 2**d)
+            at += want
+            rows, q = np.nonzero(m)
+            root = root[rows]
+            code = code[rows] | (q.astype(np.int64) << (CODE_BITS * level))
+            level += 1
+        if np.any(bits[at:]) or len(bits) - at >= 8:
+            raise _Failed("the refinement mask has bits after its last level")
+        return out
+
+    def cartesian(self, Y: np.ndarray, level: int = 0) -> np.ndarray:
+        """(..., d) integer lattice coordinates in level units -> Cartesian points
+        ``λ M y + offset`` (the summation order of nopath's lattice, so recorded vertices map
+        to the same floats)."""
+        Y = np.asarray(Y, dtype=np.int64)
+        shape = Y.shape
+        Z = np.ascontiguousarray(Y.reshape(-1, 1, self.d)) if Y.ndim != 3 else Y
+        out = _cartesian_kernel(Z, float(1 << level), self.M, self.lam, self.offset)
+        return out.reshape(shape)
 
     def clip(self, X: np.ndarray) -> np.ndarray:
         return np.clip(X, self.lower, self.upper)
@@ -862,24 +938,37 @@ class _Run:
                     f"the file's {name} {np.round(mine, 6).tolist()} is not the "
                     f"scenario's {np.round(theirs, 6).tolist()}"
                 )
+        bounded = list(getattr(robot, "bounded_continuous", ()))
+        if list(self.doc.get("bounded_continuous", [])) != bounded:
+            problems.append(
+                f"the file's bounded continuous joints {self.doc.get('bounded_continuous')} "
+                f"are not the scenario's {bounded}"
+            )
         if self.check_digest:
             mine = model_digest(self.sd, lower, upper, start, goal)
             if mine != self.doc.get("digest"):
                 problems.insert(
                     0,
                     f"the file's digest {str(self.doc.get('digest'))[:16]}... is not the "
-                    f"scenario's {mine[:16]}... (another robot, scene, collision model, box or "
-                    "endpoints)",
+                    f"scenario's {mine[:16]}... (another robot, base pose, scene, collision "
+                    "model, box or endpoints)",
                 )
         if problems:
             self.add("digest", False, "; ".join(problems))
         elif not self.check_digest:
             self.add("digest", False, "not checked (check_digest=False); box and endpoints agree")
         else:
+            note = ""
+            if bounded:
+                note = (
+                    f"; continuous in the description, bounded by the scenario's joint_limits: "
+                    f"{', '.join(bounded)} (the proof holds inside those limits only)"
+                )
             self.add(
                 "digest",
                 True,
-                f"{mine[:16]}... matches {sc.name} (robot, scene, model, box, start, goal)",
+                f"{mine[:16]}... matches {sc.name} (robot, base pose, scene, model, box, start, "
+                f"goal){note}",
             )
 
     # -- pairs
@@ -913,32 +1002,46 @@ class _Run:
                 False,
                 f"the verifier evaluates {', '.join(KINDS)} only: {'; '.join(sorted(set(bad)))}",
             )
-        mimic = [j.name for j in robot.joints if j.moving and (j.mimic or j.q_index < 0)]
-        if mimic:
-            return self.add(
-                "pairs",
-                False,
-                f"the verifier moves coordinate joints only: mimic joints {', '.join(mimic)}",
-            )
         if len(model) == 0:
             return self.add("pairs", False, "the model has no configuration-dependent pair")
-        return self.add("pairs", True, f"{len(model)} pairs, as in the collision model")
+        mimic = [j.name for j in robot.joints if j.type != "fixed" and j.mimic is not None]
+        hulls = sum(
+            1
+            for p in {a for a, _, _ in model} | {b for _, b, s in model if s}
+            if robot.primitives[p].kind_name == "convex"
+        )
+        extra = []
+        if hulls:
+            extra.append(f"{hulls} convex hulls (coal's hulls of the digest's vertices)")
+        if mimic:
+            extra.append(f"mimic joints {', '.join(mimic)} (arms at |multiplier| times)")
+        return self.add(
+            "pairs",
+            True,
+            f"{len(model)} pairs, as in the collision model"
+            + (f"; {'; '.join(extra)}" if extra else ""),
+        )
 
     # -- values
     def values(self) -> None:
         X = self.clip(self.cartesian(self.vertices))
         vp = self.vpair
         bad_index = (vp < -1) | (vp >= len(self.dist.pairs))
-        value, pair, rho, req = self.dist.evaluate(X, np.where(bad_index, -1, vp))
-        K = self.kmax = int(self.leaf_level.max()) if len(self.leaf_level) else 0
-        # the vertex cache of the cover: level-K units
-        lo = self.vertices.min(axis=0) << K
-        hi = self.vertices.max(axis=0) << K
-        self.cache = _Cache(lo, hi, self.d)
-        self.cache.insert(self.vertices << K, value, rho, pair)
+        recorded = np.where(bad_index, -1, vp)
+        # coal's value of each vertex's recorded pair: what the cover uses (any pair's value
+        # bounds the least one from above); a vertex with none gets the least over all pairs
+        req, _, rho_req = self.dist.evaluate(X, recorded[:, None])
         rec = self.values_rec
+        static = vp == -1
+        full = np.full(len(X), np.nan)
+        m0, pair0, rho0 = req.copy(), recorded.copy(), rho_req
+        if np.any(static | bad_index):
+            sel = np.flatnonzero(static | bad_index)
+            v, p, r = self.dist.evaluate(X[sel])
+            full[sel] = v
+            m0[sel], pair0[sel], rho0[sel] = v, p, r
         tol = VALUE_TOL * (1.0 + np.abs(rec))
-        has = vp >= 0
+        has = (vp >= 0) & ~bad_index
         dev = np.abs(req - rec)
         # Some of nopath's values are bounds, not coal's figure: two boxes apart give a
         # separating-axis gap in (0, distance]; an overlapping capsule and box give the depth of
@@ -949,12 +1052,11 @@ class _Run:
             has & (np.sign(rec) == np.sign(req)) & (np.abs(rec) <= np.abs(req) + tol) & (dev > tol)
         )
         dev = np.where(gap, 0.0, dev)
-        wrong = has & ~bad_index & (dev > tol)
-        failed = has & ~bad_index & np.isnan(req)
+        wrong = has & (dev > tol)
+        failed = has & np.isnan(req)
         # a vertex whose minimum is a pair that never moves (-1): its value cannot exceed the
         # q-dependent minimum
-        static = vp == -1
-        wrong_static = static & ~(rec <= value + tol)
+        wrong_static = static & ~(rec <= full + tol)
         problems = []
         if np.any(bad_index):
             problems.append(f"{int(bad_index.sum())} vertices name a pair that does not exist")
@@ -969,11 +1071,12 @@ class _Run:
             problems.append(f"coal failed (EPA) on {int(failed.sum())} recorded pairs")
         if np.any(wrong_static):
             problems.append(f"{int(wrong_static.sum())} values above every moving pair's")
-        if np.any(np.isnan(value)):
-            problems.append(f"no usable coal value at {int(np.isnan(value).sum())} vertices")
+        if np.any(np.isnan(m0)):
+            problems.append(f"no usable coal value at {int(np.isnan(m0).sum())} vertices")
         if problems:
             self.add("values", False, "; ".join(problems))
             return
+        self.m0, self.pair0, self.rho0 = m0, pair0, rho0
         worst = float(np.max(dev[has])) if np.any(has) else 0.0
         self.add(
             "values",
@@ -993,23 +1096,11 @@ class _Run:
 
     # -- mixed
     def mixed(self) -> bool:
-        V = simplex_vertices(self.base, self.perm)  # (N, d+1, d)
-        idx = self.vindex.find(V)
-        missing = idx < 0
-        problems = []
-        if np.any(missing):
-            s = int(np.flatnonzero(missing.any(axis=1))[0])
-            problems.append(
-                f"{int(missing.any(axis=1).sum())} simplices have vertices missing from the "
-                f"table, e.g. simplex {s}"
-            )
-            self.add("mixed", False, "; ".join(problems))
-            return False
-        self.sidx = idx
-        self.g = self.values_rec[idx] + self.eps  # (N, d+1)
+        self.g = self.values_rec[self.sidx] + self.eps  # (N, d+1)
         inside = self.g <= 0
         notmixed = inside.all(axis=1) | (~inside).all(axis=1)
         dup = _Rows.of(np.concatenate([self.base, self.perm], axis=1)).duplicates()
+        problems = []
         if np.any(notmixed):
             s = int(np.flatnonzero(notmixed)[0])
             problems.append(
@@ -1019,12 +1110,9 @@ class _Run:
         if dup:
             problems.append(f"{dup} simplices appear twice")
         self.inside = inside
-        self.V = V
         if problems:
-            self.add("mixed", False, "; ".join(problems))
-        else:
-            self.add("mixed", True, f"all {len(self.base)} simplices are mixed, vertices present")
-        return True
+            return self.add("mixed", False, "; ".join(problems))
+        return self.add("mixed", True, f"all {len(self.base)} simplices are mixed")
 
     # -- closure
     def closure(self) -> None:
@@ -1111,204 +1199,566 @@ class _Run:
 
     # -- cover
     def cover(self) -> None:
-        d = self.d
-        K = self.kmax
+        """Every cell that meets ``S`` inside the box and is not halved by the file has a
+        bound below ``-margin``; a halved cell's halves that meet ``S`` are covered in turn.
+        Root simplices are taken in chunks (memory bounded by a chunk's cells), by ``workers``
+        processes when more than one."""
         lo, hi = self.lower, self.upper
         tol = SURFACE_TOL * max(1.0, float(np.max(np.abs(self.g))))
-        nkids = 2**d
-        # per level: the file's leaves, and the prefixes of deeper leaves (the cells it halved)
-        leaf_rows = np.stack([self.leaf_simplex, self.leaf_code], axis=1)
-        leaves, below = [], []
-        for k in range(K + 1):
-            at = np.flatnonzero(self.leaf_level == k)
-            leaves.append((_Rows.of(leaf_rows[at]), at))
-            deeper = self.leaf_level > k
-            prefix = self.leaf_code[deeper] & ((1 << (CODE_BITS * k)) - 1)
-            below.append(_Rows.of(np.stack([self.leaf_simplex[deeper], prefix], axis=1)))
-        # level 0: the simplices of T that meet S inside the box
         roots = np.flatnonzero(_meets(self.g, self.cartesian(self.V), lo, hi, tol))
-        stack = [(0, roots, np.zeros(len(roots), np.int64), self.base[roots], self.perm[roots])]
-        checked, failing, missing, orphans = 0, 0, 0, 0
-        worst = -math.inf
-        first_fail, first_missing = None, None
-        used = np.zeros(len(self.leaf_simplex), dtype=bool)
-        t_last = time.perf_counter()
-        while stack:
-            level, root, code, base, perm = stack.pop()
-            if len(root) > _CHUNK:
-                for s0 in range(0, len(root), _CHUNK):
-                    sl = slice(s0, s0 + _CHUNK)
-                    stack.append((level, root[sl], code[sl], base[sl], perm[sl]))
-                continue
-            if len(root) == 0:
-                continue
-            if time.perf_counter() - t_last > 5.0:
-                t_last = time.perf_counter()
-                self.say(f"verify: cover, {checked} cells checked")
-            rows = np.stack([root, code], axis=1)
-            table, at = leaves[level]
-            li = table.find(rows)
-            sel = np.flatnonzero(li >= 0)
-            if len(sel):
-                used[at[li[sel]]] = True
-                bound = self.bounds(level, root[sel], base[sel], perm[sel], tol)
-                checked += len(sel)
-                bound = np.where(np.isnan(bound), np.inf, bound)
-                worst = max(worst, float(bound.max()))
-                bad = ~(bound < 0)
-                if np.any(bad):
-                    failing += int(bad.sum())
-                    j = int(np.argmax(bound))
-                    if first_fail is None or bound[j] > first_fail[0]:
-                        s = sel[j]
-                        first_fail = (
-                            float(bound[j]),
-                            level,
-                            int(root[s]),
-                            int(code[s]),
-                            int(at[li[s]]),
-                        )
-            rest = np.flatnonzero(li < 0)
-            if len(rest) == 0:
-                continue
-            # a cell that is not a leaf must be halved: its halves that meet the surface inside
-            # the box are covered in turn (the file halved it when deeper leaves start with its
-            # code; otherwise only halves that miss the surface are acceptable)
-            if level >= K:
-                missing += len(rest)
-                if first_missing is None:
-                    first_missing = (level, int(root[rest[0]]), int(code[rest[0]]))
-                continue
-            orphans += int(np.sum(below[level].find(rows[rest]) < 0))
-            if orphans > _ORPHANS:
-                missing += len(rest)
-                first_missing = first_missing or (level, int(root[rest[0]]), int(code[rest[0]]))
-                break
-            step = max(1, _CHUNK // nkids)
-            for s0 in range(0, len(rest), step):
-                stack.append(self.halves(level, root, code, base, perm, rest[s0 : s0 + step], tol))
-        self.cells = checked
-        self.worst = worst if checked else math.nan
-        problems = []
-        if missing:
-            lv, r, c = first_missing
-            problems.append(
-                f"{missing} cells that meet the surface inside the box are neither checked nor "
-                f"halved in the file (e.g. simplex {r}, level {lv}, code {c})"
-            )
-        if failing:
-            b, lv, r, c, li = first_fail
-            problems.append(
-                f"{failing} cells are not shown in collision; worst: simplex {r}, level {lv}, "
-                f"code {c}: bound {b:+.6g} m with coal (the file's {self.leaf_bound[li]:+.6g} m)"
-            )
-            self.fail_cell = (r, lv, c)
+        parts = max(1, min(self.workers, len(roots) // _ROOTS_PER_WORKER))
+        if parts == 1:
+            st, reached = self.cover_roots(roots, tol, self.say)
+        else:
+            st, reached = self._cover_in_processes(np.array_split(roots, parts), tol)
+        self.cells = st.cells
+        self.worst = st.worst if st.cells else math.nan
+        unused = int(sum(int((~r).sum()) for r in reached))
         note = ""
-        if self.dist.failures:
-            note = f"; coal failed {self.dist.failures} times (those pair values were not used)"
-        unused = int(np.sum(~used))
-        if problems:
-            self.add("cover", False, "; ".join(problems) + note)
+        if st.failures:
+            note = f"; coal failed {st.failures} times (those pair values were not used)"
+        if st.failing:
+            b, lv, r, c = st.first_fail
+            self.fail_cell = (r, lv, c)
+            self.add(
+                "cover",
+                False,
+                f"{st.failing} cells are not shown in collision (bound not below "
+                f"-{self.margin:g} m); worst: simplex {r}, level {lv}, code {c}: bound "
+                f"{b:+.6g} m with coal" + note,
+            )
         else:
             self.add(
                 "cover",
                 True,
-                f"{checked} cells cover the surface inside the box, worst bound {worst:+.4g} m"
-                + (f"; {unused} cells of the file not needed" if unused else "")
+                f"{st.cells} cells cover the surface inside the box, worst bound "
+                f"{st.worst:+.4g} m (needed below -{self.margin:g} m); {st.calls} coal calls"
+                + (f" in {parts} processes" if parts > 1 else "")
+                + (f"; {unused} halved cells of the file not needed" if unused else "")
                 + note,
             )
 
-    def halves(self, level, root, code, base, perm, go, tol):
-        """The halves of cells ``go`` that meet the surface inside the box (next level)."""
+    def _cover_in_processes(self, parts, tol):
+        """:meth:`cover_roots` of each part of the roots in its own process (spawned: the
+        parent's threads are not fork-safe); the outcomes merged."""
+        import concurrent.futures as cf
+        import multiprocessing as mp
+
+        state = {k: getattr(self, k) for k in _WORKER_STATE}
+        self.say(f"verify: cover in {len(parts)} processes")
+        out = _CoverState()
+        reached = [np.zeros(len(r), dtype=bool) for r, _ in self.splits]
+        with cf.ProcessPoolExecutor(len(parts), mp_context=mp.get_context("spawn")) as pool:
+            jobs = [pool.submit(_cover_part, state, self.sc, part, tol) for part in parts]
+            for job in cf.as_completed(jobs):
+                st, got = job.result()
+                out.merge(st)
+                for mine, theirs in zip(reached, got, strict=True):
+                    mine |= theirs
+        return out, reached
+
+    def cover_roots(self, roots, tol, say):
+        """Cover the cells below ``roots``; returns the outcome and, per level, which halved
+        cells of the file were reached."""
+        d = self.d
+        K = len(self.splits)
+        tables = [_Rows.of(np.stack([r, c], axis=1)) for r, c in self.splits]
+        reached = [np.zeros(len(r), dtype=bool) for r, _ in self.splits]
+        X0 = self.cartesian(self.V)
+        st = _CoverState()
+        calls0, fail0 = self.dist.calls, self.dist.failures
+        t_last = time.perf_counter()
+        for s0 in range(0, len(roots), _ROOTS):
+            chunk = roots[s0 : s0 + _ROOTS]
+            Vc = self.V[chunk].reshape(-1, d)
+            cache = _Cache(d, expect=len(Vc) * 8)
+            sid = self.sidx[chunk].ravel()
+            idx = cache.put(Vc << K)
+            cache.value[idx], cache.rho[idx] = self.m0[sid], self.rho0[sid]
+            level = 0
+            cells = _Cells(
+                chunk,
+                np.zeros(len(chunk), dtype=np.int64),
+                self.base[chunk],
+                self.perm[chunk],
+                self.V[chunk],
+                self.g[chunk],
+                X0[chunk],
+            )
+            while len(cells.root):
+                if time.perf_counter() - t_last > 5.0:
+                    t_last = time.perf_counter()
+                    say(
+                        f"verify: cover, {st.cells} cells checked, root simplices {s0}/{len(roots)}"
+                    )
+                if level < K:
+                    hit = tables[level].find(np.stack([cells.root, cells.code], axis=1))
+                    split = hit >= 0
+                    reached[level][hit[split]] = True
+                else:
+                    split = np.zeros(len(cells.root), dtype=bool)
+                leaf = np.flatnonzero(~split)
+                for c0 in range(0, len(leaf), _CHUNK):
+                    self.check_cells(level, cells.take(leaf[c0 : c0 + _CHUNK]), tol, K, cache, st)
+                go = np.flatnonzero(split)
+                if not len(go):
+                    break
+                step = max(1, _CHUNK // 2**d)
+                parts = [
+                    self.halves(level, cells.take(go[c0 : c0 + step]), tol)
+                    for c0 in range(0, len(go), step)
+                ]
+                cells = _Cells.join(parts)
+                level += 1
+        st.calls = self.dist.calls - calls0
+        st.failures = self.dist.failures - fail0
+        return st, reached
+
+    def check_cells(self, level, cells, tol, K, cache, st) -> None:
+        """Bound the leaf cells; where a bound from the root's pairs is not enough, again with
+        the least over all pairs at the cell's vertices; record the outcome in ``st``."""
+        if not len(cells.root):
+            return
+        bound = self.bounds(level, cells, tol, K, cache, full=False)
+        bad = np.flatnonzero(~(bound < -self.margin))
+        if len(bad):
+            bound[bad] = self.bounds(level, cells.take(bad), tol, K, cache, full=True)
+        bound = np.where(np.isnan(bound), np.inf, bound)
+        st.cells += len(cells.root)
+        st.worst = max(st.worst, float(bound.max()))
+        bad = ~(bound < -self.margin)
+        if np.any(bad):
+            st.failing += int(bad.sum())
+            j = int(np.argmax(bound))
+            if st.first_fail is None or bound[j] > st.first_fail[0]:
+                st.first_fail = (float(bound[j]), level, int(cells.root[j]), int(cells.code[j]))
+
+    def halves(self, level, cells, tol) -> _Cells:
+        """The halves of ``cells`` that meet the surface inside the box (next level)."""
         d = self.d
         nkids = 2**d
-        cb, cp = children(base[go], perm[go])  # (n, 2^d, d)
-        cb, cp = cb.reshape(-1, d), cp.reshape(-1, d)
-        croot = np.repeat(root[go], nkids)
-        kid = np.tile(np.arange(nkids, dtype=np.int64), len(go))
-        ccode = np.repeat(code[go], nkids) | (kid << (CODE_BITS * level))
-        Yc = simplex_vertices(cb, cp)
+        n = len(cells.root)
+        off, tau = child_template(d)
+        cb, cp, Yc = _halves_kernel(
+            np.ascontiguousarray(cells.base), np.ascontiguousarray(cells.perm), off, tau
+        )
+        croot = np.repeat(cells.root, nkids)
+        kid = np.tile(np.arange(nkids, dtype=np.int64), n)
+        ccode = np.repeat(cells.code, nkids) | (kid << (CODE_BITS * level))
         ell = self.interpolate(croot, Yc, level + 1)
-        Xc = self.cartesian(Yc / float(1 << (level + 1)))
+        Xc = self.cartesian(Yc, level + 1)
         keep = _meets(ell, Xc, self.lower, self.upper, tol)
-        return level + 1, croot[keep], ccode[keep], cb[keep], cp[keep]
+        return _Cells(croot[keep], ccode[keep], cb[keep], cp[keep], Yc[keep], ell[keep], Xc[keep])
 
     def interpolate(self, root: np.ndarray, Y: np.ndarray, level: int) -> np.ndarray:
         """The interpolant of ``g`` over each root simplex at points ``Y`` (n, k, d) given in
         level units."""
-        y = Y / float(1 << level)
-        f = y - self.base[root][:, None, :]
-        pr = np.broadcast_to(self.perm[root][:, None, :], f.shape)
-        return np.einsum("nkv,nv->nk", barycentric(f, pr), self.g[root])
+        return _interpolate_kernel(
+            np.ascontiguousarray(Y, dtype=np.int64),
+            float(1 << level),
+            self.base[root],
+            self.perm[root],
+            self.g[root],
+        )
 
-    def bounds(self, level, root, base, perm, tol) -> np.ndarray:
-        """Upper bound of the signed distance over ``S`` inside the box in each cell."""
+    def bounds(self, level, cells, tol, K, cache, full) -> np.ndarray:
+        """Upper bound of the signed distance over ``S`` inside the box in each cell. Values
+        at vertices the cache lacks come from the pairs recorded at the root simplex's
+        vertices (``full``: from every pair that can be the least, for every vertex)."""
         d = self.d
-        Y = simplex_vertices(base, perm)  # (n, d+1, d) level units
-        n = len(root)
-        X = self.cartesian(Y / float(1 << level))
-        ell = self.interpolate(root, Y, level)
-        keys = (Y << (self.kmax - level)).reshape(-1, d)
-        m, rho = self.cache.get(keys, self.clip(X.reshape(-1, d)), self.dist)
+        Y, X = cells.Y, cells.X
+        n = len(cells.root)
+        keys = (Y << (K - level)).reshape(-1, d)
+        idx = cache.put(keys)
+        need = np.isnan(cache.value[idx])
+        if full:
+            need |= ~cache.exact[idx]
+        if np.any(need):
+            sel = np.flatnonzero(need)
+            u, first = np.unique(idx[sel], return_index=True)
+            rows = sel[first]  # one evaluation per distinct vertex
+            Xn = self.clip(X.reshape(-1, d)[rows])
+            if full:
+                v, _, r = self.dist.evaluate(Xn)
+            else:
+                # the pairs recorded at the root simplex's vertices (any pair's value bounds
+                # the least from above; a cell they do not cover is retried with every pair)
+                cand = self.pair0[self.sidx[np.repeat(cells.root, d + 1)[rows]]]
+                v, _, r = self.dist.evaluate(Xn, cand)
+            cache.value[u], cache.rho[u], cache.exact[u] = v, r, full
+        m, rho = cache.value[idx], cache.rho[idx]
         m, rho = m.reshape(n, d + 1), rho.reshape(n, d + 1, d)
-        top = np.full(n, -np.inf)
-        for a in range(d + 1):
-            ea = ell[:, a]
-            top = np.where(np.abs(ea) <= tol, np.maximum(top, m[:, a]), top)
-            for b in range(a + 1, d + 1):
-                eb = ell[:, b]
-                cross = ((ea < 0) & (eb > 0)) | ((ea > 0) & (eb < 0))
-                with np.errstate(invalid="ignore", divide="ignore"):
-                    t = ea / (ea - eb)
-                    v = m[:, a] + t * (m[:, b] - m[:, a])
-                top = np.where(cross, np.maximum(top, v), top)
-        w = X.max(axis=1) - X.min(axis=1)  # (n, d)
-        slack = np.sum(rho.max(axis=1) * w / 2.0, axis=1)
-        out = top + slack
-        out[np.isnan(m).any(axis=1) | np.isnan(rho).any(axis=(1, 2))] = np.nan
-        return out
+        return _bound_kernel(cells.ell, m, np.ascontiguousarray(rho), X, tol)
+
+
+@dataclass
+class _CoverState:
+    cells: int = 0
+    worst: float = -math.inf
+    failing: int = 0
+    first_fail: tuple | None = None
+    calls: int = 0
+    failures: int = 0
+
+    def merge(self, o: _CoverState) -> None:
+        self.cells += o.cells
+        self.worst = max(self.worst, o.worst)
+        self.failing += o.failing
+        self.calls += o.calls
+        self.failures += o.failures
+        if o.first_fail is not None and (
+            self.first_fail is None or o.first_fail[0] > self.first_fail[0]
+        ):
+            self.first_fail = o.first_fail
+
+
+#: What a cover process needs of the checks before it (arrays and numbers, pickled).
+_WORKER_STATE = (
+    "d",
+    "lam",
+    "offset",
+    "M",
+    "lower",
+    "upper",
+    "margin",
+    "splits",
+    "base",
+    "perm",
+    "V",
+    "sidx",
+    "g",
+    "m0",
+    "rho0",
+    "pair0",
+)
+
+
+def _cover_part(state: dict, scenario, roots, tol):
+    """One process's share of the cover (:meth:`_Run.cover_roots`), from the checks' state."""
+    import numba
+
+    numba.set_num_threads(1)
+    run = _Run.__new__(_Run)
+    run.__dict__.update(state)
+    run.dist = _Distances(_import_coal(), scenario, scenario.sdf.dynamic_pairs)
+    return run.cover_roots(roots, tol, lambda s: None)
+
+
+@dataclass
+class _Cells:
+    """Cells of one level: root simplex, code, base and perm (level units), vertices Y
+    (n, d+1, d), the interpolated ``g`` there (n, d+1) and their points X (n, d+1, d)."""
+
+    root: np.ndarray
+    code: np.ndarray
+    base: np.ndarray
+    perm: np.ndarray
+    Y: np.ndarray
+    ell: np.ndarray
+    X: np.ndarray
+
+    def take(self, i) -> _Cells:
+        return _Cells(*(getattr(self, f)[i] for f in _CELL_FIELDS))
+
+    @staticmethod
+    def join(parts) -> _Cells:
+        return _Cells(*(np.concatenate([getattr(p, f) for p in parts]) for f in _CELL_FIELDS))
+
+
+_CELL_FIELDS = ("root", "code", "base", "perm", "Y", "ell", "X")
+
+
+@njit(cache=True, parallel=True)
+def _cartesian_kernel(Y, scale, M, lam, offset):
+    """(n, k, d) integer points in units of ``1 / scale`` -> ``λ M y + offset``, summing the
+    columns of ``M`` in order (as nopath's lattice does, so a vertex maps to the same
+    floats)."""
+    n, k, d = Y.shape
+    out = np.empty((n, k, d))
+    for i in prange(n):
+        for v in range(k):
+            for r in range(d):
+                acc = 0.0
+                for j in range(d):
+                    acc += (Y[i, v, j] / scale) * M[r, j]
+                out[i, v, r] = acc * lam + offset[r]
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _meets_kernel(ell, X, lo, hi, tol):
+    """(n,) cells whose values (n, k) are not all above ``tol`` nor all below ``-tol`` and
+    whose vertices (n, k, d) are not all beyond one face of the box."""
+    n, k = ell.shape
+    d = X.shape[2]
+    out = np.zeros(n, dtype=np.bool_)
+    for i in prange(n):
+        emin, emax = ell[i, 0], ell[i, 0]
+        for v in range(1, k):
+            emin = min(emin, ell[i, v])
+            emax = max(emax, ell[i, v])
+        if emin > tol or emax < -tol:
+            continue
+        ok = True
+        for j in range(d):
+            below, above = True, True
+            for v in range(k):
+                below = below and X[i, v, j] < lo[j]
+                above = above and X[i, v, j] > hi[j]
+            if below or above:
+                ok = False
+        out[i] = ok
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _interpolate_kernel(Y, scale, base, perm, g):
+    """(n, k) the linear interpolant of ``g`` (n, d+1) over the simplices ``(base, perm)``
+    (n, d) at the points ``Y / scale`` (n, k, d): barycentric coordinates from the sorted
+    fractional parts (``barycentric``)."""
+    n, k, d = Y.shape
+    out = np.empty((n, k))
+    for i in prange(n):
+        for v in range(k):
+            prev = 1.0
+            acc = 0.0
+            for j in range(d):
+                f = Y[i, v, perm[i, j]] / scale - base[i, perm[i, j]]
+                acc += (prev - f) * g[i, j]
+                prev = f
+            out[i, v] = acc + prev * g[i, d]
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _bound_kernel(ell, m, rho, X, tol):
+    """(n,) per cell: the largest interpolated ``m`` on ``{ell = 0}`` (points on edges whose
+    ends have strictly opposite ``ell``, and vertices with ``|ell| <= tol``) plus
+    ``sum_j max_v rho[v, j] * (extent_j / 2)``; NaN where a value or an arm is NaN."""
+    n, k = ell.shape
+    d = X.shape[2]
+    out = np.empty(n)
+    for i in prange(n):
+        top = -np.inf
+        bad = False
+        for a in range(k):
+            ea = ell[i, a]
+            if m[i, a] != m[i, a]:
+                bad = True
+            if abs(ea) <= tol and m[i, a] > top:
+                top = m[i, a]
+            for b in range(a + 1, k):
+                eb = ell[i, b]
+                if (ea < 0.0 < eb) or (eb < 0.0 < ea):
+                    val = m[i, a] + (ea / (ea - eb)) * (m[i, b] - m[i, a])
+                    if val > top:
+                        top = val
+        slack = 0.0
+        for j in range(d):
+            lo, hi, arm = X[i, 0, j], X[i, 0, j], 0.0
+            for v in range(k):
+                lo = min(lo, X[i, v, j])
+                hi = max(hi, X[i, v, j])
+                r = rho[i, v, j]
+                if r != r:
+                    bad = True
+                arm = max(arm, r)
+            slack += arm * (hi - lo) / 2.0
+        out[i] = np.nan if bad else top + slack
+    return out
 
 
 def _meets(ell: np.ndarray, X: np.ndarray, lo, hi, tol) -> np.ndarray:
     """(n,) cells whose ``g`` values (n, k) are not all above ``tol`` nor all below ``-tol``
     and whose vertices (n, k, d) are not all beyond one face of the box."""
-    straddle = (ell.min(axis=1) <= tol) & (ell.max(axis=1) >= -tol)
-    outside = np.any(np.all(X < lo, axis=1) | np.all(X > hi, axis=1), axis=1)
-    return straddle & ~outside
+    return _meets_kernel(
+        np.ascontiguousarray(ell, dtype=np.float64),
+        np.ascontiguousarray(X, dtype=np.float64),
+        np.asarray(lo, dtype=np.float64),
+        np.asarray(hi, dtype=np.float64),
+        float(tol),
+    )
 
 
 class _Cache:
-    """Coal values, pairs and lever arms at vertices, by integer coordinates (finest units)."""
+    """Coal values and lever arms at vertices (integer coordinates in the finest units) of one
+    chunk of root simplices, in an open-addressing table; ``exact`` marks values that are the
+    least over all pairs."""
 
-    def __init__(self, lo, hi, d):
-        self.rows = _Rows(lo, hi)
-        self.keys = self.rows.key(np.zeros((0, d), np.int64))[0]
-        self.value = np.zeros(0)
-        self.pair = np.zeros(0, np.int64)
-        self.rho = np.zeros((0, d))
+    def __init__(self, d: int, expect: int = 1024):
         self.d = d
+        self.n = 0
+        self._alloc(max(16, 1 << int(2 * expect - 1).bit_length()))
 
-    def insert(self, rows, value, rho, pair) -> None:
-        k, inside = self.rows.key(rows)
-        if not np.all(inside):  # pragma: no cover - cell vertices lie in the root simplices
-            raise AssertionError("a vertex outside the cache's range")
-        keys = np.concatenate([self.keys, k])
-        order = np.argsort(keys, kind="stable")
-        self.keys = keys[order]
-        self.value = np.concatenate([self.value, value])[order]
-        self.pair = np.concatenate([self.pair, pair])[order]
-        self.rho = np.concatenate([self.rho, rho])[order]
+    def _alloc(self, cap: int) -> None:
+        old = (self.n, getattr(self, "rows", None))
+        self.slots = np.full(cap, -1, dtype=np.int64)
+        self.mask = cap - 1
+        room = cap // 2
+        rows = np.empty((room, self.d), dtype=np.int64)
+        value = np.full(room, np.nan)
+        rho = np.full((room, self.d), np.nan)
+        exact = np.zeros(room, dtype=bool)
+        n, prev = old
+        if prev is not None and n:
+            rows[:n], value[:n], rho[:n], exact[:n] = (
+                prev[:n],
+                self.value[:n],
+                self.rho[:n],
+                self.exact[:n],
+            )
+            _table_put(self.slots, self.mask, rows, 0, prev[:n].copy())
+        self.rows, self.value, self.rho, self.exact = rows, value, rho, exact
 
-    def get(self, rows, Xclipped, dist: _Distances):
-        k, inside = self.rows.key(rows)
-        if not np.all(inside):  # pragma: no cover
-            raise AssertionError("a vertex outside the cache's range")
-        uk, first, inv = np.unique(k, return_index=True, return_inverse=True)
-        pos = np.minimum(np.searchsorted(self.keys, uk), max(len(self.keys) - 1, 0))
-        known = (self.keys[pos] == uk) if len(self.keys) else np.zeros(len(uk), bool)
-        if not np.all(known):
-            new = np.flatnonzero(~known)
-            value, pair, rho, _ = dist.evaluate(Xclipped[first[new]])
-            self.insert(rows[first[new]], value, rho, pair)
-        pos = np.searchsorted(self.keys, uk)[inv]
-        return self.value[pos], self.rho[pos]
+    def find(self, keys) -> np.ndarray:
+        return _table_find(self.slots, self.rows, self.mask, np.ascontiguousarray(keys))
+
+    def put(self, keys) -> np.ndarray:
+        """Indices of ``keys`` (m, d), entering the absent ones (values NaN until set)."""
+        while self.n + len(keys) > len(self.rows):
+            self._alloc(2 * len(self.slots))
+        idx, self.n = _table_put(
+            self.slots, self.mask, self.rows, self.n, np.ascontiguousarray(keys)
+        )
+        return idx
+
+
+# ---------------------------------------------------------------------- compiled array work
+# (the verifier's own: nothing here is shared with the prover)
+
+
+@njit(cache=True, parallel=True)
+def _halves_kernel(base, perm, off, tau):
+    """Children of the simplices ``(base, perm)`` (n, d) (child ``q`` of template ``(off, tau)``:
+    base ``2 b + o'`` with ``o'[perm[i]] = off[q, i]``, perm ``perm[tau[q, k]]``) and their
+    vertices: bases, perms (n * c, d) and vertices (n * c, d + 1, d), in next-level units."""
+    n, d = base.shape
+    c = off.shape[0]
+    cb = np.empty((n * c, d), dtype=np.int64)
+    cp = np.empty((n * c, d), dtype=np.int64)
+    Y = np.empty((n * c, d + 1, d), dtype=np.int64)
+    for i in prange(n):
+        for q in range(c):
+            r = i * c + q
+            for j in range(d):
+                cb[r, j] = 2 * base[i, j]
+            for j in range(d):
+                cb[r, perm[i, j]] += off[q, j]
+            for k in range(d):
+                cp[r, k] = perm[i, tau[q, k]]
+            for j in range(d):
+                Y[r, 0, j] = cb[r, j]
+            for v in range(1, d + 1):
+                for j in range(d):
+                    Y[r, v, j] = Y[r, v - 1, j]
+                Y[r, v, cp[r, v - 1]] += 1
+    return cb, cp, Y
+
+
+@njit(cache=True)
+def _row_hash(row):
+    h = np.uint64(1469598103934665603)
+    for x in row:
+        h = (h ^ np.uint64(x & 0xFFFFFFFFFFFF)) * np.uint64(1099511628211)
+        h ^= h >> np.uint64(29)
+    return h
+
+
+@njit(cache=True)
+def _table_find(slots, rows, mask, keys):
+    """Index into ``rows`` of each of ``keys`` (n, d) (-1 where absent); ``slots`` (cap,) an
+    open-addressing table of row indices (-1: empty), ``mask = cap - 1``."""
+    n = keys.shape[0]
+    out = np.full(n, -1, dtype=np.int64)
+    for i in range(n):
+        s = np.int64(_row_hash(keys[i]) & np.uint64(mask))
+        while slots[s] >= 0:
+            r = slots[s]
+            same = True
+            for j in range(keys.shape[1]):
+                if rows[r, j] != keys[i, j]:
+                    same = False
+                    break
+            if same:
+                out[i] = r
+                break
+            s = (s + 1) & mask
+    return out
+
+
+@njit(cache=True)
+def _table_put(slots, mask, rows, n, keys):
+    """Index of each of ``keys`` (m, d) in ``rows``, entering the absent ones at ``n``, ``n +
+    1``, ...; returns the indices and the new count (the caller leaves room: ``rows`` has
+    ``n + m`` rows at least and the table stays at most half full)."""
+    m = keys.shape[0]
+    out = np.empty(m, dtype=np.int64)
+    for i in range(m):
+        s = np.int64(_row_hash(keys[i]) & np.uint64(mask))
+        while True:
+            r = slots[s]
+            if r < 0:
+                rows[n] = keys[i]
+                slots[s] = n
+                out[i] = n
+                n += 1
+                break
+            same = True
+            for j in range(keys.shape[1]):
+                if rows[r, j] != keys[i, j]:
+                    same = False
+                    break
+            if same:
+                out[i] = r
+                break
+            s = (s + 1) & mask
+    return out, n
+
+
+@njit(cache=True, parallel=True)
+def _arms_kernel(T, a_slot, b_slot, pair, links, points, npoints, rest, ch, ch_axis, nchain, dof):
+    """(n, dof) per configuration: the lever arms of the pair ``pair[i]`` (its robot
+    primitive's, plus the other primitive's for a self pair; NaN for -1). A primitive ``p``'s
+    arm for coordinate ``q`` adds, per joint of its chain moved by ``q`` (``ch[p, c]``: child
+    link, coordinate, prismatic flag; ``ch_axis[p, c]``: axis in the child frame and rate),
+    ``|rate|`` times the largest distance of its ``npoints[p]`` points (link frame) to the
+    joint's axis, plus ``rest[p]`` (1 for a prismatic joint)."""
+    n = T.shape[0]
+    out = np.zeros((n, dof))
+    for i in prange(n):
+        k = pair[i]
+        if k < 0:
+            for q in range(dof):
+                out[i, q] = np.nan
+            continue
+        for side in range(2):
+            p = a_slot[k] if side == 0 else b_slot[k]
+            if p < 0:
+                continue
+            L = links[p]
+            for c in range(nchain[p]):
+                J, q, prism = ch[p, c, 0], ch[p, c, 1], ch[p, c, 2]
+                rate = abs(ch_axis[p, c, 3])
+                if prism:
+                    out[i, q] += rate
+                    continue
+                a0 = T[i, J, 0, 0] * ch_axis[p, c, 0] + T[i, J, 0, 1] * ch_axis[p, c, 1]
+                a0 += T[i, J, 0, 2] * ch_axis[p, c, 2]
+                a1 = T[i, J, 1, 0] * ch_axis[p, c, 0] + T[i, J, 1, 1] * ch_axis[p, c, 1]
+                a1 += T[i, J, 1, 2] * ch_axis[p, c, 2]
+                a2 = T[i, J, 2, 0] * ch_axis[p, c, 0] + T[i, J, 2, 1] * ch_axis[p, c, 1]
+                a2 += T[i, J, 2, 2] * ch_axis[p, c, 2]
+                best = 0.0
+                for m in range(npoints[p]):
+                    w0 = T[i, L, 0, 3] - T[i, J, 0, 3]
+                    w1 = T[i, L, 1, 3] - T[i, J, 1, 3]
+                    w2 = T[i, L, 2, 3] - T[i, J, 2, 3]
+                    x, y, z = points[p, m, 0], points[p, m, 1], points[p, m, 2]
+                    w0 += T[i, L, 0, 0] * x + T[i, L, 0, 1] * y + T[i, L, 0, 2] * z
+                    w1 += T[i, L, 1, 0] * x + T[i, L, 1, 1] * y + T[i, L, 1, 2] * z
+                    w2 += T[i, L, 2, 0] * x + T[i, L, 2, 1] * y + T[i, L, 2, 2] * z
+                    along = w0 * a0 + w1 * a1 + w2 * a2
+                    e0, e1, e2 = w0 - along * a0, w1 - along * a1, w2 - along * a2
+                    best = max(best, e0 * e0 + e1 * e1 + e2 * e2)
+                out[i, q] += rate * (np.sqrt(best) + rest[p])
+    return out
