@@ -87,7 +87,9 @@ def cell_bounds(ell, m, rho, X, tol, euclid):
     ``ell`` (n, k) values defining the surface, ``m`` (n, k) fn at the vertices, ``rho``
     (n, k, d) per-vertex rates, ``X`` (n, k, d) vertices. Bound = max of the interpolant of
     ``m`` over ``{ell = 0}`` (section vertices on edges with opposite signs, or vertices with
-    ``|ell| <= tol``) + ``sum_j max_v rho_vj · w_j / 2`` (``euclid``: ``rho_00 · |w / 2|``).
+    ``|ell| <= tol``) + ``sum_j max_v rho_vj · w_j / 2`` (``euclid``: ``rho_00 · |w / 2|``),
+    or, where smaller, ``min_v (m_v + sum_j rho_vj e_vj)`` with ``e_vj`` the cell's largest
+    extent from vertex ``v`` in coordinate ``j`` (one vertex's bound holds on the whole cell).
     """
     n, k = ell.shape
     d = X.shape[2]
@@ -117,7 +119,20 @@ def cell_bounds(ell, m, rho, X, tol, euclid):
                 slack += r * h
         if euclid:
             slack = rho[i, 0, 0] * np.sqrt(slack)
-        out[i] = top + slack
+        # each vertex alone: fn(x) <= m_v + sum_j rho_vj |x_j - v_j| <= m_v + sum_j rho_vj e_vj
+        # for x in the cell, e_vj the cell's largest extent from v in coordinate j
+        alone = np.inf
+        for v in range(k):
+            s = 0.0
+            for j in range(d):
+                e = 0.0
+                for u in range(k):
+                    e = max(e, abs(X[i, u, j] - X[i, v, j]))
+                s += (e * e) if euclid else rho[i, v, j] * e
+            if euclid:
+                s = rho[i, v, 0] * np.sqrt(s)
+            alone = min(alone, m[i, v] + s)
+        out[i] = min(top + slack, alone)
     return out
 
 

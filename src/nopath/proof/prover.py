@@ -66,6 +66,9 @@ class ProofConfig:
     """Most cells checked in one attempt."""
     max_edges: int = 20_000_000
     """Most crossing edges traced for one surface."""
+    settle: bool = True
+    """Trace the proof surface focused on the components crossed an odd number of times, and
+    stop once one of them is whole (off: trace every component from the crossings fully)."""
     margin: float = 1e-4
     """A cell counts as in collision when its bound is below ``-margin`` (m), the margin the
     verifier demands too (it is written in the proof file; the prover keeps a further 1e-6 m
@@ -267,6 +270,33 @@ class _Oracle:
         return np.full(X.shape, self.lipschitz)
 
 
+def _odd_sets(roots: np.ndarray) -> np.ndarray | None:
+    """Per set (by root), whether it holds an odd number of the crossing seeds; None while a
+    seed has no edge yet."""
+    r = np.asarray(roots, dtype=np.int64)
+    if len(r) == 0 or np.any(r < 0):
+        return None
+    return np.bincount(r) % 2 == 1
+
+
+def _closed_odd(roots: np.ndarray, is_open: np.ndarray) -> str | None:
+    """Stop the proof surface's trace once a set crossed an odd number of times by the segment
+    is whole (no edge left to expand): it is the candidate surface; the rest cannot change it."""
+    odd = _odd_sets(roots)
+    if odd is None:
+        return None
+    r = np.asarray(roots, dtype=np.int64)
+    return "odd_component_whole" if np.any(odd[r] & ~np.asarray(is_open, bool)) else None
+
+
+def _odd_seeds(roots: np.ndarray) -> np.ndarray:
+    """Focus: the crossing seeds whose set is crossed an odd number of times."""
+    odd = _odd_sets(roots)
+    if odd is None:
+        return np.zeros(0, np.int64)
+    return np.flatnonzero(odd[np.asarray(roots, dtype=np.int64)])
+
+
 def _box_box_pairs(sd: SignedDistance) -> np.ndarray:
     """Indices of ``sd``'s q-dependent pairs that are box against box."""
     from nopath.geometry import BOX
@@ -336,7 +366,10 @@ def prove(
         if even and eps not in search.even_depths:
             continue
         try:
-            result = search.attempt(eps, attempts, even)
+            result = search.attempt(eps, attempts, even, settle=cfg.settle and not even)
+            if search.left_open and not (result is not None and result.proven):
+                # the first whole odd component did not close: trace the rest too
+                result = search.attempt(eps, attempts, even, settle=False)
         except _Budget as e:
             attempts.append({"epsilon": eps, "outcome": f"budget: {e}"})
             return not_proven(
@@ -375,6 +408,8 @@ class _Search:
 
     def __init__(self, problem, oracle, lattice, cfg, t0, say):
         self.even_depths: set[float] = set()  # depths with an even-parity component
+        self.left_open = False  # the last attempt's trace left odd components unfinished
+        self.tried: set[tuple] = set()  # pieces whose cover was checked: (eps, size, a key)
         self.p, self.oracle, self.lat, self.cfg, self.t0, self.say = (
             problem,
             oracle,
@@ -462,7 +497,9 @@ class _Search:
         return tuple(deepest * f for f in _DEPTH_FRACTIONS)
 
     # -- one depth
-    def attempt(self, eps: float, attempts: list, even: bool = False) -> Proof | None:
+    def attempt(
+        self, eps: float, attempts: list, even: bool = False, settle: bool = False
+    ) -> Proof | None:
         """One depth: the odd-parity traced components (``even``: the even ones instead)."""
         path = np.stack([self.p.start, self.p.goal])
         crossings = self.segment_crossings(path, eps)
@@ -472,11 +509,17 @@ class _Search:
         if not crossings:
             attempts.append({"epsilon": eps, "outcome": "the segment does not cross the level set"})
             return None
-        traced = self.trace(eps, np.array([x for _, _, x in crossings]))
+        self.left_open = False
+        traced = self.trace(eps, np.array([x for _, _, x in crossings]), settle)
         if traced is None:
             attempts.append({"epsilon": eps, "outcome": "level set not traced completely"})
             return None
-        box, keys, comp = traced
+        if isinstance(traced, str):
+            attempts.append(
+                {"epsilon": eps, "outcome": "every component from the crossings has even parity"}
+            )
+            return None
+        box, keys, comp, complete = traced
         # the component of each crossing: one of its simplex's crossing edges
         cid = np.array(
             [self.crossing_component(b, p_, eps, box, keys, comp) for b, p_, _ in crossings]
@@ -490,8 +533,12 @@ class _Search:
         xkeys = np.array([int(self.skey(b[None], p_[None])[0]) for b, p_, _ in crossings])
         # odd components first (smallest first): one of their pieces is odd; an even component
         # can still split into two odd pieces, so those come after, if time allows
+        # (a trace that stopped once one odd component was whole leaves the others open: only
+        # whole ones can close)
+        odd_open = [c for c in np.unique(cid) if int(np.sum(cid == c)) % 2 and not complete[c]]
+        self.left_open = bool(odd_open)
         order = sorted(
-            (c for c in np.unique(cid) if (int(np.sum(cid == c)) % 2 == 0) == even),
+            (c for c in np.unique(cid) if (int(np.sum(cid == c)) % 2 == 0) == even and complete[c]),
             key=lambda c: int(np.sum(comp == c)),
         )
         if not even:
@@ -533,6 +580,10 @@ class _Search:
                 else:
                     pieces.append((int(sel.sum()), T_base[sel], T_perm[sel], e))
             for _, pb, pp, e in sorted(pieces, key=lambda t: t[0]):
+                seen = (eps, len(pb), int(self.skey(pb[:1], pp[:1])[0]))
+                if seen in self.tried:  # covered (and failed) in a focused trace of this depth
+                    continue
+                self.tried.add(seen)
                 self.check_time("checking the cover")
                 self.say(f"proof: depth {eps:.4g} m, {len(pb)} simplices, checking the cover")
                 result = self.cover(pb, pp, eps, path, e, attempts)
@@ -540,7 +591,7 @@ class _Search:
                     return result
         return result
 
-    def trace(self, eps: float, seeds: np.ndarray):
+    def trace(self, eps: float, seeds: np.ndarray, settle: bool = False):
         """Trace the level set ``fn o clamp = -eps`` from ``seeds`` in the box grown by more than
         one simplex diameter; None when the trace is incomplete."""
         d, lat = self.d, self.lat
@@ -556,21 +607,45 @@ class _Search:
         left = self.cfg.time_budget - (time.perf_counter() - self.t0)
         if left <= 0:
             raise _Budget(f"{self.cfg.time_budget:g} s spent (tracing the proof surface)")
+        say, last = self.say, [0.0]
+
+        def progress(tp) -> None:
+            if tp.elapsed - last[0] >= 2.0:
+                last[0] = tp.elapsed
+                say(f"proof: depth {eps:.4g} m, tracing the surface ({tp.edges} edges)")
+
+        def all_even(roots: np.ndarray) -> str | None:
+            # sets only merge, and a union of even sets is even: no odd component at this depth
+            odd = _odd_sets(roots)
+            return None if odd is None or odd.any() else "all_even"
+
         res = trace_components(
             shifted,
             lat,
             lo - grow,
             hi + grow,
             seeds,
-            TraceConfig(stream=True, max_seconds=left, max_edges=self.cfg.max_edges),
+            TraceConfig(
+                stream=True,
+                max_seconds=left,
+                max_edges=self.cfg.max_edges,
+                stop=all_even if settle else None,
+                settle=_closed_odd if settle else None,
+                focus=_odd_seeds if settle else None,
+                progress=progress,
+            ),
         )
         if res.incomplete:
             if res.incomplete == "max_seconds":
                 raise _Budget(f"{self.cfg.time_budget:g} s spent (tracing the proof surface)")
             return None
+        if res.stopped == "all_even":
+            self.even_depths.add(eps)
+            return "all_even"
         box = LatticeBox.create(lat, lo - grow, hi + grow)
         order = np.argsort(res.edge_keys)
-        return box, res.edge_keys[order], res.edge_component[order]
+        complete = np.array([c.complete for c in res.components], dtype=bool)
+        return box, res.edge_keys[order], res.edge_component[order], complete
 
     def crossing_component(self, base, perm, eps, box, keys, comp) -> int:
         """Component id of the crossing edges of one simplex (a consecutive pair of its chain)."""

@@ -1534,7 +1534,9 @@ def _interpolate_kernel(Y, scale, base, perm, g):
 def _bound_kernel(ell, m, rho, X, tol):
     """(n,) per cell: the largest interpolated ``m`` on ``{ell = 0}`` (points on edges whose
     ends have strictly opposite ``ell``, and vertices with ``|ell| <= tol``) plus
-    ``sum_j max_v rho[v, j] * (extent_j / 2)``; NaN where a value or an arm is NaN."""
+    ``sum_j max_v rho[v, j] * (extent_j / 2)``, or where smaller the bound of one vertex alone
+    over the cell, ``min_v (m[v] + sum_j rho[v, j] * max_u |X[u, j] - X[v, j]|)``; NaN where
+    a value or an arm is NaN."""
     n, k = ell.shape
     d = X.shape[2]
     out = np.empty(n)
@@ -1564,7 +1566,17 @@ def _bound_kernel(ell, m, rho, X, tol):
                     bad = True
                 arm = max(arm, r)
             slack += arm * (hi - lo) / 2.0
-        out[i] = np.nan if bad else top + slack
+        # or one vertex alone, over the whole cell: m_v + sum_j rho[v, j] * (largest |x_j - v_j|)
+        alone = np.inf
+        for v in range(k):
+            s = m[i, v]
+            for j in range(d):
+                e = 0.0
+                for u in range(k):
+                    e = max(e, abs(X[i, u, j] - X[i, v, j]))
+                s += rho[i, v, j] * e
+            alone = min(alone, s)
+        out[i] = np.nan if bad else min(top + slack, alone)
     return out
 
 
