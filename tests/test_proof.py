@@ -251,3 +251,46 @@ def test_the_box_box_upper_bound_is_at_least_coals_distance():
         assert gap <= d + 1e-9
         short += gap < d - 1e-3
     assert checked > 200 and short > 20
+
+
+def _slit_wall_5d(gap: float | None):
+    """A wall x0 in [0.25, 0.75] across the unit box of R^5, with a square hole of side ``gap``
+    about (0.5, 0.5, 0.5, 0.5) in the other coordinates (None: no hole). The wall less the hole
+    is the union of the 8 boxes that lie beyond the hole along one coordinate each."""
+    # the wall reaches 1.5 beyond the box, past the grown box the proof surface is traced in
+    if gap is None:
+        return [((0.5, 0.5, 0.5, 0.5, 0.5), (0.25, 2.0, 2.0, 2.0, 2.0))]
+    boxes = []
+    reach = 0.5 - gap / 2 + 1.5
+    for k in range(1, 5):
+        for side in (-1, 1):
+            c = [0.5, 0.5, 0.5, 0.5, 0.5]
+            h = [0.25, 2.0, 2.0, 2.0, 2.0]
+            c[k] = 0.5 + side * (gap / 2 + reach / 2)
+            h[k] = reach / 2
+            boxes.append((tuple(c), tuple(h)))
+    return boxes
+
+
+def _problem_5d(boxes, start, goal):
+    lo, hi = np.zeros(5), np.ones(5)
+    return Problem.from_function(
+        lambda Q: box_sdf(Q, boxes), lo, hi, start, goal, lipschitz=1.0, name="wall5"
+    )
+
+
+def test_a_5d_slit_narrower_than_the_lattice_is_never_proven():
+    """5-D: the wall with no hole is proven (so the prover does reach a verdict here); with a
+    hole a fifth of the lattice spacing wide, which the straight path through it shows free
+    (dense samples of the exact distance), it is not."""
+    start = (0.1, 0.47, 0.53, 0.5, 0.5)
+    goal = (0.9, 0.53, 0.47, 0.5, 0.5)
+    cfg = ProofConfig(time_budget=60)
+    solid = prove(_problem_5d(_slit_wall_5d(None), start, goal), 0.2, seed=0, config=cfg)
+    assert solid.proven, solid.failed
+    boxes = _slit_wall_5d(0.04)
+    path = np.array([start, (0.2, 0.5, 0.5, 0.5, 0.5), (0.8, 0.5, 0.5, 0.5, 0.5), goal])
+    assert segments_free(path, boxes, step=2e-4)
+    p = prove(_problem_5d(boxes, start, goal), 0.2, seed=0, config=cfg)
+    assert not p.proven, "a proof was claimed across an open 5-D slit"
+    assert not p.failed.startswith("budget"), p.failed  # an answer, not a timeout

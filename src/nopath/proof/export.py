@@ -23,6 +23,7 @@ from nopath._version import __version__
 from nopath.cspace.signed_distance import SignedDistance
 from nopath.errors import InputError
 from nopath.proof.prover import Proof
+from nopath.proof.simplices import perm_index
 
 FORMAT = "nopath-proof"
 VERSION = 2
@@ -114,20 +115,10 @@ LAYOUT = {
 }
 
 
-def _perm_rank(perm: np.ndarray) -> np.ndarray:
-    """(N, d) permutations -> (N,) ranks among ``itertools.permutations(range(d))``."""
-    n, d = perm.shape
-    rank = np.zeros(n, dtype=np.int64)
-    for i in range(d):
-        smaller = np.sum(perm[:, i + 1 :] < perm[:, i : i + 1], axis=1)
-        rank = rank * (d - i) + smaller
-    return rank
-
-
 def _canonical(data) -> dict:
     """The proof's arrays in the file's canonical order (``LAYOUT``)."""
     d = data.bases.shape[1]
-    rank = _perm_rank(data.perms)
+    rank = perm_index(data.perms)
     order = np.lexsort((rank, *data.bases.T[::-1]))
     new_index = np.empty(len(order), dtype=np.int64)
     new_index[order] = np.arange(len(order))

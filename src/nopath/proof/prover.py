@@ -672,16 +672,30 @@ class _Search:
         base, masks = base[one], masks[one]
         k = np.log2(masks).astype(np.int64)  # (E,)
         perms = sx.permutations(d)  # (P, d)
-        pos = np.argmax(perms[None, :, :] == k[:, None, None], axis=2)  # (E, P)
-        before = np.arange(d)[None, None, :] < pos[:, :, None]  # (E, P, d) prefix mask
-        onehot = np.zeros((len(perms), d, d), dtype=np.int64)
-        onehot[np.arange(len(perms))[:, None], np.arange(d)[None, :], perms] = 1
-        prefix = np.einsum("epl,pld->epd", before.astype(np.int64), onehot)
-        B = (base[:, None, :] - prefix).reshape(-1, d)
-        P = np.broadcast_to(perms[None], (len(base), len(perms), d)).reshape(-1, d)
-        key = self.skey(B, P)
+        P = len(perms)
+        # pre[p, k]: the indicator of the entries of perm p before the one equal to k
+        pos = np.argsort(perms, axis=1)  # pos[p, k]: where k sits in perm p
+        pre = np.zeros((P, d, d), dtype=np.int64)
+        for p_ in range(P):
+            for kk in range(d):
+                pre[p_, kk, perms[p_, : pos[p_, kk]]] = 1
+        step = max(1, _SIMPLEX_SLOTS // (P * d))  # edges per batch: bounded scratch memory
+        keys, bases, ps = [], [], []
+        held = 0
+        for s0 in range(0, len(base), step):
+            b, kk = base[s0 : s0 + step], k[s0 : s0 + step]
+            B = (b[:, None, :] - pre[np.arange(P)[None, :], kk[:, None]]).reshape(-1, d)
+            Pm = np.broadcast_to(perms[None], (len(b), P, d)).reshape(-1, d)
+            key, idx = np.unique(self.skey(B, Pm), return_index=True)
+            keys.append(key)
+            bases.append(B[idx])
+            ps.append(np.ascontiguousarray(Pm[idx]))
+            held += len(key)
+            if held > 4 * self.cfg.max_simplices:  # duplicates across batches are few
+                break
+        key = np.concatenate(keys)
         key, idx = np.unique(key, return_index=True)
-        return B[idx], np.ascontiguousarray(P[idx])
+        return np.concatenate(bases)[idx], np.concatenate(ps)[idx]
 
     def closure(self, T_base, T_perm, eps) -> tuple[int, np.ndarray]:
         """``(gaps, label)`` of a set ``T`` sorted by key: ``gaps`` counts the mixed facets not
@@ -795,12 +809,13 @@ class _Search:
         stack = [(0, idx0, np.zeros(len(idx0), np.int64), V0[keep], sval[keep], X0[keep])]
         mid = np.ascontiguousarray(sx.child_vertex_parents(d))  # (2^d, d+1, 2)
         need = -(cfg.margin + _VERIFY_ROOM)
+        chunk = max(1000, _CHUNK * 16 // 2**d)  # cells per batch: 200,000 in 4-D, half per dim
         while stack:
             self.check_time("checking the cover")
             level, root, code, Yi, ell, X = stack.pop()
-            if len(root) > _CHUNK:
-                for s0 in range(0, len(root), _CHUNK):
-                    sl = slice(s0, s0 + _CHUNK)
+            if len(root) > chunk:
+                for s0 in range(0, len(root), chunk):
+                    sl = slice(s0, s0 + chunk)
                     stack.append((level, root[sl], code[sl], Yi[sl], ell[sl], X[sl]))
                 continue
             if len(root) == 0:
@@ -829,17 +844,21 @@ class _Search:
             splits["code"].append(code[bad])
             # halve the failing cells (child vertices are midpoints of parent vertices) and
             # keep the halves that meet the surface inside the box
-            par, kid, Yc, ec, Xc = _k.expand(
-                np.ascontiguousarray(Yi[bad]),
-                np.ascontiguousarray(ell[bad]),
-                np.ascontiguousarray(X[bad]),
-                mid,
-                lo,
-                hi,
-                tol,
-            )
-            rb, cb_ = root[bad][par], code[bad][par]
-            stack.append((level + 1, rb, cb_ | (kid << (_CODE_BITS * level)), Yc, ec, Xc))
+            bad = np.flatnonzero(bad)
+            step = max(1, _CHILD_SLOTS // 2**d)
+            for s0 in range(len(bad) - (len(bad) - 1) % step - 1, -1, -step):  # last batch first
+                b = bad[s0 : s0 + step]
+                par, kid, Yc, ec, Xc = _k.expand(
+                    np.ascontiguousarray(Yi[b]),
+                    np.ascontiguousarray(ell[b]),
+                    np.ascontiguousarray(X[b]),
+                    mid,
+                    lo,
+                    hi,
+                    tol,
+                )
+                rb, cb_ = root[b][par], code[b][par]
+                stack.append((level + 1, rb, cb_ | (kid << (_CODE_BITS * level)), Yc, ec, Xc))
         return _Cover(splits, leaves, worst, checked, failing, deepest)
 
     def proof_data(self, T_base, T_perm, V0, eps, path, c: _Cover) -> ProofData:
@@ -900,6 +919,14 @@ _GROW = 1.5
 
 #: Cells per batch of the cover check (memory: ~ (d+1)·d·8 bytes a few times per cell).
 _CHUNK = 200_000
+
+#: Most candidate (simplex) rows per batch when collecting a component's simplices (a one-bit
+#: edge lies in d! of them): bounds the scratch memory to about 40 bytes a row.
+_SIMPLEX_SLOTS = 4_000_000
+
+#: Most children made in one halving batch of the cover (each is (d+1) x d numbers, a few
+#: times over): bounds its scratch memory.
+_CHILD_SLOTS = 1_000_000
 
 #: Bits per level in a cell's code (child numbers < 2^d <= 128).
 _CODE_BITS = 7
