@@ -78,7 +78,7 @@ def one(name: str, args) -> dict:
     }
     if p.proven:
         with tempfile.TemporaryDirectory() as tmp:
-            path = write_proof(Path(tmp) / f"{name}.proof.npz", p, sc)
+            path = write_proof(Path(tmp) / f"{Path(name).stem}.proof.npz", p, sc)
             row["file_mb"] = path.stat().st_size / 1e6
             row["cells_halved_in_file"] = len(p.data.split_simplex)
             if not args.no_verify:

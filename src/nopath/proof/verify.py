@@ -124,9 +124,9 @@ _CHUNK = 100_000
 #: Root simplices per chunk of the cover check: the vertex cache holds one chunk's cells.
 _ROOTS = 20_000
 
-#: A cover is split over several processes only when each gets this many root simplices
-#: (starting one costs about a second).
-_ROOTS_PER_WORKER = 2_000
+#: A cover is split over several processes only when it has about this many cells (starting
+#: a process costs 2-5 s; below this the cover takes about as long in one).
+_CELLS_FOR_PROCESSES = 2_000_000
 
 
 @dataclass(frozen=True)
@@ -1206,7 +1206,10 @@ class _Run:
         lo, hi = self.lower, self.upper
         tol = SURFACE_TOL * max(1.0, float(np.max(np.abs(self.g))))
         roots = np.flatnonzero(_meets(self.g, self.cartesian(self.V), lo, hi, tol))
-        parts = max(1, min(self.workers, len(roots) // _ROOTS_PER_WORKER))
+        # about as many cells as the roots and the halves of the halved cells: processes only
+        # pay off on a large cover (starting one costs seconds: imports, scenario, meshes)
+        work = len(roots) + sum(len(r) for r, _ in self.splits) * 2**self.d
+        parts = 1 if work < _CELLS_FOR_PROCESSES else max(1, min(self.workers, len(roots)))
         if parts == 1:
             st, reached = self.cover_roots(roots, tol, self.say)
         else:
@@ -1685,17 +1688,19 @@ def _table_find(slots, rows, mask, keys):
     for i in range(n):
         s = np.int64(_row_hash(keys[i]) & np.uint64(mask))
         while slots[s] >= 0:
-            r = slots[s]
-            same = True
-            for j in range(keys.shape[1]):
-                if rows[r, j] != keys[i, j]:
-                    same = False
-                    break
-            if same:
-                out[i] = r
+            if _same_row(rows, slots[s], keys[i]):
+                out[i] = slots[s]
                 break
             s = (s + 1) & mask
     return out
+
+
+@njit(cache=True)
+def _same_row(rows, r, key):
+    for j in range(key.shape[0]):
+        if rows[r, j] != key[j]:
+            return False
+    return True
 
 
 @njit(cache=True)
@@ -1715,12 +1720,7 @@ def _table_put(slots, mask, rows, n, keys):
                 out[i] = n
                 n += 1
                 break
-            same = True
-            for j in range(keys.shape[1]):
-                if rows[r, j] != keys[i, j]:
-                    same = False
-                    break
-            if same:
+            if _same_row(rows, r, keys[i]):
                 out[i] = r
                 break
             s = (s + 1) & mask
