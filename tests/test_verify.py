@@ -328,3 +328,19 @@ def test_capsules_against_boxes_verify(tmp_path):
     write_proof(out, p, sc)
     r = verify_proof(out)
     assert r.ok, r.failed
+
+
+def test_the_cover_in_processes_matches_the_cover_in_one(proof_file, monkeypatch):
+    # the threshold lowered so that this small proof is split over two spawned processes
+    import nopath.proof.verify as v
+
+    one = verify_proof(proof_file, workers=1)
+    monkeypatch.setattr(v, "_CELLS_FOR_PROCESSES", 1)
+    two = verify_proof(proof_file, workers=2)
+    assert one.ok and two.ok
+    cover = next(c for c in two.checks if c.name == "cover")
+    assert "in 2 processes" in cover.detail
+    assert two.cells == one.cells
+    assert two.worst_bound == pytest.approx(one.worst_bound, abs=1e-3)
+    with pytest.raises(InputError, match="workers"):
+        verify_proof(proof_file, workers=0)

@@ -1213,7 +1213,9 @@ class _Run:
         if parts == 1:
             st, reached = self.cover_roots(roots, tol, self.say)
         else:
-            st, reached = self._cover_in_processes(np.array_split(roots, parts), tol)
+            # more pieces than processes, contiguous (the chunk caches stay local): a process
+            # that finishes early takes the next piece
+            st, reached = self._cover_in_processes(parts, np.array_split(roots, 4 * parts), tol)
         self.cells = st.cells
         self.worst = st.worst if st.cells else math.nan
         unused = int(sum(int((~r).sum()) for r in reached))
@@ -1241,18 +1243,24 @@ class _Run:
                 + note,
             )
 
-    def _cover_in_processes(self, parts, tol):
-        """:meth:`cover_roots` of each part of the roots in its own process (spawned: the
-        parent's threads are not fork-safe); the outcomes merged."""
+    def _cover_in_processes(self, workers, pieces, tol):
+        """:meth:`cover_roots` of each piece of the roots in ``workers`` processes (spawned:
+        the parent's threads are not fork-safe; each gets the checks' state once); the
+        outcomes merged."""
         import concurrent.futures as cf
         import multiprocessing as mp
 
         state = {k: getattr(self, k) for k in _WORKER_STATE}
-        self.say(f"verify: cover in {len(parts)} processes")
+        self.say(f"verify: cover in {workers} processes")
         out = _CoverState()
         reached = [np.zeros(len(r), dtype=bool) for r, _ in self.splits]
-        with cf.ProcessPoolExecutor(len(parts), mp_context=mp.get_context("spawn")) as pool:
-            jobs = [pool.submit(_cover_part, state, self.sc, part, tol) for part in parts]
+        with cf.ProcessPoolExecutor(
+            workers,
+            mp_context=mp.get_context("spawn"),
+            initializer=_start_worker,
+            initargs=(state, self.sc),
+        ) as pool:
+            jobs = [pool.submit(_cover_piece, piece, tol) for piece in pieces]
             for job in cf.as_completed(jobs):
                 st, got = job.result()
                 out.merge(st)
@@ -1265,9 +1273,11 @@ class _Run:
         cells of the file were reached."""
         d = self.d
         K = len(self.splits)
-        tables = [_Rows.of(np.stack([r, c], axis=1)) for r, c in self.splits]
+        if getattr(self, "_tables", None) is None:  # once per run (a process covers pieces)
+            self._tables = [_Rows.of(np.stack([r, c], axis=1)) for r, c in self.splits]
+            self._X0 = self.cartesian(self.V)
+        tables, X0 = self._tables, self._X0
         reached = [np.zeros(len(r), dtype=bool) for r, _ in self.splits]
-        X0 = self.cartesian(self.V)
         st = _CoverState()
         calls0, fail0 = self.dist.calls, self.dist.failures
         t_last = time.perf_counter()
@@ -1436,15 +1446,23 @@ _WORKER_STATE = (
 )
 
 
-def _cover_part(state: dict, scenario, roots, tol):
-    """One process's share of the cover (:meth:`_Run.cover_roots`), from the checks' state."""
+_WORKER: list = []  # in a cover process: its _Run
+
+
+def _start_worker(state: dict, scenario) -> None:
+    """A cover process's start: the checks' state and its own coal solvers."""
     import numba
 
     numba.set_num_threads(1)
     run = _Run.__new__(_Run)
     run.__dict__.update(state)
     run.dist = _Distances(_import_coal(), scenario, scenario.sdf.dynamic_pairs)
-    return run.cover_roots(roots, tol, lambda s: None)
+    _WORKER.append(run)
+
+
+def _cover_piece(roots, tol):
+    """One piece of the cover in a cover process (:meth:`_Run.cover_roots`)."""
+    return _WORKER[0].cover_roots(roots, tol, lambda s: None)
 
 
 @dataclass
