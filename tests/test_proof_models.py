@@ -287,7 +287,8 @@ def test_the_mesh_arm_is_proven_and_verified_for_its_hulls(mesh_arm, tmp_path):
     prims = list(robot.primitives)
     prims[k] = dataclasses.replace(prims[k], vertices=prims[k].vertices * 0.1)
     robot = dataclasses.replace(robot, primitives=tuple(prims))
-    small = dataclasses.replace(mesh_arm, robot=robot, _sdf=[])
+    small = dataclasses.replace(mesh_arm, robot=robot)
+    assert small.sdf.robot is robot  # a replaced scenario builds its own model
     bad = verify_proof(path, small)
     assert not bad.ok and not next(c for c in bad.checks if c.name == "digest").ok
     bad = verify_proof(path, small, check_digest=False)

@@ -47,7 +47,9 @@ class Scenario:
     """Remarks on how the file was read (e.g. a continuous joint bounded by ``joint_limits``)."""
     robot_geometry: str = "collision"
     """Which URDF geometry was read: ``"collision"`` or ``"visual"`` (first visual)."""
-    _sdf: list = field(default_factory=list, repr=False, compare=False)
+    _sdf: list = field(default_factory=list, init=False, repr=False, compare=False)
+    # (not an init field: dataclasses.replace makes a fresh cache, so a scenario with another
+    # robot or scene never reuses this one's model)
 
     @property
     def dof(self) -> int:
@@ -83,7 +85,6 @@ class Scenario:
             self,
             self_collision=self.self_collision if self_collision is None else bool(self_collision),
             allowed=self.allowed if allowed is None else frozenset(map(tuple, allowed)),
-            _sdf=[],
         )
 
     def check_endpoints(self) -> None:
