@@ -300,8 +300,8 @@ def read_proof(path) -> dict:
             raise InputError(f"{p}: not a proof file ({e})") from None
         if isinstance(old, dict) and old.get("format") == FORMAT:
             raise InputError(
-                f"{p}: proof format version {old.get('version')!r} (JSON, written by nopath "
-                f"before 0.2); this nopath reads version {VERSION}: prove again with "
+                f"{p}: proof format version {old.get('version')!r} (JSON, written by an earlier "
+                f"nopath); this nopath reads version {VERSION}: prove again with "
                 "'nopath certify ... --proof FILE'"
             )
         got = old.get("format") if isinstance(old, dict) else None
