@@ -55,6 +55,10 @@ def test_a_proof_of_an_enclosed_goal_holds(proof_file):
     for want in ("format", "digest", "pairs", "values", "mixed", "closure", "parity", "cover"):
         assert want in names
     assert r.cells > 0 and r.worst_bound < 0
+    # the verifier bounds the cells the prover accepted (the prover's surface test is a little
+    # looser, so it may have checked a few more); both reports count them the same way
+    accepted = read_proof(proof_file)["refinement"]["leaves"]
+    assert 0.99 * accepted <= r.cells <= accepted
     d = r.to_dict()
     json.dumps(d)
     assert d["ok"] is True and d["scenario"] == NAME

@@ -460,8 +460,9 @@ class _Run:
             self.note(
                 "proven",
                 f"proven infeasible for the collision model at every resolution (level set at "
-                f"depth {proof.epsilon:.3g} m, {proof.leaves:,} cells, worst bound "
-                f"{proof.worst_margin:+.2g} m)",
+                f"depth {proof.epsilon:.3g} m, "
+                f"{proof.data.leaves if proof.data is not None else proof.leaves:,} cells, "
+                f"worst bound {proof.worst_margin:+.2g} m)",
             )
         else:
             self.note("not_proven", f"no resolution-free proof: {proof.failed}")

@@ -216,10 +216,15 @@ def _proof_lines(cert: Certificate) -> list[str]:
     if pr is None:
         return lines
     if pr.proven:
+        # the cells counted as 'nopath verify' counts them: those bounded; the halved ones apart
+        cells = f"{pr.leaves:,} cells ({pr.depth} halvings)"
+        if pr.data is not None:
+            halved = len(pr.data.split_simplex)
+            cells = f"{pr.data.leaves:,} cells, {halved:,} more halved ({pr.depth} halvings)"
         lines.append(
             f"  proof           proven: level set fn = -{pr.epsilon:.3g} m at resolution "
-            f"{pr.resolution:g}, {pr.simplices:,} simplices, {pr.leaves:,} cells ({pr.depth} "
-            f"halvings), worst bound {pr.worst_margin:+.2g} m, {_fmt_s(pr.seconds)}"
+            f"{pr.resolution:g}, {pr.simplices:,} simplices, {cells}, worst bound "
+            f"{pr.worst_margin:+.2g} m, {_fmt_s(pr.seconds)}"
         )
     else:
         lines.append(f"  proof           not proven ({_fmt_s(pr.seconds)}): {pr.failed}")
