@@ -22,7 +22,7 @@ import numpy as np
 from nopath._version import __version__
 from nopath.cspace.signed_distance import SignedDistance
 from nopath.errors import InputError
-from nopath.proof.prover import Proof
+from nopath.proof.prover import _CODE_BITS, Proof
 from nopath.proof.simplices import perm_index
 
 FORMAT = "nopath-proof"
@@ -174,9 +174,6 @@ def _find_pairs(keys_a, keys_b, a, b) -> np.ndarray:
     pos = np.minimum(np.searchsorted(ks, q), max(len(ks) - 1, 0))
     hit = (len(ks) > 0) & (ks[pos] == q) if len(ks) else np.zeros(len(q), bool)
     return np.where(hit, order[pos], -1)
-
-
-_CODE_BITS = 7
 
 
 def proof_document(proof: Proof, scenario, source: str) -> dict:

@@ -37,6 +37,7 @@ import numpy as np
 from nopath.cspace.problem import Problem
 from nopath.cspace.signed_distance import SignedDistance
 from nopath.errors import InputError
+from nopath.geometry import BOX
 from nopath.proof import _kernels as _k
 from nopath.proof import simplices as sx
 from nopath.proof.bounds import LocalReach, pair_reach
@@ -172,17 +173,6 @@ def not_proven(reason: str, **kw) -> Proof:
 # ---------------------------------------------------------------------- evaluation
 
 
-def unsupported_model(sd: SignedDistance) -> str:
-    """Why the prover's cell bounds do not cover ``sd``'s collision model ('' when they do).
-
-    Every model nopath builds is covered: locked joints are fixed joints of the robot (exact),
-    a mimic joint's arm counts ``|multiplier|`` times in its coordinate's column
-    (:mod:`nopath.proof.bounds`), and convex hulls are bounded through their bounding box's
-    corners. Kept as the one place a future model the bounds do not cover is refused.
-    """
-    return ""
-
-
 class _Oracle:
     """``fn`` at lattice vertices (clipped to the box) and the cell bound of one problem."""
 
@@ -190,9 +180,9 @@ class _Oracle:
         self.problem = problem
         fn = problem.fn
         if isinstance(fn, SignedDistance):
-            why = unsupported_model(fn)
-            if why:
-                raise _Refused(why)
+            # every model nopath builds is covered: locked joints are fixed joints, a mimic
+            # joint's arm counts |multiplier| times in its coordinate's column, hulls are bounded
+            # through their bounding box's corners (nopath.proof.bounds)
             self.sd = fn
             self.reach = pair_reach(fn)
             self.pairs = fn.dynamic_pairs
@@ -299,8 +289,6 @@ def _odd_seeds(roots: np.ndarray) -> np.ndarray:
 
 def _box_box_pairs(sd: SignedDistance) -> np.ndarray:
     """Indices of ``sd``'s q-dependent pairs that are box against box."""
-    from nopath.geometry import BOX
-
     robot, obs = sd.robot, sd.scene.obstacles
     out = []
     for k, (a, b, is_self) in enumerate(sd.dynamic_pairs):
@@ -673,15 +661,11 @@ class _Search:
         k = np.log2(masks).astype(np.int64)  # (E,)
         perms = sx.permutations(d)  # (P, d)
         P = len(perms)
-        # pre[p, k]: the indicator of the entries of perm p before the one equal to k
+        # pre[p, k, j]: 1 where j comes before k in perm p (the prefix that the base drops)
         pos = np.argsort(perms, axis=1)  # pos[p, k]: where k sits in perm p
-        pre = np.zeros((P, d, d), dtype=np.int64)
-        for p_ in range(P):
-            for kk in range(d):
-                pre[p_, kk, perms[p_, : pos[p_, kk]]] = 1
+        pre = (pos[:, None, :] < pos[:, :, None]).astype(np.int64)  # (P, k, j)
         step = max(1, _SIMPLEX_SLOTS // (P * d))  # edges per batch: bounded scratch memory
         keys, bases, ps = [], [], []
-        held = 0
         for s0 in range(0, len(base), step):
             b, kk = base[s0 : s0 + step], k[s0 : s0 + step]
             B = (b[:, None, :] - pre[np.arange(P)[None, :], kk[:, None]]).reshape(-1, d)
@@ -690,11 +674,13 @@ class _Search:
             keys.append(key)
             bases.append(B[idx])
             ps.append(np.ascontiguousarray(Pm[idx]))
-            held += len(key)
-            if held > 4 * self.cfg.max_simplices:  # duplicates across batches are few
-                break
-        key = np.concatenate(keys)
-        key, idx = np.unique(key, return_index=True)
+            if sum(len(x) for x in keys) > 2 * self.cfg.max_simplices:
+                # merge what is held: past the budget, the caller refuses the component anyway
+                key, idx = np.unique(np.concatenate(keys), return_index=True)
+                keys, bases, ps = [key], [np.concatenate(bases)[idx]], [np.concatenate(ps)[idx]]
+                if len(key) > self.cfg.max_simplices:
+                    break
+        key, idx = np.unique(np.concatenate(keys), return_index=True)
         return np.concatenate(bases)[idx], np.concatenate(ps)[idx]
 
     def closure(self, T_base, T_perm, eps) -> tuple[int, np.ndarray]:

@@ -325,24 +325,6 @@ def child_template(dim: int) -> tuple[np.ndarray, np.ndarray]:
     return np.array(offs, dtype=np.int64), np.array(taus, dtype=np.int64)
 
 
-def children(base: np.ndarray, perm: np.ndarray, which=None) -> tuple[np.ndarray, np.ndarray]:
-    """Children of each simplex ``(base, perm)`` (level units) in the next level's units:
-    bases and perms (n, c, d) for the child numbers ``which`` (default all ``2^d``). Child
-    ``q`` is the image of template child ``q``: base ``2 b + o'`` with ``o'[π[i]] = o[i]``,
-    perm ``π[τ[k]]``."""
-    n, d = base.shape
-    off, tau = child_template(d)
-    if which is not None:
-        off, tau = off[which], tau[which]
-    c = len(off)
-    shifted = np.zeros((n, c, d), dtype=np.int64)
-    cols = np.broadcast_to(perm[:, None, :], (n, c, d))
-    np.put_along_axis(shifted, cols, np.broadcast_to(off[None], (n, c, d)), axis=2)
-    cb = 2 * base[:, None, :].astype(np.int64) + shifted
-    cp = np.take_along_axis(np.broadcast_to(perm[:, None, :], (n, c, d)), tau[None], axis=2)
-    return cb, cp
-
-
 def segment_breakpoints(Ya: np.ndarray, Yb: np.ndarray) -> np.ndarray:
     """``0 = t_0 < ... < t_m = 1``: where the segment ``Ya -> Yb`` (lattice coordinates) meets
     a hyperplane ``y_i ∈ Z`` or ``y_i - y_j ∈ Z``."""
@@ -1099,7 +1081,9 @@ class _Run:
         self.g = self.values_rec[self.sidx] + self.eps  # (N, d+1)
         inside = self.g <= 0
         notmixed = inside.all(axis=1) | (~inside).all(axis=1)
-        dup = _Rows.of(np.concatenate([self.base, self.perm], axis=1)).duplicates()
+        # the simplices' table (padded for the neighbours the closure walk looks up)
+        self.sindex = _Rows.of(np.concatenate([self.base, self.perm], axis=1), pad=1)
+        dup = self.sindex.duplicates()
         problems = []
         if np.any(notmixed):
             s = int(np.flatnonzero(notmixed)[0])
@@ -1117,8 +1101,7 @@ class _Run:
     # -- closure
     def closure(self) -> None:
         d = self.d
-        sindex = _Rows.of(np.concatenate([self.base, self.perm], axis=1), pad=1)
-        self.sindex = sindex
+        sindex = self.sindex
         X = self.cartesian(self.V)  # (N, d+1, d)
         open_, first, checked, outside_n = 0, None, 0, 0
         for f in range(d + 1):
@@ -1643,9 +1626,6 @@ class _Cache:
             _table_put(self.slots, self.mask, rows, 0, prev[:n].copy())
         self.rows, self.value, self.rho, self.exact = rows, value, rho, exact
 
-    def find(self, keys) -> np.ndarray:
-        return _table_find(self.slots, self.rows, self.mask, np.ascontiguousarray(keys))
-
     def put(self, keys) -> np.ndarray:
         """Indices of ``keys`` (m, d), entering the absent ones (values NaN until set)."""
         while self.n + len(keys) > len(self.rows):
@@ -1695,22 +1675,6 @@ def _row_hash(row):
         h = (h ^ np.uint64(x & 0xFFFFFFFFFFFF)) * np.uint64(1099511628211)
         h ^= h >> np.uint64(29)
     return h
-
-
-@njit(cache=True)
-def _table_find(slots, rows, mask, keys):
-    """Index into ``rows`` of each of ``keys`` (n, d) (-1 where absent); ``slots`` (cap,) an
-    open-addressing table of row indices (-1: empty), ``mask = cap - 1``."""
-    n = keys.shape[0]
-    out = np.full(n, -1, dtype=np.int64)
-    for i in range(n):
-        s = np.int64(_row_hash(keys[i]) & np.uint64(mask))
-        while slots[s] >= 0:
-            if _same_row(rows, slots[s], keys[i]):
-                out[i] = slots[s]
-                break
-            s = (s + 1) & mask
-    return out
 
 
 @njit(cache=True)
