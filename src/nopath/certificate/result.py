@@ -154,6 +154,12 @@ class Certificate:
     def __post_init__(self) -> None:
         check_reason(self.incomplete)
 
+    def _repr_html_(self) -> str:
+        """A notebook shows the summary of ``nopath report``: the verdict, culprits, evidence."""
+        from nopath.certificate.summary import summary_html
+
+        return summary_html(self.to_dict())
+
     def to_dict(self) -> dict:
         """JSON-serialisable form (everything but ``trace`` and ``lattice``).
 

@@ -430,11 +430,18 @@ def default_projection_joints(
     moves). Falls back to all traced points when no component separates, and to the joints
     that move most (or 0, 1) when nothing was traced.
     """
+    order = ranked_projection_joints(cert, dof, start, goal, lower, upper)[:2]
+    return int(min(order)), int(max(order))
+
+
+def ranked_projection_joints(
+    cert, dof: int, start=None, goal=None, lower=None, upper=None
+) -> list[int]:
+    """Every joint, best first by the rule of :func:`default_projection_joints`."""
     move = np.zeros(dof) if start is None or goal is None else np.abs(np.subtract(goal, start))
     tr = cert.trace
     if tr is None or tr.points is None or len(tr.points) == 0:
-        order = np.lexsort((np.arange(dof), -move))[:2]
-        return int(min(order)), int(max(order))
+        return [int(j) for j in np.lexsort((np.arange(dof), -move))]
     sep = _separating_mask(cert)
     P = tr.points[sep] if np.any(sep) else tr.points
     if lower is not None and upper is not None:
@@ -445,8 +452,7 @@ def default_projection_joints(
         span = np.ones(dof)
     extent = (P.max(axis=0) - P.min(axis=0)) / span
     bucket = np.round(extent / (0.05 * max(float(extent.max()), 1e-12)))
-    order = np.lexsort((np.arange(dof), -move, -bucket))[:2]
-    return int(min(order)), int(max(order))
+    return [int(j) for j in np.lexsort((np.arange(dof), -move, -bucket))]
 
 
 def _separating_mask(cert) -> np.ndarray:
