@@ -4,7 +4,7 @@ PY ?= python
 .PHONY: install check format test test-all bench
 
 install:            ## editable install with every extra
-	$(PY) -m pip install -e ".[test,plan,svm,plot,mesh]"
+	$(PY) -m pip install -e ".[test,plan,svm,plot,mesh,view]"
 
 check:              ## lint and format check (what CI would complain about)
 	$(PY) -m ruff check .

@@ -14,6 +14,9 @@ Public API::
     nopath.plan(problem, planner="rrtconnect", time=10.0)      # OMPL witness (nopath[plan])
     nopath.grid_connectivity(problem, resolution=0.05)         # dense-lattice flood fill
     nopath.svm_proof(problem, resolution=0.05, time=60.0)      # SVM baseline (nopath[svm])
+    view = nopath.build_view(scenario, cert, explanation=exp)  # what the 3-D views draw
+    nopath.write_report("report.html", view)                   # one offline HTML file
+    nopath.LiveView(view, port=8080)                           # live 3-D view (nopath[view])
 
 The rooms, low to high: ``geometry``, ``model``, ``triangulation``, ``cspace``, ``scenarios``,
 ``evidence``, ``certificate``, ``removal``/``batch``, ``bench``/``viz``, ``cli``
@@ -38,6 +41,7 @@ from nopath.notes import Note
 from nopath.removal import ExplainConfig, Explanation, RemovalClaim, explain
 from nopath.scenarios import Scenario, builtin_names, load_scenario
 from nopath.triangulation import Lattice, LatticeBox, TraceConfig, TraceResult, trace_components
+from nopath.viz import LiveView, ViewData, build_view, write_report
 
 __all__ = [
     "CacheStats",
@@ -50,6 +54,7 @@ __all__ = [
     "InputError",
     "Lattice",
     "LatticeBox",
+    "LiveView",
     "Note",
     "Obstacle",
     "ObstacleUnion",
@@ -64,7 +69,9 @@ __all__ = [
     "TraceCache",
     "TraceConfig",
     "TraceResult",
+    "ViewData",
     "__version__",
+    "build_view",
     "builtin_names",
     "certify",
     "certify_function",
@@ -75,4 +82,5 @@ __all__ = [
     "plan",
     "svm_proof",
     "trace_components",
+    "write_report",
 ]

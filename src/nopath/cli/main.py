@@ -7,12 +7,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 import time
-from pathlib import Path
 
 from nopath._version import __version__
+from nopath.cli._files import check_output as _check_output
 from nopath.errors import InputError
 
 
@@ -33,6 +32,8 @@ def _build_parser() -> argparse.ArgumentParser:
     _add_bench(sub)
     _add_batch(sub)
     _add_verify(sub)
+    _add_view(sub)
+    _add_report(sub)
     p = sub.add_parser("scenarios", help="list the built-in scenarios")
     p.set_defaults(handler=_cmd_scenarios)
     return parser
@@ -204,6 +205,36 @@ def _add_verify(sub) -> None:
     p.set_defaults(handler=run_verify_command)
 
 
+def _add_view(sub) -> None:
+    from nopath.cli.view import add_view_arguments, run_view_command
+
+    p = sub.add_parser(
+        "view",
+        help="the answer in 3-D in your browser: culprits red, path, removal sets (nopath[view])",
+        description="Certify TARGET (a scenario, or read a certificate JSON) and serve a live "
+        "3-D view on a local port: the robot's collision solids at start and goal, obstacles "
+        "named (culprits red), the motion on a timeline, each removal set as a toggle, and the "
+        "traced boundary as a point cloud over any three joints. Needs nopath[view] (viser).",
+    )
+    add_view_arguments(p)
+    p.set_defaults(handler=run_view_command)
+
+
+def _add_report(sub) -> None:
+    from nopath.cli.view import add_report_arguments, run_report_command
+
+    p = sub.add_parser(
+        "report",
+        help="one self-contained HTML file of the answer: 3-D scene, boundary, text, removals",
+        description="Certify TARGET (a scenario, or read a certificate JSON) and write one HTML "
+        "file that opens offline from file:// : the orbitable 3-D scene with the motion "
+        "animated, removal sets as toggles, the traced boundary in 3-D, the certificate's text "
+        "and the removal table.",
+    )
+    add_report_arguments(p)
+    p.set_defaults(handler=run_report_command)
+
+
 def _add_batch(sub) -> None:
     from nopath.cli.batch import add_batch_arguments, run_batch_command
 
@@ -344,19 +375,6 @@ def _write_proof(path: str, cert, scenario) -> str:
     except OSError as exc:  # the folder went away or filled up while certifying
         return f"Could not write the proof to {path}: {exc}"
     return f"Proof written to {path}; check it independently with: nopath verify {path}"
-
-
-def _check_output(flag: str, path: str) -> None:
-    """Refuse, before any work, an output file that cannot be written: InputError naming the
-    flag (a folder given as the file, a missing or read-only folder)."""
-    p = Path(path)
-    if p.is_dir():
-        raise InputError(f"{flag}: {path} is a folder; give a file name")
-    folder = p.parent
-    if not folder.is_dir():
-        raise InputError(f"{flag}: folder {folder} does not exist")
-    if not os.access(folder, os.W_OK):
-        raise InputError(f"{flag}: folder {folder} is not writable")
 
 
 def _cmd_plan(args) -> int:
