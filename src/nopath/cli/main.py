@@ -12,6 +12,7 @@ import time
 
 from nopath._version import __version__
 from nopath.cli._files import check_output as _check_output
+from nopath.cli._scene import add_scene_arguments, apply_scene
 from nopath.errors import InputError
 
 
@@ -49,6 +50,7 @@ def _add_certify(sub) -> None:
         ),
     )
     p.add_argument("scenario", metavar="SCENARIO")
+    add_scene_arguments(p)
     p.add_argument(
         "--resolution",
         default=None,
@@ -293,7 +295,7 @@ def _cmd_certify(args) -> int:
     for flag, path in (("--proof", args.proof), ("--plot", args.plot)):
         if path:
             _check_output(flag, path)
-    sc = load_scenario(args.scenario)
+    sc = apply_scene(load_scenario(args.scenario), args)
     if args.plot and sc.dof != 2:
         raise InputError(f"--plot draws the C-space of 2-DOF scenarios; {sc.name} has {sc.dof} DOF")
     if args.plot:

@@ -31,6 +31,9 @@ def add_target_arguments(p: argparse.ArgumentParser) -> None:
         metavar="SCENARIO",
         help="the scenario a certificate JSON answers (default: its 'problem' name)",
     )
+    from nopath.cli._scene import add_scene_arguments
+
+    add_scene_arguments(p)
     p.add_argument("--resolution", type=float, help="lattice resolution (default: the scenario's)")
     p.add_argument("--seed", type=int, default=0, help="lattice offset seed (default 0)")
     p.add_argument(
@@ -145,7 +148,9 @@ def load_target(args, say) -> dict:
             f"loading scenario {name}" + ("" if args.scenario else " (the certificate's 'problem')")
         )
         try:
-            sc = load_scenario(name)
+            from nopath.cli._scene import apply_scene
+
+            sc = apply_scene(load_scenario(name), args)
         except InputError as exc:
             raise InputError(
                 f"{path}: cannot load its scenario {name!r} ({exc}); give it with --scenario"
@@ -186,8 +191,10 @@ def load_target(args, say) -> dict:
             "text": _json_text(cert, str(path)),
             "explained": cert.get("explanation") is not None,
         }
+    from nopath.cli._scene import apply_scene
+
     say(f"loading scenario {args.target}")
-    sc = load_scenario(args.target)
+    sc = apply_scene(load_scenario(args.target), args)
     say(f"certifying {sc.name} ({sc.dof} DOF); the first run compiles nopath's kernels")
     cert = certify(
         sc,

@@ -10,6 +10,7 @@ from nopath.scenarios.files import (
     builtin_names,
     load_scenario,
     read_configuration,
+    read_scene_file,
     scenario_from_file,
     wrap_angles,
 )
@@ -22,6 +23,7 @@ __all__ = [
     "builtin_names",
     "load_scenario",
     "read_configuration",
+    "read_scene_file",
     "scenario_from_file",
     "wrap_angles",
 ]

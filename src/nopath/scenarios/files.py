@@ -12,7 +12,10 @@ A scenario file (YAML or JSON) reads::
       srdf: planar_2dof.srdf        # optional: its <disable_collisions> pairs are not checked
       package_paths: [../meshes]    # optional: where package:// mesh URIs are looked for first
       mesh_decomposition: {threshold: 0.05}   # optional: meshes as convex pieces, not hulls
-    scene: obstacles.yaml           # a scene file, or inline: {obstacles: [...]}
+    scene: obstacles.yaml           # a scene file (nopath's or a MoveIt planning scene),
+                                    # {obstacles: [...]}, or {moveit: FILE, offset: POSE}
+    group: arm                      # optional: an SRDF planning group's joints are the coordinates,
+    robot_state: {finger: 0.02}     # the others locked here (a map, or an SRDF group_state name)
     self_collision: true            # default true; false is the paper's model
     allowed_collisions:             # optional: pairs never checked (link, obstacle or link)
       - [base_link, table]
@@ -23,7 +26,8 @@ A scenario file (YAML or JSON) reads::
     attached:                       # optional: solids the robot holds, fixed to a link
       - {name: part, link: tool0, type: sphere, center: [0, 0, 0.1], radius: 0.05}
     start: [0.0, 0.0]               # radians / metres, one entry per moving joint ...
-    goal: {shoulder: 1.2, elbow: 0.4}   # ... or a map by joint name (every moving joint)
+    goal: {shoulder: 1.2, elbow: 0.4}   # ... or a map by joint name (every moving joint),
+                                        # or an SRDF group_state name (``start: ready``)
     resolution: 0.1                 # optional defaults for certify
     rays: 100
 
@@ -47,6 +51,11 @@ or ``{}`` / ``true`` for the defaults; the extra ``decompose``) each mesh become
 pieces instead: they approximate the mesh within the concavity threshold but need not contain it, so
 a ``feasible`` path is then not automatically safe for the real link.
 
+A MoveIt planning scene (:mod:`nopath.model.moveit`: PlanningScene YAML as MotionBenchMaker
+writes it or ``ros2 topic echo`` prints it, or RViz's ``.scene`` text) gives the obstacles in the
+robot's base frame; ``offset`` (``{position: [x, y, z], orientation: [x, y, z, w]}``, a
+MotionBenchMaker problem's ``base_offset``) moves them into it. ``group`` needs ``robot.srdf``.
+
 Built-in scenarios ship inside this package (``nopath/scenarios/*.yaml``); ``load_scenario``
 accepts a built-in name or a path.
 """
@@ -62,10 +71,11 @@ from nopath._validate import read_mapping_file
 from nopath.errors import InputError
 from nopath.model.kinds import SCENE_TYPES
 from nopath.model.meshes import MeshDecomposition, resolve_mesh_uri
+from nopath.model.moveit import offset_pose
 from nopath.model.parts import Primitive
 from nopath.model.robot import Robot
 from nopath.model.scene import Scene, solid_from_mapping
-from nopath.model.srdf import read_srdf_disabled
+from nopath.model.srdf import read_srdf_disabled, read_srdf_groups, read_srdf_states
 from nopath.model.transforms import make_pose
 from nopath.notes import Note
 from nopath.scenarios.scenario import Scenario
@@ -86,6 +96,8 @@ _TOP_FIELDS = {
     "joint_limits",
     "locked",
     "attached",
+    "group",
+    "robot_state",
 }
 _ROBOT_FIELDS = {
     "urdf",
@@ -138,8 +150,8 @@ def scenario_from_file(path: str | Path, name: str | None = None) -> Scenario:
     for key in ("robot", "scene", "start", "goal"):
         if key not in data:
             raise _err(src, key, "missing")
-    robot, geometry, allowed, notes = _robot_section(src, path, data)
-    scene = _scene_section(src, path, data["scene"])
+    robot, geometry, allowed, notes, srdf = _robot_section(src, path, data)
+    scene = _scene_section(src, path, data["scene"], robot, notes)
     clash = sorted({p.name for p in robot.primitives if p.name} & set(scene.names))
     if clash:
         raise _err(src, "attached", f"name(s) also used by an obstacle: {', '.join(clash)}")
@@ -147,8 +159,8 @@ def scenario_from_file(path: str | Path, name: str | None = None) -> Scenario:
     self_collision = data.get("self_collision", True)
     if not isinstance(self_collision, bool):
         raise _err(src, "self_collision", f"must be true or false, got {self_collision!r}")
-    start = _endpoint(src, "start", data["start"], robot)
-    goal = _endpoint(src, "goal", data["goal"], robot)
+    start = _endpoint(src, "start", _named_state(src, "start", data["start"], robot, srdf), robot)
+    goal = _endpoint(src, "goal", _named_state(src, "goal", data["goal"], robot, srdf), robot)
     resolution, rays, desc, nm = _defaults(src, data, name or path.stem)
     return Scenario(
         name=name or nm,
@@ -217,7 +229,13 @@ def _robot_section(src: str, path: Path, data: dict):
                     )
                 )
         robot = robot.with_joint_limits(limits)
+    srdf = None
+    if "srdf" in rob:
+        if not isinstance(rob["srdf"], str):
+            raise _err(src, "robot.srdf", "must be a path string")
+        srdf = _robot_file(src, path, "robot.srdf", rob["srdf"], pkg_dirs)
     locked = _locked(src, data.get("locked", {}), robot)
+    locked = _group_locks(src, data, robot, srdf, locked, notes)
     if locked:
         robot = robot.with_locked(locked)
     solids = _attached(src, data.get("attached", []), robot)
@@ -232,12 +250,9 @@ def _robot_section(src: str, path: Path, data: dict):
                 )
             )
     allowed: set[tuple[str, str]] = set()
-    if "srdf" in rob:
-        if not isinstance(rob["srdf"], str):
-            raise _err(src, "robot.srdf", "must be a path string")
-        srdf = _robot_file(src, path, "robot.srdf", rob["srdf"], pkg_dirs)
+    if srdf is not None:
         allowed |= read_srdf_disabled(srdf, robot)
-    return robot, geometry, allowed, notes
+    return robot, geometry, allowed, notes, srdf
 
 
 def _robot_file(src: str, path: Path, where: str, name: str, pkg_dirs) -> Path:
@@ -254,15 +269,147 @@ def _robot_file(src: str, path: Path, where: str, name: str, pkg_dirs) -> Path:
     return f
 
 
-def _scene_section(src: str, path: Path, sc) -> Scene:
+def _scene_section(src: str, path: Path, sc, robot: Robot, notes: list) -> Scene:
     if isinstance(sc, str):
         scene_path = (path.parent / sc).resolve()
         if not scene_path.is_file():
             raise _err(src, "scene", f"file not found: {scene_path}")
-        return Scene.from_file(scene_path)
+        return read_scene_file(scene_path, robot, notes=notes)
+    if isinstance(sc, dict) and "moveit" in sc:
+        extra = sorted(set(sc) - {"moveit", "offset", "frames"})
+        if extra:
+            raise _err(src, "scene", f"unknown field(s) beside 'moveit': {', '.join(extra)}")
+        if not isinstance(sc["moveit"], str):
+            raise _err(src, "scene.moveit", "must be the path of a MoveIt planning scene file")
+        f = _robot_file(src, path, "scene.moveit", sc["moveit"], [])
+        frames = sc.get("frames", [])
+        if not (isinstance(frames, list) and all(isinstance(x, str) for x in frames)):
+            raise _err(src, "scene.frames", f"must be a list of frame names, got {frames!r}")
+        offset = offset_pose(sc["offset"], f"{src}: scene.offset") if "offset" in sc else None
+        return read_scene_file(f, robot, offset=offset, frames=frames, notes=notes, moveit=True)
     if isinstance(sc, dict):
         return Scene.from_dict(sc, source=f"{src}: scene")
-    raise _err(src, "scene", "must be a scene file path or a mapping with 'obstacles'")
+    raise _err(
+        src, "scene", "must be a scene file path, {moveit: FILE} or a mapping with 'obstacles'"
+    )
+
+
+def _is_moveit(path: Path) -> bool:
+    """A MoveIt planning scene file: ``.scene`` text, or YAML with ``world`` or
+    ``collision_objects`` at the top."""
+    if path.suffix.lower() == ".scene":
+        return True
+    if path.suffix.lower() not in (".yaml", ".yml", ".json"):
+        return False
+    try:
+        head = path.read_text(errors="replace")
+    except OSError:
+        return False
+    return any(
+        line.startswith(("world:", "collision_objects:", '"world"', '{"world"'))
+        for line in head.splitlines()
+    )
+
+
+def read_scene_file(
+    path, robot: Robot | None = None, *, offset=None, frames=(), notes=None, moveit=None
+) -> Scene:
+    """A scene file: nopath's own (``obstacles:``) or a MoveIt planning scene (YAML or
+    ``.scene``, see :mod:`nopath.model.moveit`), told apart by its content unless ``moveit``
+    says. A MoveIt scene's objects must be in the robot's base frame (``frames`` and the
+    robot's root link name it too), moved by ``offset`` (4, 4); what it ignores is appended
+    to ``notes`` as one note."""
+    from nopath.model.moveit import read_moveit_scene
+
+    p = Path(path)
+    if moveit is None:
+        moveit = _is_moveit(p)
+    if not moveit:
+        if offset is not None:
+            raise InputError(f"{p}: an offset applies to MoveIt planning scenes only")
+        return Scene.from_file(p)
+    names = list(frames or [])
+    if robot is not None:
+        names.append(robot.link_names[robot.root_link])
+    ms = read_moveit_scene(p, offset=offset, frames=names)
+    if notes is not None:
+        msg = f"obstacles read from the MoveIt planning scene {p.name} ({len(ms.scene)} solids)"
+        if ms.ignored:
+            shown = "; ".join(ms.ignored[:6]) + ("; ..." if len(ms.ignored) > 6 else "")
+            msg += f"; ignored: {shown}"
+        notes.append(Note("moveit_scene", msg))
+    return ms.scene
+
+
+def _group_locks(src: str, data: dict, robot: Robot, srdf, locked: dict, notes: list) -> dict:
+    """``group: NAME``: every moving joint outside the SRDF group is locked at its value in
+    ``robot_state`` (a map {joint: value} or a group_state name), or ``locked``."""
+    if "robot_state" in data and "group" not in data:
+        raise _err(src, "robot_state", "goes with 'group' (the joints outside it are locked)")
+    if "group" not in data:
+        return locked
+    group = data["group"]
+    if not isinstance(group, str) or not group:
+        raise _err(src, "group", f"must be the name of an SRDF group, got {group!r}")
+    if srdf is None:
+        raise _err(src, "group", "needs robot.srdf (the file that defines the group)")
+    groups = read_srdf_groups(srdf, robot)
+    if group not in groups:
+        raise _err(src, "group", f"no group {group!r} in {srdf.name}; groups: {', '.join(groups)}")
+    state = data.get("robot_state", {})
+    if isinstance(state, str):
+        states = read_srdf_states(srdf)
+        if state not in states:
+            raise _err(
+                src,
+                "robot_state",
+                f"no group_state {state!r} in {srdf.name}; states: {', '.join(states) or 'none'}",
+            )
+        state = states[state][1]
+    if not isinstance(state, dict):
+        raise _err(src, "robot_state", "must be a map {joint: value} or a group_state name")
+    members = set(groups[group])
+    out = dict(locked)
+    for j in robot.joints:
+        if not j.moving or j.mimic is not None or j.name in members or j.name in out:
+            continue
+        if j.name not in state:
+            raise _err(
+                src,
+                "robot_state",
+                f"joint {j.name} is outside group {group}: give its value in robot_state or locked",
+            )
+        v = state[j.name]
+        if not (isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)):
+            raise _err(src, f"robot_state.{j.name}", f"must be a finite number, got {v!r}")
+        out[j.name] = float(v)
+    both = sorted(members & set(locked))
+    if both:
+        raise _err(src, "locked", f"joint(s) {', '.join(both)} are in group {group}; unlock them")
+    notes.append(
+        Note(
+            "planning_group",
+            f"planning group {group}: {len(members)} joint(s) move, "
+            f"{len(out) - len(locked)} more locked at the robot state",
+        )
+    )
+    return _locked(src, out, robot)
+
+
+def _named_state(src: str, key: str, v, robot: Robot, srdf):
+    """A start/goal given as an SRDF group_state name: its values for the coordinates."""
+    if not isinstance(v, str):
+        return v
+    if srdf is None:
+        raise _err(src, key, f"{v!r} names a group_state, which needs robot.srdf")
+    states = read_srdf_states(srdf)
+    if v not in states:
+        raise _err(src, key, f"no group_state {v!r} in {srdf.name}; states: {', '.join(states)}")
+    vals = states[v][1]
+    missing = [n for n in robot.joint_names if n not in vals]
+    if missing:
+        raise _err(src, key, f"group_state {v!r} gives no value for joint(s) {', '.join(missing)}")
+    return {n: vals[n] for n in robot.joint_names}
 
 
 def _allowed_collisions(src: str, ac, robot: Robot, scene: Scene) -> set[tuple[str, str]]:

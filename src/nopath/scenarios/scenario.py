@@ -87,6 +87,21 @@ class Scenario:
             allowed=self.allowed if allowed is None else frozenset(map(tuple, allowed)),
         )
 
+    def with_scene(self, scene: Scene, notes: tuple[Note, ...] = ()) -> Scenario:
+        """This scenario among other obstacles (``nopath certify --scene``): allowed pairs that
+        name an obstacle it no longer has are dropped; ``notes`` are added to its notes."""
+        clash = sorted({p.name for p in self.robot.primitives if p.name} & set(scene.names))
+        if clash:
+            raise InputError(
+                f"{scene.source}: obstacle name(s) {', '.join(clash)} are also solids the "
+                "robot holds"
+            )
+        known = set(self.robot.link_names) | set(scene.names)
+        allowed = frozenset(p for p in self.allowed if p[0] in known and p[1] in known)
+        return dataclasses.replace(
+            self, scene=scene, allowed=allowed, notes=self.notes + tuple(notes)
+        )
+
     def check_endpoints(self) -> None:
         """Raise InputError when the start or the goal is in collision, naming the pairs.
 
