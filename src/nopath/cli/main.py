@@ -35,6 +35,7 @@ def _build_parser() -> argparse.ArgumentParser:
     _add_verify(sub)
     _add_view(sub)
     _add_report(sub)
+    _add_mbm(sub)
     p = sub.add_parser("scenarios", help="list the built-in scenarios")
     p.set_defaults(handler=_cmd_scenarios)
     return parser
@@ -235,6 +236,21 @@ def _add_report(sub) -> None:
     )
     add_report_arguments(p)
     p.set_defaults(handler=run_report_command)
+
+
+def _add_mbm(sub) -> None:
+    from nopath.cli.mbm import add_mbm_arguments, run_mbm_command
+
+    p = sub.add_parser(
+        "mbm",
+        help="MotionBenchMaker problems as nopath scenarios (IK goals; narrowed variants)",
+        description="Sample scenes of a MotionBenchMaker family with its variation file, solve "
+        "each goal query by inverse kinematics (pinocchio), and write each problem as a nopath "
+        "scenario plus a line of queries.jsonl; with narrowed variants (a panel with a hole "
+        "across the opening) and their wide-hole controls.",
+    )
+    add_mbm_arguments(p)
+    p.set_defaults(handler=run_mbm_command)
 
 
 def _add_batch(sub) -> None:
