@@ -1,10 +1,14 @@
 """Attribution: per traced component, its parities and obstacles; the separating set; culprits.
 
 Without continuous joints a component separates start from goal iff the segment crosses it an
-odd number of times. With continuous joints (a torus in those coordinates) a *set* of
-components certifies iff (a) none reaches a cut face and (b) its sum bounds: the segment crosses
-it an odd number of times and every loop round a continuous coordinate an even number. The sum
-is over GF(2) (mod-2 chains), so finding such a set is linear algebra on bit vectors.
+odd number of times. A separating component cut by a face of the joint-limit box is closed by
+that limit: the face is a culprit too (``limit:<joint>:lower`` / ``upper``), since widening the
+limit can open a path round the component.
+
+With continuous joints (a torus in those coordinates) a *set* of components certifies iff (a)
+none reaches a cut face and (b) its sum bounds: the segment crosses it an odd number of times
+and every loop round a continuous coordinate an even number. The sum is over GF(2) (mod-2
+chains), so finding such a set is linear algebra on bit vectors.
 """
 
 from __future__ import annotations
@@ -36,11 +40,16 @@ class Attribution:
     loops_unattributed: int
     """Loop parity seeds that own no traced crossing edge."""
 
+    limit_culprits: tuple[str, ...] = ()
+    """Joint-limit faces that close a separating component (``limit:<joint>:lower|upper``),
+    in coordinate order."""
+
     @property
     def culprits(self) -> list[str]:
-        """Obstacles of the separating components, most crossings first."""
+        """Obstacles of the separating components, most crossings first, then the joint-limit
+        faces that close them."""
         w = self.culprit_weight
-        return sorted(w, key=lambda k: (-w[k], k))
+        return sorted(w, key=lambda k: (-w[k], k)) + list(self.limit_culprits)
 
 
 def attribute(prob: Problem, trace: TraceResult, walks: ParityWalks) -> Attribution:
@@ -69,6 +78,7 @@ def attribute(prob: Problem, trace: TraceResult, walks: ParityWalks) -> Attribut
         vectors.append(v)
     separating = separating_set(vectors, [not e for e in eligible])
     sep = set(separating)
+    limit_bits = 0
     comps = []
     weight: dict[str, int] = {}
     for tc in trace.components:
@@ -78,6 +88,7 @@ def attribute(prob: Problem, trace: TraceResult, walks: ParityWalks) -> Attribut
                 crossings=int(counts[tc.id]),
                 separating=tc.id in sep,
                 obstacles=_names_by_weight(prob, tc),
+                limits=limit_faces(prob, tc.faces),
                 edges=int(tc.edges),
                 reaches_boundary=bool(tc.reaches_boundary),
                 loop_crossings=[int(lc[tc.id]) for lc in loops],
@@ -86,6 +97,7 @@ def attribute(prob: Problem, trace: TraceResult, walks: ParityWalks) -> Attribut
             )
         )
         if tc.id in sep:
+            limit_bits |= int(tc.faces)
             for oid, n in zip(tc.obstacle_ids, tc.obstacle_counts, strict=True):
                 nm = prob.name_of(int(oid))
                 weight[nm] = weight.get(nm, 0) + int(n)
@@ -96,7 +108,35 @@ def attribute(prob: Problem, trace: TraceResult, walks: ParityWalks) -> Attribut
         culprit_weight=weight,
         unattributed=int(np.sum(seg < 0)),
         loops_unattributed=loops_unattr,
+        limit_culprits=tuple(limit_faces(prob, limit_bits)),
     )
+
+
+def limit_name(joint: str, side: str) -> str:
+    """The culprit name of a joint-limit face: ``limit:<joint>:lower`` or ``...:upper``."""
+    return f"limit:{joint}:{side}"
+
+
+def parse_limit(name: str) -> tuple[str, str] | None:
+    """(joint, side) of a joint-limit culprit name, or None for any other name."""
+    if not name.startswith("limit:"):
+        return None
+    joint, _, side = name[len("limit:") :].rpartition(":")
+    return (joint, side) if joint and side in ("lower", "upper") else None
+
+
+def limit_faces(prob: Problem, faces: int) -> list[str]:
+    """The joint-limit faces of a box-face bitmask (``TracedComponent.faces``), as culprit
+    names in coordinate order. Cut faces of continuous coordinates are not limits."""
+    out = []
+    names = prob.joint_names or tuple(f"q{i}" for i in range(prob.dim))
+    for i in range(prob.dim):
+        if prob.periodic[i]:
+            continue
+        for bit, side in ((2 * i, "lower"), (2 * i + 1, "upper")):
+            if faces >> bit & 1:
+                out.append(limit_name(names[i], side))
+    return out
 
 
 def _names_by_weight(prob: Problem, tc) -> list[str]:

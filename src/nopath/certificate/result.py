@@ -54,6 +54,9 @@ class Component:
     order); empty without continuous joints."""
     wraps: bool = False
     """True if it reaches a cut face of a continuous coordinate (it cannot certify)."""
+    limits: list[str] = field(default_factory=list)
+    """Joint-limit faces it reaches (``limit:<joint>:lower|upper``); they close it when it
+    separates."""
     complete: bool = True
     """True if it was traced to its end. False when a budget cut the trace short or an early
     stop left it open: it is part of a surface, not a whole one, and separates nothing."""
@@ -68,6 +71,7 @@ class Component:
             "reaches_boundary": self.reaches_boundary,
             "loop_crossings": list(self.loop_crossings),
             "wraps": self.wraps,
+            "limits": list(self.limits),
             "complete": self.complete,
         }
 
@@ -79,9 +83,10 @@ class Certificate:
     verdict: str
     """``"infeasible"``, ``"feasible"``, ``"not_separated"`` or ``"unknown"``."""
     culprits: list[str]
-    """Obstacle names on the separating component(s), most crossings first; empty unless
-    infeasible. This is the paper's notion (every obstacle on the separating boundary), not a
-    removal set: removing one culprit need not open a path (see :func:`nopath.explain`)."""
+    """Obstacle names on the separating component(s), most crossings first, then the joint-limit
+    faces that close them (``limit:<joint>:lower|upper``); empty unless infeasible. This is the
+    paper's notion (everything on the separating boundary), not a removal set: removing one
+    culprit need not open a path (see :func:`nopath.explain`)."""
     components: list[Component]
     """Every traced component, in a deterministic order."""
     timings: dict[str, float]

@@ -72,7 +72,15 @@ def _head(cert: Certificate, title: str | None) -> list[str]:
         head = "INFEASIBLE, PROVEN: no collision-free path exists, at any resolution"
     lines = [f"{title}: {head}" if title else head]
     if cert.verdict == "infeasible":
-        lines.append(f"Culprits: {', '.join(cert.culprits)}")
+        obstacles = [c for c in cert.culprits if not c.startswith("limit:")]
+        limits = [
+            c[len("limit:") :].replace(":", " ") for c in cert.culprits if c.startswith("limit:")
+        ]
+        lines.append(f"Culprits: {', '.join(obstacles) or '-'}")
+        if limits:
+            lines.append(
+                f"Joint limits that close it: {', '.join(limits)} (widening one may open a path)"
+            )
     w = cert.witness or {}
     if cert.verdict == "feasible":
         lines.append(
@@ -191,7 +199,10 @@ def _component_lines(cert: Certificate) -> list[str]:
             tag = "partial"
         parity = "odd" if c.crossings % 2 else "even"
         obst = ", ".join(c.obstacles) if c.obstacles else "-"
-        bnd = ", cut by the joint limits" if c.reaches_boundary and not c.wraps else ""
+        bnd = ""
+        if c.reaches_boundary and not c.wraps:
+            faces = [n[len("limit:") :].replace(":", " ") for n in c.limits]
+            bnd = ", cut by the joint limits" + (f" ({', '.join(faces)})" if faces else "")
         if c.wraps:
             bnd = ", reaches the cut of a continuous joint"
         loops = ", loops " + "/".join(str(n) for n in c.loop_crossings) if c.loop_crossings else ""
