@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
+from nopath.certificate.attribution import parse_limit
 from nopath.removal import Explanation, explain
 
 
@@ -16,6 +17,22 @@ def _names(sets, conj: str = "and") -> str:
     return ", ".join(items[:-1]) + f" {conj} " + items[-1]
 
 
+def _candidate_words(candidates) -> str:
+    """``8 candidates (4 obstacles, 4 joint limits)`` or ``4 obstacles``."""
+    limits = sum(1 for c in candidates if parse_limit(c) is not None)
+    n = len(candidates)
+    if not limits:
+        return f"{n} obstacles"
+    return f"{n} candidates ({n - limits} obstacles, {limits} joint limits)"
+
+
+def _limit_words(claim) -> str:
+    """``the upper limit of shoulder_pitch (to 1.57)`` for a widened joint-limit claim."""
+    joint, side = parse_limit(claim.removed[0])
+    to = claim.evidence.get("widened_to", {}).get(claim.removed[0])
+    return f"the {side} limit of {joint}" + (f" (to {to:.4g})" if to is not None else "")
+
+
 def format_explanation(exp: Explanation) -> str:
     """What to change, for a terminal: the action first, then the evidence per claim."""
     lines = []
@@ -24,11 +41,18 @@ def format_explanation(exp: Explanation) -> str:
         return "\n".join(lines)
     singles = [c.removed[0] for c in exp.sufficient if len(c.removed) == 1]
     sets = [c.removed for c in exp.sufficient if len(c.removed) > 1]
-    if singles:
-        many = "any one of " if len(singles) > 1 else ""
+    obstacles = [n for n in singles if parse_limit(n) is None]
+    limits = [c for c in exp.sufficient if len(c.removed) == 1 and parse_limit(c.removed[0])]
+    if obstacles:
+        many = "any one of " if len(obstacles) > 1 else ""
         lines.append(
-            f"Remove {many}{_names(singles, 'or')} and a path exists (verified paths attached)."
+            f"Remove {many}{_names(obstacles, 'or')} and a path exists (verified paths in the "
+            "JSON)."
         )
+    if limits:
+        words = [_limit_words(c) for c in limits]
+        lead = "Or widen" if obstacles else "Widen"
+        lines.append(f"{lead} {_names(words, 'or')} and a path exists (verified).")
     if sets:
         lines.append(
             "Or remove together: " + "; ".join(" + ".join(s) for s in sets) + " (verified paths)."
@@ -46,7 +70,7 @@ def format_explanation(exp: Explanation) -> str:
     undecided = [c for c in exp.undecided]
     lines.append(
         f"  searched        {len(exp.claims)} set(s) of up to {exp.max_size} of "
-        f"{len(exp.candidates)} obstacles in {exp.timings['search']:.2f} s"
+        f"{_candidate_words(exp.candidates)} in {exp.timings['search']:.2f} s"
         + ("" if exp.complete else f" (incomplete: {len(undecided)} undecided or budget)")
     )
     for n in exp.notes:

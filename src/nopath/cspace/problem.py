@@ -22,6 +22,12 @@ from nopath.notes import Note
 MIN_DIM, MAX_DIM = 2, 7
 
 
+#: A joint-limit culprit without a harder bound is widened by this fraction of its range ...
+LIMIT_WIDENING = 0.25
+#: ... and at least this much (rad or m).
+LIMIT_WIDENING_MIN = 0.1
+
+
 @dataclass(frozen=True, eq=False)
 class Problem:
     """A configuration space, the obstacle region in it, a start and a goal.
@@ -69,6 +75,12 @@ class Problem:
     """Default lattice resolution λ of stages that trace."""
     rays: int = 100
     """Default rays per inside midpoint."""
+    hard_lower: np.ndarray | None = None
+    """(d,) how far each lower limit may be widened (a joint-limit culprit "removed"): the robot
+    description's own limit where the scenario narrowed it; None or -inf entries: by
+    :data:`LIMIT_WIDENING` of the range."""
+    hard_upper: np.ndarray | None = None
+    """(d,) the same for the upper limits."""
     _without: Callable | None = field(default=None, repr=False)
     """``names -> Problem`` with those obstacles removed (robots: the SignedDistance mask)."""
 
@@ -96,6 +108,8 @@ class Problem:
         resolution: float = 0.1,
         rays: int = 100,
         without: Callable | None = None,
+        hard_lower=None,
+        hard_upper=None,
     ) -> Problem:
         """Validate and build a problem (see the fields). ``fn`` may return values alone (one
         obstacle region, id 0) or ``(values, ids)``. Raises InputError, also for a start or goal
@@ -134,6 +148,8 @@ class Problem:
             resolution=res,
             rays=int(rays),
             _without=without,
+            hard_lower=None if hard_lower is None else np.asarray(hard_lower, dtype=np.float64),
+            hard_upper=None if hard_upper is None else np.asarray(hard_upper, dtype=np.float64),
         )
         prob.check_endpoints()
         return prob
@@ -202,6 +218,34 @@ class Problem:
             raise InputError(f"{self.name}: this problem's obstacles cannot be removed")
         return self._without(frozenset(names))
 
+    def widened(self, faces: Iterable[str]) -> Problem:
+        """The same problem with the named joint-limit faces (``limit:<joint>:lower|upper``)
+        moved out: to :attr:`hard_lower` / :attr:`hard_upper` where those are finite and
+        beyond the limit, else by :data:`LIMIT_WIDENING` of the joint's range (at least
+        :data:`LIMIT_WIDENING_MIN`). InputError for an unknown joint or a continuous one."""
+        lower, upper = self.lower.copy(), self.upper.copy()
+        names = list(self.joint_names) or [f"q{i}" for i in range(self.dim)]
+        for face in faces:
+            joint, _, side = str(face).removeprefix("limit:").rpartition(":")
+            if joint not in names or side not in ("lower", "upper"):
+                raise InputError(
+                    f"{self.name}: {face!r} is not a joint-limit face (limit:<joint>:lower|upper "
+                    f"of {', '.join(names)})"
+                )
+            i = names.index(joint)
+            if self.periodic[i]:
+                raise InputError(f"{self.name}: joint {joint} is continuous: it has no limits")
+            step = max(LIMIT_WIDENING * float(self.upper[i] - self.lower[i]), LIMIT_WIDENING_MIN)
+            if side == "lower":
+                hard = -np.inf if self.hard_lower is None else float(self.hard_lower[i])
+                lower[i] = hard if np.isfinite(hard) and hard < lower[i] else lower[i] - step
+            else:
+                hard = np.inf if self.hard_upper is None else float(self.hard_upper[i])
+                upper[i] = hard if np.isfinite(hard) and hard > upper[i] else upper[i] + step
+        for a in (lower, upper):
+            a.setflags(write=False)
+        return replace(self, lower=lower, upper=upper)
+
     def with_endpoints(self, start, goal) -> Problem:
         """The same obstacle region with another start and goal (validated)."""
         return Problem.from_function(
@@ -223,6 +267,8 @@ class Problem:
             resolution=self.resolution,
             rays=self.rays,
             without=self._without,
+            hard_lower=self.hard_lower,
+            hard_upper=self.hard_upper,
         )
 
     def replace(self, **changes) -> Problem:

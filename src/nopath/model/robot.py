@@ -126,6 +126,10 @@ class Robot:
     bounded_continuous: tuple[str, ...] = ()
     """Continuous joints of the description that :meth:`with_joint_limits` turned into bounded
     revolute joints (a proof records them: it holds within those limits only)."""
+    description_limits: tuple[tuple[str, float, float], ...] = ()
+    """The robot description's own limits (name, lower, upper) of the joints
+    :meth:`with_joint_limits` changed (a continuous joint: -inf, inf): the hard bounds a
+    joint-limit culprit can be widened to."""
     mesh_decomposition: MeshDecomposition | None = None
     """How the mesh links' CONVEX primitives were made: None, each mesh is its convex hull; else
     the CoACD options its convex pieces came from (:mod:`nopath.model.meshes`), for reports."""
@@ -431,8 +435,13 @@ class Robot:
                 )
         joints = []
         bounded = list(self.bounded_continuous)
+        known = {n for n, _, _ in self.description_limits}
+        described = list(self.description_limits)
         for j in self.joints:
             if j.name in limits:
+                if j.name not in known:
+                    own = (-math.inf, math.inf) if j.type == "continuous" else (j.lower, j.upper)
+                    described.append((j.name, float(own[0]), float(own[1])))
                 lo, hi = limits[j.name]
                 if j.type == "continuous":
                     bounded.append(j.name)
@@ -440,7 +449,10 @@ class Robot:
                 j = dataclasses.replace(j, type=jtype, lower=lo, upper=hi)
             joints.append(j)
         return dataclasses.replace(
-            self, joints=tuple(joints), bounded_continuous=tuple(dict.fromkeys(bounded))
+            self,
+            joints=tuple(joints),
+            bounded_continuous=tuple(dict.fromkeys(bounded)),
+            description_limits=tuple(described),
         )
 
     def with_locked(self, values: dict[str, float]) -> Robot:

@@ -9,6 +9,11 @@ Candidates are ordered by the certificate's evidence (culprits by crossing weigh
 every obstacle of the problem is tried: a removal can also open the goal through an obstacle
 that no traced component recorded.
 
+Joint-limit culprits (``limit:<joint>:lower|upper``, the faces of the joint-limit box that close
+a separating component) are candidates too, tried after the obstacle culprits: "removing" one
+widens that limit, to the robot description's own limit where the scenario narrowed it, else by
+a quarter of the joint's range (:meth:`nopath.cspace.Problem.widened`).
+
 Each claim carries its evidence, with honest labels:
 
 * ``sufficient`` — a path exists in the problem without the set: found by the witness planner
@@ -32,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from nopath.certificate import Certificate, CertifyConfig, certify_problem
+from nopath.certificate.attribution import parse_limit
 from nopath.cspace.problem import Problem
 from nopath.errors import InputError
 from nopath.evidence.witness import plan_problem
@@ -263,10 +269,25 @@ class _Search:
         return notes
 
     def decide(self, removed: tuple[str, ...], left: float) -> RemovalClaim:
+        """:meth:`_decide`, with the new bound of each widened joint limit in the evidence."""
+        claim = self._decide(removed, left)
+        limits = [n for n in removed if parse_limit(n) is not None]
+        if limits:
+            wide = self.prob.widened(limits)
+            names = list(self.prob.joint_names)
+            bounds = {}
+            for n in limits:
+                joint, side = parse_limit(n)
+                i = names.index(joint)
+                bounds[n] = float(wide.lower[i] if side == "lower" else wide.upper[i])
+            claim.evidence["widened_to"] = bounds
+        return claim
+
+    def _decide(self, removed: tuple[str, ...], left: float) -> RemovalClaim:
         """Witness first (when a culprit goes); else re-certify at the same resolution; else a
         longer witness. Every outcome rests on its own evidence; the order only saves time."""
         t0 = _time.perf_counter()
-        reduced = self.prob.without(removed)
+        reduced = _reduced(self.prob, removed)
         opens_boundary = any(n in self.cert.culprits for n in removed)
         if self.prob.lipschitz is not None and opens_boundary:
             res = self._witness(reduced, min(self.cfg.witness_first, left))
@@ -333,10 +354,21 @@ def _sufficient(removed, res, t0) -> RemovalClaim:
 
 
 def _candidates(prob: Problem, cert: Certificate) -> list[str]:
-    """Obstacles to try: the culprits by crossing weight, then every other obstacle (names)."""
+    """What to try: the obstacle culprits by crossing weight, then the joint-limit culprits
+    (widened, not removed), then every other obstacle (names)."""
     names = [n for n in prob.names if not n.startswith("self:")]
     culprits = [c for c in cert.culprits if c in names]
-    return culprits + sorted(n for n in names if n not in culprits)
+    limits = [c for c in cert.culprits if parse_limit(c) is not None]
+    return culprits + limits + sorted(n for n in names if n not in culprits)
+
+
+def _reduced(prob: Problem, removed: tuple[str, ...]) -> Problem:
+    """The problem without the removed obstacles, its removed joint-limit faces widened
+    (:meth:`~nopath.cspace.Problem.widened`)."""
+    limits = [n for n in removed if parse_limit(n) is not None]
+    obstacles = [n for n in removed if parse_limit(n) is None]
+    out = prob.without(obstacles) if obstacles else prob
+    return out.widened(limits) if limits else out
 
 
 def _nothing_message(cert: Certificate) -> str:

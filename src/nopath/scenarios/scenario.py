@@ -179,6 +179,18 @@ class Scenario:
             resolution=self.resolution,
             rays=self.rays,
             without=lambda removed: self._problem(sd.without(removed)),
+            hard_lower=self._hard(0),
+            hard_upper=self._hard(1),
+        )
+
+    def _hard(self, side: int) -> np.ndarray:
+        """(d,) the description's own limits of the joints the scenario narrowed (else the
+        limits themselves): how far a joint-limit culprit can be widened."""
+        own = {n: (lo, hi) for n, lo, hi in self.robot.description_limits}
+        cur = self.lower if side == 0 else self.upper
+        return np.array(
+            [own[n][side] if n in own else cur[i] for i, n in enumerate(self.robot.joint_names)],
+            dtype=np.float64,
         )
 
     def lambda_max(self) -> float:
