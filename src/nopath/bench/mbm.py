@@ -240,7 +240,7 @@ class _IK:
 
 def _hand_points(sc, hand: tuple[str, ...], q: np.ndarray) -> np.ndarray:
     """Surface points (world) of the hand's collision solids at configuration ``q``."""
-    from nopath.viz.scene3d import solid_mesh
+    from nopath.model.kinds import BY_CODE
 
     robot = sc.robot
     idx = [i for i, p in enumerate(robot.primitives) if robot.link_names[p.link] in hand]
@@ -248,9 +248,13 @@ def _hand_points(sc, hand: tuple[str, ...], q: np.ndarray) -> np.ndarray:
     pts = []
     for i in idx:
         p = robot.primitives[i]
-        m = solid_mesh(p.kind, p.params, p.vertices, 24)
+        spec = BY_CODE[p.kind]
+        if spec.hull:
+            V = np.asarray(p.vertices)
+        else:
+            V = np.concatenate(spec.faces(np.asarray(p.params), 24))
         T = poses[i]
-        pts.append(m.vertices @ T[:3, :3].T + T[:3, 3])
+        pts.append(V @ T[:3, :3].T + T[:3, 3])
     return np.concatenate(pts) if pts else np.zeros((0, 3))
 
 

@@ -185,7 +185,7 @@ def plot_workspace(
     sc = load_scenario(scenario)
     culprits, subtitle = _culprit_names(cert_or_culprits)
     names = list(sc.sdf.obstacle_names)  # obstacles, then self-collision pairs (in the title)
-    unknown = sorted(culprits - set(names))
+    unknown = sorted(c for c in culprits - set(names) if not c.startswith("limit:"))
     if unknown:
         raise InputError(
             f"{sc.name}: unknown culprit obstacle(s) {', '.join(unknown)}; "

@@ -142,9 +142,13 @@ def _legend(view: ViewData) -> str:
         rows.append(f"<div>{_swatch(CULPRIT_RGB)}culprit: {e(', '.join(culprits))}</div>")
     if others:
         rows.append(f"<div>{_swatch(OBSTACLE_RGB)}other: {e(', '.join(others))}</div>")
-    self_pairs = [c for c in view.culprits if c not in {s.name for s in view.obstacles}]
+    drawn = {s.name for s in view.obstacles}
+    self_pairs = [c for c in view.culprits if c not in drawn and c.startswith("self:")]
     if self_pairs:
         rows.append(f"<div>self-collision culprits: {e(', '.join(self_pairs))}</div>")
+    limits = [c[len("limit:") :].replace(":", " ") for c in view.culprits if c.startswith("limit:")]
+    if limits:
+        rows.append(f"<div>joint-limit culprits: {e(', '.join(limits))}</div>")
     return "".join(rows)
 
 

@@ -322,7 +322,9 @@ def check_matches(scenario, cert: dict) -> None:
                 f"{scenario.name}'s {np.round(q, 4).tolist()}: it answers another problem"
             )
     names = set(scenario.sdf.obstacle_names)
-    unknown = sorted(set(map(str, cert.get("culprits") or [])) - names)
+    unknown = sorted(
+        c for c in set(map(str, cert.get("culprits") or [])) - names if not c.startswith("limit:")
+    )
     if unknown:
         raise InputError(
             f"{where}: culprit(s) {', '.join(unknown)} are not obstacles of scenario "
@@ -425,7 +427,9 @@ def _motions(scenario, cert: dict, explanation, poses, frames: int):
     removals = []
     known = set(scenario.scene.names)
     for c in _claims(explanation):
-        unknown = sorted(set(map(str, c["removed"])) - known)
+        unknown = sorted(
+            n for n in set(map(str, c["removed"])) - known if not n.startswith("limit:")
+        )
         if unknown:
             raise InputError(
                 f"explanation names obstacle(s) {', '.join(unknown)} that scenario "
