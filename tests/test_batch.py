@@ -53,6 +53,11 @@ def _crossed(cert):
     )
 
 
+def _obstacles(culprits) -> list[str]:
+    """The obstacle culprits (joint-limit faces, ``limit:...``, left out)."""
+    return [c for c in culprits if not c.startswith("limit:")]
+
+
 def _compare(problem, pairs, certs):
     """Each batch answer against a separate certify of the same query."""
     assert len(certs) == len(pairs)
@@ -90,7 +95,7 @@ def test_4dof_matches_separate_certify():
     cache = TraceCache()
     certs = certify_many(problem, pairs, cache=cache)
     assert {"infeasible", "not_separated"} <= {c.verdict for c in certs}
-    assert certs[-1].culprits and set(certs[-1].culprits) <= {
+    assert certs[-1].culprits and set(_obstacles(certs[-1].culprits)) <= {
         "frame_top",
         "frame_bottom",
         "frame_left",
@@ -141,7 +146,7 @@ def test_continuous_joint_loops_and_separating_sets_match():
     pairs = random_free_pairs(problem, 30, seed=2)
     pairs += [(problem.start, problem.goal), ([1.6, 0.0], [1.0, 0.8])]
     certs = certify_many(problem, pairs)
-    culprits = {tuple(sorted(c.culprits)) for c in certs if c.verdict == "infeasible"}
+    culprits = {tuple(sorted(_obstacles(c.culprits))) for c in certs if c.verdict == "infeasible"}
     assert ("band0", "band_pi") in culprits and ("ring",) in culprits
     assert all(c.continuous == [0] for c in certs)
     _compare(problem, pairs, certs)
@@ -308,7 +313,7 @@ def test_cli_batch_writes_one_certificate_per_line_and_resumes(tmp_path, capsys)
     assert "10 queries answered" in capsys.readouterr().out
     rows = _lines(out)
     assert [r["id"] for r in rows] == [i if i % 2 == 0 else f"q{i}" for i in range(10)]
-    assert rows[0]["verdict"] == "infeasible" and set(rows[0]["culprits"]) == {
+    assert rows[0]["verdict"] == "infeasible" and set(_obstacles(rows[0]["culprits"])) == {
         "disk_upper",
         "disk_lower",
     }

@@ -107,7 +107,10 @@ def test_wall_across_the_box_is_infeasible(d):
     fn = _union(slab(0, H))
     cert = _certify(fn, d, point(d, -0.5), point(d, 0.5), ["wall"])
     assert cert.verdict == "infeasible", cert.to_dict()
-    assert cert.culprits == ["wall"]
+    # the wall |x0| <= H spans the whole box in every other coordinate: the separating surface
+    # is closed by both limits of q1 .. q{d-1}, and by no limit of q0 (exact truth)
+    faces = [f"limit:q{i}:{side}" for i in range(1, d) for side in ("lower", "upper")]
+    assert cert.culprits == ["wall", *faces]
     assert any(c.reaches_boundary for c in cert.components if c.separating)
 
 

@@ -31,6 +31,11 @@ requires_ompl = pytest.mark.skipif(not HAS_OMPL, reason="needs OMPL (nopath[plan
 # ---------------------------------------------------------------------- independent planar oracle
 
 
+def _obstacles(culprits) -> list[str]:
+    """The culprits that are not joint-limit faces (``limit:...``)."""
+    return [c for c in culprits if not c.startswith("limit:")]
+
+
 def _seg_point_distance(a, b, p):
     """Distance from points p (N, 2) to segments a->b (N, 2) each."""
     ab = b - a
@@ -125,7 +130,7 @@ def test_separated_only_by_self_collision_is_infeasible_with_a_self_culprit():
     assert oracle == "disconnected"
     cert = nopath.certify(sc, config=CertifyConfig(witness_time=2.0 if HAS_OMPL else 0.0))
     assert cert.verdict == "infeasible", cert.to_dict()
-    assert cert.culprits == ["self:base/forearm"]
+    assert _obstacles(cert.culprits) == ["self:base/forearm"]
     assert cert.model["self_collision"] is True and cert.model["self_pairs"] == 1
 
 
@@ -338,7 +343,7 @@ def test_joint_limits_bound_a_continuous_joint(tmp_path):
     assert "continuous_joint_bounded" in codes(sc.notes)
     cert = nopath.certify(sc, config=CertifyConfig(witness_time=0))
     # bounded, the ball does separate start from goal (the band ends on the elbow limits)
-    assert cert.verdict == "infeasible" and cert.culprits == ["ball"]
+    assert cert.verdict == "infeasible" and _obstacles(cert.culprits) == ["ball"]
     assert "continuous_joint_bounded" in codes(cert.notes)
 
 
@@ -362,6 +367,6 @@ def test_two_bands_separate_the_circle_both_ways():
     kw = dict(resolution=0.05, rays=8, obstacle_names=["band0", "band_pi"], periodic=[True, False])
     cert = certify_function(fn, [-math.pi, -1], [math.pi, 1], [-1.5, 0.2], [1.5, -0.3], **kw)
     assert cert.verdict == "infeasible", cert.to_dict()
-    assert set(cert.culprits) == {"band0", "band_pi"}
+    assert set(_obstacles(cert.culprits)) == {"band0", "band_pi"}
     sep = [c for c in cert.components if c.separating]
     assert sum(c.crossings for c in sep) % 2 == 1 and sum(c.loop_crossings[0] for c in sep) % 2 == 0

@@ -57,4 +57,7 @@ def test_certificate_agrees_with_dense_lattice(name):
         f"{name}: certificate {cert.verdict}, dense lattice connected={grid.connected}"
     )
     if cert.verdict == "infeasible":
-        assert cert.culprits and set(cert.culprits) <= set(sc.scene.names)
+        obstacles = [c for c in cert.culprits if not c.startswith("limit:")]
+        limits = {c.split(":")[1] for c in cert.culprits if c.startswith("limit:")}
+        assert obstacles and set(obstacles) <= set(sc.scene.names)
+        assert limits <= set(sc.robot.joint_names)

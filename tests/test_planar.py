@@ -112,7 +112,7 @@ def test_planar_disks_never_false_infeasible():
             )
         elif cert.verdict == "infeasible":
             tally["detected"] += 1
-            assert set(cert.culprits) <= set(scene.names)
+            assert {c for c in cert.culprits if not c.startswith("limit:")} <= set(scene.names)
     assert tally["connected"] >= 5 and tally["disconnected"] >= 5, tally
     # Disconnections the oracle proves are separated by wide boundaries at this margin; the
     # certificate should find most of them.

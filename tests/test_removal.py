@@ -124,11 +124,25 @@ def test_a_corridor_blocked_by_two_overlapping_walls_opens_only_with_both():
     members = {"wall_a": slab_x(0.0, 0.1), "wall_b": slab_x(0.08, 0.1)}
     _, prob = _problem(members, start=[-0.7, 0.0], goal=[0.7, 0.0])
     exp = nopath.explain(prob, max_size=2, time=60)
-    assert _sets(exp, "not_sufficient") == {frozenset(["wall_a"]), frozenset(["wall_b"])}
+    # the walls span the whole box in q1: both q1 limits close the separating surface, and
+    # widening them never opens a path (the slabs are unbounded in q1)
+    assert {"limit:q1:lower", "limit:q1:upper"} <= set(exp.culprits)
+    limit_sets = {s for s in _sets(exp, "not_sufficient") if any(n.startswith("limit:") for n in s)}
+    assert not any(any(n.startswith("limit:") for n in c.removed) for c in exp.sufficient), (
+        "widening a limit cannot get round an unbounded slab"
+    )
+    assert frozenset(["limit:q1:lower"]) in limit_sets
+    assert _sets(exp, "not_sufficient") - limit_sets == {
+        frozenset(["wall_a"]),
+        frozenset(["wall_b"]),
+    }
     assert _sets(exp, "sufficient") == {frozenset(["wall_a", "wall_b"])}
     for c in exp.insufficient:  # the other wall still separates, re-certified
+        if any(n.startswith("limit:") for n in c.removed):
+            continue
         (other,) = set(members) - set(c.removed)
-        assert c.evidence["verdict"] == "infeasible" and c.evidence["culprits"] == [other]
+        walls = [n for n in c.evidence["culprits"] if not n.startswith("limit:")]
+        assert c.evidence["verdict"] == "infeasible" and walls == [other]
         assert c.evidence["resolution_dependent"]
     _check_path_independently(members, exp.sufficient[0].removed, exp.sufficient[0].path)
 
@@ -280,3 +294,41 @@ def test_explanations_are_deterministic_and_serialise():
     import json
 
     assert json.loads(json.dumps(a)) == a
+
+
+def rect(lo, hi):
+    """The axis-aligned rectangle [lo, hi]: max of the per-axis slab distances (1-Lipschitz,
+    a lower bound of the distance where positive)."""
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    c, h = (lo + hi) / 2, (hi - lo) / 2
+    return lambda X: np.max(np.abs(X - c) - h, axis=1)
+
+
+@requires_ompl
+def test_a_pocket_closed_by_joint_limits_names_them_and_widening_opens_it():
+    # The goal sits in the pocket {x0 > 0.5, x1 < 0.5} of the box [-1, 1]^2: a post from far
+    # below the box up to x1 = 0.5 at x0 = 0.5, and a beam at x1 = 0.5 from the post to x0 =
+    # 1.2 (0.2 beyond the box). The separating curve runs from the lower face of q1 up the post
+    # and along the beam out through the upper face of q0: those two faces are culprits, the
+    # other two are not. Widening q0's upper limit by the default quarter of its range (to
+    # 1.5) opens a way round the beam's end; widening q1's lower limit (to -1.5) does not, the
+    # post reaching down to -3.
+    members = {
+        "post": rect([0.45, -3.0], [0.55, 0.55]),
+        "beam": rect([0.45, 0.45], [1.2, 0.55]),
+    }
+    _, prob = _problem(members, start=[-0.5, 0.0], goal=[0.8, -0.5])
+    exp = nopath.explain(prob, max_size=1, time=60)
+    assert exp.verdict == "infeasible"
+    limits = [c for c in exp.culprits if c.startswith("limit:")]
+    assert limits == ["limit:q0:upper", "limit:q1:lower"], exp.culprits
+    assert set(exp.culprits) - set(limits) == {"post", "beam"}
+    # removing either member opens it too
+    want = {frozenset(["limit:q0:upper"]), frozenset(["post"]), frozenset(["beam"])}
+    assert _sets(exp, "sufficient") == want
+    assert frozenset(["limit:q1:lower"]) in _sets(exp, "not_sufficient")
+    (claim,) = [c for c in exp.sufficient if c.removed == ("limit:q0:upper",)]
+    assert claim.evidence["widened_to"] == {"limit:q0:upper": 1.5}
+    # the path goes round the beam's end, outside the old box, and misses both members
+    assert np.max(claim.path[:, 0]) > 1.2
+    _check_path_independently(members, (), claim.path)
