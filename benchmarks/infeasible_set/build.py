@@ -1,0 +1,178 @@
+"""Build and label the certified-infeasible arm benchmark from MotionBenchMaker's families.
+
+1. ``nopath mbm``'s generator writes the problems (scenarios + queries.jsonl) under
+   ``OUT/problems``: every family and robot asked for, ``-n`` per family, with the narrowed
+   variants and controls it can make.
+2. Each problem is labelled by ``nopath batch SCENARIO QUERY -o OUT/batch/<id>.jsonl --witness
+   always`` (one query per scenario, a results file each, as batch answers one scenario a file;
+   resumable: ids already in the results are skipped).
+3. Beside the label, the same run measures a planner: ``nopath plan SCENARIO --planner
+   rrtconnect --time T`` (OMPL's RRT-Connect, default 10 s a problem).
+4. ``OUT/labels.jsonl`` (one line per problem: label, culprits, reason, seconds, planner) and
+   ``OUT/summary.json`` / ``OUT/summary.md`` (counts per family, robot and variant; planner
+   timeouts on the infeasible labels and their cost against nopath's time), stamped with the
+   machine and versions.
+
+Run:  python benchmarks/infeasible_set/build.py [--robots ur5 panda] [-n 2] [--max-seconds 300]
+      [--rrt-time 10] [--out benchmarks/infeasible_set/run]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+
+def _run(cmd: list[str], timeout: float) -> tuple[int, str, float]:
+    t0 = time.perf_counter()
+    try:
+        p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        return p.returncode, p.stdout, time.perf_counter() - t0
+    except subprocess.TimeoutExpired:
+        return 124, "", time.perf_counter() - t0
+
+
+def _done(path: Path) -> dict[str, dict]:
+    out = {}
+    if path.is_file():
+        for line in path.read_text().splitlines():
+            try:
+                d = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            out[str(d.get("id"))] = d
+    return out
+
+
+def main() -> int:
+    from nopath.bench.mbm import FAMILIES, generate
+    from nopath.bench.table1 import stamp
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--robots", nargs="+", default=["ur5", "panda"])
+    ap.add_argument("--families", nargs="+", default=sorted(FAMILIES))
+    ap.add_argument("-n", type=int, default=2, help="nominal problems per family and robot")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--max-seconds", type=float, default=300.0, help="trace budget a problem")
+    ap.add_argument("--rrt-time", type=float, default=10.0, help="RRT-Connect budget a problem")
+    ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "run"))
+    args = ap.parse_args()
+    out = Path(args.out)
+    probs = out / "problems"
+    t_start = time.perf_counter()
+    if not (probs / "queries.jsonl").is_file():
+        skipped = []
+        for robot in args.robots:
+            for fam in args.families:
+                res = generate(fam, robot, args.n, probs, seed=args.seed)
+                skipped += res.skipped
+                print(f"{fam}/{robot}: {len(res.problems)} problems", flush=True)
+        (out / "skipped.txt").write_text("\n".join(skipped) + "\n")
+    problems = [json.loads(s) for s in (probs / "queries.jsonl").read_text().splitlines()]
+    (out / "batch").mkdir(parents=True, exist_ok=True)
+    plans = out / "plans.jsonl"
+    done_p = _done(plans)
+    for k, p in enumerate(problems):
+        scen = probs / p["scenario"]
+        batch = out / "batch" / f"{p['id']}.jsonl"  # batch answers one scenario a file
+        if p["id"] not in _done(batch):
+            q = out / "q.jsonl"
+            q.write_text(json.dumps({"id": p["id"], "start": p["start"], "goal": p["goal"]}) + "\n")
+            cmd = [
+                sys.executable,
+                "-m",
+                "nopath.cli.main",
+                "batch",
+                str(scen),
+                str(q),
+                "-o",
+                str(batch),
+            ]
+            cmd += ["--witness", "always", "--max-seconds", str(args.max_seconds), "--quiet"]
+            rc, _, secs = _run(cmd, args.max_seconds * 3 + 120)
+            if rc != 0:
+                with batch.open("a") as f:
+                    f.write(json.dumps({"id": p["id"], "verdict": "error", "rc": rc}) + "\n")
+            with (out / "seconds.jsonl").open("a") as f:
+                f.write(json.dumps({"id": p["id"], "seconds": secs}) + "\n")
+        if p["id"] not in done_p:
+            cmd = [
+                sys.executable,
+                "-m",
+                "nopath.cli.main",
+                "plan",
+                str(scen),
+                "--planner",
+                "rrtconnect",
+            ]
+            cmd += ["--time", str(args.rrt_time), "--json"]
+            rc, stdout, secs = _run(cmd, args.rrt_time * 3 + 60)
+            try:
+                d = json.loads(stdout)
+            except json.JSONDecodeError:
+                d = {"found": None, "rc": rc}
+            d = {"id": p["id"], "found": d.get("found"), "seconds": secs}
+            with plans.open("a") as f:
+                f.write(json.dumps(d) + "\n")
+        print(f"[{k + 1}/{len(problems)}] {p['id']}", flush=True)
+    _summarise(out, problems, stamp(), time.perf_counter() - t_start)
+    return 0
+
+
+def _summarise(out: Path, problems: list[dict], machine: dict, seconds: float) -> None:
+    batch = {}
+    for f in sorted((out / "batch").glob("*.jsonl")):
+        batch.update(_done(f))
+    plans = _done(out / "plans.jsonl")
+    secs = _done(out / "seconds.jsonl")
+    labels = []
+    for p in problems:
+        b, pl = batch.get(p["id"], {}), plans.get(p["id"], {})
+        proof = b.get("proof") or {}
+        labels.append(
+            {
+                "id": p["id"],
+                "family": p["family"],
+                "robot": p["robot"],
+                "variant": p["variant"],
+                "label": b.get("verdict"),
+                "proven": bool(proof.get("proven")),
+                "culprits": b.get("culprits", []),
+                "reason": b.get("incomplete"),
+                "nopath_seconds": secs.get(p["id"], {}).get("seconds"),
+                "rrtconnect": {"found": pl.get("found"), "seconds": pl.get("seconds")},
+            }
+        )
+    with (out / "labels.jsonl").open("w") as f:
+        for row in labels:
+            f.write(json.dumps(row) + "\n")
+    counts = Counter((r["family"], r["robot"], r["variant"], r["label"]) for r in labels)
+    infeasible = [r for r in labels if r["label"] == "infeasible"]
+    timeouts = [r for r in infeasible if not r["rrtconnect"]["found"]]
+    summary = {
+        "machine": machine,
+        "seconds": seconds,
+        "problems": len(labels),
+        "labels": Counter(r["label"] for r in labels),
+        "by_family": {" / ".join(k): n for k, n in sorted(counts.items())},
+        "rrtconnect_on_infeasible": {
+            "problems": len(infeasible),
+            "timed_out": len(timeouts),
+            "planner_seconds": sum(r["rrtconnect"]["seconds"] or 0 for r in timeouts),
+            "nopath_seconds": sum(r["nopath_seconds"] or 0 for r in infeasible),
+        },
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str) + "\n")
+    lines = ["| family | robot | variant | label | problems |", "|---|---|---|---|---|"]
+    lines += [f"| {f} | {r} | {v} | {lab} | {n} |" for (f, r, v, lab), n in sorted(counts.items())]
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    print(json.dumps(summary, indent=1, default=str))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
