@@ -462,3 +462,26 @@ def test_a_whole_separating_component_ends_the_trace_with_the_full_traces_answer
         assert (c.edges, c.crossings, frozenset(c.obstacles)) in whole
     assert not any(c.separating for c in early.components if not c.complete)
     assert set(early.culprits) <= set(full.culprits)
+
+
+@pytest.mark.skipif(
+    __import__("importlib").util.find_spec("ompl") is None, reason="needs OMPL (nopath[plan])"
+)
+def test_a_path_after_a_cut_trace_is_feasible_with_no_reason_left():
+    # A disc the segment enters and leaves: the trace is cut at 5 edges, then the witness finds
+    # a path round the disc. The answer is feasible; `incomplete` (why an answer is unknown)
+    # is empty, and a note says the trace stopped early.
+    fn = _union(ball(np.zeros(2), 0.3))
+    cert = _certify(
+        fn,
+        2,
+        point(2, -0.7),
+        point(2, 0.7),
+        ["disc"],
+        lipschitz=1.0,
+        config=CertifyConfig(max_edges=5, witness_first=0.0, witness_unresolved=5.0),
+    )
+    assert cert.verdict == "feasible", cert.to_dict()
+    assert cert.traced_verdict == "unknown"
+    assert cert.incomplete is None
+    assert "trace_incomplete" in codes(cert.notes)

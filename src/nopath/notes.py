@@ -13,6 +13,7 @@ CODES: dict[str, str] = {
     "resolution_above_lambda_max": "the resolution exceeds the heuristic lambda_max",
     "witness_before_trace": "the witness planner found a path before tracing",
     "no_segment_crossing": "the sampled start-goal segment never enters C_obs",
+    "trace_incomplete": "the trace was cut short, but a verified path decides (feasible)",
     "separated_but_path_exists": "a separation at this resolution, but a verified path exists",
     "endpoint_near_obstacle": "start or goal within one lattice cell of C_obs",
     "endpoint_anchor": "parity taken at a free lattice vertex joined to the endpoint",

@@ -396,6 +396,11 @@ class _Run:
                     "a passage is narrower than the resolution",
                 )
             final = "feasible"
+            if verdict.incomplete is not None:
+                self.note(
+                    "trace_incomplete",
+                    f"the trace stopped early ({verdict.incomplete}); the verified path decides",
+                )
         p = self.prob
         return Certificate(
             verdict=final,
@@ -415,7 +420,7 @@ class _Run:
             lambda_max_sampled=p.lambda_max_sampled,
             edges=0 if trace is None else int(trace.edges),
             fn_evals=self.fn_evals,
-            incomplete=verdict.incomplete,
+            incomplete=None if final == "feasible" else verdict.incomplete,
             seed=self.seed,
             segment_crossings=self.seg_crossings,
             parity_crossings=self.n_segment,
