@@ -38,12 +38,22 @@ from nopath.evidence import (
 )
 from nopath.model import Obstacle, Robot, Scene
 from nopath.notes import Note
-from nopath.removal import ExplainConfig, Explanation, RemovalClaim, explain
+from nopath.removal import (
+    AdjustConfig,
+    Adjustment,
+    ExplainConfig,
+    Explanation,
+    RemovalClaim,
+    adjust,
+    explain,
+)
 from nopath.scenarios import Scenario, builtin_names, load_scenario
 from nopath.triangulation import Lattice, LatticeBox, TraceConfig, TraceResult, trace_components
 from nopath.viz import LiveView, ViewData, build_view, write_report
 
 __all__ = [
+    "AdjustConfig",
+    "Adjustment",
     "CacheStats",
     "Certificate",
     "CertifyConfig",
@@ -71,6 +81,7 @@ __all__ = [
     "TraceResult",
     "ViewData",
     "__version__",
+    "adjust",
     "build_view",
     "builtin_names",
     "certify",

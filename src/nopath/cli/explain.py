@@ -6,6 +6,7 @@ import argparse
 import json
 
 from nopath.certificate.attribution import parse_limit
+from nopath.errors import InputError
 from nopath.removal import Explanation, explain
 
 
@@ -111,10 +112,32 @@ def add_explain_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--resolution", type=float, default=None, help="lattice resolution")
     parser.add_argument("--seed", type=int, default=0, help="random seed; default 0")
     parser.add_argument("--json", action="store_true", help="print the explanation as JSON")
+    parser.add_argument(
+        "--how-much",
+        action="store_true",
+        help="for each obstacle or limit that alone opens a path: the smallest move along its "
+        "axes (or widening) that does, as a bracket with evidence on both sides",
+    )
+    parser.add_argument(
+        "--how-much-time",
+        type=float,
+        default=120.0,
+        help="seconds per member for --how-much (default 120)",
+    )
+    parser.add_argument(
+        "--tolerance",
+        type=float,
+        default=0.01,
+        help="bracket width of a move, m (default 0.01; limits: 0.02 rad)",
+    )
 
 
 def run_explain_command(args) -> int:
     """Handler of ``nopath explain``."""
+    from nopath.removal.adjust import AdjustConfig, adjust
+
+    if args.how_much and not (args.tolerance > 0 and args.how_much_time > 0):
+        raise InputError("--tolerance and --how-much-time must be > 0")
     exp = explain(
         args.scenario,
         max_size=args.max_size,
@@ -122,9 +145,34 @@ def run_explain_command(args) -> int:
         seed=args.seed,
         resolution=args.resolution,
     )
+    adjustments = []
+    if args.how_much:
+        cfg = AdjustConfig(tolerance_m=args.tolerance)
+        for c in exp.sufficient:
+            if len(c.removed) == 1:
+                adjustments.append(
+                    adjust(
+                        args.scenario,
+                        c.removed[0],
+                        time=args.how_much_time,
+                        seed=args.seed,
+                        resolution=args.resolution,
+                        config=cfg,
+                    )
+                )
     if args.json:
-        print(json.dumps(exp.to_dict(), indent=2))
+        d = exp.to_dict()
+        if args.how_much:
+            d["how_much"] = [a.to_dict() for a in adjustments]
+        print(json.dumps(d, indent=2))
     else:
         print(f"{exp.problem}: {exp.verdict.upper()}; culprits: {', '.join(exp.culprits) or '-'}")
         print(format_explanation(exp))
+        if args.how_much:
+            print("\nHow much (each alone; a verified path at the upper end)")
+            for a in adjustments:
+                best = a.best
+                print("  " + (best.words() if best else f"{a.member}: no verified path found"))
+            if not adjustments:
+                print("  nothing: no single obstacle or limit opens a path")
     return 0

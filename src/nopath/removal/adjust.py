@@ -1,0 +1,274 @@
+"""How much to change: the smallest move of an obstacle, or widening of a joint limit, that
+opens a path, as a bracket with evidence on both sides (:func:`adjust`).
+
+For an obstacle of a scenario, each direction of a set (its own axes, both ways) is searched:
+the obstacle is moved by ``s`` along it and the scenario certified again (witness planner
+included). Steps double from the tolerance until a verified path appears (``b``), then the
+interval is halved until it is narrower than the tolerance; ``a`` is the largest move still
+certified ``infeasible``. For a joint-limit face (``limit:<joint>:lower|upper``) the limit is
+widened by ``s`` the same way. Each answer:
+
+* ``bracket`` — ``[a, b]`` with ``b - a <=`` the tolerance: at ``a`` a certificate says
+  infeasible (resolution-dependent, its culprits kept), at ``b`` a path was verified (a proof);
+* ``undecided`` — an answer in between was neither (``not_separated`` without a path, or a
+  budget): ``[a, b]`` is the best bracket found, wider than the tolerance;
+* ``none`` — no path up to the cap (``AdjustConfig.max_move`` / ``max_widening``).
+
+The true smallest change lies in ``[a, b]`` as far as the evidence goes: below ``b`` no path was
+found, and ``a`` is infeasible at the certificate's resolution (a passage narrower than the
+lattice could open a little before ``a``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nopath.certificate import CertifyConfig, certify
+from nopath.certificate.attribution import parse_limit
+from nopath.errors import InputError
+from nopath.model.scene import Obstacle, Scene
+from nopath.scenarios import Scenario, load_scenario
+
+
+@dataclass(frozen=True)
+class AdjustConfig:
+    """Budgets and tolerances of :func:`adjust`."""
+
+    tolerance_m: float = 0.01
+    """Bracket width for moves (m)."""
+    tolerance_rad: float = 0.02
+    """Bracket width for widenings of revolute limits (rad; prismatic limits use tolerance_m)."""
+    max_move: float = 2.0
+    """Largest move tried (m)."""
+    max_widening: float = math.pi
+    """Largest widening tried (rad or m)."""
+    witness_time: float = 2.0
+    """Witness seconds per certification."""
+
+    def __post_init__(self) -> None:
+        for name in ("tolerance_m", "tolerance_rad", "max_move", "max_widening"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+                raise InputError(f"{name} must be a number > 0, got {v!r}")
+        if not (math.isfinite(self.witness_time) and self.witness_time > 0):
+            raise InputError(f"witness_time must be > 0, got {self.witness_time!r}")
+
+
+@dataclass(frozen=True)
+class Bracket:
+    """The search along one direction."""
+
+    member: str
+    change: str
+    """``"move"`` or ``"widen"``."""
+    direction: str
+    """``"+x"`` ... ``"-z"`` (the obstacle's own axes) or ``"lower"`` / ``"upper"``."""
+    status: str
+    """``"bracket"``, ``"undecided"`` or ``"none"``."""
+    a: float
+    """Largest change certified still infeasible (0: the original problem)."""
+    b: float | None
+    """Smallest change with a verified path, or None."""
+    unit: str
+    """``"m"`` or ``"rad"``."""
+    evidence: dict = field(default_factory=dict)
+    """``culprits_at_a``, ``clearance_at_b``, ``certifications``, ``reason``."""
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def words(self) -> str:
+        """``box_back: move >= 3.2 cm along +y (infeasible at 3.2, path at 3.6)``."""
+        scale, u = (100.0, "cm") if self.unit == "m" else (1.0, "rad")
+        if self.b is None:
+            return f"{self.member}: no path by {self.change} along {self.direction} ({self.status})"
+        what = "move" if self.change == "move" else "widen"
+        where = f"along {self.direction}" if self.change == "move" else f"({self.direction} limit)"
+        tail = "" if self.status == "bracket" else ", undecided in between"
+        return (
+            f"{self.member}: {what} >= {self.a * scale:.3g} {u} {where} (infeasible at "
+            f"{self.a * scale:.3g}, path at {self.b * scale:.3g}{tail})"
+        )
+
+
+@dataclass(frozen=True)
+class Adjustment:
+    """The answer of :func:`adjust` for one member."""
+
+    member: str
+    brackets: list[Bracket]
+    """One per direction searched, in order."""
+    seconds: float
+
+    @property
+    def best(self) -> Bracket | None:
+        """The direction with the smallest verified change (ties: the narrowest bracket)."""
+        found = [b for b in self.brackets if b.b is not None]
+        return min(found, key=lambda b: (b.b, b.b - b.a)) if found else None
+
+    def to_dict(self) -> dict:
+        best = self.best
+        return {
+            "member": self.member,
+            "best": None if best is None else best.to_dict(),
+            "brackets": [b.to_dict() for b in self.brackets],
+            "seconds": self.seconds,
+        }
+
+
+def _moved(sc: Scenario, name: str, offset: np.ndarray) -> Scenario:
+    obs = [
+        Obstacle(o.name, o.kind, o.params, o.R, o.t + offset) if o.name == name else o
+        for o in sc.scene.obstacles
+    ]
+    return sc.with_scene(Scene(tuple(obs), source=sc.scene.source))
+
+
+def _widened(sc: Scenario, joint: str, side: str, w: float) -> Scenario:
+    i = list(sc.robot.joint_names).index(joint)
+    lo, hi = float(sc.robot.lower[i]), float(sc.robot.upper[i])
+    lim = (lo - w, hi) if side == "lower" else (lo, hi + w)
+    return dataclasses.replace(sc, robot=sc.robot.with_joint_limits({joint: lim}))
+
+
+def _answer(sc: Scenario, resolution, seed: int, cfg: AdjustConfig, left: float):
+    """("infeasible", culprits) / ("path", clearance) / ("undecided", reason)."""
+    if left <= 0:
+        return "undecided", "budget"
+    try:
+        cert = certify(
+            sc,
+            resolution=resolution,
+            seed=seed,
+            config=CertifyConfig(witness_time=cfg.witness_time, max_seconds=max(left, 1e-3)),
+        )
+    except InputError as exc:  # moved onto the start or the goal, say
+        return "undecided", str(exc).split(": ", 1)[-1]
+    if cert.verdict == "infeasible":
+        return "infeasible", list(cert.culprits)
+    if cert.verdict == "feasible":
+        return "path", float((cert.witness or {}).get("min_clearance_bound", 0.0))
+    return "undecided", cert.verdict + (f" ({cert.incomplete})" if cert.incomplete else "")
+
+
+def _search(make, cap: float, tol: float, resolution, seed, cfg, deadline, label) -> Bracket:
+    member, change, direction, unit = label
+    a, b = 0.0, None
+    ev: dict = {"certifications": 0}
+    s = tol
+    while b is None:  # doubling until a path
+        if s > cap:
+            return Bracket(member, change, direction, "none", a, None, unit, ev)
+        kind, info = _answer(make(s), resolution, seed, cfg, deadline - _time.perf_counter())
+        ev["certifications"] += 1
+        if kind == "path":
+            b, ev["clearance_at_b"] = s, info
+        elif kind == "infeasible":
+            a, ev["culprits_at_a"] = s, info
+            s *= 2.0
+        else:
+            ev["reason"] = f"at {s:.4g} {unit}: {info}"
+            return Bracket(member, change, direction, "undecided", a, None, unit, ev)
+    while b - a > tol:  # halving
+        m = 0.5 * (a + b)
+        kind, info = _answer(make(m), resolution, seed, cfg, deadline - _time.perf_counter())
+        ev["certifications"] += 1
+        if kind == "path":
+            b, ev["clearance_at_b"] = m, info
+        elif kind == "infeasible":
+            a, ev["culprits_at_a"] = m, info
+        else:
+            ev["reason"] = f"at {m:.4g} {unit}: {info}"
+            return Bracket(member, change, direction, "undecided", a, b, unit, ev)
+    return Bracket(member, change, direction, "bracket", a, b, unit, ev)
+
+
+def adjust(
+    scenario,
+    member: str,
+    *,
+    time: float = 120.0,
+    seed: int = 0,
+    resolution: float | None = None,
+    config: AdjustConfig | None = None,
+    directions: list[str] | None = None,
+) -> Adjustment:
+    """The smallest change of one obstacle or joint-limit face that opens a path (module
+    docstring).
+
+    Args:
+        scenario: a :class:`~nopath.scenarios.Scenario`, built-in name or scenario file.
+        member: an obstacle name, or ``limit:<joint>:lower|upper``.
+        time: seconds for all directions together.
+        seed: of every certification.
+        resolution: the lattice resolution (default the scenario's).
+        config: tolerances and caps.
+        directions: for an obstacle, a subset of ``+x -x +y -y +z -z`` (its own axes; default
+            all six).
+
+    Raises:
+        InputError: an unknown member or direction, a continuous joint, a bad budget.
+    """
+    cfg = config or AdjustConfig()
+    sc = load_scenario(scenario) if not isinstance(scenario, Scenario) else scenario
+    if not (isinstance(time, int | float) and time > 0):
+        raise InputError(f"time must be a number of seconds > 0, got {time!r}")
+    t0 = _time.perf_counter()
+    deadline = t0 + float(time)
+    out: list[Bracket] = []
+    lim = parse_limit(member)
+    if lim is not None:
+        joint, side = lim
+        names = list(sc.robot.joint_names)
+        if joint not in names:
+            raise InputError(f"{member}: no joint {joint!r}; joints: {', '.join(names)}")
+        j = next(x for x in sc.robot.moving_joints if x.name == joint)
+        if j.periodic:
+            raise InputError(f"{member}: joint {joint} is continuous; it has no limit to widen")
+        unit = "m" if j.type == "prismatic" else "rad"
+        tol = cfg.tolerance_m if unit == "m" else cfg.tolerance_rad
+        out.append(
+            _search(
+                lambda s: _widened(sc, joint, side, s),
+                cfg.max_widening,
+                tol,
+                resolution,
+                seed,
+                cfg,
+                deadline,
+                (member, "widen", side, unit),
+            )
+        )
+        return Adjustment(member, out, _time.perf_counter() - t0)
+    ob = next((o for o in sc.scene.obstacles if o.name == member), None)
+    if ob is None:
+        raise InputError(
+            f"unknown obstacle {member!r}; obstacles: {', '.join(sc.scene.names)} (or a "
+            "joint-limit face limit:<joint>:lower|upper)"
+        )
+    axes = {"+x": ob.R[:, 0], "-x": -ob.R[:, 0], "+y": ob.R[:, 1], "-y": -ob.R[:, 1]}
+    axes |= {"+z": ob.R[:, 2], "-z": -ob.R[:, 2]}
+    chosen = directions or list(axes)
+    bad = [d for d in chosen if d not in axes]
+    if bad:
+        raise InputError(f"unknown direction(s) {', '.join(bad)}; directions: {', '.join(axes)}")
+    for d in chosen:
+        u = np.asarray(axes[d], dtype=np.float64)
+        out.append(
+            _search(
+                lambda s, u=u: _moved(sc, member, s * u),
+                cfg.max_move,
+                cfg.tolerance_m,
+                resolution,
+                seed,
+                cfg,
+                deadline,
+                (member, "move", d, "m"),
+            )
+        )
+    return Adjustment(member, out, _time.perf_counter() - t0)

@@ -1,0 +1,104 @@
+"""How much to change (nopath.adjust): brackets checked against closed-form truth.
+
+Two planar arms (a link of 0.5 m, radius 0.03, swinging about z; a small sphere on a second
+joint at its end) that must swing through angle 0, where a ball blocks them. The smallest change
+that opens a path is computed here from the geometry alone:
+
+* moving the ball along +x (or +z) until it is out of reach of everything the arm sweeps;
+* widening the second joint's limit until the offset tip can pass the ball.
+
+Below that change no path exists for any joint motion (every path passes angle 0), above it
+the ball is out of reach (or the tip can go round), so a verified path at ``b`` and an
+infeasible certificate at ``a`` must bracket the exact value: ``a <= s* <= b``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from nopath.errors import InputError
+from nopath.removal import AdjustConfig, adjust
+
+ARM = """<robot name="{name}">
+  <link name="base"/>
+  <link name="arm"><collision><origin xyz="0.25 0 0" rpy="0 1.5707963267948966 0"/>
+    <geometry><cylinder radius="0.03" length="0.5"/></geometry></collision></link>
+  <link name="tip"><collision><origin xyz="{tip} 0 0"/><geometry><sphere radius="0.02"/>
+    </geometry></collision></link>
+  <joint name="swing" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="0 0 1"/><limit lower="-2.0" upper="2.0"/></joint>
+  <joint name="spin" type="revolute"><parent link="arm"/><child link="tip"/>
+    <origin xyz="0.5 0 0"/><axis xyz="0 0 1"/><limit lower="{lo}" upper="{hi}"/></joint>
+</robot>
+"""
+
+CFG = AdjustConfig(tolerance_m=0.02, tolerance_rad=0.04, witness_time=0.5)
+needs_ompl = pytest.mark.skipif(
+    __import__("importlib").util.find_spec("ompl") is None, reason="needs OMPL (nopath[plan])"
+)
+
+
+def _scenario(tmp: Path, name: str, tip: float, lo: float, hi: float, ball, radius) -> Path:
+    (tmp / f"{name}.urdf").write_text(ARM.format(name=name, tip=tip, lo=lo, hi=hi))
+    sc = tmp / f"{name}.yaml"
+    sc.write_text(
+        f"name: {name}\nrobot: {{urdf: {name}.urdf}}\nscene:\n  obstacles:\n"
+        f"    - {{name: ball, type: sphere, center: {list(ball)}, radius: {radius}}}\n"
+        "start: [-1.5, 0.0]\ngoal: [1.5, 0.0]\nresolution: 0.05\n"
+    )
+    return sc
+
+
+@needs_ompl
+def test_moving_a_ball_out_of_reach(tmp_path):
+    # Tip sphere (radius 0.02) centred on the second joint at x = 0.5: it reaches x = 0.52.
+    # Ball (radius 0.1) at x = 0.55. Along +x it clears the tip when 0.55 + s - 0.5 > 0.12,
+    # s* = 0.07 (the link's flat end needs only 0.05). Along +z: the tip needs
+    # sqrt(0.05^2 + s^2) > 0.12 and the link's end disc sqrt(0.05^2 + (s - 0.03)^2) > 0.1,
+    # s* = 0.03 + sqrt(0.0075) = 0.1166.
+    sc = _scenario(tmp_path, "swing", 0.0, -1.0, 1.0, (0.55, 0.0, 0.0), 0.1)
+    res = adjust(sc, "ball", directions=["+x", "+z"], time=120, config=CFG)
+    truth = {"+x": 0.07, "+z": 0.03 + math.sqrt(0.0075)}
+    for b in res.brackets:
+        assert b.b is not None, b
+        assert b.a <= truth[b.direction] <= b.b, (b.direction, b.a, b.b)
+        assert b.b - b.a <= 2 * CFG.tolerance_m + 1e-9
+        if b.status == "bracket":
+            assert b.b - b.a <= CFG.tolerance_m + 1e-9
+        assert "ball" in b.evidence["culprits_at_a"] and b.evidence["clearance_at_b"] > 0
+    assert res.best.direction == "+x"
+    assert "move >=" in res.best.words() and "along +x" in res.best.words()
+
+
+@needs_ompl
+def test_widening_a_limit_until_the_tip_passes(tmp_path):
+    # Tip sphere 0.08 off the second joint; ball (radius 0.04) at x = 0.6. With the second
+    # angle phi the tip centre lies at distance |p| = sqrt(0.2564 + 0.08 cos phi) from the
+    # base; it can touch the ball for some swing angle iff |p| > 0.6 - 0.06, i.e.
+    # cos phi > 0.44. So the path round the ball needs phi > acos(0.44): the upper limit 0.5
+    # must widen by acos(0.44) - 0.5 = 0.6152 rad.
+    sc = _scenario(tmp_path, "offset", 0.08, -0.5, 0.5, (0.6, 0.0, 0.0), 0.04)
+    res = adjust(sc, "limit:spin:upper", time=120, config=CFG)
+    (b,) = res.brackets
+    truth = math.acos(0.44) - 0.5
+    assert b.change == "widen" and b.unit == "rad" and b.b is not None
+    assert b.a <= truth <= b.b, (b.a, b.b, truth)
+    assert b.b - b.a <= 2 * CFG.tolerance_rad + 1e-9
+    assert "limit:spin:upper" in b.evidence["culprits_at_a"]
+
+
+def test_bad_input(tmp_path):
+    sc = _scenario(tmp_path, "swing", 0.0, -1.0, 1.0, (0.55, 0.0, 0.0), 0.1)
+    with pytest.raises(InputError, match="unknown obstacle 'wall'"):
+        adjust(sc, "wall")
+    with pytest.raises(InputError, match="unknown direction"):
+        adjust(sc, "ball", directions=["+w"])
+    with pytest.raises(InputError, match="no joint 'elbow'"):
+        adjust(sc, "limit:elbow:upper")
+    with pytest.raises(InputError, match="tolerance_m must be"):
+        AdjustConfig(tolerance_m=-0.01)
+    with pytest.raises(InputError, match="time must be"):
+        adjust(sc, "ball", time=0)
