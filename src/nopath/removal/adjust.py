@@ -48,7 +48,8 @@ class AdjustConfig:
     max_widening: float = math.pi
     """Largest widening tried (rad or m)."""
     witness_time: float = 2.0
-    """Witness seconds per certification."""
+    """Witness seconds per certification (also the cap of its guided search after a trace
+    that separates nothing)."""
 
     def __post_init__(self) -> None:
         for name in ("tolerance_m", "tolerance_rad", "max_move", "max_widening"):
@@ -145,7 +146,11 @@ def _answer(sc: Scenario, resolution, seed: int, cfg: AdjustConfig, left: float)
             sc,
             resolution=resolution,
             seed=seed,
-            config=CertifyConfig(witness_time=cfg.witness_time, max_seconds=max(left, 1e-3)),
+            config=CertifyConfig(
+                witness_time=cfg.witness_time,
+                witness_unresolved=cfg.witness_time,
+                max_seconds=max(left, 1e-3),
+            ),
         )
     except InputError as exc:  # moved onto the start or the goal, say
         return "undecided", str(exc).split(": ", 1)[-1]
