@@ -48,8 +48,10 @@ class AdjustConfig:
     max_widening: float = math.pi
     """Largest widening tried (rad or m)."""
     witness_time: float = 2.0
-    """Witness seconds per certification (also the cap of its guided search after a trace
-    that separates nothing)."""
+    """Witness seconds per certification."""
+    guided_time: float = 15.0
+    """Seconds of the certificate-guided witness after a step that separates nothing (near
+    the opening the passage is narrow; ``CertifyConfig.witness_unresolved``)."""
 
     def __post_init__(self) -> None:
         for name in ("tolerance_m", "tolerance_rad", "max_move", "max_widening"):
@@ -58,6 +60,8 @@ class AdjustConfig:
                 raise InputError(f"{name} must be a number > 0, got {v!r}")
         if not (math.isfinite(self.witness_time) and self.witness_time > 0):
             raise InputError(f"witness_time must be > 0, got {self.witness_time!r}")
+        if not (math.isfinite(self.guided_time) and self.guided_time >= 0):
+            raise InputError(f"guided_time must be >= 0, got {self.guided_time!r}")
 
 
 @dataclass(frozen=True)
@@ -148,7 +152,7 @@ def _answer(sc: Scenario, resolution, seed: int, cfg: AdjustConfig, left: float)
             seed=seed,
             config=CertifyConfig(
                 witness_time=cfg.witness_time,
-                witness_unresolved=cfg.witness_time,
+                witness_unresolved=cfg.guided_time,
                 max_seconds=max(left, 1e-3),
             ),
         )
@@ -162,35 +166,48 @@ def _answer(sc: Scenario, resolution, seed: int, cfg: AdjustConfig, left: float)
 
 
 def _search(make, cap: float, tol: float, resolution, seed, cfg, deadline, label) -> Bracket:
+    """Doubling, then halving (module docstring). ``a`` only moves on an infeasible
+    certificate and ``b`` on a verified path; a step that is neither moves the search on
+    (``lo``) without moving them, and makes the result ``undecided`` unless ``[a, b]`` still
+    ends within the tolerance."""
     member, change, direction, unit = label
-    a, b = 0.0, None
+    a, lo, b = 0.0, 0.0, None
     ev: dict = {"certifications": 0}
-    s = tol
-    while b is None:  # doubling until a path
-        if s > cap:
-            return Bracket(member, change, direction, "none", a, None, unit, ev)
+    undecided: list[str] = []
+
+    def step(s: float) -> str:
+        nonlocal a, b
         kind, info = _answer(make(s), resolution, seed, cfg, deadline - _time.perf_counter())
         ev["certifications"] += 1
         if kind == "path":
             b, ev["clearance_at_b"] = s, info
         elif kind == "infeasible":
             a, ev["culprits_at_a"] = s, info
-            s *= 2.0
         else:
-            ev["reason"] = f"at {s:.4g} {unit}: {info}"
-            return Bracket(member, change, direction, "undecided", a, None, unit, ev)
-    while b - a > tol:  # halving
-        m = 0.5 * (a + b)
-        kind, info = _answer(make(m), resolution, seed, cfg, deadline - _time.perf_counter())
-        ev["certifications"] += 1
-        if kind == "path":
-            b, ev["clearance_at_b"] = m, info
-        elif kind == "infeasible":
-            a, ev["culprits_at_a"] = m, info
-        else:
-            ev["reason"] = f"at {m:.4g} {unit}: {info}"
-            return Bracket(member, change, direction, "undecided", a, b, unit, ev)
-    return Bracket(member, change, direction, "bracket", a, b, unit, ev)
+            undecided.append(f"at {s:.4g} {unit}: {info}")
+        return kind
+
+    s = tol
+    while b is None:  # doubling until a path
+        if s > cap or deadline - _time.perf_counter() <= 0:
+            ev["reason"] = "; ".join(undecided[-3:]) or f"no path up to {cap:g} {unit}"
+            status = "none" if not undecided else "undecided"
+            return Bracket(member, change, direction, status, a, None, unit, ev)
+        step(s)
+        lo = s if b is None else lo
+        s *= 2.0
+    while b - max(a, lo) > tol and deadline - _time.perf_counter() > 0:  # halving
+        m = 0.5 * (max(a, lo) + b)
+        if step(m) != "path":
+            lo = m
+    while lo - a > tol and deadline - _time.perf_counter() > 0:  # the infeasible side
+        m = 0.5 * (a + lo)
+        if step(m) != "infeasible":
+            lo = m
+    if undecided:
+        ev["reason"] = "; ".join(undecided[-3:])
+    status = "bracket" if b - a <= tol + 1e-12 else "undecided"
+    return Bracket(member, change, direction, status, a, b, unit, ev)
 
 
 def adjust(
