@@ -374,15 +374,6 @@ def _scenario_dict(pid: str, spec: dict, obstacles, start, goal, note: str, allo
     return d
 
 
-def _load(d: dict, path: Path):
-    import yaml
-
-    from nopath.scenarios import load_scenario
-
-    path.write_text(yaml.safe_dump(d, sort_keys=False, width=100, default_flow_style=None))
-    return load_scenario(path)
-
-
 def generate(
     family: str,
     robot: str,

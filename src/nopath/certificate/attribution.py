@@ -19,6 +19,7 @@ import numpy as np
 
 from nopath.certificate.parity import ParityWalks
 from nopath.certificate.result import Component
+from nopath.cspace.limits import limit_name
 from nopath.cspace.problem import Problem
 from nopath.triangulation.trace import TraceResult
 
@@ -110,19 +111,6 @@ def attribute(prob: Problem, trace: TraceResult, walks: ParityWalks) -> Attribut
         loops_unattributed=loops_unattr,
         limit_culprits=tuple(limit_faces(prob, limit_bits)),
     )
-
-
-def limit_name(joint: str, side: str) -> str:
-    """The culprit name of a joint-limit face: ``limit:<joint>:lower`` or ``...:upper``."""
-    return f"limit:{joint}:{side}"
-
-
-def parse_limit(name: str) -> tuple[str, str] | None:
-    """(joint, side) of a joint-limit culprit name, or None for any other name."""
-    if not name.startswith("limit:"):
-        return None
-    joint, _, side = name[len("limit:") :].rpartition(":")
-    return (joint, side) if joint and side in ("lower", "upper") else None
 
 
 def limit_faces(prob: Problem, faces: int) -> list[str]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from nopath.certificate.attribution import parse_limit
+from nopath.cspace.limits import parse_limit
 from nopath.errors import InputError
 from nopath.removal import Explanation, explain
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from nopath.certificate.memory import METHODS
 from nopath.certificate.reasons import CONTINUOUS_JOINT_WRAP, ENDPOINT_WITHIN_ONE_CELL, meaning
 from nopath.certificate.result import Certificate
+from nopath.cspace.limits import is_limit, limit_words
 
 _HEADLINE = {
     "infeasible": "INFEASIBLE: no collision-free path from start to goal (at this resolution)",
@@ -72,10 +73,8 @@ def _head(cert: Certificate, title: str | None) -> list[str]:
         head = "INFEASIBLE, PROVEN: no collision-free path exists, at any resolution"
     lines = [f"{title}: {head}" if title else head]
     if cert.verdict == "infeasible":
-        obstacles = [c for c in cert.culprits if not c.startswith("limit:")]
-        limits = [
-            c[len("limit:") :].replace(":", " ") for c in cert.culprits if c.startswith("limit:")
-        ]
+        obstacles = [c for c in cert.culprits if not is_limit(c)]
+        limits = [limit_words(c) for c in cert.culprits if is_limit(c)]
         lines.append(f"Culprits: {', '.join(obstacles) or '-'}")
         if limits:
             lines.append(
@@ -201,7 +200,7 @@ def _component_lines(cert: Certificate) -> list[str]:
         obst = ", ".join(c.obstacles) if c.obstacles else "-"
         bnd = ""
         if c.reaches_boundary and not c.wraps:
-            faces = [n[len("limit:") :].replace(":", " ") for n in c.limits]
+            faces = [limit_words(n) for n in c.limits]
             bnd = ", cut by the joint limits" + (f" ({', '.join(faces)})" if faces else "")
         if c.wraps:
             bnd = ", reaches the cut of a continuous joint"

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from nopath._validate import as_vector
+from nopath.cspace.limits import parse_limit
 from nopath.errors import InputError
 from nopath.notes import Note
 
@@ -226,8 +227,9 @@ class Problem:
         lower, upper = self.lower.copy(), self.upper.copy()
         names = list(self.joint_names) or [f"q{i}" for i in range(self.dim)]
         for face in faces:
-            joint, _, side = str(face).removeprefix("limit:").rpartition(":")
-            if joint not in names or side not in ("lower", "upper"):
+            parsed = parse_limit(face)
+            joint, side = parsed if parsed else ("", "")
+            if joint not in names:
                 raise InputError(
                     f"{self.name}: {face!r} is not a joint-limit face (limit:<joint>:lower|upper "
                     f"of {', '.join(names)})"

@@ -245,12 +245,9 @@ def _scene_text(path: Path, text: str, offset: np.ndarray) -> MoveItScene:
             continue
         tokens += [(t, n) for t in s.split()]
     # new format: the line after "* id" holds the object pose (has spaces)
-    first = next((i for i, (t, _) in enumerate(tokens) if t == "*"), None)
-    new = False
-    if first is not None:
-        after = [ln for ln in lines if ln.strip()]
-        star = next(k for k, ln in enumerate(after) if ln.strip().startswith("*"))
-        new = star + 1 < len(after) and " " in after[star + 1].strip()
+    filled = [ln.strip() for ln in lines[1:] if ln.strip()]
+    star = next((k for k, ln in enumerate(filled) if ln.startswith("*")), None)
+    new = star is not None and star + 1 < len(filled) and " " in filled[star + 1]
     pos = 0
     obstacles: list[Obstacle] = []
     ignored: list[str] = []

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nopath.certificate import CertifyConfig, certify
-from nopath.certificate.attribution import parse_limit
+from nopath.cspace.limits import parse_limit
 from nopath.errors import InputError
 from nopath.model.scene import Obstacle, Scene
 from nopath.scenarios import Scenario, load_scenario

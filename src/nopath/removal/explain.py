@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from nopath.certificate import Certificate, CertifyConfig, certify_problem
-from nopath.certificate.attribution import parse_limit
+from nopath.cspace.limits import parse_limit
 from nopath.cspace.problem import Problem
 from nopath.errors import InputError
 from nopath.evidence.witness import plan_problem

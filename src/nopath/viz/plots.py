@@ -22,6 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from nopath._optional import require
+from nopath.cspace.limits import is_limit
 from nopath.errors import InputError
 from nopath.model.kinds import BY_CODE
 
@@ -185,7 +186,7 @@ def plot_workspace(
     sc = load_scenario(scenario)
     culprits, subtitle = _culprit_names(cert_or_culprits)
     names = list(sc.sdf.obstacle_names)  # obstacles, then self-collision pairs (in the title)
-    unknown = sorted(c for c in culprits - set(names) if not c.startswith("limit:"))
+    unknown = sorted(c for c in culprits - set(names) if not is_limit(c))
     if unknown:
         raise InputError(
             f"{sc.name}: unknown culprit obstacle(s) {', '.join(unknown)}; "

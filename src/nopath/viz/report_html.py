@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from nopath.certificate.summary import headline
+from nopath.cspace.limits import is_limit, limit_words
 from nopath.viz.scene3d import (
     CULPRIT_RGB,
     GHOST_OPACITY,
@@ -146,7 +147,7 @@ def _legend(view: ViewData) -> str:
     self_pairs = [c for c in view.culprits if c not in drawn and c.startswith("self:")]
     if self_pairs:
         rows.append(f"<div>self-collision culprits: {e(', '.join(self_pairs))}</div>")
-    limits = [c[len("limit:") :].replace(":", " ") for c in view.culprits if c.startswith("limit:")]
+    limits = [limit_words(c) for c in view.culprits if is_limit(c)]
     if limits:
         rows.append(f"<div>joint-limit culprits: {e(', '.join(limits))}</div>")
     return "".join(rows)
@@ -244,7 +245,7 @@ def report_html(view: ViewData, *, cspace_png: bytes | None = None, explained: b
         else ""
     )
     verdict_class = "verdict-" + "".join(c for c in view.verdict if c.isalnum() or c == "_")
-    head = headline({"verdict": view.verdict, "proof": {"proven": _proven(view)}})
+    head = headline({"verdict": view.verdict, "proof": {"proven": view.proven}})
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
@@ -281,10 +282,6 @@ the obstacles as given. Written by nopath.</footer>
 <script>{_asset("report.js")}</script>
 </body></html>
 """
-
-
-def _proven(view: ViewData) -> bool:
-    return view.panel.get("guarantee", "").startswith("proven")
 
 
 def write_report(path, view: ViewData, **kwargs) -> Path:

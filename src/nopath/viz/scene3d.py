@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nopath.certificate.summary import summary_rows
+from nopath.cspace.limits import is_limit
 from nopath.errors import InputError
 from nopath.model.kinds import BY_CODE
 
@@ -163,6 +164,8 @@ class ViewData:
     """Verdict, resolution, guarantees and timings, as text (label -> value), in order."""
     text: str = ""
     """The certificate as the CLI prints it (may be empty)."""
+    proven: bool = False
+    """A resolution-free proof holds (the certificate's ``proof.proven``)."""
     bounds: np.ndarray = field(default_factory=lambda: np.zeros((2, 3)))
     """(2, 3) lower and upper corner of everything drawn (obstacles and the robot at every
     frame; half-spaces excluded)."""
@@ -323,7 +326,7 @@ def check_matches(scenario, cert: dict) -> None:
             )
     names = set(scenario.sdf.obstacle_names)
     unknown = sorted(
-        c for c in set(map(str, cert.get("culprits") or [])) - names if not c.startswith("limit:")
+        c for c in set(map(str, cert.get("culprits") or [])) - names if not is_limit(c)
     )
     if unknown:
         raise InputError(
@@ -427,9 +430,7 @@ def _motions(scenario, cert: dict, explanation, poses, frames: int):
     removals = []
     known = set(scenario.scene.names)
     for c in _claims(explanation):
-        unknown = sorted(
-            n for n in set(map(str, c["removed"])) - known if not n.startswith("limit:")
-        )
+        unknown = sorted(n for n in set(map(str, c["removed"])) - known if not is_limit(n))
         if unknown:
             raise InputError(
                 f"explanation names obstacle(s) {', '.join(unknown)} that scenario "
@@ -542,5 +543,6 @@ def build_view(
         boundary=_boundary(scenario, traced, max_points, seed),
         panel=summary_rows(cert),
         text=text,
+        proven=bool((cert.get("proof") or {}).get("proven")),
         bounds=np.stack([lo, hi]),
     )
