@@ -3,11 +3,14 @@
 
 from __future__ import annotations
 
+import dataclasses
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
+from nopath._compile import CompileClock
 from nopath.certificate.config import CertifyConfig
 from nopath.certificate.pipeline import certify_problem
 from nopath.certificate.refine import certify_auto
@@ -35,11 +38,28 @@ def certify(
     ``resolution="auto"`` refines from a coarse resolution until a path, a proof or the budget
     (:func:`nopath.certificate.refine.certify_auto`).
     """
-    if isinstance(resolution, str):
-        if resolution != "auto":
-            raise InputError(f"resolution must be a number or 'auto', got {resolution!r}")
-        return certify_auto(as_problem(problem), rays, seed, config)
-    return certify_problem(as_problem(problem), resolution, rays, seed, config)
+    if isinstance(resolution, str) and resolution != "auto":
+        raise InputError(f"resolution must be a number or 'auto', got {resolution!r}")
+    with CompileClock() as clock:
+        t0 = time.perf_counter()
+        prob = as_problem(problem)
+        t_model = time.perf_counter() - t0
+        if resolution == "auto":
+            cert = certify_auto(prob, rays, seed, config)
+        else:
+            cert = certify_problem(prob, resolution, rays, seed, config)
+    return _with_setup_timings(cert, t_model, clock.seconds)
+
+
+def _with_setup_timings(cert: Certificate, model: float, compile_s: float) -> Certificate:
+    """``cert`` with ``timings["model"]`` (building the collision model from a scenario: 0 for
+    a Problem), ``timings["compile"]`` (Numba compiling kernels on first use, inside the other
+    stages' times) and a ``total`` that counts the model."""
+    t = dict(cert.timings)
+    t["model"] = model
+    t["compile"] = compile_s
+    t["total"] = t.get("total", 0.0) + model
+    return dataclasses.replace(cert, timings=t)
 
 
 def certify_function(

@@ -91,12 +91,11 @@ from nopath.geometry import (
     HALFSPACE,
     SPHERE,
     box_box_sat,
-    pair_value,
     sphere_box_sd,
 )
 from nopath.geometry.closed_form import _dist_segment_segment
 from nopath.geometry.kinds import half_width as _half_width
-from nopath.geometry.pairs import decided_by_gjk
+from nopath.geometry.pairs import decided_by_gjk, pair_value_gjk
 from nopath.model.robot import _fk_into
 from nopath.tolerances import (
     CULL_GJK_MARGIN_ABS_M,
@@ -233,7 +232,7 @@ def _rot9(R, k):
 
 
 @njit(cache=True, inline="always")
-def _pair_above(ka, pa, Ra, ta, Va, ia, kb, pb, Rb, tb, Vb, ib, bound, clearance):
+def _pair_above(ka, pa, Ra, ta, Va, ia, kb, pb, Rb, tb, Vb, ib, bound, clearance, gjk):
     """pair_separation_above (or pair_clearance_above) of solids ``ia`` and ``ib``, from tables.
 
     Box-box and sphere-box (the paper's scenes) read the table entries as scalars: no array
@@ -270,14 +269,14 @@ def _pair_above(ka, pa, Ra, ta, Va, ia, kb, pb, Rb, tb, Vb, ib, bound, clearance
             (tb[ib, 0], tb[ib, 1], tb[ib, 2]),
             (pb[ib, 0], pb[ib, 1], pb[ib, 2]),
         )
-    return pair_value(
-        kA, pa[ia], Ra[ia], ta[ia], Va, kB, pb[ib], Rb[ib], tb[ib], Vb, bound, clearance
+    return pair_value_gjk(
+        kA, pa[ia], Ra[ia], ta[ia], Va, kB, pb[ib], Rb[ib], tb[ib], Vb, bound, clearance, gjk
     )
 
 
 @njit(cache=True, inline="always")
 def _pair_loop(J, start, lb, pa_, pb_, ids, ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, cull,
-               clearance, state, j0, fine, ca, ea, ra, cb, eb, rb, group, pick):  # fmt: skip
+               clearance, state, j0, fine, ca, ea, ra, cb, eb, rb, group, pick, gjk):  # fmt: skip
     """Evaluate pairs ``start, start+1, ... (mod J)`` of one pair list (indices ``pa_``/``pb_``
     into side A / side B tables, names ``ids``), skipping those whose cull bound ``lb`` is above
     the running minimum. ``j0`` offsets the list's pair indices for the tie-break (lowest
@@ -333,7 +332,9 @@ def _pair_loop(J, start, lb, pa_, pb_, ids, ka, pa, Ra, ta, Va, kb, pb, Rb, tb, 
                 lo_p = lb[j0 + j]
                 first = j
             continue
-        v = _pair_above(ka, pa, Ra, ta, Va, pa_[j], kb, pb, Rb, tb, Vb, pb_[j], best, clearance)
+        v = _pair_above(
+            ka, pa, Ra, ta, Va, pa_[j], kb, pb, Rb, tb, Vb, pb_[j], best, clearance, gjk
+        )
         if v < best or (v == best and (j0 + j < best_j if best_j >= 0 else best_id < 0)):
             best = v
             best_id = ids[j]
@@ -349,7 +350,7 @@ def _sdf_block(
     origin_R, origin_t, axis, r_link, r_kind, r_params, r_R, r_t, r_c, r_e, r_rad, r_verts,
     o_kind, o_params, o_R, o_t, o_c, o_e, o_rad, o_n, o_off, o_verts, frames, o_frame, o_cf,
     op_a, op_b, op_id, sp_a, sp_b, sp_id, sp_g, g_a, g_b, g_ok, lk_c, lk_r, static_val,
-    static_id, cull, clearance, out_val, out_id, out_pair,
+    static_id, cull, clearance, gjk, out_val, out_id, out_pair,
 ):  # fmt: skip
     """Evaluate configurations ``lo..hi-1`` into ``out_val``/``out_id``/``out_pair`` (scratch
     arrays given); ``out_pair`` is the argmin pair's index (obstacle pairs, then self pairs;
@@ -528,7 +529,7 @@ def _sdf_block(
                 lo_g, _, s_first = _pair_loop(
                     Js, 0, lb, sp_a, sp_b, sp_id, r_kind, r_params, wR, wt, r_verts, r_kind,
                     r_params, wR, wt, r_verts, cull, clearance, (math.inf, -1, -1), Jo, fine_s, wc,
-                    r_e, r_rad, wc, r_e, r_rad, sp_g, g_min,
+                    r_e, r_rad, wc, r_e, r_rad, sp_g, g_min, gjk,
                 )  # fmt: skip
                 lo_s = min(lo_g, lo_s2)
             self_first = lo_s < lo_o  # the most promising list first
@@ -547,7 +548,7 @@ def _sdf_block(
             best, best_id, best_j = _pair_loop(
                 J, first, lb, pa_, pb_, ids, r_kind, r_params, wR, wt, r_verts, kb, pb, Rb, tb,
                 vb, cull, clearance, (best, best_id, best_j), j0, fine, wc, r_e, r_rad, cb, eb, rb,
-                sp_g, -1,
+                sp_g, -1, gjk,
             )  # fmt: skip
         out_val[i] = best
         out_id[i] = best_id
@@ -559,7 +560,7 @@ def sdf_kernel(
     Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
     r_link, r_kind, r_params, r_R, r_t, r_c, r_e, r_rad, r_verts, o_kind, o_params, o_R, o_t,
     o_c, o_e, o_rad, o_n, o_off, o_verts, frames, o_frame, o_cf, op_a, op_b, op_id, sp_a, sp_b,
-    sp_id, sp_g, g_a, g_b, g_ok, lk_c, lk_r, static_val, static_id, block, cull, clearance,
+    sp_id, sp_g, g_a, g_b, g_ok, lk_c, lk_r, static_val, static_id, block, cull, clearance, gjk,
     out_val, out_id, out_pair,
 ):  # fmt: skip
     """Signed distance out_val (N,) and argmin name id out_id (N,) for configurations Q (N, dof).
@@ -572,7 +573,9 @@ def sdf_kernel(
     a CONVEX solid's params; (0, 3) when there is none): one array each, so a model with hulls
     uses the same compiled kernel. The pair lists are
     described in :func:`_sdf_block`; ``static_val``/``static_id`` are the precomputed minimum
-    over the pairs that do not depend on q (inf / -1 if none).
+    over the pairs that do not depend on q (inf / -1 if none). ``gjk``: True, or None for a
+    model in which no pair is decided by GJK/EPA (:func:`nopath.geometry.pairs.needs_gjk`): the
+    kernel is then compiled without them (:func:`nopath.geometry.pairs.pair_value_gjk`).
     """
     N = Q.shape[0]
     L = order.shape[0]
@@ -597,16 +600,19 @@ def sdf_kernel(
             parent, jtype, qidx, origin_R, origin_t, axis, r_link, r_kind, r_params, r_R, r_t,
             r_c, r_e, r_rad, r_verts, o_kind, o_params, o_R, o_t, o_c, o_e, o_rad, o_n, o_off,
             o_verts, frames, o_frame, o_cf, op_a, op_b, op_id, sp_a, sp_b, sp_id, sp_g, g_a, g_b,
-            g_ok, lk_c, lk_r, static_val, static_id, cull, clearance, out_val, out_id, out_pair,
+            g_ok, lk_c, lk_r, static_val, static_id, cull, clearance, gjk, out_val, out_id,
+            out_pair,
         )  # fmt: skip
 
 
 @njit(cache=True)
-def pair_values(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance, out):
+def pair_values(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance, gjk, out):
     """``out[j]`` = pair value of solid ``j`` of side A against solid ``j`` of side B (world
     poses given, vertex tables ``Va``/``Vb`` of the two sides; used for the fixed pairs and for
-    diagnostics)."""
+    diagnostics). ``gjk``: True, or None where no pair is decided by GJK/EPA
+    (:func:`nopath.geometry.pairs.pair_value_gjk`)."""
     for j in range(ka.shape[0]):
-        out[j] = pair_value(
-            ka[j], pa[j], Ra[j], ta[j], Va, kb[j], pb[j], Rb[j], tb[j], Vb, math.inf, clearance
-        )
+        out[j] = pair_value_gjk(
+            ka[j], pa[j], Ra[j], ta[j], Va, kb[j], pb[j], Rb[j], tb[j], Vb, math.inf, clearance,
+            gjk,
+        )  # fmt: skip

@@ -114,21 +114,37 @@ def pair_value(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, bound, clearance):
     guarantee of :func:`nopath.geometry.gjk._gjk_separation`. Pass ``bound = inf`` for the
     exact value.
     """
+    return pair_value_gjk(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, bound, clearance, True)
+
+
+@njit(cache=True, fastmath=False)
+def pair_value_gjk(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, bound, clearance, gjk):
+    """:func:`pair_value`, with GJK/EPA compiled in only where it can be called.
+
+    ``gjk`` True: every pair, as :func:`pair_value`. ``gjk`` None: a kernel built for a model in
+    which no pair is :func:`decided_by_gjk` (the caller checks that; see
+    :func:`needs_gjk`). Numba prunes the GJK branches at compile time for a None argument,
+    so such a kernel never compiles GJK/EPA (most of the first run's compile time), and a GJK
+    pair reaching it gets NaN, which no caller takes for a value.
+    """
     if ka == BOX and kb == BOX:
         return _box_box_above(pa, Ra, ta, pb, Rb, tb, bound)
     if ka > kb:
         # re-dispatch rather than swap locals: the two poses may have different array layouts
-        return _pair_ordered(kb, pb, Rb, tb, Vb, ka, pa, Ra, ta, Va, clearance, bound)
-    return _pair_ordered(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance, bound)
+        return _pair_ordered(kb, pb, Rb, tb, Vb, ka, pa, Ra, ta, Va, clearance, bound, gjk)
+    return _pair_ordered(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance, bound, gjk)
 
 
 @njit(cache=True, fastmath=False)
-def _pair_ordered(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance, bound):
+def _pair_ordered(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance, bound, gjk):
     """pair_separation (``clearance`` False) or pair_clearance (True) for ka <= kb; a GJK pair
-    may stop early with some value ``> bound`` (:func:`pair_value`)."""
+    may stop early with some value ``> bound`` (:func:`pair_value`); ``gjk`` None: NaN for a
+    GJK pair (:func:`pair_value_gjk`)."""
     if kb == CONVEX:
         if ka == HALFSPACE:
             return _halfspace_convex(pb, Rb, tb, Vb, Ra, ta)
+        if gjk is None:
+            return np.nan
         # sphere and capsule: GJK on their cores (a point, a segment) plus the radius
         rs = pa[0] if (ka == SPHERE or ka == CAPSULE) else 0.0
         return _gjk_separation(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, rs, clearance, bound)
@@ -143,9 +159,13 @@ def _pair_ordered(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, clearance, bound):
             return _capsule_capsule(pa, Ra, ta, pb, Rb, tb)
         if kb == BOX:
             return _capsule_box(pa, Ra, ta, pb, Rb, tb)
+        if gjk is None:
+            return np.nan
         return _gjk_separation(CAPSULE, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, pa[0], clearance, bound)
     if ka == BOX and kb == BOX:
         return _box_box(pa, Ra, ta, pb, Rb, tb)
+    if gjk is None:
+        return np.nan
     # box-cylinder, cylinder-cylinder, and every pair of a kind without a closed form
     return _gjk_separation(ka, pa, Ra, ta, Va, kb, pb, Rb, tb, Vb, 0.0, clearance, bound)
 
@@ -167,6 +187,13 @@ def decided_by_gjk(ka, kb):
     if lo == CAPSULE and (hi == CAPSULE or hi == BOX):
         return False
     return not (lo == BOX and hi == BOX)
+
+
+def needs_gjk(kinds_a, kinds_b) -> bool:
+    """True when some pair ``(kinds_a[j], kinds_b[j])`` (int arrays of kind codes) is
+    :func:`decided_by_gjk`: a kernel for these pairs must compile GJK/EPA (``gjk=True`` in
+    :func:`pair_value_gjk`); False when none is, and ``gjk=None`` is exact."""
+    return any(bool(decided_by_gjk(int(a), int(b))) for a, b in zip(kinds_a, kinds_b, strict=True))
 
 
 @njit(cache=True, fastmath=False)
