@@ -1,4 +1,5 @@
-"""``--scene FILE`` (and ``--scene-offset``): certify a scenario's robot among other obstacles."""
+"""``--scene FILE`` (and ``--scene-offset``): certify a scenario's robot among other obstacles;
+``--clearance``: a safety margin."""
 
 from __future__ import annotations
 
@@ -11,7 +12,9 @@ from nopath.errors import InputError
 
 
 def add_scene_arguments(p: argparse.ArgumentParser) -> None:
-    """The scene replacement options of the commands that load a scenario."""
+    """The scene replacement options of the commands that load a scenario, and
+    ``--clearance``."""
+    add_clearance_argument(p)
     p.add_argument(
         "--scene",
         metavar="FILE",
@@ -28,8 +31,28 @@ def add_scene_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
+def add_clearance_argument(p: argparse.ArgumentParser) -> None:
+    """``--clearance METRES``: a safety margin every verdict respects."""
+    p.add_argument(
+        "--clearance",
+        type=float,
+        default=None,
+        metavar="METRES",
+        help="safety margin (MoveIt's padding): every pair counts as colliding when closer "
+        "than this, so a path keeps at least this much room and 'infeasible' means no path "
+        "with this room exists (default: the scenario's clearance, else 0)",
+    )
+
+
 def apply_scene(sc, args):
-    """The scenario with ``--scene`` applied (unchanged without it)."""
+    """The scenario with ``--scene`` and ``--clearance`` applied (unchanged without them)."""
+    clearance = getattr(args, "clearance", None)
+    if clearance is not None:
+        sc = sc.with_clearance(clearance)
+    return _apply_scene_file(sc, args)
+
+
+def _apply_scene_file(sc, args):
     from nopath.notes import Note
     from nopath.scenarios import read_scene_file
 

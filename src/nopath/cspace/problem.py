@@ -202,8 +202,9 @@ class Problem:
                 raise InputError(f"fn({label}) is not a number or -inf ({fval})")
             if fval <= 0:
                 raise InputError(
-                    f"{label} is in collision: fn({label}) = {fval:.6g} <= 0 "
-                    f"(nearest obstacle: {self.name_of(int(oid))})"
+                    f"{label} is in collision: {self.name_of(int(oid))} "
+                    f"({'touching' if fval == 0 else f'{-fval:.3g} m deep'}; "
+                    f"fn({label}) = {fval:.6g})"
                 )
 
     # ------------------------------------------------------------------ variants

@@ -33,6 +33,7 @@ import numpy as np
 from nopath.cspace._kernels import pair_values, sdf_kernel
 from nopath.errors import InputError
 from nopath.geometry import BOX, CONVEX, HALFSPACE, bounding_radius
+from nopath.geometry.pairs import needs_gjk
 from nopath.model.kinds import spec as kind_spec
 from nopath.model.robot import Robot
 from nopath.model.scene import Scene
@@ -97,6 +98,12 @@ class SignedDistance:
     """Pairs never checked: ``(link, obstacle)`` or ``(link, link)`` by name (either order)."""
     removed: frozenset[str] = field(default_factory=frozenset)
     """Obstacles left out of the model (see :meth:`without`); their ids stay reserved."""
+    padding: float = 0.0
+    """A safety margin in metres (MoveIt's padding; ``--clearance``): every value is the pair
+    value minus ``padding``, so "collision" means closer than ``padding``. A verified path then
+    keeps at least ``padding`` from everything. For two boxes the pair value is a
+    separating-axis gap, at most their distance, so a padded box pair counts as colliding
+    slightly early: the padded model is, if anything, stricter than the stated margin."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.robot, Robot):
@@ -106,6 +113,12 @@ class SignedDistance:
         if not isinstance(self.block, int) or self.block < 1:
             raise InputError(f"block must be a positive int, got {self.block!r}")
         object.__setattr__(self, "self_collision", bool(self.self_collision))
+        pad = self.padding
+        if isinstance(pad, bool) or not isinstance(pad, int | float | np.floating | np.integer):
+            raise InputError(f"clearance (padding) must be a number of metres, got {pad!r}")
+        if not (math.isfinite(float(pad)) and 0.0 <= float(pad) < 1e3):
+            raise InputError(f"clearance (padding) must be >= 0 metres and finite, got {pad!r}")
+        object.__setattr__(self, "padding", float(pad))
         object.__setattr__(self, "allowed", frozenset(_pair_key(p) for p in self.allowed))
         object.__setattr__(self, "removed", frozenset(self.removed))
         links = set(self.robot.link_names)
@@ -133,6 +146,7 @@ class SignedDistance:
             self_collision=self.self_collision,
             allowed=self.allowed,
             removed=self.removed | frozenset(names),
+            padding=self.padding,
         )
 
     # ------------------------------------------------------------------ properties
@@ -208,6 +222,8 @@ class SignedDistance:
             out["locked"] = dict(robot.locked)
         if robot.mimic_joints:
             out["mimic_joints"] = [j.name for j in robot.mimic_joints]
+        if self.padding > 0:  # absent at 0: the proof digests of unpadded models are unchanged
+            out["clearance"] = self.padding
         return out
 
     # ------------------------------------------------------------------ evaluation
@@ -283,6 +299,8 @@ class SignedDistance:
         finally:
             if N < SERIAL_MAX and threads > 1:
                 numba.set_num_threads(threads)
+        if self.padding > 0:
+            values -= self.padding
         return (values, ids, pair) if pairs else (values, ids)
 
     def _kernel(self, Q_arr, k, t, static, cull, clearance, values, ids, pair) -> None:
@@ -293,8 +311,18 @@ class SignedDistance:
             t["o_e"], t["o_rad"], t["o_n"], t["o_off"], t["o_verts"], t["frames"], t["o_frame"],
             t["o_cf"], t["op_a"], t["op_b"], t["op_id"], t["sp_a"], t["sp_b"], t["sp_id"],
             t["sp_g"], t["g_a"], t["g_b"], t["g_ok"], t["lk_c"], t["lk_r"],
-            static[0], static[1], self.block, cull, clearance, values, ids, pair,
+            static[0], static[1], self.block, cull, clearance, self._gjk, values, ids, pair,
         )  # fmt: skip
+
+    @cached_property
+    def _gjk(self):
+        """True when some q-dependent pair is decided by GJK/EPA, else None: the kernel for
+        None is compiled without them (a first run of a model of primitives compiles in a
+        fraction of the time)."""
+        t = self._tables
+        kinds_a = np.concatenate([t["r_kind"][t["op_a"]], t["r_kind"][t["sp_a"]]])
+        kinds_b = np.concatenate([t["o_kind"][t["op_b"]], t["r_kind"][t["sp_b"]]])
+        return True if needs_gjk(kinds_a, kinds_b) else None
 
     def colliding_pairs(self, q) -> list[CollidingPair]:
         """Every pair of the model in contact or interpenetrating at ``q`` (dof,), closest
@@ -318,12 +346,14 @@ class SignedDistance:
             out = np.empty(1)
             pair_values(
                 k.prim_kind[a : a + 1], k.prim_params[a : a + 1], wR[a : a + 1], wt[a : a + 1],
-                k.verts, np.array([kb]), pb[None], Rb[None], tb[None], vb, False, out,
+                k.verts, np.array([kb]), pb[None], Rb[None], tb[None], vb, False,
+                True if needs_gjk(k.prim_kind[a : a + 1], [kb]) else None, out,
             )  # fmt: skip
-            if out[0] <= 0:
+            v = float(out[0]) - self.padding
+            if v <= 0:
                 link = self.robot.link_names[prims[a].link]
                 other = self.robot.link_names[prims[b].link] if is_self else self.scene.names[b]
-                rows.append(CollidingPair(link, other, float(out[0]), bool(is_self), static))
+                rows.append(CollidingPair(link, other, v, bool(is_self), static))
         rows.sort(key=lambda r: r.value)
         seen, out_rows = set(), []
         for r in rows:  # one row per (link, other)
@@ -465,18 +495,20 @@ class SignedDistance:
                 if len(idx) == 0:
                     continue
                 part = np.empty(len(idx))
+                kinds_b = np.array([side_b[i][0] for i in idx], dtype=np.int64)
                 pair_values(
                     np.ascontiguousarray(k.prim_kind[fa[idx]]),
                     np.ascontiguousarray(k.prim_params[fa[idx]]),
                     np.ascontiguousarray(wR[fa[idx]]),
                     np.ascontiguousarray(wt[fa[idx]]),
                     k.verts,
-                    np.array([side_b[i][0] for i in idx], dtype=np.int64),
+                    kinds_b,
                     np.array([side_b[i][1] for i in idx], dtype=np.float64),
                     np.array([side_b[i][2] for i in idx], dtype=np.float64),
                     np.array([side_b[i][3] for i in idx], dtype=np.float64),
                     vb,
                     clear,
+                    True if needs_gjk(k.prim_kind[fa[idx]], kinds_b) else None,
                     part,
                 )
                 vals[idx] = part

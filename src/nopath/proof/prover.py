@@ -337,6 +337,12 @@ def prove(
             "(give the continuous joints limits to prove within them)",
             resolution=lam,
         )
+    if (problem.model or {}).get("clearance"):
+        return not_proven(
+            "clearance: a proof is about contact (a clearance of 0), and the verifier checks "
+            "distances, not padded ones; run without --clearance to prove",
+            resolution=lam,
+        )
     try:
         oracle = _Oracle(problem)
     except _Refused as e:

@@ -92,6 +92,7 @@ _TOP_FIELDS = {
     "resolution",
     "rays",
     "self_collision",
+    "clearance",
     "allowed_collisions",
     "joint_limits",
     "locked",
@@ -159,6 +160,13 @@ def scenario_from_file(path: str | Path, name: str | None = None) -> Scenario:
     self_collision = data.get("self_collision", True)
     if not isinstance(self_collision, bool):
         raise _err(src, "self_collision", f"must be true or false, got {self_collision!r}")
+    clearance = data.get("clearance", 0.0)
+    if (
+        isinstance(clearance, bool)
+        or not isinstance(clearance, int | float)
+        or not (math.isfinite(clearance) and clearance >= 0)
+    ):
+        raise _err(src, "clearance", f"must be a number of metres >= 0, got {clearance!r}")
     start = _endpoint(src, "start", _named_state(src, "start", data["start"], robot, srdf), robot)
     goal = _endpoint(src, "goal", _named_state(src, "goal", data["goal"], robot, srdf), robot)
     resolution, rays, desc, nm = _defaults(src, data, name or path.stem)
@@ -176,6 +184,7 @@ def scenario_from_file(path: str | Path, name: str | None = None) -> Scenario:
         allowed=frozenset(allowed),
         notes=tuple(notes),
         robot_geometry=geometry,
+        clearance=float(clearance),
     )
 
 

@@ -47,6 +47,9 @@ class Scenario:
     """Remarks on how the file was read (e.g. a continuous joint bounded by ``joint_limits``)."""
     robot_geometry: str = "collision"
     """Which URDF geometry was read: ``"collision"`` or ``"visual"`` (first visual)."""
+    clearance: float = 0.0
+    """Safety margin in metres (the scenario's ``clearance``, ``--clearance``): the collision
+    model pads every pair by it (:attr:`nopath.cspace.SignedDistance.padding`)."""
     _sdf: list = field(default_factory=list, init=False, repr=False, compare=False)
     # (not an init field: dataclasses.replace makes a fresh cache, so a scenario with another
     # robot or scene never reuses this one's model)
@@ -74,7 +77,11 @@ class Scenario:
         if not self._sdf:
             self._sdf.append(
                 SignedDistance(
-                    self.robot, self.scene, self_collision=self.self_collision, allowed=self.allowed
+                    self.robot,
+                    self.scene,
+                    self_collision=self.self_collision,
+                    allowed=self.allowed,
+                    padding=self.clearance,
                 )
             )
         return self._sdf[0]
@@ -86,6 +93,17 @@ class Scenario:
             self_collision=self.self_collision if self_collision is None else bool(self_collision),
             allowed=self.allowed if allowed is None else frozenset(map(tuple, allowed)),
         )
+
+    def with_clearance(self, metres: float) -> Scenario:
+        """This scenario with a safety margin: every obstacle and link pair padded by ``metres``
+        (``nopath certify --clearance``)."""
+        try:
+            value = float(metres)
+        except (TypeError, ValueError):
+            raise InputError(f"clearance must be a number of metres, got {metres!r}") from None
+        if not (math.isfinite(value) and value >= 0):
+            raise InputError(f"clearance must be a finite number of metres >= 0, got {metres!r}")
+        return dataclasses.replace(self, clearance=value)
 
     def with_scene(self, scene: Scene, notes: tuple[Note, ...] = ()) -> Scenario:
         """This scenario among other obstacles (``nopath certify --scene``): allowed pairs that
@@ -119,6 +137,11 @@ class Scenario:
             )
             more = f" and {len(pairs) - 4} more" if len(pairs) > 4 else ""
             msg = f"{self.source}: {which} is in collision: {desc}{more}"
+            if self.clearance > 0:
+                msg = (
+                    f"{self.source}: {which} is in collision (closer than the clearance of "
+                    f"{self.clearance:g} m; depths count the padding): {desc}{more}"
+                )
             static = [p for p in pairs if p.static]
             if static:
                 entries = ", ".join(f"[{p.link}, {p.other}]" for p in static)
