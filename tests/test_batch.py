@@ -350,14 +350,33 @@ def test_cli_batch_writes_one_certificate_per_line_and_resumes(tmp_path, capsys)
         ('{"id": 1, "start": [9, 0], "goal": [0, 0]}', r"q.jsonl:2: start\[0\]: 9.0 is outside"),
     ],
 )
-def test_cli_batch_bad_line_is_one_line_error(tmp_path, capsys, line, message):
+def test_cli_batch_bad_line_is_named_and_the_good_ones_run(tmp_path, capsys, line, message):
     qf = tmp_path / "q.jsonl"
     qf.write_text('{"id": 0, "start": [1.8, -0.5], "goal": [0, 0]}\n' + line + "\n")
-    assert main(["batch", "planar-2dof", str(qf), "-o", str(tmp_path / "r.jsonl")]) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and err.startswith("nopath: error: ")
-    assert re.search(message, err), err
-    assert not (tmp_path / "r.jsonl").exists()
+    out = tmp_path / "r.jsonl"
+    assert main(["batch", "planar-2dof", str(qf), "-o", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and err[0].startswith("nopath: error: "), err
+    assert re.search(message, err[0]), err
+    assert "1 bad line(s)" in err[1] and "Traceback" not in "".join(err)
+    assert [r["id"] for r in _lines(out)] == [0]  # the good line was answered
+
+
+def test_cli_batch_reports_every_bad_line(tmp_path, capsys):
+    qf = tmp_path / "q.jsonl"
+    good = '{"id": %d, "start": [1.8, -0.5], "goal": [0, 0]}'
+    lines = [good % 0, "not json", good % 1, '{"id": 1, "start": [9, 0], "goal": [0, 0]}']
+    lines += ['{"id": "a", "start": [0, 0]}'] * 25  # 25 more bad lines: the list is capped
+    qf.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "r.jsonl"
+    assert main(["batch", "planar-2dof", str(qf), "-o", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    named = [e for e in err if re.match(r"nopath: error: .*q\.jsonl:\d+: ", e)]
+    assert len(named) == 20 and named[0].endswith("q.jsonl:2: not JSON: Expecting value (column 1)")
+    assert "q.jsonl:4: " in named[1]
+    assert any("and 7 more bad line(s)" in e for e in err)
+    assert any("27 bad line(s)" in e for e in err)
+    assert sorted(r["id"] for r in _lines(out)) == [0, 1]
 
 
 def test_cli_batch_colliding_query_and_foreign_output(tmp_path, capsys):
@@ -367,8 +386,19 @@ def test_cli_batch_colliding_query_and_foreign_output(tmp_path, capsys):
     inside = Q[problem.fn(Q)[0] <= 0][0]
     qf = tmp_path / "q.jsonl"
     qf.write_text(json.dumps({"id": "x", "start": inside.tolist(), "goal": [0.0, 0.0]}) + "\n")
-    assert main(["batch", "planar-2dof", str(qf), "-o", str(tmp_path / "r.jsonl")]) == 2
-    assert "q.jsonl:1: start is in collision" in capsys.readouterr().err
+    res = tmp_path / "r.jsonl"
+    # an endpoint in collision is an answer, with the colliding pair and its depth
+    assert main(["batch", "planar-2dof", str(qf), "-o", str(res), "--quiet"]) == 0
+    (rec,) = _lines(res)
+    assert rec["id"] == "x" and rec["verdict"] == "start_in_collision"
+    depth = -float(problem.fn(inside[None])[0][0])
+    assert rec["colliding"][0]["depth_m"] == pytest.approx(depth, abs=1e-9)
+    assert rec["colliding"][0]["other"] in ("disk_upper", "disk_lower", "crate")
+    assert rec["problem"] == "planar-2dof" and rec["seed"] == 0
+    # and it resumes like any other result: nothing is redone
+    assert main(["batch", "planar-2dof", str(qf), "-o", str(res), "--quiet"]) == 0
+    assert len(_lines(res)) == 1
+    capsys.readouterr()
     qf.write_text('{"id": 0, "start": [1.8, -0.5], "goal": [0, 0]}\n')
     foreign = tmp_path / "notes.jsonl"
     foreign.write_text('{"hello": 1}\n')

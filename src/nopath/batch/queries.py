@@ -6,7 +6,10 @@ A query file has one JSON object per line (blank lines are skipped)::
 
 ``id`` is a string or an integer, unique in the file; ``start`` and ``goal`` are written as in
 scenario files (a list in joint order, or a map by joint name; continuous joints wrap). Every
-line is checked before any work, and a bad one is an InputError naming ``file:line``.
+line is checked before any work. :func:`read_queries` (the API) raises an InputError naming
+``file:line`` at the first bad one; :func:`scan_queries` (``nopath batch``) collects every bad
+line, so that the good ones can run, and turns a query with an endpoint in collision into a
+result (``verdict``: ``start_in_collision`` or ``goal_in_collision``), not an error.
 
 A result file has one JSON certificate per line (``Certificate.to_dict()`` with the query's
 ``id`` first). Lines are appended and flushed one by one, so a run that stops leaves every
@@ -69,6 +72,88 @@ def read_queries(path: str | Path, scenario: Scenario, problem: Problem) -> list
             raise InputError(f"{where}: {exc}") from None
         queries.append(q)
     return queries
+
+
+@dataclass(frozen=True)
+class ScannedQueries:
+    """A query file read line by line (:func:`scan_queries`): what can run, what is answered
+    already by its endpoints, and what is wrong."""
+
+    queries: list[Query]
+    """The queries to certify (start and goal free), in file order."""
+    in_collision: list[tuple[Query, dict]]
+    """Queries with an endpoint in collision, each with its result record
+    (:func:`endpoint_record`): an answer, not an error."""
+    bad: list[tuple[int, str]]
+    """``(line, message)`` of each line that is not a valid query (the message names
+    ``file:line``)."""
+
+
+def scan_queries(
+    path: str | Path, scenario: Scenario, problem: Problem, expect: dict | None = None
+) -> ScannedQueries:
+    """Every line of a query file checked: the good ones to run, those with an endpoint in
+    collision as results (``verdict`` ``start_in_collision`` / ``goal_in_collision``, naming the
+    colliding pairs and depths; ``expect``'s fields added, as :func:`done_ids` checks them), and
+    every bad line with its message. Only an unreadable file is an InputError."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the query file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: not a text file ({exc.reason})") from None
+    good: list[Query] = []
+    hits: list[tuple[Query, dict]] = []
+    bad: list[tuple[int, str]] = []
+    seen: dict[str | int, int] = {}
+    for lineno, raw in enumerate(text.splitlines(), 1):
+        if not raw.strip():
+            continue
+        where = f"{path}:{lineno}"
+        try:
+            q = _query(where, raw, scenario, lineno)
+            if q.id in seen:
+                raise InputError(f"{where}: id {q.id!r} repeats line {seen[q.id]}")
+            seen[q.id] = lineno
+            hit = _endpoint_collision(scenario, q)
+            if hit is not None:
+                hits.append((q, {**endpoint_record(q, *hit), **(expect or {})}))
+                continue
+            problem.with_endpoints(q.start, q.goal)
+        except InputError as exc:
+            msg = str(exc)
+            bad.append((lineno, msg if msg.startswith(where) else f"{where}: {msg}"))
+            continue
+        good.append(q)
+    return ScannedQueries(good, hits, bad)
+
+
+def _endpoint_collision(scenario: Scenario, q: Query):
+    """``(which, pairs)`` for the first endpoint of ``q`` in collision, else None."""
+    for which, conf in (("start", q.start), ("goal", q.goal)):
+        pairs = scenario.sdf.colliding_pairs(conf)
+        if pairs:
+            return which, pairs
+    return None
+
+
+def endpoint_record(q: Query, which: str, pairs) -> dict:
+    """The result line of a query whose ``which`` endpoint collides: ``verdict``
+    ``<which>_in_collision``, and each colliding pair with its depth in metres (0: touching)."""
+    return {
+        "id": q.id,
+        "verdict": f"{which}_in_collision",
+        "colliding": [
+            {
+                "link": p.link,
+                "other": p.other,
+                "self_collision": bool(p.self_collision),
+                "depth_m": float(-p.value),
+            }
+            for p in pairs
+        ],
+    }
 
 
 def _query(where: str, raw: str, scenario: Scenario, lineno: int) -> Query:

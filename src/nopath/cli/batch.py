@@ -12,7 +12,10 @@ from nopath.errors import InputError
 
 
 def add_batch_arguments(p) -> None:
+    from nopath.cli._scene import add_clearance_argument
+
     p.add_argument("scenario", metavar="SCENARIO", help="built-in name or scenario file")
+    add_clearance_argument(p)
     p.add_argument(
         "queries",
         metavar="QUERIES",
@@ -161,7 +164,7 @@ def _options(args):
 
 def run_batch_command(args) -> int:
     from nopath.batch.cluster import BatchError
-    from nopath.batch.queries import done_ids, read_queries
+    from nopath.batch.queries import done_ids, scan_queries
     from nopath.scenarios import load_scenario
 
     options = _options(args)
@@ -169,20 +172,30 @@ def run_batch_command(args) -> int:
         from nopath.batch.cluster import require_distributed
 
         require_distributed()  # before reading thousands of lines
-    sc = load_scenario(args.scenario)
+    from nopath.cli._scene import apply_scene
+    from nopath.cli.main import announce_first_run
+
+    sc = apply_scene(load_scenario(args.scenario), args)
+    announce_first_run(args)
     problem = sc.problem()
-    queries = read_queries(args.queries, sc, problem)
     out = Path(args.output)
     res = problem.resolution if options.resolution is None else float(options.resolution)
-    done = done_ids(out, {"problem": sc.name, "resolution": res, "seed": options.seed})
+    expect = {"problem": sc.name, "resolution": res, "seed": options.seed}
+    scanned = scan_queries(args.queries, sc, problem, expect)
+    _report_bad_lines(scanned.bad, args.queries)
+    queries = scanned.queries
+    done = done_ids(out, expect)
+    hits = [(q, rec) for q, rec in scanned.in_collision if q.id not in done]
     todo = [q for q in queries if q.id not in done]
+    queries = queries + [q for q, _ in scanned.in_collision]
     if done and not args.quiet:
         print(
-            f"batch: {len(queries) - len(todo)} of {len(queries)} queries already in {out}, "
+            f"batch: {len(queries) - len(todo) - len(hits)} of {len(queries)} queries already "
+            f"in {out}, "
             "skipped",
             file=sys.stderr,
         )
-    progress = _BatchProgress(len(todo), enabled=not args.quiet)
+    progress = _BatchProgress(len(todo) + len(hits), enabled=not args.quiet)
     t0 = time.perf_counter()
     try:
         fh = out.open("a")
@@ -195,6 +208,8 @@ def run_batch_command(args) -> int:
             fh.flush()
             progress(record["verdict"])
 
+        for q, rec in hits:  # answered by their endpoints: no tracing
+            emit(q, rec)
         try:
             _run(args, sc, problem, todo, options, emit)
         except BatchError as exc:
@@ -202,11 +217,34 @@ def run_batch_command(args) -> int:
             print(f"nopath: {progress.done} results written to {out}; run again to resume")
             return 1
     counts = ", ".join(f"{n} {v}" for v, n in sorted(progress.verdicts.items())) or "nothing new"
+    new = len(todo) + len(hits)
     print(
-        f"{sc.name}: {len(todo)} queries answered in {time.perf_counter() - t0:.1f} s "
-        f"({counts}); {len(queries) - len(todo)} already done; results in {out}"
+        f"{sc.name}: {new} quer{'y' if new == 1 else 'ies'} answered in "
+        f"{time.perf_counter() - t0:.1f} s ({counts}); {len(queries) - new} already done; "
+        f"results in {out}"
     )
+    if scanned.bad:
+        print(
+            f"nopath: {len(scanned.bad)} bad line(s) of {args.queries} skipped (listed above); "
+            "fix them and run again: the answered queries are kept",
+            file=sys.stderr,
+        )
+        return 2
     return 0
+
+
+#: How many bad query lines are listed one by one.
+MAX_BAD_LINES = 20
+
+
+def _report_bad_lines(bad: list[tuple[int, str]], path) -> None:
+    for _, msg in bad[:MAX_BAD_LINES]:
+        print(f"nopath: error: {msg}", file=sys.stderr)
+    if len(bad) > MAX_BAD_LINES:
+        print(
+            f"nopath: error: ... and {len(bad) - MAX_BAD_LINES} more bad line(s) in {path}",
+            file=sys.stderr,
+        )
 
 
 def _run(args, sc, problem, todo, options, emit) -> None:
