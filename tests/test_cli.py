@@ -66,7 +66,7 @@ def test_bad_input_exit_2_one_line(argv, message, capsys):
 
 def test_memory_budget_ends_unknown_not_in_an_error(capsys):
     argv = ["certify", "planar-2dof", "--json", "--max-memory", "1e-6", "--witness-time", "0"]
-    assert main(argv) == 0
+    assert main(argv) == 5  # unknown has its own exit status
     d = json.loads(capsys.readouterr().out)
     assert d["verdict"] == "unknown" and d["incomplete"] == "max_memory"
 

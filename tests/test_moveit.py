@@ -322,10 +322,12 @@ def test_chain_group(tmp_path):
 def test_cli_scene_flag(tmp_path, capsys):
     cage = MBM / "scenes" / "cage" / "scene_cage.yaml"
     rc = main(["certify", "planar-2dof", "--scene", str(cage), "--json", "--witness-time", "0"])
-    assert rc == 0
     import json
 
+    from nopath.cli.main import EXIT_CODES
+
     d = json.loads(capsys.readouterr().out)
+    assert rc == EXIT_CODES[d["verdict"]]
     codes = [n["code"] for n in d["notes"]]
     assert "scene_replaced" in codes and "moveit_scene" in codes
     assert main(["certify", "planar-2dof", "--scene-offset", "0", "0", "1"]) == 2

@@ -163,3 +163,62 @@ def test_missing_matplotlib_names_the_extra(monkeypatch, tmp_path):
         require_matplotlib()
     with pytest.raises(InputError, match=r"nopath\[plot\]"):
         run_plot_command(_parse("planar-2dof", "--out", str(tmp_path / "x.png")))
+
+
+LIFT_SPIN_SWING = """<robot name="lss">
+  <link name="base"/><link name="riser"/>
+  <link name="spinner"/>
+  <link name="arm"><collision><origin xyz="0.25 0 0" rpy="0 1.5707963267948966 0"/>
+    <geometry><cylinder radius="0.03" length="0.5"/></geometry></collision></link>
+  <link name="tip"><collision><origin xyz="0.5 0 0"/><geometry><sphere radius="0.02"/>
+    </geometry></collision></link>
+  <joint name="lift" type="prismatic"><parent link="base"/><child link="riser"/>
+    <axis xyz="0 0 1"/><limit lower="-0.05" upper="0.05"/></joint>
+  <joint name="spin" type="revolute"><parent link="riser"/><child link="spinner"/>
+    <axis xyz="1 0 0"/><limit lower="-1" upper="1"/></joint>
+  <joint name="swing" type="revolute"><parent link="spinner"/><child link="arm"/>
+    <axis xyz="0 0 1"/><limit lower="-2" upper="2"/></joint>
+  <joint name="fixed_tip" type="fixed"><parent link="arm"/><child link="tip"/></joint>
+</robot>
+"""
+
+
+def _lift_spin_swing(tmp_path):
+    # Only the third joint (swing) moves from start to goal, through a ball on its path: the
+    # ball blocks it, and the boundary's normal at the crossing lies along swing (the ball's
+    # centre is at the arm's height, and spinning the arm about its own axis moves nothing).
+    (tmp_path / "lss.urdf").write_text(LIFT_SPIN_SWING)
+    sc = tmp_path / "lss.yaml"
+    sc.write_text(
+        "name: lss\nrobot: {urdf: lss.urdf}\nscene:\n  obstacles:\n"
+        "    - {name: ball, type: sphere, center: [0.6, 0, 0], radius: 0.1}\n"
+        "start: [0, 0, -1.5]\ngoal: [0, 0, 1.5]\nresolution: 0.1\n"
+    )
+    return nopath.load_scenario(sc)
+
+
+def test_slice_picks_the_joint_that_blocks(tmp_path):
+    from nopath.viz.plots import _slice_configurations, slice_joints
+
+    sc = _lift_spin_swing(tmp_path)
+    # the old rule (the joints the boundary spreads most along, then the ones that move) sees
+    # start and goal as one point whenever it leaves out swing; the slice must show swing
+    jx, jy = slice_joints(sc)
+    assert jx == 2 and jy != 2
+    # the slice contains start, goal and the straight motion between them
+    s, g = sc.start, sc.goal
+    for t in (0.0, 0.3, 1.0):
+        q = s + t * (g - s)
+        got = _slice_configurations(s, g, jx, jy, np.array([q[jx]]), np.array([q[jy]]))[0]
+        assert np.allclose(got, q)
+
+
+def test_slice_picture_of_a_3dof_scene(tmp_path):
+    from nopath.viz.plots import plot_cspace_slice
+
+    sc = _lift_spin_swing(tmp_path)
+    cert = nopath.certify(sc, config=nopath.CertifyConfig(witness_time=0))
+    out = plot_cspace_slice(sc, cert, tmp_path / "slice.png")
+    _assert_png(out)
+    with pytest.raises(InputError, match="joints"):
+        plot_cspace_slice(sc, cert, tmp_path / "bad.png", joints=(1, 1))

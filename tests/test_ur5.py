@@ -92,7 +92,7 @@ def test_builtin_ur5_scenarios_load():
 
 def test_certify_ur5_post_is_feasible_with_a_path(capsys):
     """``nopath certify ur5-post``: feasible, with a verified path from start to goal."""
-    assert main(["certify", "ur5-post", "--quiet"]) == 0
+    assert main(["certify", "ur5-post", "--quiet"]) == 3  # the exit status of feasible
     out = capsys.readouterr().out
     assert "feasible" in out.lower()
     cert = nopath.certify("ur5-post")

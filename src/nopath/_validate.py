@@ -53,4 +53,15 @@ def read_mapping_file(path: str | Path, what: str) -> object:
     try:
         return yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise InputError(f"{path}: YAML syntax error: {' '.join(str(exc).split())}") from None
+        raise InputError(f"{path}: {yaml_error_words(exc)}") from None
+
+
+def yaml_error_words(exc) -> str:
+    """A YAML parse error as one line that names the line and column (1-based), without
+    PyYAML's ``"<unicode string>"`` stand-in for the file."""
+    mark = getattr(exc, "problem_mark", None)
+    problem = getattr(exc, "problem", None) or " ".join(str(exc).split())
+    context = getattr(exc, "context", None)
+    where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+    extra = f" ({context})" if context else ""
+    return f"YAML syntax error at {where}{problem}{extra}"

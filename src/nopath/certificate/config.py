@@ -39,6 +39,9 @@ class CertifyConfig:
     """Keep every traced crossing edge and point in ``Certificate.trace`` (for plots/export)."""
     progress: Callable[[TraceProgress], None] | None = None
     """Called once per traced layer with the edges so far and the frontier size."""
+    stage: Callable[[str], None] | None = None
+    """Called with one line of text as a long stage starts (the witness search, the proof
+    search) and during the proof search; ``nopath certify`` prints them on stderr."""
     early_stop: bool = True
     """Stop tracing as soon as every component the segment crosses has even parity: components
     only merge as tracing goes on, and a sum of even components is even, so the answer

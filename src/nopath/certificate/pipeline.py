@@ -445,11 +445,14 @@ class _Run:
     def prove(self) -> Proof:
         """Stage 8a: the resolution-free proof search (``CertifyConfig.prove``)."""
         cfg = self.config
+        if cfg.stage is not None:
+            cfg.stage(f"proof search: up to {cfg.proof_time:g} s")
         proof = prove(
             self.prob,
             cfg.proof_resolution or self.lattice.resolution,
             self.seed,
             ProofConfig(time_budget=cfg.proof_time),
+            progress=cfg.stage,
         )
         if proof.proven:
             # the resolution warning no longer bears on the verdict

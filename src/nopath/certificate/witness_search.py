@@ -64,6 +64,7 @@ class WitnessSearch:
         """Search for up to ``seconds`` more (nothing when disabled, done or too short)."""
         if self.disabled or seconds <= 1e-3 or self.found:
             return
+        self._say(f"witness search: {self.config.witness_planner}, up to {seconds:.1f} s")
         t0 = time.perf_counter()
         res = plan_problem(
             self.prob,
@@ -87,6 +88,10 @@ class WitnessSearch:
                 for q in (self.prob.start, self.prob.goal)
             ]
         )
+        self._say(
+            f"witness search: PRM guided by the traced boundary (the trace separated nothing), "
+            f"up to {seconds:.0f} s"
+        )
         t0 = time.perf_counter()
         res = plan_problem(
             self.prob,
@@ -99,6 +104,10 @@ class WitnessSearch:
         self.seconds += time.perf_counter() - t0
         self.guided_ran = True
         self.result = res
+
+    def _say(self, msg: str) -> None:
+        if self.config.stage is not None:
+            self.config.stage(msg)
 
     def summary(self) -> dict:
         """What the search did, for the certificate."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 from nopath.cspace.limits import parse_limit
 from nopath.errors import InputError
@@ -102,7 +103,10 @@ def _claim_line(c) -> str:
 
 
 def add_explain_arguments(parser: argparse.ArgumentParser) -> None:
+    from nopath.cli._scene import add_clearance_argument
+
     parser.add_argument("scenario", metavar="SCENARIO")
+    add_clearance_argument(parser)
     parser.add_argument(
         "--max-size", type=int, default=2, help="largest removal set searched (default 2)"
     )
@@ -134,12 +138,22 @@ def add_explain_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run_explain_command(args) -> int:
     """Handler of ``nopath explain``."""
+    from nopath.cli._scene import apply_scene
+    from nopath.cli.main import announce_first_run
     from nopath.removal.adjust import AdjustConfig, adjust
+    from nopath.scenarios import load_scenario
 
     if args.how_much and not (args.tolerance > 0 and args.how_much_time > 0):
         raise InputError("--tolerance and --how-much-time must be > 0")
+    sc = apply_scene(load_scenario(args.scenario), args)
+    announce_first_run(args)
+
+    def say(msg: str) -> None:
+        print(msg, file=sys.stderr, flush=True)
+
     exp = explain(
-        args.scenario,
+        sc,
+        progress=None if args.json else say,
         max_size=args.max_size,
         time=args.time,
         seed=args.seed,
@@ -152,7 +166,7 @@ def run_explain_command(args) -> int:
             if len(c.removed) == 1:
                 adjustments.append(
                     adjust(
-                        args.scenario,
+                        sc,
                         c.removed[0],
                         time=args.how_much_time,
                         seed=args.seed,

@@ -10,6 +10,8 @@ import json
 import sys
 import time
 
+import numpy as np
+
 from nopath._version import __version__
 from nopath.cli._files import check_output as _check_output
 from nopath.cli._scene import add_scene_arguments, apply_scene
@@ -78,6 +80,12 @@ def _add_certify(sub) -> None:
     )
     p.add_argument("--json", action="store_true", help="print the certificate as JSON")
     p.add_argument("--plot", metavar="FILE", help="write the C-space picture (2-DOF) to FILE (PNG)")
+    p.add_argument(
+        "--path",
+        metavar="FILE",
+        help="write the verified path of a feasible answer to FILE: CSV (a header of joint "
+        "names, one waypoint per row) or, for FILE.json, JSON",
+    )
     p.add_argument(
         "--witness-time",
         type=float,
@@ -269,32 +277,54 @@ def _add_batch(sub) -> None:
 
 
 class _Progress:
-    """A progress line on stderr for long traces (rate-limited; silent for short runs)."""
+    """Progress on stderr: the trace's layers (rate-limited; silent for short runs) and a line
+    as each long stage starts (witness search, proof search)."""
 
-    def __init__(self) -> None:
+    def __init__(self, across: int | None = None) -> None:
         self.t0 = time.perf_counter()
         self.last = 0.0
         self.tty = sys.stderr.isatty()
         self.shown = False
+        self.across = across  # lattice layers across the joint box: a scale for the layers
 
     def __call__(self, prog) -> None:
         now = time.perf_counter() - self.t0
         if now < 1.0 or now - self.last < (0.5 if self.tty else 5.0):
             return
         self.last = now
+        scale = f" (the joint box is ~{self.across} layers across)" if self.across else ""
         msg = (
-            f"tracing: layer {prog.layer}, {prog.edges:,} edges, frontier {prog.frontier:,}, "
-            f"{prog.fn_evals:,} evaluations, {now:.1f} s"
+            f"tracing: layer {prog.layer}{scale}, {prog.edges:,} edges "
+            f"(+{prog.frontier:,} in the last layer), {prog.fn_evals:,} evaluations, {now:.1f} s"
         )
-        if prog.layer == 0 and now > 5.0:
-            msg += " (the first run compiles nopath's kernels; they are cached for later runs)"
+        self._show(msg)
+
+    def stage(self, msg: str) -> None:
+        """A stage starts, or a long one moves on: shown at once (then rate-limited)."""
+        now = time.perf_counter() - self.t0
+        if self.tty or now - self.last >= 2.0 or not msg.startswith("proof: "):
+            self.last = now
+            self._show(f"{msg}, {now:.1f} s")
+
+    def _show(self, msg: str) -> None:
         end = "\r" if self.tty else "\n"
-        print(msg.ljust(100) if self.tty else msg, end=end, file=sys.stderr, flush=True)
+        print(msg[:120].ljust(120) if self.tty else msg, end=end, file=sys.stderr, flush=True)
         self.shown = True
 
     def close(self) -> None:
         if self.shown and self.tty:
-            print(" " * 100, end="\r", file=sys.stderr, flush=True)
+            print(" " * 120, end="\r", file=sys.stderr, flush=True)
+
+
+def _layers_across(sc, resolution) -> int | None:
+    """Lattice layers across the scenario's joint box (its diagonal over the step)."""
+    try:
+        lam = float(sc.resolution if resolution in (None, "auto") else resolution)
+        if not (lam > 0 and np.isfinite(lam)):
+            return None  # certify refuses it, naming the option
+        return max(1, round(float(np.linalg.norm(sc.upper - sc.lower)) / lam))
+    except (TypeError, ValueError):
+        return None
 
 
 def _cmd_certify(args) -> int:
@@ -308,7 +338,7 @@ def _cmd_certify(args) -> int:
         raise InputError(f"--max-seconds must be > 0, got {args.max_seconds}")
     if args.max_memory is not None and not args.max_memory > 0:
         raise InputError(f"--max-memory must be > 0 (GB), got {args.max_memory}")
-    for flag, path in (("--proof", args.proof), ("--plot", args.plot)):
+    for flag, path in (("--proof", args.proof), ("--plot", args.plot), ("--path", args.path)):
         if path:
             _check_output(flag, path)
     sc = apply_scene(load_scenario(args.scenario), args)
@@ -318,7 +348,7 @@ def _cmd_certify(args) -> int:
         from nopath.viz.plots import require_matplotlib
 
         require_matplotlib()
-    progress = None if (args.json or args.quiet) else _Progress()
+    progress = None if (args.json or args.quiet) else _Progress(_layers_across(sc, args.resolution))
     from nopath.evidence.witness import PLANNERS, planner_names
 
     if args.planner not in PLANNERS:
@@ -331,12 +361,14 @@ def _cmd_certify(args) -> int:
         raise InputError(f"--witness-unresolved must be >= 0, got {args.witness_unresolved}")
     if not args.proof_time > 0:
         raise InputError(f"--proof-time must be > 0, got {args.proof_time}")
+    announce_first_run(args)
     config = CertifyConfig(
         max_edges=args.max_edges,
         max_seconds=args.max_seconds,
         max_memory_bytes=None if args.max_memory is None else int(args.max_memory * 2**30),
         stream=bool(args.plot),
         progress=progress,
+        stage=None if progress is None else progress.stage,
         witness_time=args.witness_time,
         witness_planner=args.planner,
         witness_unresolved=args.witness_unresolved,
@@ -347,6 +379,7 @@ def _cmd_certify(args) -> int:
         sc, resolution=_resolution(args.resolution), rays=args.rays, seed=args.seed, config=config
     )
     proof_msg = _write_proof(args.proof, cert, sc) if args.proof else None
+    path_msg = _write_path(args.path, cert, sc) if args.path else None
     if progress is not None:
         progress.close()
     plot_msg = None
@@ -378,7 +411,68 @@ def _cmd_certify(args) -> int:
             print(f"\n{plot_msg}")
         if proof_msg:
             print(f"\n{proof_msg}")
-    return 0
+    if path_msg:
+        print(f"\n{path_msg}", file=sys.stderr if args.json else sys.stdout)
+    return EXIT_CODES.get(cert.verdict, 0)
+
+
+#: ``nopath certify``'s exit status per verdict (2: bad input, 130: interrupted).
+EXIT_CODES = {"infeasible": 0, "feasible": 3, "not_separated": 4, "unknown": 5}
+
+
+def announce_first_run(args=None) -> None:
+    """One line on stderr at once when nopath's kernels are not compiled yet (a first run);
+    nothing under ``--json`` or ``--quiet``. Commands call it once their arguments are
+    checked, before the model is built."""
+    if args is not None and (getattr(args, "json", False) or getattr(args, "quiet", False)):
+        return
+    from nopath._compile import cold
+    from nopath.cspace._kernels import sdf_kernel
+    from nopath.triangulation._kernels import insert_candidates
+
+    if cold([sdf_kernel, insert_candidates]):
+        print(
+            "nopath: first run: compiling nopath's kernels, about a minute on 2 cores (once: "
+            "they are cached, and later runs start in seconds)",
+            file=sys.stderr,
+            flush=True,
+        )
+
+
+def _write_path(path: str, cert, scenario) -> str:
+    """Write the verified path of a feasible answer (CSV, or JSON for ``*.json``); the sentence
+    to print."""
+    import csv
+    import os
+    import tempfile
+
+    if cert.verdict != "feasible" or cert.path is None:
+        return f"No path written to {path}: the answer is {cert.verdict.replace('_', ' ')}."
+    names = list(scenario.robot.joint_names)
+    rows = [[float(v) for v in q] for q in cert.path]
+    w = cert.witness or {}
+    folder = os.path.dirname(os.path.abspath(path))
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".nopath-", suffix=".tmp")
+        with os.fdopen(fd, "w", newline="") as fh:
+            if path.lower().endswith(".json"):
+                doc = {
+                    "problem": cert.problem,
+                    "joints": names,
+                    "waypoints": rows,
+                    "clearance_bound_m": w.get("min_clearance_bound"),
+                    "note": "waypoints joined by straight segments (the short way round "
+                    "continuous joints), every one re-checked densely",
+                }
+                json.dump(doc, fh, indent=1)
+            else:
+                out = csv.writer(fh)
+                out.writerow(names)
+                out.writerows(rows)
+        os.replace(tmp, path)
+    except OSError as exc:  # the folder went away or filled up while certifying
+        return f"Could not write the path to {path}: {exc}"
+    return f"Path ({len(rows)} waypoints) written to {path}"
 
 
 def _write_proof(path: str, cert, scenario) -> str:

@@ -12,7 +12,7 @@ from nopath.viz.plots import (
     PLOT_KINDS,
     _check_joints,
     plot_cspace_2d,
-    plot_cspace_projection,
+    plot_cspace_slice,
     plot_workspace,
     require_matplotlib,
 )
@@ -36,8 +36,9 @@ def add_plot_arguments(parser: argparse.ArgumentParser) -> None:
         nargs=2,
         type=int,
         metavar=("I", "J"),
-        help="joint indices of the C-space projection (default: the two along which the "
-        "separating boundary spreads most; 2-DOF scenarios show the whole C-space)",
+        help="joint indices (x, y) of the C-space slice through start and goal (default: the "
+        "joint along which the start-goal motion meets the obstacles most squarely, and the "
+        "joint that moves most; 2-DOF scenarios show the whole C-space)",
     )
     parser.add_argument(
         "--resolution",
@@ -79,6 +80,9 @@ def run_plot_command(args) -> int:
     joints = _check_joints(getattr(args, "joints", None), sc.dof)
     paths = _output_paths(args, sc.name)
     seed = int(getattr(args, "seed", 0) or 0)
+    from nopath.cli.main import announce_first_run
+
+    announce_first_run(args)
     cert = certify(
         sc, resolution=resolution, seed=seed, config=CertifyConfig(stream=True, witness_time=0)
     )
@@ -95,6 +99,6 @@ def run_plot_command(args) -> int:
         if sc.dof == 2:
             plot_cspace_2d(sc, cert, paths["cspace"])
         else:
-            plot_cspace_projection(sc, cert, paths["cspace"], joints=joints, seed=seed)
+            plot_cspace_slice(sc, cert, paths["cspace"], joints=joints)
         print(f"C-space picture written to {paths['cspace']}")
     return 0

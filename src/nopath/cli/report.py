@@ -19,15 +19,18 @@ _GUARANTEE = {
         "What this guarantees: the traced boundary, made of the culprits' contact surfaces, "
         "separates start from goal. It is resolution-dependent: a passage narrower than the "
         "lattice (about one circumradius in C-space) can be invisible to it.{witness} Run with "
-        "--prove for a proof that holds at every resolution. To "
-        "restore feasibility, move or remove culprits (the set is actionable, not guaranteed "
-        "minimal)."
+        "--prove for a proof that holds at every resolution. Which obstacles to remove or move, "
+        "and by how much: 'nopath explain' (each removal it names comes with a verified path)."
     ),
     "not_separated": (
         "This is not a proof that a path exists: it only says that no traced boundary "
         "component separates start and goal at this resolution. A planner can find the path."
     ),
-    "unknown": "Raise the budget or coarsen the resolution and run again.",
+    "unknown": (
+        "No answer: nothing above is a verdict (the components were not all traced, so their "
+        "crossing counts decide nothing). Raise the budget or coarsen the resolution and run "
+        "again."
+    ),
     f"unknown:{CONTINUOUS_JOINT_WRAP}": (
         "No answer: a traced boundary separates the cut joint box, but it reaches the cut of a "
         "continuous joint or winds round it, so a path may go round the other way. The witness "
@@ -44,8 +47,8 @@ _GUARANTEE = {
         "inside the joint limits, at any resolution. Every point of a closed surface that "
         "separates the goal from the start (odd crossing parity) was shown in collision by a "
         "Lipschitz bound over small cells of configuration space; 'nopath verify' re-checks an "
-        "exported proof with independent distances (coal). To restore feasibility, move or "
-        "remove culprits."
+        "exported proof with independent distances (coal). Which obstacles to remove or move: "
+        "'nopath explain'."
     ),
 }
 
@@ -72,20 +75,27 @@ def _head(cert: Certificate, title: str | None) -> list[str]:
     if _proven(cert):
         head = "INFEASIBLE, PROVEN: no collision-free path exists, at any resolution"
     lines = [f"{title}: {head}" if title else head]
+    w = cert.witness or {}
+    if cert.verdict == "feasible":
+        clear = float(w.get("min_clearance_bound", 0.0))
+        clear += float((cert.model or {}).get("clearance", 0.0))  # the bound is past the padding
+        lines[0] += f" (clearance at least {length_words(clear)})"
     if cert.verdict == "infeasible":
         obstacles = [c for c in cert.culprits if not is_limit(c)]
         limits = [limit_words(c) for c in cert.culprits if is_limit(c)]
         lines.append(f"Culprits: {', '.join(obstacles) or '-'}")
         if limits:
-            lines.append(
-                f"Joint limits that close it: {', '.join(limits)} (widening one may open a path)"
-            )
-    w = cert.witness or {}
+            lines.append(f"Joint limits that close it: {', '.join(limits)}")
+        lines.append(
+            "  (together their collision surfaces wall the goal off; removing one need not be "
+            "enough: 'nopath explain' names removals that are, each with a verified path)"
+        )
     if cert.verdict == "feasible":
         lines.append(
             f"Witness: {w.get('planner')} found a path of {w.get('waypoints')} waypoints, "
-            f"re-checked densely (clearance at least {w.get('min_clearance_bound', 0.0):.4g} m)"
+            "re-checked densely with nopath's own distances"
         )
+        lines += _clearance_advice(cert)
         if cert.traced_verdict == "infeasible":
             lines.append(
                 f"The trace alone said infeasible: separated at resolution {cert.resolution:g}, "
@@ -96,40 +106,71 @@ def _head(cert: Certificate, title: str | None) -> list[str]:
     return lines
 
 
+def length_words(m: float) -> str:
+    """A length in metres as a roboticist reads it: mm below a centimetre, else cm or m."""
+    m = float(m)
+    if abs(m) < 0.01:
+        return f"{m * 1000:.2g} mm"
+    if abs(m) < 1.0:
+        return f"{m * 100:.3g} cm"
+    return f"{m:.3g} m"
+
+
+#: A verified path closer than this to an obstacle gets a word on margins (MoveIt's default
+#: padding is 1 cm for links; 1 mm is where sensing and calibration errors start to matter).
+SMALL_CLEARANCE_M = 1e-3
+
+
+def _clearance_advice(cert: Certificate) -> list[str]:
+    w = cert.witness or {}
+    c = float(w.get("min_clearance_bound", 0.0))
+    asked = float((cert.model or {}).get("clearance", 0.0))
+    if asked > 0:
+        return [f"  (every obstacle padded by {length_words(asked)}, as asked with --clearance)"]
+    if c >= SMALL_CLEARANCE_M:
+        return []
+    return [
+        f"  (the path passes within {length_words(c)} of an obstacle: to ask for a margin, "
+        "run again with --clearance METRES, which pads every obstacle)"
+    ]
+
+
 def _proven(cert: Certificate) -> bool:
     return cert.verdict == "infeasible" and cert.proof is not None and cert.proof.proven
 
 
 def _evidence(cert: Certificate) -> list[str]:
-    """Resolution, segment, model, components, work, timings, witness, proof, notes."""
-    extra = f"circumradius {cert.circumradius:.3g}"
-    if cert.lambda_max is not None:
-        extra += f", heuristic lambda_max {cert.lambda_max:.3g} (guaranteed speed bound"
-        if cert.lambda_max_sampled is not None:
-            extra += f"; {cert.lambda_max_sampled:.3g} sampled, as in the paper"
-        extra += ")"
-        if cert.resolution > cert.lambda_max and not _proven(cert):
-            extra += " -- WARNING: resolution above lambda_max, thin obstacles may be missed"
+    """Resolution, segment, model, components, work, timings, witness, proof, notes: the
+    paper's terms, each with a few words of what it means."""
     lines = [
-        f"  resolution      {cert.resolution:g}  ({extra})",
-        f"  segment         {cert.segment_crossings} crossing(s) of the sampled start-goal "
-        f"segment; parity query '{cert.parity}' counted {cert.parity_crossings}",
+        f"  resolution      {cert.resolution:g}: the lattice step in joint space (rad or m); "
+        f"cells are up to {cert.circumradius:.3g} across (circumradius), and a gap narrower "
+        "than a cell can be missed",
     ]
+    if cert.lambda_max is not None:
+        sampled = ""
+        if cert.lambda_max_sampled is not None:
+            sampled = f"; {cert.lambda_max_sampled:.3g} with sampled speeds, as in the paper"
+        lines.append(
+            f"  lambda_max      {cert.lambda_max:.3g}: the coarsest step sure to see the thinnest "
+            f"obstacle (heuristic, from a guaranteed bound on how fast the robot moves{sampled})"
+        )
+    lines += _resolution_advice(cert)
+    lines.append(
+        f"  segment         the straight start-goal motion enters or leaves collision "
+        f"{cert.segment_crossings} time{'' if cert.segment_crossings == 1 else 's'} (sampled); "
+        f"the lattice walk from start to goal (parity query '{cert.parity}') counts "
+        f"{cert.parity_crossings}"
+    )
     if cert.model is not None:
         lines.append(_model_line(cert.model))
     lines += _component_lines(cert)
     lines.append(
-        f"  work            {cert.edges:,} crossing edges traced, {cert.fn_evals:,} "
-        f"configurations evaluated, {cert.trace_seeds} seeds (rays per midpoint: {cert.rays})"
+        f"  work            {cert.edges:,} crossing edges traced (lattice edges with one end in "
+        f"collision), {cert.fn_evals:,} configurations evaluated, {cert.trace_seeds} seeds "
+        f"(rays per midpoint: {cert.rays})"
     )
-    t = cert.timings
-    seed_s, trace_s, wit_s, total_s = (
-        _fmt_s(t.get(k, 0.0)) for k in ("seeding", "trace", "witness", "total")
-    )
-    lines.append(
-        f"  timings         seeding {seed_s}, trace {trace_s}, witness search {wit_s}, "
-        f"total {total_s}"
-    )
+    lines.append(f"  timings         {_timings_text(cert.timings)}")
     lines += _memory_lines(cert)
     w = cert.witness or {}
     if w.get("ran"):
@@ -140,8 +181,56 @@ def _evidence(cert: Certificate) -> list[str]:
     elif w:
         lines.append(f"  witness         {w.get('reason')}")
     lines += _proof_lines(cert)
-    lines += [f"  note            {note}" for note in cert.notes]
+    lines += [
+        f"  note            {note}"
+        for note in cert.notes
+        if getattr(note, "code", None) != "resolution_above_lambda_max"
+    ]
     return lines
+
+
+#: Loading cached kernels also counts as compiling (Numba reports both): below this it is that.
+COMPILE_WORTH_SAYING_S = 3.0
+
+
+def _timings_text(t: dict) -> str:
+    """Seconds per stage; the model build where there was one, and the compile share."""
+    keys = [("model", "model"), ("seeding", "seeding"), ("trace", "trace")]
+    keys += [("witness", "witness search"), ("proof", "proof"), ("total", "total")]
+    parts = [
+        f"{label} {_fmt_s(float(t.get(k, 0.0)))}"
+        for k, label in keys
+        if k in ("seeding", "trace", "witness", "total") or float(t.get(k, 0.0)) >= 0.0005
+    ]
+    text = ", ".join(parts)
+    c = float(t.get("compile", 0.0))
+    if c >= COMPILE_WORTH_SAYING_S:
+        text += (
+            f" (of which compiling nopath's kernels {_fmt_s(c)}: a first run compiles them, "
+            "later runs load them from the cache)"
+        )
+    return text
+
+
+def _resolution_advice(cert: Certificate) -> list[str]:
+    """What to do when the step is coarser than lambda_max; nothing where a proof or a verified
+    path already answers."""
+    lm, res = cert.lambda_max, cert.resolution
+    if lm is None or not res > lm or _proven(cert) or cert.verdict == "feasible":
+        return []
+    ratio = (res / lm) ** max(cert.dim - 1, 1)  # the traced boundary is a (d-1)-surface
+    fine = float(f"{lm:.2g}")
+    trace_s = float(cert.timings.get("trace", 0.0))
+    if ratio > 1e4:
+        cost = f"about {ratio:.0e} times the boundary cells: out of reach at this size"
+    else:
+        est = trace_s * ratio
+        cost = f"about {ratio:.0f} times the boundary cells, roughly {_fmt_s(est)} of tracing"
+    return [
+        f"  advice          the step {res:g} is coarser than lambda_max {lm:.3g}, so a thin "
+        f"obstacle could be missed. To look finer: --resolution {fine:g} ({cost}); or "
+        "--prove for an answer at every resolution"
+    ]
 
 
 def _memory_lines(cert: Certificate) -> list[str]:
@@ -158,7 +247,11 @@ def _memory_lines(cert: Certificate) -> list[str]:
 def _model_line(m: dict) -> str:
     n = m.get("self_pairs", 0)
     sc_txt = (
-        (f"self-collision on ({n} link pairs)" if n else "self-collision on (no link pairs)")
+        (
+            f"self-collision on ({n} link pair{'' if n == 1 else 's'})"
+            if n
+            else "self-collision on (no link pairs)"
+        )
         if m.get("self_collision")
         else "self-collision NOT checked"
     )
@@ -191,12 +284,22 @@ def _model_line(m: dict) -> str:
 def _component_lines(cert: Certificate) -> list[str]:
     if not cert.components:
         return []
-    lines = [f"  components      {len(cert.components)} traced"]
+    unknown = cert.verdict == "unknown"
+    gloss = (
+        "connected pieces of the C-space obstacle boundary, the set of joint values where the "
+        "robot just touches something; an odd crossing count walls start and goal apart"
+    )
+    if unknown:
+        gloss = "traced in part only; their crossing counts so far decide nothing"
+    lines = [f"  components      {len(cert.components)} traced: {gloss}"]
     for c in cert.components:
         tag = "separating" if c.separating else "not separating"
         if not c.complete:
             tag = "partial"
         parity = "odd" if c.crossings % 2 else "even"
+        if unknown:
+            tag = "unfinished" if not c.complete else tag
+            parity = "so far" if not c.complete else parity
         obst = ", ".join(c.obstacles) if c.obstacles else "-"
         bnd = ""
         if c.reaches_boundary and not c.wraps:

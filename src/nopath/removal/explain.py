@@ -31,6 +31,7 @@ from __future__ import annotations
 import itertools
 import math
 import time as _time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -159,6 +160,7 @@ def explain(
     config: ExplainConfig | None = None,
     *,
     resolution: float | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> Explanation:
     """The smallest obstacle sets whose removal restores a path (module docstring).
 
@@ -167,7 +169,8 @@ def explain(
     ``certificate``: the problem's certificate, computed here (witness off) when None.
     ``max_size``: the largest set size searched; ``time``: seconds for the search;
     ``seed``: the lattice offset and the witness planner's seed (fixed: the same inputs give the
-    same explanation, up to a witness search cut by its time limit).
+    same explanation, up to a witness search cut by its time limit). ``progress``: called with
+    one line of text as the certificate is computed and as each set is tried.
     """
     t0 = _time.perf_counter()
     cfg = config or ExplainConfig()
@@ -175,12 +178,15 @@ def explain(
     _check_args(prob, max_size, time, seed)
     t_cert = 0.0
     if certificate is None:
+        if progress is not None:
+            progress("explain: certifying the problem first")
         tc = _time.perf_counter()
         certificate = certify_problem(
             prob, resolution, seed=seed, config=CertifyConfig(witness_time=0)
         )
         t_cert = _time.perf_counter() - tc
     search = _Search(prob, certificate, max_size, time, seed, cfg)
+    search.progress = progress
     notes = search.run()
     return Explanation(
         problem=prob.name,
@@ -223,6 +229,7 @@ class _Search:
         self.complete = True
         self.seconds = 0.0
         self.candidates = _candidates(prob, cert)
+        self.progress: Callable[[str], None] | None = None
 
     def by_status(self, status: str) -> list[RemovalClaim]:
         return [c for c in self.claims if c.status == status]
@@ -243,10 +250,19 @@ class _Search:
             )
         t0 = _time.perf_counter()
         found: list[frozenset[str]] = []
+        n_sets = sum(math.comb(len(self.candidates), k) for k in range(1, self.max_size + 1))
+        tried = 0
         for size in range(1, self.max_size + 1):
             for combo in itertools.combinations(self.candidates, size):
+                tried += 1
                 if any(f <= set(combo) for f in found):
                     continue  # a superset of a sufficient set: sufficient, not minimal
+                if self.progress is not None:
+                    spent = _time.perf_counter() - t0
+                    self.progress(
+                        f"explain: set {tried} of at most {n_sets} ({', '.join(combo)}), "
+                        f"{spent:.0f} of {self.budget:g} s"
+                    )
                 left = self.budget - (_time.perf_counter() - t0)
                 if left <= 0:
                     self.complete = False

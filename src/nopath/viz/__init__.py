@@ -11,6 +11,7 @@ from nopath.viz.live import LiveView
 from nopath.viz.plots import (
     plot_cspace_2d,
     plot_cspace_projection,
+    plot_cspace_slice,
     plot_workspace,
     require_matplotlib,
 )
@@ -23,6 +24,7 @@ __all__ = [
     "build_view",
     "plot_cspace_2d",
     "plot_cspace_projection",
+    "plot_cspace_slice",
     "plot_workspace",
     "report_html",
     "require_matplotlib",

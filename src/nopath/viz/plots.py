@@ -5,6 +5,9 @@
   (x-y) for planar 2-DOF arms.
 * :func:`plot_cspace_2d` — the whole C-space of a 2-DOF scenario (SDF heat map, zero set,
   traced crossing points).
+* :func:`plot_cspace_slice` — a slice of a higher-DOF C-space through start and goal, along
+  the joint that blocks and the joint that moves most (:func:`slice_joints`); what ``nopath
+  plot`` draws for d > 2.
 * :func:`plot_cspace_projection` — the traced crossing points of the separating component(s) of
   a higher-DOF scenario projected on two joints, with the start→goal segment.
 * :func:`add_plot_arguments` / :func:`run_plot_command` — the ``nopath plot`` subcommand.
@@ -592,6 +595,140 @@ def plot_cspace_projection(
     fig.tight_layout()
     path = Path(path)
     fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
+def slice_joints(scenario, samples: int = 400) -> tuple[int, int]:
+    """The two joints (x, y) that best show why start and goal are apart.
+
+    x: the joint along which the straight start→goal motion crosses the obstacle boundary most
+    squarely (the largest component of the boundary's normal, the finite-difference gradient of
+    the signed distance at each sampled crossing, each joint scaled to its range): the joint
+    that blocks. y: of the others, the one that moves most from start to goal (so that start
+    and goal are apart in the picture); the next joint by normal when nothing else moves.
+    Without a crossing, the two joints that move most.
+    """
+    s, g = np.asarray(scenario.start, float), np.asarray(scenario.goal, float)
+    d = len(s)
+    span = np.where(scenario.upper > scenario.lower, scenario.upper - scenario.lower, 1.0)
+    move = np.abs(g - s) / span
+    t = np.linspace(0.0, 1.0, samples)
+    Q = s[None] + t[:, None] * (g - s)[None]
+    f = np.asarray(scenario.sdf(Q)[0])
+    cross = np.flatnonzero((f[:-1] > 0) != (f[1:] > 0))
+    score = np.zeros(d)
+    h = 1e-4 * span
+    for i in cross:
+        q = 0.5 * (Q[i] + Q[i + 1])
+        E = np.diag(h)
+        fp, fm = scenario.sdf(q[None] + E)[0], scenario.sdf(q[None] - E)[0]
+        grad = (np.asarray(fp) - np.asarray(fm)) / (2 * h) * span  # per unit of each range
+        n = float(np.linalg.norm(grad))
+        if n > 0 and np.all(np.isfinite(grad)):
+            score += np.abs(grad) / n
+    order = list(np.lexsort((np.arange(d), -move, -score)))
+    if not np.any(score > 0):
+        order = list(np.lexsort((np.arange(d), -move)))
+    jx = int(order[0])
+    rest = [j for j in order[1:]]
+    moving = [j for j in rest if move[j] > 1e-9]
+    jy = int(max(moving, key=lambda j: (move[j], -j)) if moving else rest[0])
+    return jx, jy
+
+
+def _slice_configurations(s, g, jx, jy, U, V) -> np.ndarray:
+    """(N, d) configurations of the slice: joints ``jx``, ``jy`` at ``U``, ``V`` (N,), every
+    other joint where the start→goal segment is at the nearest point of its (jx, jy) shadow.
+    The slice contains the whole segment, start and goal."""
+    a = np.array([s[jx], s[jy]])
+    u = np.array([g[jx] - s[jx], g[jy] - s[jy]])
+    uu = float(u @ u)
+    X = np.stack([U, V], axis=1)
+    t = np.clip((X - a) @ u / uu, 0.0, 1.0) if uu > 0 else np.zeros(len(U))
+    Q = s[None] + t[:, None] * (g - s)[None]
+    Q[:, jx], Q[:, jy] = U, V
+    return Q
+
+
+def plot_cspace_slice(
+    scenario, cert, path: str | Path, joints: tuple[int, int] | None = None, grid: int = 220
+) -> Path:
+    """Write a slice of the C-space through start and goal to ``path`` (PNG): d > 2 scenarios.
+
+    The picture spans two joints (default :func:`slice_joints`: the one that blocks, and the
+    one that moves most); every other joint follows the start→goal segment, so the straight
+    motion, start and goal all lie in the slice. Each point is coloured by what the robot hits
+    there (the culprits in warm colours, other obstacles grey, free space white), the boundary
+    is drawn, and start, goal and the segment are marked. The slice is computed from the
+    signed distance at ``grid``² configurations, not from the traced points: it shows the
+    obstacles exactly, but only in this slice (a gap can lie outside it).
+    """
+    plt = require_matplotlib()
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    d = scenario.dof
+    if d < 2:
+        raise InputError(f"a C-space slice needs at least 2 DOF; {scenario.name} has {d}")
+    jx, jy = _check_joints(joints, d) or slice_joints(scenario)
+    s, g = np.asarray(scenario.start, float), np.asarray(scenario.goal, float)
+    lo, hi = scenario.lower, scenario.upper
+    xs = np.linspace(lo[jx], hi[jx], grid)
+    ys = np.linspace(lo[jy], hi[jy], grid)
+    U, V = np.meshgrid(xs, ys)
+    Q = _slice_configurations(s, g, jx, jy, U.ravel(), V.ravel())
+    f, ids = scenario.sdf(Q)
+    f, ids = np.asarray(f).reshape(U.shape), np.asarray(ids).reshape(U.shape)
+    names = list(scenario.sdf.obstacle_names)
+    culprits = set(cert.culprits) if cert is not None else set()
+    hit = sorted({int(i) for i in np.unique(ids[f <= 0])})
+    warm = plt.get_cmap("autumn")
+    greys = ["0.55", "0.68", "0.78", "0.45"]
+    colours, handles = ["white"], []
+    code = np.zeros(U.shape, dtype=int)
+    n_c = max(1, sum(1 for i in hit if 0 <= i < len(names) and names[i] in culprits))
+    k_c = k_o = 0
+    for k, i in enumerate(hit, 1):
+        name = names[i] if 0 <= i < len(names) else f"obstacle {i}"
+        if name in culprits:
+            col = warm(0.15 + 0.7 * k_c / max(n_c - 1, 1))
+            k_c += 1
+        else:
+            col = greys[k_o % len(greys)]
+            k_o += 1
+        colours.append(col)
+        code[(f <= 0) & (ids == i)] = k
+        handles.append(Patch(color=col, label=name + (" (culprit)" if name in culprits else "")))
+    fig, ax = plt.subplots(figsize=(7.6, 5.4), dpi=100)
+    ax.pcolormesh(xs, ys, code, cmap=ListedColormap(colours), vmin=0, vmax=len(colours) - 1,
+                  shading="auto", rasterized=True)  # fmt: skip
+    ax.contour(xs, ys, f, levels=[0.0], colors="k", linewidths=0.8)
+    handles.append(
+        ax.plot([s[jx], g[jx]], [s[jy], g[jy]], "k--", lw=1.2, label="start-goal motion")[0]
+    )
+    handles.append(ax.plot(s[jx], s[jy], "o", color="limegreen", mec="k", ms=8, label="start")[0])
+    handles.append(ax.plot(g[jx], g[jy], "*", color="gold", mec="k", ms=13, label="goal")[0])
+    jn = scenario.robot.joint_names
+    ax.set_xlabel(f"{jn[jx]} (joint {jx})")
+    ax.set_ylabel(f"{jn[jy]} (joint {jy})")
+    verdict = cert.verdict.replace("_", " ") if cert is not None else ""
+    others = [jn[k] for k in range(d) if k not in (jx, jy)]
+    sub = (
+        f"slice through start and goal: {', '.join(others)} follow the straight motion"
+        if others
+        else "the whole C-space"
+    )
+    ax.set_title(
+        textwrap.fill(f"{scenario.name}: {verdict}", 90) + "\n" + textwrap.fill(sub, 100),
+        fontsize=8,
+    )
+    ax.legend(
+        handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, framealpha=0.85
+    )
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path)
     plt.close(fig)
     return path
 
