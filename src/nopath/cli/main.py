@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import textwrap
 import time
 
 import numpy as np
@@ -519,7 +520,12 @@ def _cmd_scenarios(args) -> int:
             why = str(exc).split("Install it with ", 1)[-1].split(", or give", 1)[0]
             print(f"{name:<18s} unavailable here: {why}")
             continue
-        print(f"{name:<18s} {sc.dof} DOF  {sc.description[:90]}")
+        print(f"{name:<18s} {sc.dof} DOF, resolution {sc.resolution:g}")
+        for line in textwrap.wrap(sc.description, 88):
+            print(f"    {line}")
+        if sc.cost:
+            for k, line in enumerate(textwrap.wrap(f"cost: {sc.cost}", 88)):
+                print(f"    {line}" if k == 0 else f"      {line}")
     return 0
 
 

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import re
+import textwrap
+
 from nopath.certificate.memory import METHODS
 from nopath.certificate.reasons import CONTINUOUS_JOINT_WRAP, ENDPOINT_WITHIN_ONE_CELL, meaning
 from nopath.certificate.result import Certificate
@@ -64,9 +67,23 @@ def _fmt_bytes(n: int) -> str:
 def format_certificate(cert: Certificate, title: str | None = None) -> str:
     """Multi-line text for a terminal: verdict, culprits, evidence, guarantee."""
     lines = _head(cert, title)
-    lines += ["", "Evidence", *_evidence(cert), ""]
-    lines += _guarantee(cert)
+    lines += ["", "Evidence", *(_wrap(e) for e in _evidence(cert)), ""]
+    lines += [_wrap(g, 0) for g in _guarantee(cert)]
     return "\n".join(lines)
+
+
+#: Evidence lines are wrapped at this width, continuation lines under the value column.
+WIDTH = 100
+
+
+def _wrap(line: str, indent: int = 18) -> str:
+    """One evidence line wrapped at :data:`WIDTH` (a number stays with its unit)."""
+    if len(line) <= WIDTH or line.startswith("    #"):
+        return line
+    glued = re.sub(r"(\d) (s|MiB|GiB|m|cm|mm)\b", "\\1\u00a0\\2", line)
+    return "\n".join(textwrap.wrap(glued, WIDTH, subsequent_indent=" " * indent)).replace(
+        "\u00a0", " "
+    )
 
 
 def _head(cert: Certificate, title: str | None) -> list[str]:
@@ -75,6 +92,11 @@ def _head(cert: Certificate, title: str | None) -> list[str]:
     if _proven(cert):
         head = "INFEASIBLE, PROVEN: no collision-free path exists, at any resolution"
     lines = [f"{title}: {head}" if title else head]
+    rest = _head_rest(cert, lines)
+    return [rest[0]] + [_wrap(x, 3) for x in rest[1:]]
+
+
+def _head_rest(cert: Certificate, lines: list[str]) -> list[str]:
     w = cert.witness or {}
     if cert.verdict == "feasible":
         clear = float(w.get("min_clearance_bound", 0.0))

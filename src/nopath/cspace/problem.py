@@ -155,6 +155,14 @@ class Problem:
         prob.check_endpoints()
         return prob
 
+    def __repr__(self) -> str:
+        """One line (the arrays stay out of it): name, dimension, obstacles, step."""
+        names = ", ".join(self.names[:6]) + (", ..." if len(self.names) > 6 else "")
+        return (
+            f"Problem({self.name!r}, {self.dim} DOF, {len(self.names)} obstacle name(s)"
+            f"{': ' + names if names else ''}, resolution {self.resolution:g})"
+        )
+
     # ------------------------------------------------------------------ properties
 
     @property

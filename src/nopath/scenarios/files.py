@@ -93,6 +93,7 @@ _TOP_FIELDS = {
     "rays",
     "self_collision",
     "clearance",
+    "cost",
     "allowed_collisions",
     "joint_limits",
     "locked",
@@ -185,6 +186,7 @@ def scenario_from_file(path: str | Path, name: str | None = None) -> Scenario:
         notes=tuple(notes),
         robot_geometry=geometry,
         clearance=float(clearance),
+        cost=" ".join(str(data.get("cost", "")).split()),
     )
 
 
@@ -487,6 +489,8 @@ def _defaults(src: str, data: dict, default_name: str):
     nm = data.get("name", default_name)
     if not isinstance(nm, str) or not nm:
         raise _err(src, "name", "must be a non-empty string")
+    if not isinstance(data.get("cost", ""), str):
+        raise _err(src, "cost", "must be a string (what a run costs, for 'nopath scenarios')")
     return float(resolution), int(rays), desc, nm
 
 

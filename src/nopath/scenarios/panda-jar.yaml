@@ -24,6 +24,7 @@
 # At resolution 0.1 the trace stops once the boundary round the goal's pocket (about 1.5 M
 # crossing edges) is closed: about 25 s and 0.7 GB on 2 cores.
 name: panda-jar
+cost: about half a minute and 0.6 GB on 2 cores once compiled; needs the robots extra
 description: >
   Franka Panda (example-robot-data, 7 joints, fingers locked) holding a 0.32 m ball that sits
   inside a jar: the hole in the lid is 0.28 m wide, narrower than the ball, so the ball cannot

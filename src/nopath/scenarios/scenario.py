@@ -47,6 +47,8 @@ class Scenario:
     """Remarks on how the file was read (e.g. a continuous joint bounded by ``joint_limits``)."""
     robot_geometry: str = "collision"
     """Which URDF geometry was read: ``"collision"`` or ``"visual"`` (first visual)."""
+    cost: str = ""
+    """What a run takes, in words (the file's ``cost``; shown by ``nopath scenarios``)."""
     clearance: float = 0.0
     """Safety margin in metres (the scenario's ``clearance``, ``--clearance``): the collision
     model pads every pair by it (:attr:`nopath.cspace.SignedDistance.padding`)."""

@@ -12,6 +12,7 @@
 # dimension_scaling.py), so a finer resolution is affordable. The joint limits are the
 # scenario's work window around the cabinet (the real arm's are +-2 pi).
 name: ur5-cabinet-locked
+cost: under 5 s on 2 cores once compiled
 description: >
   UR5-class 6-DOF arm on its table, self-collision on, its sanding disc inside a cabinet behind
   a shelf: the disc is wider than the cabinet's window, so it cannot be taken out (wrist_3

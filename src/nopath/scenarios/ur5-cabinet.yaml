@@ -11,6 +11,7 @@
 # same scene with wrist_3 locked, exact and faster (no solid depends on wrist_3). The joint
 # limits are the scenario's work window around the cabinet (the real arm's are +-2 pi).
 name: ur5-cabinet
+cost: about half a minute and 0.6 GB on 2 cores once compiled (the first run compiles for about a minute more)
 description: >
   UR5-class 6-DOF arm on its table, self-collision on, its sanding disc inside a cabinet behind
   a shelf: the disc is wider than the cabinet's window, so it cannot be taken out. A 6-D
