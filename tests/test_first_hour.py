@@ -206,3 +206,20 @@ def test_explain_shows_progress(capsys):
     assert main(["explain", "planar-2dof", "--max-size", "1", "--time", "30"]) == 0
     err = capsys.readouterr().err
     assert "explain: certifying the problem first" in err and "explain: set 1 of at most" in err
+
+
+def test_the_trace_progress_line_gives_scale_and_outlook(capsys):
+    from types import SimpleNamespace
+
+    from nopath.cli.main import _Progress
+
+    p = _Progress(across=24)
+    p.t0 -= 10.0  # as if 10 s in: lines are due
+    for layer, frontier in enumerate([100, 400, 900, 800, 600, 400]):
+        p.last = -100.0
+        p(SimpleNamespace(layer=layer, edges=1000 * layer, frontier=frontier, fn_evals=5))
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert all("the joint box is ~24 layers across" in r for r in lines)
+    assert "still growing" in lines[3]
+    # 900 -> 400 over three layers: about 167 a layer, 400 left: ~2 layers to go
+    assert "shrinking, ~2 layers to go" in lines[-1]

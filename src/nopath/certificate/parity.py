@@ -62,8 +62,8 @@ def walk_parity(prob: Problem, lattice: Lattice, fn_t, lo_t, hi_t) -> ParityWalk
         notes.append(
             Note(
                 "endpoint_near_obstacle",
-                f"the {which} lies within one lattice cell of C_obs (the interpolated "
-                "boundary passes on the wrong side of it): refine the resolution",
+                f"the {which} lies within one lattice cell of an obstacle in C-space (the "
+                "interpolated boundary passes on the wrong side of it): refine the resolution",
             )
         )
     parts = [walk.seeds]
@@ -111,9 +111,9 @@ def _walk_from_anchors(prob, lattice, fn_t, lo_t, hi_t, walk, notes):
             notes.append(
                 Note(
                     "endpoint_anchor",
-                    f"the {which} lies within one lattice cell of C_obs: parity is taken at "
-                    f"the free lattice vertex {np.round(anchor, 4).tolist()}, joined to the "
-                    f"{which} by a verified collision-free segment",
+                    f"the {which} lies within one lattice cell of an obstacle in C-space: parity "
+                    f"is taken at the free lattice vertex {np.round(anchor, 4).tolist()}, "
+                    f"joined to the {which} by a verified collision-free segment",
                 )
             )
             ends[i] = anchor
@@ -122,9 +122,9 @@ def _walk_from_anchors(prob, lattice, fn_t, lo_t, hi_t, walk, notes):
             notes.append(
                 Note(
                     "anchor_sampled_only",
-                    f"the {which} lies within one lattice cell of C_obs and fn has no Lipschitz "
-                    f"bound: the segment to a free lattice vertex was only sampled "
-                    f"({FREE_ANCHOR_SAMPLES} points), so it cannot decide the verdict",
+                    f"the {which} lies within one lattice cell of an obstacle in C-space and fn "
+                    f"has no Lipschitz bound: the segment to a free lattice vertex was only "
+                    f"sampled ({FREE_ANCHOR_SAMPLES} points), so it cannot decide the verdict",
                 )
             )
     walk2 = pl_segment_walk(fn_t, lattice, ends[0], ends[1])

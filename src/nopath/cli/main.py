@@ -287,8 +287,10 @@ class _Progress:
         self.tty = sys.stderr.isatty()
         self.shown = False
         self.across = across  # lattice layers across the joint box: a scale for the layers
+        self.frontiers: list[int] = []  # edges per layer so far
 
     def __call__(self, prog) -> None:
+        self.frontiers.append(int(prog.frontier))
         now = time.perf_counter() - self.t0
         if now < 1.0 or now - self.last < (0.5 if self.tty else 5.0):
             return
@@ -296,9 +298,21 @@ class _Progress:
         scale = f" (the joint box is ~{self.across} layers across)" if self.across else ""
         msg = (
             f"tracing: layer {prog.layer}{scale}, {prog.edges:,} edges "
-            f"(+{prog.frontier:,} in the last layer), {prog.fn_evals:,} evaluations, {now:.1f} s"
+            f"(+{prog.frontier:,} in the last layer{self._outlook()}), "
+            f"{prog.fn_evals:,} evaluations, {now:.1f} s"
         )
         self._show(msg)
+
+    def _outlook(self) -> str:
+        """Where the layers are going: growing, or shrinking at a rate that gives an estimate
+        of the layers left (the frontier's decline over the last few layers, extrapolated)."""
+        f = self.frontiers[-4:]
+        if len(f) < 4:
+            return ""
+        if f[-1] >= f[0]:
+            return "; still growing"
+        drop = (f[0] - f[-1]) / (len(f) - 1)
+        return f"; shrinking, ~{max(1, round(f[-1] / drop))} layers to go at this rate"
 
     def stage(self, msg: str) -> None:
         """A stage starts, or a long one moves on: shown at once (then rate-limited)."""

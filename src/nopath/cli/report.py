@@ -199,7 +199,12 @@ def _evidence(cert: Certificate) -> list[str]:
         found = "path found" if w.get("found") else f"no path ({w.get('reason')})"
         budget = w.get("budget", 0.0)
         how = ", guided by the traced boundary" if w.get("guided") else ""
-        lines.append(f"  witness         {w.get('planner')}{how}, budget {budget:.1f} s: {found}")
+        rest = ""
+        if _proven(cert):
+            rest = "; the rest of the witness time was not spent: the proof rules a path out"
+        lines.append(
+            f"  witness         {w.get('planner')}{how}, budget {budget:.1f} s: {found}{rest}"
+        )
     elif w:
         lines.append(f"  witness         {w.get('reason')}")
     lines += _proof_lines(cert)
