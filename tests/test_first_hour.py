@@ -49,7 +49,7 @@ def test_compile_clock_counts_a_compile_and_nothing_after():
 def test_the_first_run_line_comes_first(monkeypatch, capsys):
     import nopath._compile
 
-    monkeypatch.setattr(nopath._compile, "cold", lambda ds: True)
+    monkeypatch.setattr(nopath._compile, "cold", lambda ds: True)  # read at each call
     rc = main(["certify", "planar-2dof", "--witness-time", "0"])
     err = capsys.readouterr().err
     assert rc == 0 and err.startswith("nopath: first run: compiling nopath's kernels")
@@ -161,7 +161,7 @@ def test_culprits_are_not_called_a_removal_list():
     cert = nopath.certify("planar-2dof", config=nopath.CertifyConfig(witness_time=0))
     text = format_certificate(cert)
     assert "move or remove culprits" not in text
-    assert "removing one need not be enough" in text and "nopath explain" in text
+    assert "one alone need not" in text and "nopath explain" in text
 
 
 @pytest.mark.parametrize(

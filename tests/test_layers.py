@@ -18,7 +18,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "nopath"
 #: Room -> level. Lower levels never import higher ones; rooms on one level never import each
 #: other (they are independent).
 LEVELS = {
-    "base": 0,  # errors, notes, tolerances, _validate, _optional
+    "base": 0,  # errors, notes, tolerances, _validate, _optional, _compile
     "geometry": 1,
     "model": 2,
     "triangulation": 2,
@@ -34,13 +34,13 @@ LEVELS = {
     "cli": 9,
     "api": 10,  # nopath/__init__.py: the public face re-exports every room
 }
-BASE = {"errors", "notes", "tolerances", "_validate", "_version", "_optional"}
+BASE = {"errors", "notes", "tolerances", "_validate", "_version", "_optional", "_compile"}
 
 
 def _room(module: str) -> str:
     parts = module.split(".")
     assert parts[0] == "nopath", module
-    if len(parts) == 1:
+    if len(parts) == 1 or parts[1] == "__main__":  # python -m nopath: the command, at the top
         return "api"
     head = parts[1]
     if head in BASE:

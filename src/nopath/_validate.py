@@ -7,11 +7,23 @@ and what was wrong with it.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
 
 from nopath.errors import InputError
+
+
+def finite_number(x) -> bool:
+    """True for an int or float (not a bool) that is finite as a float: ``10**400`` is not (it
+    has no float), nor NaN or an infinity. Never raises."""
+    if isinstance(x, bool) or not isinstance(x, int | float):
+        return False
+    try:
+        return math.isfinite(float(x))
+    except OverflowError:
+        return False
 
 
 def as_vector(name: str, value, d: int | None = None) -> np.ndarray:

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import html
 
+from nopath._validate import finite_number
+
 _HEAD = {
     "infeasible": "INFEASIBLE: no collision-free path from start to goal",
     "feasible": "FEASIBLE: a collision-free path exists",
@@ -60,9 +62,7 @@ def summary_rows(cert: dict) -> dict[str, str]:
     if cert.get("edges") is not None:
         out["crossing edges"] = f"{int(cert['edges']):,}"
     t = cert.get("timings") or {}
-    parts = [
-        f"{k} {float(v):.1f} s" for k, v in t.items() if isinstance(v, int | float) and v >= 0.05
-    ]
+    parts = [f"{k} {float(v):.1f} s" for k, v in t.items() if finite_number(v) and v >= 0.05]
     if parts:
         out["timings"] = ", ".join(parts)
     return out

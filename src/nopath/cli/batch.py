@@ -172,8 +172,8 @@ def run_batch_command(args) -> int:
         from nopath.batch.cluster import require_distributed
 
         require_distributed()  # before reading thousands of lines
+    from nopath.cli._first_run import announce_first_run
     from nopath.cli._scene import apply_scene
-    from nopath.cli.main import announce_first_run
 
     sc = apply_scene(load_scenario(args.scenario), args)
     announce_first_run(args)

@@ -138,8 +138,8 @@ def add_explain_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run_explain_command(args) -> int:
     """Handler of ``nopath explain``."""
+    from nopath.cli._first_run import announce_first_run
     from nopath.cli._scene import apply_scene
-    from nopath.cli.main import announce_first_run
     from nopath.removal.adjust import AdjustConfig, adjust
     from nopath.scenarios import load_scenario
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from nopath._version import __version__
 from nopath.cli._files import check_output as _check_output
+from nopath.cli._first_run import announce_first_run
 from nopath.cli._scene import add_scene_arguments, apply_scene
 from nopath.errors import InputError
 
@@ -433,25 +434,6 @@ def _cmd_certify(args) -> int:
 
 #: ``nopath certify``'s exit status per verdict (2: bad input, 130: interrupted).
 EXIT_CODES = {"infeasible": 0, "feasible": 3, "not_separated": 4, "unknown": 5}
-
-
-def announce_first_run(args=None) -> None:
-    """One line on stderr at once when nopath's kernels are not compiled yet (a first run);
-    nothing under ``--json`` or ``--quiet``. Commands call it once their arguments are
-    checked, before the model is built."""
-    if args is not None and (getattr(args, "json", False) or getattr(args, "quiet", False)):
-        return
-    from nopath._compile import cold
-    from nopath.cspace._kernels import sdf_kernel
-    from nopath.triangulation._kernels import insert_candidates
-
-    if cold([sdf_kernel, insert_candidates]):
-        print(
-            "nopath: first run: compiling nopath's kernels, about a minute on 2 cores (once: "
-            "they are cached, and later runs start in seconds)",
-            file=sys.stderr,
-            flush=True,
-        )
 
 
 def _write_path(path: str, cert, scenario) -> str:

@@ -80,7 +80,7 @@ def run_plot_command(args) -> int:
     joints = _check_joints(getattr(args, "joints", None), sc.dof)
     paths = _output_paths(args, sc.name)
     seed = int(getattr(args, "seed", 0) or 0)
-    from nopath.cli.main import announce_first_run
+    from nopath.cli._first_run import announce_first_run
 
     announce_first_run(args)
     cert = certify(

@@ -68,7 +68,7 @@ def format_certificate(cert: Certificate, title: str | None = None) -> str:
     """Multi-line text for a terminal: verdict, culprits, evidence, guarantee."""
     lines = _head(cert, title)
     lines += ["", "Evidence", *(_wrap(e) for e in _evidence(cert)), ""]
-    lines += [_wrap(g, 0) for g in _guarantee(cert)]
+    lines += _guarantee(cert)
     return "\n".join(lines)
 
 
@@ -92,8 +92,7 @@ def _head(cert: Certificate, title: str | None) -> list[str]:
     if _proven(cert):
         head = "INFEASIBLE, PROVEN: no collision-free path exists, at any resolution"
     lines = [f"{title}: {head}" if title else head]
-    rest = _head_rest(cert, lines)
-    return [rest[0]] + [_wrap(x, 3) for x in rest[1:]]
+    return _head_rest(cert, lines)
 
 
 def _head_rest(cert: Certificate, lines: list[str]) -> list[str]:
@@ -109,8 +108,8 @@ def _head_rest(cert: Certificate, lines: list[str]) -> list[str]:
         if limits:
             lines.append(f"Joint limits that close it: {', '.join(limits)}")
         lines.append(
-            "  (together their collision surfaces wall the goal off; removing one need not be "
-            "enough: 'nopath explain' names removals that are, each with a verified path)"
+            "  (together they wall the goal off; one alone need not: 'nopath explain' finds "
+            "what to remove)"
         )
     if cert.verdict == "feasible":
         lines.append(

@@ -93,7 +93,58 @@ def _read_certificate(path: Path) -> dict:
             f"{path}: not a certificate (no 'verdict' and 'problem'); "
             "'nopath certify SCENARIO --json > FILE' writes one"
         )
+    _check_certificate(d, path)
     return d
+
+
+#: The verdicts a certificate file may hold.
+_VERDICTS = ("infeasible", "feasible", "not_separated", "unknown")
+
+
+def _check_certificate(d: dict, path) -> None:
+    """InputError naming the file and the field for a certificate dict whose fields the views
+    read with the wrong type (a certificate file is untrusted input)."""
+    from nopath._validate import finite_number
+
+    def bad(field: str, why: str):
+        raise InputError(f"{path}: certificate field {field}: {why}")
+
+    if d["verdict"] not in _VERDICTS:
+        bad("verdict", f"must be one of {', '.join(_VERDICTS)}, got {d['verdict']!r}")
+    if d.get("traced_verdict") not in (None, *_VERDICTS):
+        bad("traced_verdict", f"must be a verdict, got {d['traced_verdict']!r}")
+    if not isinstance(d["problem"], str) or not d["problem"]:
+        bad("problem", "must be a scenario name")
+    culprits = d.get("culprits", [])
+    if not (isinstance(culprits, list) and all(isinstance(c, str) for c in culprits)):
+        bad("culprits", "must be a list of names")
+    res = d.get("resolution")
+    if res is not None and not (finite_number(res) and res > 0):
+        bad("resolution", f"must be a finite number > 0, got {res!r}")
+    for key in ("lambda_max", "lambda_max_sampled", "circumradius"):
+        if d.get(key) is not None and not finite_number(d[key]):
+            bad(key, f"must be a finite number, got {d[key]!r}")
+    for key in ("edges", "fn_evals", "rays"):
+        v = d.get(key)
+        if v is not None and (isinstance(v, bool) or not isinstance(v, int) or v < 0):
+            bad(key, f"must be an integer >= 0, got {v!r}")
+    seed = d.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
+        bad("seed", f"must be an integer >= 0, got {seed!r}")
+    if d.get("incomplete") is not None and not isinstance(d["incomplete"], str):
+        bad("incomplete", "must be a reason code")
+    comps = d.get("components", [])
+    if not (isinstance(comps, list) and all(isinstance(c, dict) for c in comps)):
+        bad("components", "must be a list of mappings")
+    timings = d.get("timings", {})
+    if not isinstance(timings, dict):
+        bad("timings", "must be a mapping")
+    notes = d.get("notes", [])
+    if not (isinstance(notes, list) and all(isinstance(n, dict) for n in notes)):
+        bad("notes", "must be a list of mappings")
+    for key in ("proof", "explanation", "witness", "model"):
+        if d.get(key) is not None and not isinstance(d[key], dict):
+            bad(key, "must be a mapping")
 
 
 def _names(names) -> str:

@@ -181,6 +181,15 @@ def resolve_mesh_uri(uri: str, urdf_path: Path, package_paths=(), where: str = "
                 "ROS_PACKAGE_PATH)"
             )
         path = pkg / sub
+        try:
+            inside = path.resolve().is_relative_to(pkg.resolve())
+        except (OSError, RuntimeError):  # a symlink loop
+            inside = False
+        if not inside:
+            raise InputError(
+                f"{prefix}{uri!r} leaves its package {name!r} ({pkg}): a package URI names a "
+                "file inside the package (no '..' above it, no symlink out of it)"
+            )
     elif uri.startswith("file://"):
         path = Path(uri[len("file://") :])
         if not path.is_absolute():

@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from nopath._validate import finite_number
 from nopath.errors import InputError
 from nopath.geometry.kinds import BOX, CYLINDER, SPHERE
 from nopath.model.scene import Obstacle, Scene
@@ -97,7 +98,7 @@ def _numbers(source: str, where: str, v, keys: str) -> np.ndarray:
         raise InputError(f"{source}: {where}: must be {len(keys)} numbers ({', '.join(keys)})")
     out = []
     for x in v:
-        if isinstance(x, bool) or not isinstance(x, int | float) or not math.isfinite(x):
+        if not finite_number(x):
             raise InputError(f"{source}: {where}: must be finite numbers, got {x!r}")
         out.append(float(x))
     return np.array(out)

@@ -210,9 +210,14 @@ class Robot:
                 f"mesh_decomposition: must be None, a MeshDecomposition or a mapping, got "
                 f"{mesh_decomposition!r}"
             )
-        name, source, links, joints, prims = parse_urdf(
-            Path(path), geometry, package_paths, mesh_decomposition
-        )
+        try:
+            name, source, links, joints, prims = parse_urdf(
+                Path(path), geometry, package_paths, mesh_decomposition
+            )
+        except InputError as exc:  # every message names the file
+            if str(path) in str(exc) or Path(path).name in str(exc):
+                raise
+            raise InputError(f"{path}: {exc}") from None
         return cls(
             name=name,
             source=source,

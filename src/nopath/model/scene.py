@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nopath._validate import read_mapping_file
+from nopath._validate import finite_number, read_mapping_file
 from nopath.errors import InputError
 from nopath.model.kinds import SCENE_TYPES
 from nopath.model.kinds import spec as kind_spec
@@ -178,7 +178,7 @@ def _fmt(v) -> str:
 
 
 def _vector(source: str, where: str, v, n: int, what: str = "numbers", positive=False):
-    ok = isinstance(v, list | tuple) and len(v) == n and all(_is_number(x) for x in v)
+    ok = isinstance(v, list | tuple) and len(v) == n and all(finite_number(x) for x in v)
     if ok:
         arr = np.array(v, dtype=np.float64)
         ok = bool(np.all(np.isfinite(arr))) and (not positive or bool(np.all(arr > 0)))
@@ -189,7 +189,7 @@ def _vector(source: str, where: str, v, n: int, what: str = "numbers", positive=
 
 
 def _scalar(source: str, where: str, v, positive=True) -> float:
-    ok = _is_number(v) and math.isfinite(float(v)) and (not positive or float(v) > 0)
+    ok = _is_number(v) and finite_number(v) and (not positive or float(v) > 0)
     if not ok:
         kind = "a positive number" if positive else "a finite number"
         raise InputError(f"{source}: {where}: must be {kind}, got {_fmt(v)}")
@@ -213,7 +213,7 @@ def _obstacle(source: str, where: str, item) -> Obstacle:
     if "type" not in item:
         raise InputError(f"{source}: {where}.type: missing")
     typ = item["type"]
-    if typ not in SCENE_TYPES:
+    if not isinstance(typ, str) or typ not in SCENE_TYPES:
         valid = ", ".join(SCENE_TYPES)
         raise InputError(f"{source}: {where}.type: unknown type {_fmt(typ)} (valid: {valid})")
     spec = SCENE_TYPES[typ]

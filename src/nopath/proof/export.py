@@ -14,11 +14,13 @@ import hashlib
 import io
 import json
 import os
+import tokenize
 import zipfile
 from pathlib import Path
 
 import numpy as np
 
+from nopath._validate import finite_number
 from nopath._version import __version__
 from nopath.cspace.signed_distance import SignedDistance
 from nopath.errors import InputError
@@ -323,22 +325,131 @@ def read_proof(path) -> dict:
                 member = f"{name}.npy"
                 if not isinstance(info, dict) or member not in z.namelist():
                     raise InputError(f"{p}: array {name} is missing")
-                if z.getinfo(member).file_size > MAX_ARRAY_BYTES:
+                size = z.getinfo(member).file_size
+                if size > MAX_ARRAY_BYTES:
                     raise InputError(f"{p}: array {name} is larger than {MAX_ARRAY_BYTES} bytes")
+                shape = info.get("shape")
+                if not (isinstance(shape, list) and all(_count(n) for n in shape)):
+                    raise InputError(f"{p}: array {name}: the header's shape {shape!r} is no shape")
                 with z.open(member) as f:
-                    a = np.lib.format.read_array(f, allow_pickle=False)
-                if a.dtype.str != dtype or list(a.shape) != list(info.get("shape", [])):
-                    raise InputError(
-                        f"{p}: array {name} is {a.dtype.str} {list(a.shape)}, the header says "
-                        f"{info.get('dtype')} {info.get('shape')} (expected type {dtype})"
-                    )
-                arrays[name] = a
+                    arrays[name] = _read_npy(f, p, name, dtype, shape, size)
     except InputError:
         raise
     except (zipfile.BadZipFile, KeyError, ValueError, UnicodeDecodeError, OSError, EOFError) as e:
         raise InputError(f"{p}: not a proof file ({type(e).__name__}: {e})") from None
+    check_header(header, p)
     header["arrays"] = arrays
     return header
+
+
+def _read_npy(f, p, name: str, dtype: str, shape: list, size: int) -> np.ndarray:
+    """One ``.npy`` member, its own header checked against the proof header's type and shape
+    before anything is allocated: the bytes it claims must fit the member (``size``), so a
+    file cannot make the reader allocate more than it holds."""
+    try:
+        version = np.lib.format.read_magic(f)
+        if version == (1, 0):
+            got_shape, fortran, dt = np.lib.format.read_array_header_1_0(f)
+        elif version == (2, 0):
+            got_shape, fortran, dt = np.lib.format.read_array_header_2_0(f)
+        else:
+            raise ValueError(f"npy format version {version}")
+    except (ValueError, SyntaxError, TypeError, KeyError, tokenize.TokenError) as e:
+        # NumPy reads the .npy header with ast.literal_eval: damaged bytes raise any of these
+        raise InputError(f"{p}: array {name}: not a NumPy array ({type(e).__name__})") from None
+    if dt.str != dtype or list(got_shape) != list(shape) or dt.hasobject:
+        raise InputError(
+            f"{p}: array {name} is {dt.str} {list(got_shape)}, the header says {dtype} {shape}"
+        )
+    nbytes = int(np.prod(shape, dtype=object)) * dt.itemsize
+    if nbytes > size:
+        raise InputError(
+            f"{p}: array {name} claims {nbytes} bytes, more than the {size} the file holds"
+        )
+    raw = f.read(nbytes)
+    if len(raw) != nbytes:
+        raise InputError(f"{p}: array {name} is cut short ({len(raw)} of {nbytes} bytes)")
+    a = np.frombuffer(raw, dtype=dt)
+    return (a.reshape(shape, order="F" if fortran else "C")).copy()
+
+
+def _finite(v) -> bool:
+    return finite_number(v)
+
+
+def _vector(v, n: int | None = None) -> bool:
+    return isinstance(v, list) and (n is None or len(v) == n) and all(_finite(x) for x in v)
+
+
+def check_header(h: dict, where) -> None:
+    """InputError naming ``where`` and the field for a header whose fields have the wrong type
+    or shape (a proof file is untrusted input: nothing downstream may meet a string where it
+    reads a number, or a number it cannot convert)."""
+
+    def bad(field: str, why: str):
+        raise InputError(f"{where}: proof header field {field}: {why}")
+
+    lat = h.get("lattice")
+    if not isinstance(lat, dict):
+        bad("lattice", "missing or not a mapping")
+    d = lat.get("dim")
+    if isinstance(d, bool) or not isinstance(d, int) or not 1 <= d <= 64:
+        bad("lattice.dim", f"must be an integer 1..64, got {d!r}")
+    if not (_finite(lat.get("resolution")) and lat["resolution"] > 0):
+        bad("lattice.resolution", f"must be a finite number > 0, got {lat.get('resolution')!r}")
+    if not _vector(lat.get("offset"), d):
+        bad("lattice.offset", f"must be {d} finite numbers")
+    for key in ("lower", "upper", "start", "goal"):
+        if not _vector(h.get(key), d):
+            bad(key, f"must be {d} finite numbers")
+    path = h.get("path")
+    if not (isinstance(path, list) and path and all(_vector(q, d) for q in path)):
+        bad("path", f"must be a list of configurations of {d} finite numbers")
+    for key in ("epsilon", "margin"):  # their values are the verifier's to judge
+        if not _finite(h.get(key)):
+            bad(key, f"must be a finite number, got {h.get(key)!r}")
+    pose = h.get("base_pose")
+    if pose is not None and not (isinstance(pose, list) and all(_vector(r, 4) for r in pose)):
+        bad("base_pose", "must be a 4 x 4 list of finite numbers")
+    names = h.get("joint_names")
+    if not (isinstance(names, list) and all(isinstance(n, str) for n in names)):
+        bad("joint_names", "must be a list of names")
+    for key in ("scenario", "model", "refinement", "summary"):
+        if not isinstance(h.get(key), dict):
+            bad(key, "missing or not a mapping")
+    sc = h["scenario"]
+    for key in ("source", "name"):
+        if key in sc and not isinstance(sc[key], str):
+            bad(f"scenario.{key}", "must be a string")
+    if not isinstance(h.get("digest"), str):
+        bad("digest", "must be a string")
+    ref = h["refinement"]
+    if not (isinstance(ref.get("halved"), list) and all(_count(v) for v in ref["halved"])):
+        bad("refinement.halved", "must be a list of counts")
+    for key in ("leaves", "code_bits"):
+        if not _count(ref.get(key)):
+            bad(f"refinement.{key}", f"must be an integer >= 0, got {ref.get(key)!r}")
+    pairs = h.get("pairs")
+    if not isinstance(pairs, list):
+        bad("pairs", "must be a list")
+    for i, pr in enumerate(pairs):
+        if not isinstance(pr, dict):
+            bad(f"pairs[{i}]", "must be a mapping")
+        for key in ("robot_primitive", "other"):
+            if not _count(pr.get(key)):
+                bad(f"pairs[{i}].{key}", f"must be an index >= 0, got {pr.get(key)!r}")
+        if not isinstance(pr.get("self"), bool):
+            bad(f"pairs[{i}].self", "must be true or false")
+        for key in ("link", "other_name"):
+            if key in pr and not isinstance(pr[key], str):
+                bad(f"pairs[{i}].{key}", "must be a name")
+    for key in ("bounded_continuous", "mimic"):
+        if key in h and not isinstance(h[key], list):
+            bad(key, "must be a list")
+
+
+def _count(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool) and 0 <= v < 2**62
 
 
 def _source_of(scenario) -> str:

@@ -186,6 +186,14 @@ class _Failed(Exception):
 # ---------------------------------------------------------------------- the entry point
 
 
+def _names_a_scenario(src: str) -> bool:
+    """A proof file is untrusted: the scenario it names must be a built-in or a scenario file,
+    so that verifying it reads nothing else."""
+    from nopath.scenarios import builtin_names
+
+    return src in builtin_names() or Path(src).suffix.lower() in (".yaml", ".yml", ".json")
+
+
 def verify_proof(
     path_or_doc,
     scenario=None,
@@ -213,8 +221,16 @@ def verify_proof(
 
     if scenario is None:
         src = (doc.get("scenario") or {}).get("source")
+        where = path_or_doc if isinstance(path_or_doc, str | Path) else "the proof"
         if not isinstance(src, str) or not src:
-            raise InputError("the proof file names no scenario; give one (--scenario FILE)")
+            raise InputError(
+                f"{where}: the proof file names no scenario; give one (--scenario FILE)"
+            )
+        if not _names_a_scenario(src):
+            raise InputError(
+                f"{where}: the proof names {src!r} as its scenario, which is neither a built-in "
+                "nor a scenario file (.yaml, .yml, .json); give one (--scenario FILE)"
+            )
         scenario = src
     say("verify: loading the scenario")
     sc = load_scenario(scenario)

@@ -67,7 +67,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nopath._validate import read_mapping_file
+from nopath._validate import finite_number, read_mapping_file
 from nopath.errors import InputError
 from nopath.model.kinds import SCENE_TYPES
 from nopath.model.meshes import MeshDecomposition, resolve_mesh_uri
@@ -135,10 +135,9 @@ def _numbers(source: str, where: str, v, n: int | None = None) -> np.ndarray:
     if not ok or (n is not None and len(v) != n):
         want = f"{n} numbers" if n is not None else "a list of numbers"
         raise _err(source, where, f"must be {want}, got {v!r}")
-    arr = np.asarray(v, dtype=np.float64)
-    if not np.all(np.isfinite(arr)):
+    if not all(finite_number(x) for x in v):
         raise _err(source, where, f"must be finite, got {v!r}")
-    return arr
+    return np.asarray(v, dtype=np.float64)
 
 
 def scenario_from_file(path: str | Path, name: str | None = None) -> Scenario:
@@ -165,7 +164,7 @@ def scenario_from_file(path: str | Path, name: str | None = None) -> Scenario:
     if (
         isinstance(clearance, bool)
         or not isinstance(clearance, int | float)
-        or not (math.isfinite(clearance) and clearance >= 0)
+        or not (finite_number(clearance) and clearance >= 0)
     ):
         raise _err(src, "clearance", f"must be a number of metres >= 0, got {clearance!r}")
     start = _endpoint(src, "start", _named_state(src, "start", data["start"], robot, srdf), robot)
@@ -391,7 +390,7 @@ def _group_locks(src: str, data: dict, robot: Robot, srdf, locked: dict, notes: 
                 f"joint {j.name} is outside group {group}: give its value in robot_state or locked",
             )
         v = state[j.name]
-        if not (isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)):
+        if not finite_number(v):
             raise _err(src, f"robot_state.{j.name}", f"must be a finite number, got {v!r}")
         out[j.name] = float(v)
     both = sorted(members & set(locked))
@@ -477,7 +476,7 @@ def _defaults(src: str, data: dict, default_name: str):
     """(resolution, rays, description, name) of a scenario file."""
     resolution = data.get("resolution", 0.1)
     if not (isinstance(resolution, int | float) and not isinstance(resolution, bool)) or not (
-        math.isfinite(resolution) and resolution > 0
+        finite_number(resolution) and resolution > 0
     ):
         raise _err(src, "resolution", f"must be a number > 0, got {resolution!r}")
     rays = data.get("rays", 100)
@@ -587,7 +586,7 @@ def _locked(source: str, v, robot: Robot) -> dict[str, float]:
     out = {}
     for name, x in v.items():
         where = f"locked.{name}"
-        if not (isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)):
+        if not finite_number(x):
             raise _err(source, where, f"must be a finite number, got {x!r}")
         j = known.get(name)
         if j is None or not j.moving:
