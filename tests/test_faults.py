@@ -136,3 +136,90 @@ def test_ctrl_c_during_batch_ends_cleanly_and_keeps_the_results(tmp_path):
     assert 2 <= len(kept) < N
     assert subprocess.run(_cmd(queries, out), timeout=600).returncode == 0
     assert sorted(_answers(out)) == sorted(ids)
+
+
+# ------------------------------------------------------------------ a worker lost on Dask
+def test_a_dask_worker_killed_mid_batch_loses_nothing():
+    """A worker process of a LocalCluster is killed with SIGKILL while it holds queries: Dask
+    reschedules its tasks on the survivors, the run completes, and every answer equals the
+    serial run's."""
+    distributed = pytest.importorskip("distributed")
+    from nopath.batch import cluster
+    from nopath.batch.queries import Query
+    from nopath.batch.runner import BatchOptions, run_serial
+
+    problem = nopath.load_scenario("planar-2dof").problem()
+    pairs = [(problem.start, problem.goal), *random_free_pairs(problem, 29, seed=11)]
+    queries = [Query(id=i, start=s, goal=g) for i, (s, g) in enumerate(pairs)]
+    serial: dict = {}
+    run_serial(problem, queries, BatchOptions(), lambda q, r: serial.setdefault(q.id, r))
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as lc,
+        distributed.Client(lc) as client,
+    ):
+        pids = client.run(os.getpid)  # worker address -> its process id
+        killed: list[int] = []
+        held: list[int] = []  # tasks the victim held when it was killed
+        got: dict = {}
+
+        def emit(q, rec):
+            assert q.id not in got, f"query {q.id} answered twice"
+            got[q.id] = rec
+            if not killed:  # after the first chunk: kill a worker that holds the rest
+                busy = client.processing()
+                victim = max(busy, key=lambda w: len(busy[w]))
+                held.append(len(busy[victim]))
+                killed.append(pids[victim])
+                os.kill(pids[victim], signal.SIGKILL)
+
+        cluster.run_dask("planar-2dof", queries, BatchOptions(), client, emit, chunk=3)
+    assert killed and held[0] > 0 and sorted(got) == sorted(serial)
+    strip = ("timings", "fn_evals")
+    for k, rec in serial.items():
+        assert {a: b for a, b in got[k].items() if a not in strip} == {
+            a: b for a, b in rec.items() if a not in strip
+        }
+
+
+# ------------------------------------------------------------------ Ctrl-C in certify and verify
+def _interrupt_when(cmd: list[str], ready: bytes, tmp_path: Path) -> tuple[int, bytes]:
+    """Start ``cmd``; send SIGINT to its process group (it and any worker processes) once its
+    stderr has printed ``ready`` (the stage is under way); return its exit status and stderr."""
+    err_path = tmp_path / "err.txt"
+    with err_path.open("wb") as err:
+        # its own process group, signalled whole, as a terminal's Ctrl-C is
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, start_new_session=True)
+        deadline = time.time() + 300
+        while ready not in err_path.read_bytes() and proc.poll() is None:
+            assert time.time() < deadline, "the stage never started"
+            time.sleep(0.05)
+        assert proc.poll() is None, f"it ended before Ctrl-C: {err_path.read_bytes()[-2000:]}"
+        time.sleep(0.5)
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(timeout=120)
+    return proc.returncode, err_path.read_bytes()
+
+
+def test_ctrl_c_during_certify_ends_cleanly(tmp_path):
+    # a fine lattice on 4dof-link2 traces for a while; interrupted mid-trace
+    cmd = [sys.executable, "-m", "nopath", "certify", "4dof-link2", "--resolution", "0.03"]
+    cmd += ["--witness-time", "0"]
+    rc, err = _interrupt_when(cmd, b"tracing: layer", tmp_path)
+    assert rc == 130, err[-2000:]
+    assert b"nopath: interrupted" in err and b"Traceback" not in err
+
+
+def test_ctrl_c_during_verify_ends_cleanly(tmp_path):
+    pytest.importorskip("coal", reason="the verifier needs coal (nopath[verify])")
+    proof = tmp_path / "p.proof.npz"
+    subprocess.run(
+        [sys.executable, "-m", "nopath", "certify", "4dof-link3", "--proof", str(proof),
+         "--quiet", "--witness-time", "0"],
+        check=True, timeout=600, stdout=subprocess.DEVNULL,
+    )  # fmt: skip
+    cmd = [sys.executable, "-m", "nopath", "verify", str(proof)]
+    rc, err = _interrupt_when(cmd, b"verify: cover", tmp_path)
+    assert rc == 130, err[-2000:]
+    assert b"nopath: interrupted" in err and b"Traceback" not in err

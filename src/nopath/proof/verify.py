@@ -75,6 +75,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import signal
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -1253,18 +1254,32 @@ class _Run:
         self.say(f"verify: cover in {workers} processes")
         out = _CoverState()
         reached = [np.zeros(len(r), dtype=bool) for r, _ in self.splits]
-        with cf.ProcessPoolExecutor(
+        pool = cf.ProcessPoolExecutor(
             workers,
             mp_context=mp.get_context("spawn"),
             initializer=_start_worker,
             initargs=(state, self.sc),
-        ) as pool:
-            jobs = [pool.submit(_cover_piece, piece, tol) for piece in pieces]
+        )
+        try:
+            # the workers start with Ctrl-C blocked (the signal mask survives exec), so a
+            # Ctrl-C reaches this process alone, which stops them: no worker prints a
+            # traceback. Here it waits until the workers are started, then arrives.
+            previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+            try:
+                jobs = [pool.submit(_cover_piece, piece, tol) for piece in pieces]
+            finally:
+                signal.pthread_sigmask(signal.SIG_SETMASK, previous)
             for job in cf.as_completed(jobs):
                 st, got = job.result()
                 out.merge(st)
                 for mine, theirs in zip(reached, got, strict=True):
                     mine |= theirs
+        except BaseException:
+            for proc in list(getattr(pool, "_processes", {}).values()):
+                proc.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
         return out, reached
 
     def cover_roots(self, roots, tol, say):
