@@ -23,17 +23,29 @@ import numba
 import nopath
 from nopath.certificate import CertifyConfig
 assert numba.get_num_threads() == int(sys.argv[2]), numba.get_num_threads()
-cert = nopath.certify(sys.argv[1], seed=3, config=CertifyConfig(witness_time=0))
+prove = len(sys.argv) > 3 and sys.argv[3] == "prove"
+cert = nopath.certify(sys.argv[1], seed=3, config=CertifyConfig(witness_time=0, prove=prove))
 d = cert.to_dict()
 d.pop("timings")
+if d.get("proof"):
+    d["proof"].pop("seconds", None)
+    for a in d["proof"].get("attempts", []):
+        a.pop("seconds", None)
+if prove:  # the proof itself, array by array
+    import hashlib
+    data = cert.proof.data
+    d["proof_arrays"] = {
+        k: hashlib.sha256(v.tobytes()).hexdigest()
+        for k, v in sorted(vars(data).items()) if hasattr(v, "tobytes")
+    }
 print(json.dumps(d, sort_keys=True))
 """
 
 
-def _run(scenario: str, threads: int) -> dict:
+def _run(scenario: str, threads: int, *extra: str) -> dict:
     env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
     out = subprocess.run(
-        [sys.executable, "-c", _SCRIPT, scenario, str(threads)],
+        [sys.executable, "-c", _SCRIPT, scenario, str(threads), *extra],
         capture_output=True,
         text=True,
         env=env,
@@ -50,3 +62,10 @@ def test_same_certificate_with_one_and_two_threads(scenario):
     two = _run(scenario, 2)
     assert one == two
     assert one["verdict"] == "infeasible" and one["edges"] > 0
+
+
+def test_same_proof_with_one_and_two_threads():
+    one = _run("4dof-link2", 1, "prove")
+    two = _run("4dof-link2", 2, "prove")
+    assert one["proof"]["proven"] and one["proof_arrays"]
+    assert one == two

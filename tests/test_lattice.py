@@ -280,3 +280,23 @@ def test_sign_rule():
     a = np.array([-1.0, 0.0, 0.0, 1.0, -0.0, np.nan])
     b = np.array([1.0, 1e-300, -1.0, 2.0, 1.0, -1.0])
     assert crosses(a, b).tolist() == [True, True, False, False, True, True]
+
+
+@pytest.mark.parametrize("d", [2, 4, 6, 7])
+def test_locate_is_bit_stable_across_batch_sizes(d):
+    """A point gets the same lattice coordinates, bit for bit, alone and in any batch (points
+    on and next to cell faces included, where a last-bit difference changes the simplex)."""
+    from nopath.triangulation import Lattice
+
+    lat = Lattice.create(d, 0.1, seed=5)
+    rng = np.random.default_rng(d)
+    Y = rng.integers(-20, 20, size=(300, d)) + rng.choice([0.0, 0.5, 1e-12, 1 - 1e-12], (300, d))
+    X = np.concatenate([lat.to_cartesian(Y), rng.normal(size=(300, d))])
+    whole = lat.to_lattice(X)
+    base, order = lat.locate(X)
+    for n in (1, 7, 64, 257):
+        for s in range(0, len(X), n):
+            part = lat.to_lattice(X[s : s + n])
+            assert np.array_equal(part, whole[s : s + n])
+            b, o = lat.locate(X[s : s + n])
+            assert np.array_equal(b, base[s : s + n]) and np.array_equal(o, order[s : s + n])

@@ -142,9 +142,19 @@ class Lattice:
         return acc * self.resolution + self.offset
 
     def to_lattice(self, X: np.ndarray) -> np.ndarray:
-        """(N, d) Cartesian points -> (N, d) float64 lattice coordinates ``M⁻¹(x − b)/λ``."""
+        """(N, d) Cartesian points -> (N, d) float64 lattice coordinates ``M⁻¹(x − b)/λ``.
+
+        Bit-stable: each row is computed by the same elementwise operations in the same order
+        whatever N is (a BLAS product may block a batch differently from a single row and
+        round the last bit otherwise), so :meth:`locate` gives a point the same simplex alone
+        and in any batch."""
         X = _as_2d(X, self.dim, "X")
-        return ((X - self.offset) / self.resolution) @ self.matrix_inv.T
+        Z = (X - self.offset) / self.resolution
+        Minv = self.matrix_inv
+        Y = np.zeros_like(Z)
+        for j in range(self.dim):  # Y[:, i] = sum_j Minv[i, j] Z[:, j], j in order
+            Y += Z[:, j : j + 1] * Minv[:, j][None, :]
+        return Y
 
     def locate(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Simplex containing each point: ``(base, order)``, both (N, d) int64.
