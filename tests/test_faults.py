@@ -223,3 +223,40 @@ def test_ctrl_c_during_verify_ends_cleanly(tmp_path):
     rc, err = _interrupt_when(cmd, b"verify: cover", tmp_path)
     assert rc == 130, err[-2000:]
     assert b"nopath: interrupted" in err and b"Traceback" not in err
+
+
+# ------------------------------------------------------------------ budgets that hold
+#: A budget may be overrun by the work in flight when it is checked; generous here, measured
+#: by benchmarks/budgets.py (README, Reliability).
+OVERRUN = 1.5
+
+
+@pytest.mark.parametrize("name", ["ur5-cabinet", "panda-jar"])
+def test_time_and_memory_budgets_hold_on_6d_and_7d(name):
+    from nopath.certificate import CertifyConfig
+
+    try:
+        problem = nopath.load_scenario(name).problem()
+    except nopath.InputError as exc:  # panda-jar needs the robots extra
+        pytest.skip(str(exc))
+    c = nopath.certify(problem, config=CertifyConfig(max_seconds=2.0, witness_time=0))
+    assert c.verdict == "unknown" and c.incomplete == "max_seconds"
+    assert c.timings["trace"] <= 2.0 * OVERRUN
+    gb = 0.25
+    c = nopath.certify(
+        problem, config=CertifyConfig(max_memory_bytes=int(gb * 2**30), witness_time=0)
+    )
+    assert c.verdict == "unknown" and c.incomplete == "max_memory"
+    b = c.peak_rss.bytes
+    assert (b["trace"] - b["seeding"]) / 2**30 <= gb * OVERRUN
+
+
+def test_the_proof_budget_holds_on_5d():
+    from nopath.certificate import CertifyConfig
+
+    problem = nopath.load_scenario("ur5-cabinet-locked").problem()
+    cfg = CertifyConfig(witness_time=0, prove=True, proof_time=3.0)
+    c = nopath.certify(problem, config=cfg)
+    assert c.verdict == "infeasible" and not c.proof.proven
+    assert c.proof.failed.startswith("budget")
+    assert c.timings["proof"] <= 3.0 * OVERRUN
