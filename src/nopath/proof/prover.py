@@ -549,6 +549,7 @@ class _Search:
                     )
         result = None
         for c in order:
+            self.check_time("collecting the proof surface's simplices")
             T_base, T_perm = self.simplices_of(keys[comp == c], box)
             entry = {"epsilon": eps, "component_edges": int(np.sum(comp == c))}
             if len(T_base) > self.cfg.max_simplices:
@@ -673,6 +674,7 @@ class _Search:
         step = max(1, _SIMPLEX_SLOTS // (P * d))  # edges per batch: bounded scratch memory
         keys, bases, ps = [], [], []
         for s0 in range(0, len(base), step):
+            self.check_time("collecting the proof surface's simplices")
             b, kk = base[s0 : s0 + step], k[s0 : s0 + step]
             B = (b[:, None, :] - pre[np.arange(P)[None, :], kk[:, None]]).reshape(-1, d)
             Pm = np.broadcast_to(perms[None], (len(b), P, d)).reshape(-1, d)
@@ -697,14 +699,17 @@ class _Search:
         d, lat = self.d, self.lat
         lo, hi = self.p.lower, self.p.upper
         tkeys = self.skey(T_base, T_perm)
+        self.check_time("checking that the surface closes")
         V = sx.vertices(T_base, T_perm)
         inside = (self.lookup(V) + eps) <= 0
+        self.check_time("checking that the surface closes")
         X = lat.to_cartesian(V.reshape(-1, d)).reshape(V.shape)
         below = X < lo  # (N, d+1, d)
         above = X > hi
         gaps = 0
         a, b = [], []
         for f in range(d + 1):
+            self.check_time("checking that the surface closes")
             keep = np.arange(d + 1) != f
             li = inside[:, keep]
             mixed = li.any(axis=1) & ~li.all(axis=1)
