@@ -100,26 +100,27 @@ def _paths(obj, prefix=()):
             yield from _paths(v, (*prefix, i))
 
 
-def _set(obj, path, value):
+def _edit(obj, path, value=None, delete=False):
+    """A copy of ``obj`` with the entry at ``path`` set to ``value`` (or deleted)."""
     if not path:
-        return value
+        return obj if delete else value
     obj = copy.deepcopy(obj)
     cur = obj
     for k in path[:-1]:
         cur = cur[k]
-    cur[path[-1]] = value
+    if delete:
+        del cur[path[-1]]
+    else:
+        cur[path[-1]] = value
     return obj
+
+
+def _set(obj, path, value):
+    return _edit(obj, path, value)
 
 
 def _delete(obj, path):
-    if not path:
-        return obj
-    obj = copy.deepcopy(obj)
-    cur = obj
-    for k in path[:-1]:
-        cur = cur[k]
-    del cur[path[-1]]
-    return obj
+    return _edit(obj, path, delete=True)
 
 
 @st.composite
