@@ -141,7 +141,7 @@ def test_bench_bad_trials_exit_2(capsys):
     assert "trials" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("flag", ["--proof", "--plot"])
+@pytest.mark.parametrize("flag", ["--proof", "--plot", "--path"])
 def test_an_output_path_that_cannot_be_written_is_refused_before_any_work(flag, tmp_path, capsys):
     """A missing folder, or a folder given as the file: exit 2 at once, naming the flag, not a
     traceback after the work."""
