@@ -102,3 +102,30 @@ def test_bad_input(tmp_path):
         AdjustConfig(tolerance_m=-0.01)
     with pytest.raises(InputError, match="time must be"):
         adjust(sc, "ball", time=0)
+
+
+@needs_ompl
+def test_shrinking_a_ball_until_the_tip_passes(tmp_path):
+    # The tip sphere (radius 0.02 on the second joint at x = 0.5) sweeps out to 0.52 from the
+    # base; the arm's cylinder reaches sqrt(0.5^2 + 0.03^2) = 0.5009. The ball (radius 0.1 at
+    # x = 0.55) lets the swing pass iff its radius is below 0.55 - 0.52 = 0.03: a shrink of
+    # s* = 1 - 0.03 / 0.1 = 0.7.
+    sc = _scenario(tmp_path, "swing", 0.0, -1.0, 1.0, (0.55, 0.0, 0.0), 0.1)
+    cfg = AdjustConfig(tolerance_shrink=0.04, witness_time=0.5)
+    res = adjust(sc, "ball", directions=["shrink"], time=180, config=cfg)
+    (b,) = res.brackets
+    assert b.change == "shrink" and b.unit == "fraction" and b.b is not None, b
+    assert b.a <= 0.7 <= b.b, (b.a, b.b)
+    assert b.b - b.a <= 2 * cfg.tolerance_shrink + 1e-9
+    assert "shrink >=" in b.words() and "%" in b.words()
+
+
+def test_a_halfspace_does_not_shrink(tmp_path):
+    sc = _scenario(tmp_path, "swing", 0.0, -1.0, 1.0, (0.55, 0.0, 0.0), 0.1)
+    text = sc.read_text().replace(
+        "radius: 0.1}",
+        "radius: 0.1}\n    - {name: floor, type: halfspace, normal: [0, 0, 1], offset: -1.0}",
+    )
+    sc.write_text(text)
+    with pytest.raises(InputError, match="only spheres, capsules, boxes and cylinders shrink"):
+        adjust(sc, "floor", directions=["shrink"], time=5)

@@ -120,7 +120,7 @@ def add_explain_arguments(parser: argparse.ArgumentParser) -> None:
         "--how-much",
         action="store_true",
         help="for each obstacle or limit that alone opens a path: the smallest move along its "
-        "axes (or widening) that does, as a bracket with evidence on both sides",
+        "axes, uniform shrink, or widening that does, as a bracket with evidence on both sides",
     )
     parser.add_argument(
         "--how-much-time",
@@ -187,6 +187,9 @@ def run_explain_command(args) -> int:
             for a in adjustments:
                 best = a.best
                 print("  " + (best.words() if best else f"{a.member}: no verified path found"))
+                shrink = a.shrink
+                if shrink is not None and shrink is not best and shrink.b is not None:
+                    print("  " + shrink.words())
             if not adjustments:
                 print("  nothing: no single obstacle or limit opens a path")
     return 0

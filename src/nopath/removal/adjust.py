@@ -43,6 +43,10 @@ class AdjustConfig:
     """Bracket width for moves (m)."""
     tolerance_rad: float = 0.02
     """Bracket width for widenings of revolute limits (rad; prismatic limits use tolerance_m)."""
+    tolerance_shrink: float = 0.02
+    """Bracket width for a uniform shrink (a fraction of the obstacle's size)."""
+    max_shrink: float = 0.95
+    """Largest shrink tried (a fraction: 0.95 leaves 5 % of each dimension)."""
     max_move: float = 2.0
     """Largest move tried (m)."""
     max_widening: float = math.pi
@@ -54,10 +58,18 @@ class AdjustConfig:
     the opening the passage is narrow; ``CertifyConfig.witness_unresolved``)."""
 
     def __post_init__(self) -> None:
-        for name in ("tolerance_m", "tolerance_rad", "max_move", "max_widening"):
+        for name in (
+            "tolerance_m",
+            "tolerance_rad",
+            "tolerance_shrink",
+            "max_move",
+            "max_widening",
+        ):
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
                 raise InputError(f"{name} must be a number > 0, got {v!r}")
+        if not 0 < self.max_shrink < 1:
+            raise InputError(f"max_shrink must be a fraction in (0, 1), got {self.max_shrink!r}")
         if not (math.isfinite(self.witness_time) and self.witness_time > 0):
             raise InputError(f"witness_time must be > 0, got {self.witness_time!r}")
         if not (math.isfinite(self.guided_time) and self.guided_time >= 0):
@@ -70,9 +82,10 @@ class Bracket:
 
     member: str
     change: str
-    """``"move"`` or ``"widen"``."""
+    """``"move"``, ``"shrink"`` or ``"widen"``."""
     direction: str
-    """``"+x"`` ... ``"-z"`` (the obstacle's own axes) or ``"lower"`` / ``"upper"``."""
+    """``"+x"`` ... ``"-z"`` (the obstacle's own axes), ``"shrink"`` (about its centre) or
+    ``"lower"`` / ``"upper"``."""
     status: str
     """``"bracket"``, ``"undecided"`` or ``"none"``."""
     a: float
@@ -80,7 +93,7 @@ class Bracket:
     b: float | None
     """Smallest change with a verified path, or None."""
     unit: str
-    """``"m"`` or ``"rad"``."""
+    """``"m"``, ``"rad"`` or ``"fraction"`` (of the obstacle's size, for a shrink)."""
     evidence: dict = field(default_factory=dict)
     """``culprits_at_a``, ``clearance_at_b``, ``certifications``, ``reason``."""
 
@@ -89,11 +102,13 @@ class Bracket:
 
     def words(self) -> str:
         """``box_back: move >= 3.2 cm along +y (infeasible at 3.2, path at 3.6)``."""
-        scale, u = (100.0, "cm") if self.unit == "m" else (1.0, "rad")
+        scale, u = {"m": (100.0, "cm"), "fraction": (100.0, "%")}.get(self.unit, (1.0, "rad"))
         if self.b is None:
             return f"{self.member}: no path by {self.change} along {self.direction} ({self.status})"
-        what = "move" if self.change == "move" else "widen"
-        where = f"along {self.direction}" if self.change == "move" else f"({self.direction} limit)"
+        what = self.change
+        where = {"move": f"along {self.direction}", "shrink": "about its centre"}.get(
+            self.change, f"({self.direction} limit)"
+        )
         tail = "" if self.status == "bracket" else ", undecided in between"
         return (
             f"{self.member}: {what} >= {self.a * scale:.3g} {u} {where} (infeasible at "
@@ -112,15 +127,26 @@ class Adjustment:
 
     @property
     def best(self) -> Bracket | None:
-        """The direction with the smallest verified change (ties: the narrowest bracket)."""
-        found = [b for b in self.brackets if b.b is not None]
-        return min(found, key=lambda b: (b.b, b.b - b.a)) if found else None
+        """The move (or widening) with the smallest verified change (ties: the narrowest
+        bracket); the shrink when no move opened a path (a fraction is not compared with
+        metres)."""
+        found = [b for b in self.brackets if b.b is not None and b.change != "shrink"]
+        if not found:
+            return self.shrink if self.shrink is not None and self.shrink.b is not None else None
+        return min(found, key=lambda b: (b.b, b.b - b.a))
+
+    @property
+    def shrink(self) -> Bracket | None:
+        """The uniform shrink's bracket, when one was searched."""
+        return next((b for b in self.brackets if b.change == "shrink"), None)
 
     def to_dict(self) -> dict:
         best = self.best
+        shrink = self.shrink
         return {
             "member": self.member,
             "best": None if best is None else best.to_dict(),
+            "shrink": None if shrink is None else shrink.to_dict(),
             "brackets": [b.to_dict() for b in self.brackets],
             "seconds": self.seconds,
         }
@@ -132,6 +158,26 @@ def _moved(sc: Scenario, name: str, offset: np.ndarray) -> Scenario:
         for o in sc.scene.obstacles
     ]
     return sc.with_scene(Scene(tuple(obs), source=sc.scene.source))
+
+
+#: Kinds whose every parameter is a length (radius, half extents, length): a uniform shrink
+#: scales them all. A halfspace has no size, and a hull's parameters index its vertices.
+_SHRINKABLE = {"sphere", "capsule", "box", "cylinder"}
+
+
+def _shrunk(sc: Scenario, name: str, s: float) -> Scenario:
+    """The scenario with obstacle ``name`` shrunk by the fraction ``s`` about its centre."""
+    obs = [
+        Obstacle(o.name, o.kind, o.params * (1.0 - s), o.R, o.t) if o.name == name else o
+        for o in sc.scene.obstacles
+    ]
+    return sc.with_scene(Scene(tuple(obs), source=sc.scene.source))
+
+
+def _kind_name(ob: Obstacle) -> str:
+    from nopath.geometry import KIND_NAMES
+
+    return str(KIND_NAMES[ob.kind])
 
 
 def _widened(sc: Scenario, joint: str, side: str, w: float) -> Scenario:
@@ -188,8 +234,10 @@ def _search(make, cap: float, tol: float, resolution, seed, cfg, deadline, label
         return kind
 
     s = tol
-    while b is None:  # doubling until a path
-        if s > cap or deadline - _time.perf_counter() <= 0:
+    while b is None:  # doubling until a path (the cap itself is the last step)
+        if s > cap and lo < cap:
+            s = cap
+        if s > cap or (lo == cap and b is None) or deadline - _time.perf_counter() <= 0:
             ev["reason"] = "; ".join(undecided[-3:]) or f"no path up to {cap:g} {unit}"
             status = "none" if not undecided else "undecided"
             return Bracket(member, change, direction, status, a, None, unit, ev)
@@ -230,8 +278,9 @@ def adjust(
         seed: of every certification.
         resolution: the lattice resolution (default the scenario's).
         config: tolerances and caps.
-        directions: for an obstacle, a subset of ``+x -x +y -y +z -z`` (its own axes; default
-            all six).
+        directions: for an obstacle, a subset of ``+x -x +y -y +z -z`` (its own axes) and
+            ``shrink`` (uniformly, about its centre); default all of them (``shrink`` for
+            spheres, capsules, boxes and cylinders).
 
     Raises:
         InputError: an unknown member or direction, a continuous joint, a bad budget.
@@ -275,11 +324,31 @@ def adjust(
         )
     axes = {"+x": ob.R[:, 0], "-x": -ob.R[:, 0], "+y": ob.R[:, 1], "-y": -ob.R[:, 1]}
     axes |= {"+z": ob.R[:, 2], "-z": -ob.R[:, 2]}
-    chosen = directions or list(axes)
-    bad = [d for d in chosen if d not in axes]
+    shrinkable = _kind_name(ob) in _SHRINKABLE
+    known = [*axes, "shrink"]
+    chosen = directions or [*axes, *(["shrink"] if shrinkable else [])]
+    bad = [d for d in chosen if d not in known]
     if bad:
-        raise InputError(f"unknown direction(s) {', '.join(bad)}; directions: {', '.join(axes)}")
+        raise InputError(f"unknown direction(s) {', '.join(bad)}; directions: {', '.join(known)}")
+    if "shrink" in chosen and not shrinkable:
+        raise InputError(
+            f"{member} is a {_kind_name(ob)}: only spheres, capsules, boxes and cylinders shrink"
+        )
     for d in chosen:
+        if d == "shrink":
+            out.append(
+                _search(
+                    lambda s: _shrunk(sc, member, s),
+                    cfg.max_shrink,
+                    cfg.tolerance_shrink,
+                    resolution,
+                    seed,
+                    cfg,
+                    deadline,
+                    (member, "shrink", "shrink", "fraction"),
+                )
+            )
+            continue
         u = np.asarray(axes[d], dtype=np.float64)
         out.append(
             _search(
