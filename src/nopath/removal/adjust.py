@@ -104,7 +104,10 @@ class Bracket:
         """``box_back: move >= 3.2 cm along +y (infeasible at 3.2, path at 3.6)``."""
         scale, u = {"m": (100.0, "cm"), "fraction": (100.0, "%")}.get(self.unit, (1.0, "rad"))
         if self.b is None:
-            return f"{self.member}: no path by {self.change} along {self.direction} ({self.status})"
+            how = {"move": f"moving it along {self.direction}", "shrink": "shrinking it"}.get(
+                self.change, f"widening the {self.direction} limit"
+            )
+            return f"{self.member}: no path found by {how} ({self.status})"
         what = self.change
         where = {"move": f"along {self.direction}", "shrink": "about its centre"}.get(
             self.change, f"({self.direction} limit)"
