@@ -34,7 +34,16 @@ LEVELS = {
     "cli": 9,
     "api": 10,  # nopath/__init__.py: the public face re-exports every room
 }
-BASE = {"errors", "notes", "tolerances", "_validate", "_version", "_optional", "_compile"}
+BASE = {
+    "errors",
+    "notes",
+    "tolerances",
+    "_validate",
+    "_version",
+    "_optional",
+    "_compile",
+    "_atomic",
+}
 
 
 def _room(module: str) -> str:

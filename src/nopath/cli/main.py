@@ -440,18 +440,16 @@ def _write_path(path: str, cert, scenario) -> str:
     """Write the verified path of a feasible answer (CSV, or JSON for ``*.json``); the sentence
     to print."""
     import csv
-    import os
-    import tempfile
+
+    from nopath._atomic import atomic_path
 
     if cert.verdict != "feasible" or cert.path is None:
         return f"No path written to {path}: the answer is {cert.verdict.replace('_', ' ')}."
     names = list(scenario.robot.joint_names)
     rows = [[float(v) for v in q] for q in cert.path]
     w = cert.witness or {}
-    folder = os.path.dirname(os.path.abspath(path))
     try:
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".nopath-", suffix=".tmp")
-        with os.fdopen(fd, "w", newline="") as fh:
+        with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
             if path.lower().endswith(".json"):
                 doc = {
                     "problem": cert.problem,
@@ -466,7 +464,6 @@ def _write_path(path: str, cert, scenario) -> str:
                 out = csv.writer(fh)
                 out.writerow(names)
                 out.writerows(rows)
-        os.replace(tmp, path)
     except OSError as exc:  # the folder went away or filled up while certifying
         return f"Could not write the path to {path}: {exc}"
     return f"Path ({len(rows)} waypoints) written to {path}"

@@ -13,13 +13,13 @@ from __future__ import annotations
 import hashlib
 import io
 import json
-import os
 import tokenize
 import zipfile
 from pathlib import Path
 
 import numpy as np
 
+from nopath._atomic import atomic_path
 from nopath._validate import finite_number
 from nopath._version import __version__
 from nopath.cspace.signed_distance import SignedDistance
@@ -264,18 +264,12 @@ def write_proof(path, proof: Proof, scenario, source: str | None = None) -> Path
     arrays = doc.pop("arrays")
     doc["arrays"] = {k: {"dtype": v.dtype.str, "shape": list(v.shape)} for k, v in arrays.items()}
     p = Path(path)
-    tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
-    try:
-        with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_LZMA) as z:
-            z.writestr("header.json", json.dumps(doc, indent=1) + "\n")
-            for name, a in arrays.items():
-                buf = io.BytesIO()
-                np.lib.format.write_array(buf, np.ascontiguousarray(a), allow_pickle=False)
-                z.writestr(f"{name}.npy", buf.getvalue())
-        os.replace(tmp, p)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    with atomic_path(p) as tmp, zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_LZMA) as z:
+        z.writestr("header.json", json.dumps(doc, indent=1) + "\n")
+        for name, a in arrays.items():
+            buf = io.BytesIO()
+            np.lib.format.write_array(buf, np.ascontiguousarray(a), allow_pickle=False)
+            z.writestr(f"{name}.npy", buf.getvalue())
     return p
 
 

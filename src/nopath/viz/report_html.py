@@ -14,12 +14,12 @@ from __future__ import annotations
 import base64
 import html
 import json
-import os
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
+from nopath._atomic import atomic_path
 from nopath.certificate.summary import headline
 from nopath.cspace.limits import is_limit, limit_words
 from nopath.viz.scene3d import (
@@ -289,11 +289,6 @@ def write_report(path, view: ViewData, **kwargs) -> Path:
     half-written report never looks complete). Returns the path."""
     p = Path(path)
     text = report_html(view, **kwargs)
-    tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
-    try:
+    with atomic_path(p) as tmp:
         tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, p)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return p
