@@ -76,14 +76,15 @@ def _deep(n: int = 300):
 HOSTILE_VALUES = st.sampled_from(HOSTILE) | st.builds(_deep, st.integers(50, 400))
 
 
-def _clean(fn, path: Path):
-    """Run ``fn``; an InputError must name ``path`` (its name at least); nothing else may
-    escape."""
+def _clean(fn, *paths: Path):
+    """Run ``fn``; an InputError must name one of ``paths`` (its name at least); nothing else
+    may escape."""
     try:
         return fn()
     except InputError as exc:
         msg = str(exc)
-        assert path.name in msg or str(path) in msg, f"the error does not name {path}: {msg}"
+        named = any(p.name in msg or str(p) in msg for p in paths)
+        assert named, f"the error names none of {[str(p) for p in paths]}: {msg}"
         assert "Traceback" not in msg
         return None
 
@@ -261,11 +262,7 @@ def test_mutated_urdf(corpus, data):
     sc_path = corpus / "fuzzed_urdf.yaml"
     sc_text = (corpus / f"{name}.yaml").read_text().replace(URDFS[name], "fuzzed.urdf")
     sc_path.write_text(sc_text)
-    try:
-        nopath.load_scenario(sc_path)
-    except InputError as exc:
-        msg = str(exc)
-        assert "fuzzed.urdf" in msg or "fuzzed_urdf.yaml" in msg, msg
+    _clean(lambda: nopath.load_scenario(sc_path), urdf, sc_path)
 
 
 # ------------------------------------------------------------------ SRDF files
@@ -292,11 +289,7 @@ def test_mutated_srdf(corpus, data):
     text = text.replace("start: {shoulder: 0.0, elbow: -2.0}", "start: home")
     path = corpus / "fuzzed_srdf.yaml"
     path.write_text(text)
-    try:
-        nopath.load_scenario(path)
-    except InputError as exc:
-        msg = str(exc)
-        assert "fuzzed.srdf" in msg or "fuzzed_srdf.yaml" in msg, msg
+    _clean(lambda: nopath.load_scenario(path), srdf, path)
 
 
 # ------------------------------------------------------------------ query lines

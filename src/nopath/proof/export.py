@@ -367,12 +367,8 @@ def _read_npy(f, p, name: str, dtype: str, shape: list, size: int) -> np.ndarray
     return (a.reshape(shape, order="F" if fortran else "C")).copy()
 
 
-def _finite(v) -> bool:
-    return finite_number(v)
-
-
 def _vector(v, n: int | None = None) -> bool:
-    return isinstance(v, list) and (n is None or len(v) == n) and all(_finite(x) for x in v)
+    return isinstance(v, list) and (n is None or len(v) == n) and all(finite_number(x) for x in v)
 
 
 def check_header(h: dict, where) -> None:
@@ -389,7 +385,7 @@ def check_header(h: dict, where) -> None:
     d = lat.get("dim")
     if isinstance(d, bool) or not isinstance(d, int) or not 1 <= d <= 64:
         bad("lattice.dim", f"must be an integer 1..64, got {d!r}")
-    if not (_finite(lat.get("resolution")) and lat["resolution"] > 0):
+    if not (finite_number(lat.get("resolution")) and lat["resolution"] > 0):
         bad("lattice.resolution", f"must be a finite number > 0, got {lat.get('resolution')!r}")
     if not _vector(lat.get("offset"), d):
         bad("lattice.offset", f"must be {d} finite numbers")
@@ -400,7 +396,7 @@ def check_header(h: dict, where) -> None:
     if not (isinstance(path, list) and path and all(_vector(q, d) for q in path)):
         bad("path", f"must be a list of configurations of {d} finite numbers")
     for key in ("epsilon", "margin"):  # their values are the verifier's to judge
-        if not _finite(h.get(key)):
+        if not finite_number(h.get(key)):
             bad(key, f"must be a finite number, got {h.get(key)!r}")
     pose = h.get("base_pose")
     if pose is not None and not (isinstance(pose, list) and all(_vector(r, 4) for r in pose)):
