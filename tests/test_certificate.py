@@ -292,6 +292,33 @@ def test_wall_ending_at_the_joint_limits_is_infeasible(d):
     assert cert.verdict == "infeasible", cert.to_dict()
 
 
+def test_limits_of_an_inert_coordinate_are_not_culprits():
+    # A wall |x0| <= H across the box [-1, 1]^3: the separating surface is two planes x0 = +-H,
+    # each reaching the faces of q1 and q2. Nothing depends on q1 or q2, but the problem only
+    # says so for q2: q2's faces are then no culprit (widening them cannot open a path), q1's
+    # still are, and the verdict stays.
+    from nopath.certificate import certify_problem
+
+    def wall(X):
+        return np.abs(X[:, 0]) - H
+
+    lo, hi = box(3, 1.0)
+    kw = dict(names=["wall"], resolution=RES[3], lipschitz=1.0)
+    plain = nopath.Problem.from_function(wall, lo, hi, point(3, -0.5), point(3, 0.5), **kw)
+    inert = nopath.Problem.from_function(
+        wall, lo, hi, point(3, -0.5), point(3, 0.5), inert=(2,), **kw
+    )
+    cfg = CertifyConfig(witness_time=0)
+    a, b = certify_problem(plain, config=cfg), certify_problem(inert, config=cfg)
+    assert a.verdict == b.verdict == "infeasible"
+    faces = [f"limit:q{i}:{s}" for i in (1, 2) for s in ("lower", "upper")]
+    assert a.culprits == ["wall", *faces]
+    assert b.culprits == ["wall", *faces[:2]]
+    assert "inert_joint_limits" in codes(b.notes) and "inert_joint_limits" not in codes(a.notes)
+    with pytest.raises(nopath.InputError, match="inert"):
+        nopath.Problem.from_function(wall, lo, hi, point(3, -0.5), point(3, 0.5), inert=(3,))
+
+
 @pytest.mark.parametrize("d", [2, 3, 4])
 def test_early_stop_gives_the_full_trace_answer(d):
     c = point(d, -0.3)

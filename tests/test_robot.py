@@ -739,3 +739,102 @@ def test_locked_and_mimic_errors(tmp_path):
     fixed = robot.with_locked({"j1": 0.0})
     with pytest.raises(InputError, match="cannot lock fixed joint 'j1'"):
         fixed.with_locked({"j1": 0.0})
+
+
+# ---------------------------------------------------------------------- inert coordinates
+_ARM = """
+  <link name="base"/>
+  <link name="upper"><collision><geometry><capsule radius="0.05" length="0.4"/></geometry>
+    <origin xyz="0.2 0 0" rpy="0 1.5707963267948966 0"/></collision></link>
+  <link name="tool">{tool}</link>
+  {extra}
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1"/></joint>
+  <joint name="spin" type="revolute"><parent link="upper"/><child link="tool"/>
+    <origin xyz="0.4 0 0" rpy="0.3 0.2 0.1"/><axis xyz="0 0.6 0.8"/>
+    <limit lower="-0.5" upper="0.5"/></joint>
+"""
+# The spin axis is (0, 0.6, 0.8) in the tool frame: a cylinder or capsule along it is the tilt
+# rpy (-asin(0.6), 0, 0) = (-0.6435, 0, 0) from the tool frame's z (Rx(a) z = (0, -sin a, cos a)).
+_ALONG = 'rpy="-0.6435011087932844 0 0"'
+
+
+@pytest.mark.parametrize(
+    "tool, extra, inert",
+    [
+        # solids symmetric about the spin axis: spinning changes no set
+        (
+            f'<collision><origin xyz="0 0.3 0.4" {_ALONG}/><geometry><cylinder radius="0.1" '
+            'length="0.05"/></geometry></collision>',
+            "",
+            True,
+        ),
+        (
+            f'<collision><origin xyz="0 -0.06 -0.08" {_ALONG}/><geometry><capsule radius="0.02" '
+            'length="0.3"/></geometry></collision><collision><origin xyz="0 0.6 0.8"/><geometry>'
+            '<sphere radius="0.05"/></geometry></collision>',
+            "",
+            True,
+        ),
+        ("", "", True),  # no solid at all
+        # off the axis, across it, or not round: the set turns
+        (
+            '<collision><origin xyz="0.01 0.6 0.8"/><geometry><sphere radius="0.05"/></geometry>'
+            "</collision>",
+            "",
+            False,
+        ),
+        (
+            '<collision><origin xyz="0 0.3 0.4"/><geometry><cylinder radius="0.1" length="0.05"/>'
+            "</geometry></collision>",
+            "",
+            False,
+        ),
+        (
+            f'<collision><origin xyz="0 0.3 0.4" {_ALONG}/><geometry><box size="0.1 0.1 0.1"/>'
+            "</geometry></collision>",
+            "",
+            False,
+        ),
+        # a moving joint below it, even one carrying nothing, makes the spin matter
+        (
+            "",
+            '<link name="finger"><collision><geometry><sphere radius="0.02"/></geometry>'
+            '</collision></link><joint name="f" type="prismatic"><parent link="tool"/>'
+            '<child link="finger"/><origin xyz="0.1 0 0"/><axis xyz="1 0 0"/>'
+            '<limit lower="0" upper="0.05"/></joint>',
+            False,
+        ),
+    ],
+)
+def test_inert_coordinates_are_spins_of_symmetric_solids(tmp_path, tool, extra, inert):
+    robot = Robot.from_urdf(_write(tmp_path, _ARM.format(tool=tool, extra=extra)))
+    spin = robot.joint_names.index("spin")
+    assert (spin in robot.inert_coordinates) is inert
+    assert robot.joint_names.index("shoulder") not in robot.inert_coordinates
+    # the oracle: the solids' own surfaces, sampled in the world, at many spins. Points on each
+    # solid's surface at spin 0 must stay on the union's surface (inert) or leave it.
+    rng = np.random.default_rng(1)
+    q = np.array([0.4] + [0.0] * (robot.dof - 1))
+    moved = []
+    for s in rng.uniform(-0.5, 0.5, 5):
+        q2 = q.copy()
+        q2[spin] = s
+        P0, P1 = robot.primitive_poses(np.stack([q, q2]))
+        for k, prim in enumerate(robot.primitives):
+            if prim.link != robot.link_index("tool"):
+                continue
+            # a probe point of the solid in its frame, off its symmetry axis
+            probe = np.array([prim.params[0], 0.0, 0.0, 1.0])
+            a, b = P0[k] @ probe, P1[k] @ probe
+            # distance of b to the solid at pose P0 (sphere/cylinder/capsule/box, in closed form)
+            local = np.linalg.solve(P0[k], b)[:3]
+            r = prim.params[0]
+            if prim.kind == 0:  # sphere: the probe is on the surface iff |local| = r
+                moved.append(abs(np.linalg.norm(local) - r))
+            elif prim.kind in (1, 3):  # capsule / cylinder: radial distance r, height kept
+                moved.append(abs(np.hypot(local[0], local[1]) - r) + abs(local[2]))
+            else:
+                moved.append(float(np.linalg.norm(a - b)))
+    if moved:
+        assert bool(max(moved) < 1e-9) is inert, max(moved)

@@ -24,6 +24,7 @@ CODES: dict[str, str] = {
     "sampled_parity_unconfirmed": "the paper's sampled parity disagrees with the PL parity",
     "continuous_joint_wrap": "a separating component reaches a cut face or winds round",
     "continuous_joint_loops": "loops around continuous joints were counted",
+    "inert_joint_limits": "a separating surface meets the limits of a joint nothing depends on",
     "continuous_joint_bounded": "a continuous joint is bounded by the scenario's joint_limits",
     "attached_solid": "the scenario attached a solid (a held object) to a robot link",
     "scene_replaced": "the scenario's obstacles were replaced by a scene file (--scene)",

@@ -44,6 +44,9 @@ class Attribution:
     limit_culprits: tuple[str, ...] = ()
     """Joint-limit faces that close a separating component (``limit:<joint>:lower|upper``),
     in coordinate order."""
+    inert_faces: tuple[str, ...] = ()
+    """Inert joints (``Problem.inert``) whose limit faces a separating component reaches:
+    not culprits (widening them cannot open a path), said in a note."""
 
     @property
     def culprits(self) -> list[str]:
@@ -110,16 +113,19 @@ def attribute(prob: Problem, trace: TraceResult, walks: ParityWalks) -> Attribut
         unattributed=int(np.sum(seg < 0)),
         loops_unattributed=loops_unattr,
         limit_culprits=tuple(limit_faces(prob, limit_bits)),
+        inert_faces=tuple(prob.joint_names[i] for i in prob.inert if limit_bits >> (2 * i) & 3),
     )
 
 
 def limit_faces(prob: Problem, faces: int) -> list[str]:
     """The joint-limit faces of a box-face bitmask (``TracedComponent.faces``), as culprit
-    names in coordinate order. Cut faces of continuous coordinates are not limits."""
+    names in coordinate order. Cut faces of continuous coordinates are not limits, nor the
+    faces of an inert coordinate (``Problem.inert``: widening a limit the obstacle region does
+    not depend on cannot open a path)."""
     out = []
     names = prob.joint_names or tuple(f"q{i}" for i in range(prob.dim))
     for i in range(prob.dim):
-        if prob.periodic[i]:
+        if prob.periodic[i] or i in prob.inert:
             continue
         for bit, side in ((2 * i, "lower"), (2 * i + 1, "upper")):
             if faces >> bit & 1:

@@ -321,6 +321,14 @@ class _Run:
                 f"{att.unattributed} segment crossing(s) fell in simplices without a traced "
                 "crossing edge",
             )
+        if att.inert_faces:
+            names = ", ".join(att.inert_faces)
+            self.note(
+                "inert_joint_limits",
+                f"the separating surface also meets the limits of {names}, which only spin "
+                "solids symmetric about their axes: the obstacle region does not depend on "
+                "them, so widening those limits cannot open a path and they are not culprits",
+            )
         per = np.flatnonzero(self.prob.periodic)
         if len(per):
             names = ", ".join(self.prob.joint_names[i] for i in per)

@@ -82,6 +82,11 @@ class Problem:
     :data:`LIMIT_WIDENING` of the range."""
     hard_upper: np.ndarray | None = None
     """(d,) the same for the upper limits."""
+    inert: tuple[int, ...] = ()
+    """Coordinates ``fn`` does not depend on (robots: ``Robot.inert_coordinates``, a joint
+    that only spins solids symmetric about its axis). Their joint-limit faces are never
+    culprits: with the coordinate held inside its limits any path stays a path, so widening
+    them cannot open one."""
     _without: Callable | None = field(default=None, repr=False)
     """``names -> Problem`` with those obstacles removed (robots: the SignedDistance mask)."""
 
@@ -111,6 +116,7 @@ class Problem:
         without: Callable | None = None,
         hard_lower=None,
         hard_upper=None,
+        inert=(),
     ) -> Problem:
         """Validate and build a problem (see the fields). ``fn`` may return values alone (one
         obstacle region, id 0) or ``(values, ids)``. Raises InputError, also for a start or goal
@@ -128,6 +134,11 @@ class Problem:
             raise InputError(f"rays must be an integer >= 0, got {rays!r}")
         for a in (lower, upper, start, goal, per):
             a.setflags(write=False)
+        inert_t = tuple(sorted({int(i) for i in inert}))
+        if any(not 0 <= i < lower.shape[0] for i in inert_t):
+            raise InputError(
+                f"inert coordinates must lie in 0..{lower.shape[0] - 1}, got {inert!r}"
+            )
         prob = cls(
             fn=_with_ids(fn, start, goal),
             lower=lower,
@@ -151,6 +162,7 @@ class Problem:
             _without=without,
             hard_lower=None if hard_lower is None else np.asarray(hard_lower, dtype=np.float64),
             hard_upper=None if hard_upper is None else np.asarray(hard_upper, dtype=np.float64),
+            inert=inert_t,
         )
         prob.check_endpoints()
         return prob
@@ -280,6 +292,7 @@ class Problem:
             without=self._without,
             hard_lower=self.hard_lower,
             hard_upper=self.hard_upper,
+            inert=self.inert,
         )
 
     def replace(self, **changes) -> Problem:

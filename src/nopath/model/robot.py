@@ -49,7 +49,7 @@ import numpy as np
 from numba import njit, prange
 
 from nopath.errors import InputError
-from nopath.geometry import CONVEX
+from nopath.geometry import CAPSULE, CONVEX, CYLINDER, SPHERE
 from nopath.model.meshes import MeshDecomposition
 from nopath.model.parts import _JOINT_CODES, Joint, Primitive
 from nopath.model.urdf import base_pose_arg, parse_urdf
@@ -359,6 +359,50 @@ class Robot:
         return tuple(moves)
 
     @cached_property
+    def inert_coordinates(self) -> tuple[int, ...]:
+        """Coordinates whose value moves no solid *as a set*: the obstacle region, and every
+        collision question, does not depend on them.
+
+        A coordinate is inert when its joint is revolute or continuous, no other joint follows
+        it (mimic), no moving joint lies below it, and every solid it carries is a sphere
+        centred on its axis or a capsule or cylinder along its axis: a rotation about that line
+        leaves each such solid the same set (a tool spinning on the last joint, a disc on the
+        flange). Decided from the forward kinematics at one configuration and a turn of 1 rad:
+        a turn of 1 rad about a line fixes a point only on the line and a direction (either
+        sense) only along it, so the test holds for every configuration (within 1 nm and 1e-9
+        rad). A joint that carries no solid at all is inert too.
+        """
+        coupling = self._coupling
+        kids: list[list[int]] = [[] for _ in self.link_names]
+        for j in self.joints:
+            kids[j.parent].append(j.child)
+        mid = 0.5 * (self.lower + self.upper)
+        out = []
+        for k, j in enumerate(self.joints):
+            if not j.independent or j.type not in ("revolute", "continuous"):
+                continue
+            i = j.q_index
+            if any(c == i for kk, (c, _, _) in enumerate(coupling) if kk != k):
+                continue  # a mimic joint follows it
+            below, stack = set(), [j.child]
+            while stack:
+                link = stack.pop()
+                below.add(link)
+                stack.extend(kids[link])
+            if any(jj.moving and jj.parent in below for jj in self.joints):
+                continue
+            q1 = mid.copy()
+            q1[i] += 1.0
+            P = self.primitive_poses(np.stack([mid, q1]))
+            if all(
+                _unchanged(prim.kind, P[0, p], P[1, p])
+                for p, prim in enumerate(self.primitives)
+                if prim.link in below
+            ):
+                out.append(i)
+        return tuple(out)
+
+    @cached_property
     def rigid_groups(self) -> tuple[int, ...]:
         """Per link, the index of its rigid body: links joined by fixed joints share one.
 
@@ -655,6 +699,18 @@ class Robot:
                 reach += float(np.linalg.norm(j.origin[:3, 3]))
                 link = j.parent
         return out
+
+
+def _unchanged(kind: int, A: np.ndarray, B: np.ndarray) -> bool:
+    """Whether a solid of ``kind`` at pose ``A`` (4, 4) is the same set at pose ``B`` (the
+    same centre; for capsules and cylinders also the same axis line, either sense)."""
+    if np.linalg.norm(A[:3, 3] - B[:3, 3]) > 1e-9 * (1.0 + np.linalg.norm(A[:3, 3])):
+        return False
+    if kind == SPHERE:
+        return True
+    if kind in (CAPSULE, CYLINDER):
+        return bool(np.linalg.norm(np.cross(A[:3, 2], B[:3, 2])) <= 1e-9)
+    return False
 
 
 # ---------------------------------------------------------------------- compiled FK

@@ -206,6 +206,7 @@ class Scenario:
             without=lambda removed: self._problem(sd.without(removed)),
             hard_lower=self._hard(0),
             hard_upper=self._hard(1),
+            inert=self.robot.inert_coordinates,
         )
 
     def _hard(self, side: int) -> np.ndarray:
