@@ -290,6 +290,10 @@ def test_explanations_are_deterministic_and_serialise():
         for group in ("sufficient", "insufficient", "undecided"):
             for c in x[group]:
                 c.pop("seconds")
+                if c["evidence"].get("planner") == "prm":
+                    # the guided PRM grows its roadmap in a thread: same status, own path
+                    c["evidence"] = {"planner": "prm", "verified": c["evidence"]["verified"]}
+                    c.pop("path")
     assert a == b
     import json
 
@@ -332,3 +336,56 @@ def test_a_pocket_closed_by_joint_limits_names_them_and_widening_opens_it():
     # the path goes round the beam's end, outside the old box, and misses both members
     assert np.max(claim.path[:, 0]) > 1.2
     _check_path_independently(members, (), claim.path)
+
+
+@requires_ompl
+def test_a_removal_that_leaves_a_separating_ring_is_decided_without_tracing():
+    # The goal at the centre of two rings (radii 0.4 and 0.7): either ring alone separates, so
+    # removing one, or the far disc, is not enough, and removing both opens the way (truth by
+    # construction). The first trace stops once the inner ring is whole: a set without the
+    # inner ring leaves it as it was, which is recognised without a new trace (the claim says
+    # so); a set with it is traced again. A search that traces every set again agrees.
+    members = {
+        "inner": annulus(0.4, 0.05),
+        "outer": annulus(0.7, 0.05),
+        "far": disc([-0.85, 0.85], 0.08),
+    }
+    _, prob = _problem(members, start=[0.9, 0.0], goal=[0.0, 0.0])
+    fast = nopath.explain(prob, max_size=2, time=120)
+    assert fast.verdict == "infeasible" and fast.complete
+    assert _sets(fast, "sufficient") == {frozenset(["inner", "outer"])}
+    singles = {frozenset([n]) for n in members}
+    assert _sets(fast, "not_sufficient") == singles | {
+        frozenset(["inner", "far"]),
+        frozenset(["outer", "far"]),
+    }
+    for c in fast.insufficient:
+        assert ("reused" in c.evidence) is ("inner" not in c.removed), c
+    (both,) = fast.sufficient
+    _check_path_independently(members, ("inner", "outer"), both.path)
+    slow = nopath.explain(prob, certificate=fast.certificate, max_size=2, time=120)
+    assert {(c.removed, c.status) for c in slow.claims} == {
+        (c.removed, c.status) for c in fast.claims
+    }
+    assert not any("reused" in c.evidence for c in slow.claims)
+    # the removed ring's culprits are gone from the kept ring's claim
+    (outer,) = [c for c in fast.insufficient if c.removed == ("outer",)]
+    assert outer.evidence["culprits"] == ["inner"]
+    (inner,) = [c for c in fast.insufficient if c.removed == ("inner",)]
+    assert inner.evidence["culprits"] == ["outer"]
+
+
+def test_removing_an_obstacle_keeps_every_value_it_did_not_give():
+    # The reuse above rests on this: without obstacle X, fn is the same number wherever X was
+    # not the nearest obstacle (bit for bit), on a robot scenario with self-collision on.
+    prob = nopath.load_scenario("4dof-link2").problem()
+    rng = np.random.default_rng(3)
+    Q = rng.uniform(prob.lower, prob.upper, size=(20_000, prob.dim))
+    v, ids = prob.fn(Q)
+    for name in [n for n in prob.names if not n.startswith("self:")]:
+        k = prob.names.index(name)
+        v2, ids2 = prob.without([name]).fn(Q)
+        keep = ids != k
+        assert np.array_equal(v2[keep], v[keep]) and np.array_equal(ids2[keep], ids[keep]), name
+        assert np.all(v2[~keep] >= v[~keep]), name
+        assert np.any(keep) and np.any(~keep), name

@@ -22,7 +22,7 @@ from nopath.notes import Note
 
 #: Hints repeated at the start and the goal: samples near them connect the endpoints, which
 #: often sit in narrow places themselves (a joint limit, a tight goal).
-_ENDPOINT_HINTS = 300
+ENDPOINT_HINTS = 300
 
 
 class WitnessSearch:
@@ -84,7 +84,7 @@ class WitnessSearch:
         pts = np.concatenate(
             [np.asarray(hints, dtype=np.float64).reshape(-1, self.prob.dim)]
             + [
-                np.repeat(q[None], _ENDPOINT_HINTS, axis=0)
+                np.repeat(q[None], ENDPOINT_HINTS, axis=0)
                 for q in (self.prob.start, self.prob.goal)
             ]
         )

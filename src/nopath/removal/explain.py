@@ -22,8 +22,19 @@ Each claim carries its evidence, with honest labels:
   same resolution (with its remaining culprits): resolution-dependent, like the verdict;
 * ``undecided`` — the budget ran out, or neither a path nor a separation was found.
 
-Per set the witness runs first (an opened passage usually gives a path in milliseconds); the
-trace runs only when it fails.
+Per set, cheapest evidence first (the order only saves time; every outcome rests on its own
+evidence):
+
+1. a set that leaves the certificate's separating components untouched (no vertex of their
+   crossing edges takes its distance from a removed obstacle, no widened face reached) is
+   ``not_sufficient`` at once: a new trace would find the same components
+   (:mod:`nopath.removal.reuse`);
+2. a short witness search, when the set removes a culprit (an opened passage usually gives a
+   path in milliseconds);
+3. a new certification at the same resolution;
+4. when that separates nothing: the plain planner, then the guided witness search (PRM
+   sampling around where the removed obstacles' boundary was traced, pushed to the middle of
+   the passage).
 """
 
 from __future__ import annotations
@@ -38,11 +49,13 @@ from pathlib import Path
 import numpy as np
 
 from nopath.certificate import Certificate, CertifyConfig, certify_problem
+from nopath.certificate.witness_search import ENDPOINT_HINTS
 from nopath.cspace.limits import parse_limit
 from nopath.cspace.problem import Problem
 from nopath.errors import InputError
-from nopath.evidence.witness import plan_problem
+from nopath.evidence.witness import PlanConfig, plan_problem
 from nopath.notes import Note
+from nopath.removal.reuse import Separation, capture
 from nopath.scenarios import Scenario, as_problem
 
 STATUSES = ("sufficient", "not_sufficient", "undecided")
@@ -56,17 +69,26 @@ class ExplainConfig:
     """Seconds of witness search per removal set before any tracing, when the set removes a
     culprit (otherwise the re-certification runs first: the separation most likely stays)."""
     witness_after: float = 2.0
-    """Seconds of witness search for a set whose re-trace is no longer separated."""
+    """Seconds of the plain planner for a set whose re-trace is no longer separated (it
+    decides the easy ones, deterministically when it succeeds)."""
+    witness_guided: float = 20.0
+    """Seconds of the guided witness search (PRM around the removed obstacles' traced
+    boundary) for such a set when the plain planner found nothing (PRM grows its roadmap in
+    a thread of its own: what it finds can differ from run to run)."""
+    hints: int = 5000
+    """Most boundary points given to the guided search."""
     planner: str = "rrtconnect"
     """Witness planner (``nopath.evidence.PLANNERS``)."""
     max_edges: int = 50_000_000
     """Edge budget of each re-certification (a budget that runs out leaves the set undecided)."""
 
     def __post_init__(self) -> None:
-        for name in ("witness_first", "witness_after"):
+        for name in ("witness_first", "witness_guided", "witness_after"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise InputError(f"{name} must be a number of seconds >= 0, got {v!r}")
+        if isinstance(self.hints, bool) or not isinstance(self.hints, int) or self.hints < 0:
+            raise InputError(f"hints must be an integer >= 0, got {self.hints!r}")
 
 
 @dataclass(frozen=True)
@@ -169,7 +191,8 @@ def explain(
     ``certificate``: the problem's certificate, computed here (witness off) when None.
     ``max_size``: the largest set size searched; ``time``: seconds for the search;
     ``seed``: the lattice offset and the witness planner's seed (fixed: the same inputs give the
-    same explanation, up to a witness search cut by its time limit). ``progress``: called with
+    same explanation, up to a witness search cut by its time limit and the path, not the
+    status, of a set the guided PRM opened). ``progress``: called with
     one line of text as the certificate is computed and as each set is tried.
     """
     t0 = _time.perf_counter()
@@ -177,15 +200,15 @@ def explain(
     prob = as_problem(problem)
     _check_args(prob, max_size, time, seed)
     t_cert = 0.0
+    separation = None
     if certificate is None:
         if progress is not None:
             progress("explain: certifying the problem first")
         tc = _time.perf_counter()
-        certificate = certify_problem(
-            prob, resolution, seed=seed, config=CertifyConfig(witness_time=0)
-        )
+        certificate, separation = capture(prob, resolution, seed, CertifyConfig(witness_time=0))
         t_cert = _time.perf_counter() - tc
     search = _Search(prob, certificate, max_size, time, seed, cfg)
+    search.separation = separation
     search.progress = progress
     notes = search.run()
     return Explanation(
@@ -230,6 +253,7 @@ class _Search:
         self.seconds = 0.0
         self.candidates = _candidates(prob, cert)
         self.progress: Callable[[str], None] | None = None
+        self.separation: Separation | None = None
 
     def by_status(self, status: str) -> list[RemovalClaim]:
         return [c for c in self.claims if c.status == status]
@@ -303,6 +327,21 @@ class _Search:
         """Witness first (when a culprit goes); else re-certify at the same resolution; else a
         longer witness. Every outcome rests on its own evidence; the order only saves time."""
         t0 = _time.perf_counter()
+        kept = None if self.separation is None else self.separation.untouched(removed)
+        if kept is not None:
+            evidence = {
+                "verdict": "infeasible",
+                "culprits": _group_culprits(self.cert, kept.components, removed),
+                "resolution": float(self.cert.resolution),
+                "edges": int(kept.edges),
+                "resolution_dependent": True,
+                "reused": (
+                    f"no vertex of the separating surface ({kept.edges} crossing edges, "
+                    f"{kept.vertices} vertices) takes its distance from the removed "
+                    "obstacles, and it reaches no widened limit: a new trace finds it again"
+                ),
+            }
+            return RemovalClaim(removed, "not_sufficient", evidence, _time.perf_counter() - t0)
         reduced = _reduced(self.prob, removed)
         opens_boundary = any(n in self.cert.culprits for n in removed)
         if self.prob.lipschitz is not None and opens_boundary:
@@ -335,6 +374,8 @@ class _Search:
                 left - (_time.perf_counter() - t0),
             )
             res = self._witness(reduced, budget)
+            if res is None or not res.found:
+                res = self._guided(reduced, removed, left - (_time.perf_counter() - t0))
             if res is not None and res.found:
                 return _sufficient(removed, res, t0)
         why = (
@@ -348,6 +389,25 @@ class _Search:
             {"reason": why, "verdict": cert.verdict},
             _time.perf_counter() - t0,
         )
+
+    def _guided(self, reduced: Problem, removed: tuple[str, ...], left: float):
+        """PRM sampling around the removed obstacles' traced boundary and the endpoints."""
+        seconds = min(self.cfg.witness_guided, left)
+        if seconds <= 1e-3:
+            return None
+        hints = [np.repeat(q[None], ENDPOINT_HINTS, axis=0) for q in (reduced.start, reduced.goal)]
+        if self.separation is not None:
+            hints.insert(0, self.separation.hints(removed, self.cfg.hints, self.seed))
+        try:
+            return plan_problem(
+                reduced,
+                planner="prm",
+                time=seconds,
+                seed=self.seed,
+                config=PlanConfig(hints=np.concatenate(hints)),
+            )
+        except InputError:  # OMPL missing: the trace decides alone
+            return None
 
     def _witness(self, reduced: Problem, seconds: float):
         if seconds <= 1e-3:
@@ -367,6 +427,16 @@ def _sufficient(removed, res, t0) -> RemovalClaim:
         "verified": True,
     }
     return RemovalClaim(removed, "sufficient", evidence, _time.perf_counter() - t0, path=res.path)
+
+
+def _group_culprits(cert: Certificate, ids, removed) -> list[str]:
+    """The certificate's culprits that lie on components ``ids`` (its order), less ``removed``."""
+    on = set()
+    for c in cert.components:
+        if c.id in ids:
+            on.update(c.obstacles)
+            on.update(c.limits)
+    return [c for c in cert.culprits if c in on and c not in removed]
 
 
 def _candidates(prob: Problem, cert: Certificate) -> list[str]:
