@@ -129,3 +129,65 @@ def test_a_halfspace_does_not_shrink(tmp_path):
     sc.write_text(text)
     with pytest.raises(InputError, match="only spheres, capsules, boxes and cylinders shrink"):
         adjust(sc, "floor", directions=["shrink"], time=5)
+
+
+@needs_ompl
+def test_batch_explains_and_sizes_each_infeasible_query(tmp_path, capsys):
+    # The ball scene of the first test through `nopath batch --explain --how-much`: the line
+    # of the infeasible query names the ball as sufficient alone, and its best move brackets
+    # the closed-form s* = 0.07 along +x (along +-y it takes 0.286, along +-z 0.1166, along -x
+    # more than 0.5); a feasible query (the arm swinging short of the ball) carries no explanation.
+    import json
+
+    from nopath.cli.main import main
+
+    sc = _scenario(tmp_path, "swing", 0.0, -1.0, 1.0, (0.55, 0.0, 0.0), 0.1)
+    qf, out = tmp_path / "q.jsonl", tmp_path / "r.jsonl"
+    qf.write_text(
+        '{"id": "blocked", "start": [-1.5, 0.0], "goal": [1.5, 0.0]}\n'
+        '{"id": "free", "start": [-1.5, 0.0], "goal": [-0.5, 0.0]}\n'
+    )
+    argv = ["batch", str(sc), str(qf), "-o", str(out), "--quiet", "--witness", "always"]
+    assert main([*argv, "--how-much"]) == 2
+    assert "add --explain" in capsys.readouterr().err
+    how = ["--explain", "--how-much", "--how-much-time", "30", "--tolerance", "0.02"]
+    assert main([*argv, *how]) == 0
+    rows = {r["id"]: r for r in map(json.loads, out.read_text().splitlines())}
+    assert rows["blocked"]["verdict"] == "infeasible" and rows["free"]["verdict"] == "feasible"
+    assert "explanation" not in rows["free"]
+    exp = rows["blocked"]["explanation"]
+    assert [c["removed"] for c in exp["sufficient"]] == [["ball"]]
+    (ball,) = exp["how_much"]
+    best = ball["best"]
+    assert best["direction"] == "+x" and best["a"] <= 0.07 <= best["b"], best
+    # +x is searched first; the 30 s cut the others short, and what they found is no better
+    for b in ball["brackets"]:
+        assert b["b"] is None or b["b"] >= best["b"], b
+
+
+def test_the_how_much_table_and_its_flags(capsys):
+    from nopath.cli.explain import format_how_much
+    from nopath.cli.main import main
+    from nopath.removal.adjust import Adjustment, Bracket
+
+    moved = Bracket("box", "move", "+y", "bracket", 0.21, 0.22, "m")
+    shrunk = Bracket("box", "shrink", "shrink", "bracket", 0.5, 0.52, "fraction")
+    lim = Bracket("limit:j:upper", "widen", "upper", "undecided", 0.6, 0.7, "rad")
+    none = Bracket("post", "move", "+x", "none", 0.0, None, "m")
+    text = format_how_much(
+        [
+            Adjustment("box", [moved, shrunk], 1.0),
+            Adjustment("limit:j:upper", [lim], 1.0),
+            Adjustment("post", [none], 1.0),
+        ]
+    )
+    rows = [r.split() for r in text.splitlines()[2:]]
+    assert rows == [
+        ["box", "move", "along", "+y", "21", "cm", "22", "cm", "bracket"],
+        ["box", "shrink", "50", "%", "52", "%", "bracket"],
+        ["limit:j:upper", "widen", "upper", "limit", "0.6", "rad", "0.7", "rad", "undecided"],
+        ["post", "-", "-", "-", "no", "verified", "path", "found"],
+    ]
+    assert "nothing" in format_how_much([])
+    assert main(["certify", "planar-2dof", "--how-much"]) == 2
+    assert "add --explain" in capsys.readouterr().err

@@ -31,6 +31,10 @@ class BatchOptions:
     """Witness policy (:data:`nopath.batch.WITNESS_POLICIES`)."""
     config: CertifyConfig = field(default_factory=CertifyConfig)
     """Budgets and the witness budget per query."""
+    after: Callable[[Problem, object], dict] | None = None
+    """Called as ``after(problem, certificate)`` for every certified query (``problem`` with
+    the query's endpoints); the keys of its dict join the result line (``nopath batch
+    --explain``). None: nothing. Must pickle to run on Dask."""
 
     def __post_init__(self) -> None:
         batch_config(self.config, self.witness)  # InputError for a bad policy or stream
@@ -40,15 +44,19 @@ def answer(problem: Problem, cache: TraceCache, options: BatchOptions, query: Qu
     """The result line of one query: its certificate (``problem`` with the query's endpoints,
     the trace stage from ``cache``) with its id."""
     cfg = batch_config(options.config, options.witness)
+    problem = problem.with_endpoints(query.start, query.goal)
     cert = certify_problem(
-        problem.with_endpoints(query.start, query.goal),
+        problem,
         options.resolution,
         options.rays,
         options.seed,
         cfg,
         tracer=cache,
     )
-    return result_record(query.id, cert)
+    record = result_record(query.id, cert)
+    if options.after is not None:
+        record.update(options.after(problem, cert))
+    return record
 
 
 def run_serial(

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 import time
 from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 
 from nopath.errors import InputError
@@ -71,7 +73,81 @@ def add_batch_arguments(p) -> None:
     p.add_argument(
         "--retries", type=int, default=2, help="retries of a failed Dask task (default 2)"
     )
+    p.add_argument(
+        "--explain",
+        action="store_true",
+        help="for each infeasible query, the smallest obstacle sets to remove (in its line)",
+    )
+    p.add_argument(
+        "--explain-time", type=float, default=60.0, help="seconds per query for it (default 60)"
+    )
+    p.add_argument(
+        "--max-size", type=int, default=1, help="largest removal set searched (default 1)"
+    )
+    p.add_argument(
+        "--how-much",
+        action="store_true",
+        help="with --explain: size each obstacle or limit that alone opens a path",
+    )
+    p.add_argument(
+        "--how-much-time",
+        type=float,
+        default=120.0,
+        help="seconds per member for --how-much (default 120)",
+    )
+    p.add_argument(
+        "--tolerance", type=float, default=0.01, help="bracket width of a move, m (default 0.01)"
+    )
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
+
+
+@dataclass(frozen=True)
+class ExplainEach:
+    """The ``--explain`` / ``--how-much`` step of every infeasible query (a picklable
+    ``BatchOptions.after``): the explanation, and with ``how_much`` its brackets, under
+    ``explanation`` in the result line."""
+
+    scenario: object
+    """The scenario (its obstacles are what a bracket moves)."""
+    max_size: int
+    time: float
+    how_much: bool
+    how_much_time: float
+    tolerance: float
+    seed: int
+    resolution: float | None
+
+    def __call__(self, problem, cert) -> dict:
+        if cert.verdict != "infeasible":
+            return {}
+        from nopath.removal import explain
+        from nopath.removal.adjust import AdjustConfig, adjust_sufficient
+
+        exp = explain(
+            problem,
+            certificate=cert,
+            max_size=self.max_size,
+            time=self.time,
+            seed=self.seed,
+            resolution=self.resolution,
+        )
+        d = exp.to_dict()
+        for key in ("problem", "verdict", "culprits", "resolution"):  # in the line already
+            d.pop(key)
+        if self.how_much:
+            sc = dataclasses.replace(self.scenario, start=problem.start, goal=problem.goal)
+            d["how_much"] = [
+                a.to_dict()
+                for a in adjust_sufficient(
+                    sc,
+                    exp,
+                    time=self.how_much_time,
+                    seed=self.seed,
+                    resolution=self.resolution,
+                    config=AdjustConfig(tolerance_m=self.tolerance),
+                )
+            ]
+        return {"explanation": d}
 
 
 class _BatchProgress:
@@ -146,6 +222,12 @@ def _options(args):
         raise InputError(f"--retries must be >= 0, got {args.retries}")
     if args.workers is not None and args.workers < 1:
         raise InputError(f"--workers must be >= 1, got {args.workers}")
+    if args.how_much and not args.explain:
+        raise InputError("--how-much sizes the removal sets of --explain: add --explain")
+    if args.explain and (args.max_size < 1 or not args.explain_time > 0):
+        raise InputError("--max-size must be >= 1 and --explain-time > 0")
+    if args.how_much and not (args.how_much_time > 0 and args.tolerance > 0):
+        raise InputError("--how-much-time and --tolerance must be > 0")
     config = CertifyConfig(
         max_edges=args.max_edges,
         max_seconds=args.max_seconds,
@@ -178,6 +260,20 @@ def run_batch_command(args) -> int:
     sc = apply_scene(load_scenario(args.scenario), args)
     announce_first_run(args)
     problem = sc.problem()
+    if args.explain:
+        options = dataclasses.replace(
+            options,
+            after=ExplainEach(
+                sc,
+                args.max_size,
+                args.explain_time,
+                args.how_much,
+                args.how_much_time,
+                args.tolerance,
+                args.seed,
+                args.resolution,
+            ),
+        )
     out = Path(args.output)
     res = problem.resolution if options.resolution is None else float(options.resolution)
     expect = {"problem": sc.name, "resolution": res, "seed": options.seed}

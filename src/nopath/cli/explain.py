@@ -140,7 +140,7 @@ def run_explain_command(args) -> int:
     """Handler of ``nopath explain``."""
     from nopath.cli._first_run import announce_first_run
     from nopath.cli._scene import apply_scene
-    from nopath.removal.adjust import AdjustConfig, adjust
+    from nopath.removal.adjust import AdjustConfig, adjust_sufficient
     from nopath.scenarios import load_scenario
 
     if args.how_much and not (args.tolerance > 0 and args.how_much_time > 0):
@@ -161,19 +161,14 @@ def run_explain_command(args) -> int:
     )
     adjustments = []
     if args.how_much:
-        cfg = AdjustConfig(tolerance_m=args.tolerance)
-        for c in exp.sufficient:
-            if len(c.removed) == 1:
-                adjustments.append(
-                    adjust(
-                        sc,
-                        c.removed[0],
-                        time=args.how_much_time,
-                        seed=args.seed,
-                        resolution=args.resolution,
-                        config=cfg,
-                    )
-                )
+        adjustments = adjust_sufficient(
+            sc,
+            exp,
+            time=args.how_much_time,
+            seed=args.seed,
+            resolution=args.resolution,
+            config=AdjustConfig(tolerance_m=args.tolerance),
+        )
     if args.json:
         d = exp.to_dict()
         if args.how_much:
@@ -183,13 +178,30 @@ def run_explain_command(args) -> int:
         print(f"{exp.problem}: {exp.verdict.upper()}; culprits: {', '.join(exp.culprits) or '-'}")
         print(format_explanation(exp))
         if args.how_much:
-            print("\nHow much (each alone; a verified path at the upper end)")
-            for a in adjustments:
-                best = a.best
-                print("  " + (best.words() if best else f"{a.member}: no verified path found"))
-                shrink = a.shrink
-                if shrink is not None and shrink is not best and shrink.b is not None:
-                    print("  " + shrink.words())
-            if not adjustments:
-                print("  nothing: no single obstacle or limit opens a path")
+            print("\n" + format_how_much(adjustments))
     return 0
+
+
+def format_how_much(adjustments) -> str:
+    """The "how much" table: per member its best change (and its shrink), the change still
+    certified infeasible, the change with a verified path, and the status."""
+    lines = ["How much (each alone; infeasible at the lower end, a verified path at the upper)"]
+    if not adjustments:
+        return lines[0] + "\n  nothing: no single obstacle or limit opens a path"
+    rows = [("member", "change", "infeasible at", "path at", "status")]
+    for a in adjustments:
+        shown = [a.best] if a.best is not None else []
+        if a.shrink is not None and a.shrink is not a.best and a.shrink.b is not None:
+            shown.append(a.shrink)
+        if not shown:
+            rows.append((a.member, "-", "-", "-", "no verified path found"))
+        for b in shown:
+            lo, hi, unit = b.scaled()
+            what = {"move": f"move along {b.direction}", "shrink": "shrink"}.get(
+                b.change, f"widen {b.direction} limit"
+            )
+            rows.append((a.member, what, f"{lo:.3g} {unit}", f"{hi:.3g} {unit}", b.status))
+    widths = [max(len(r[i]) for r in rows) for i in range(5)]
+    for r in rows:
+        lines.append("  " + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip())
+    return "\n".join(lines)

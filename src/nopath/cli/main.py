@@ -107,6 +107,17 @@ def _add_certify(sub) -> None:
         "--explain-time", type=float, default=60.0, help="seconds for that search (default 60)"
     )
     p.add_argument(
+        "--how-much",
+        action="store_true",
+        help="with --explain: size each obstacle or limit that alone opens a path (a table)",
+    )
+    p.add_argument(
+        "--how-much-time",
+        type=float,
+        default=120.0,
+        help="seconds per member for --how-much (default 120)",
+    )
+    p.add_argument(
         "--prove",
         action="store_true",
         help="after an infeasible answer, search for a proof that holds at every resolution",
@@ -377,6 +388,12 @@ def _cmd_certify(args) -> int:
         raise InputError(f"--witness-unresolved must be >= 0, got {args.witness_unresolved}")
     if not args.proof_time > 0:
         raise InputError(f"--proof-time must be > 0, got {args.proof_time}")
+    if not args.explain_time > 0:
+        raise InputError(f"--explain-time must be > 0, got {args.explain_time}")
+    if args.how_much and not args.explain:
+        raise InputError("--how-much sizes the removal sets of --explain: add --explain")
+    if args.how_much and not args.how_much_time > 0:
+        raise InputError(f"--how-much-time must be > 0, got {args.how_much_time}")
     announce_first_run(args)
     config = CertifyConfig(
         max_edges=args.max_edges,
@@ -407,22 +424,31 @@ def _cmd_certify(args) -> int:
             plot_msg = f"C-space picture written to {args.plot}"
         except OSError as exc:  # the folder went away or filled up while certifying
             plot_msg = f"Could not write the C-space picture to {args.plot}: {exc}"
-    exp = None
+    exp, adjustments = None, None
     if args.explain and cert.verdict == "infeasible":
         from nopath.removal import explain
+        from nopath.removal.adjust import adjust_sufficient
 
         exp = explain(sc, certificate=cert, time=args.explain_time, seed=args.seed)
+        if args.how_much:
+            adjustments = adjust_sufficient(
+                sc, exp, time=args.how_much_time, seed=args.seed, resolution=cert.resolution
+            )
     if args.json:
         d = cert.to_dict()
         if exp is not None:
             d["explanation"] = exp.to_dict()
+            if adjustments is not None:
+                d["explanation"]["how_much"] = [a.to_dict() for a in adjustments]
         print(json.dumps(d, indent=2))
     else:
         print(format_certificate(cert, title=sc.name))
         if exp is not None:
-            from nopath.cli.explain import format_explanation
+            from nopath.cli.explain import format_explanation, format_how_much
 
             print("\nWhat to change\n" + format_explanation(exp))
+            if adjustments is not None:
+                print("\n" + format_how_much(adjustments))
         if plot_msg:
             print(f"\n{plot_msg}")
         if proof_msg:

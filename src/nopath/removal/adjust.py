@@ -100,6 +100,11 @@ class Bracket:
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
+    def scaled(self) -> tuple[float, float, str]:
+        """``(a, b, unit)`` in the unit people read: cm, %, or rad (``b`` nan when None)."""
+        scale, u = {"m": (100.0, "cm"), "fraction": (100.0, "%")}.get(self.unit, (1.0, "rad"))
+        return self.a * scale, math.nan if self.b is None else self.b * scale, u
+
     def words(self) -> str:
         """``box_back: move >= 3.2 cm along +y (infeasible at 3.2, path at 3.6)``."""
         scale, u = {"m": (100.0, "cm"), "fraction": (100.0, "%")}.get(self.unit, (1.0, "rad"))
@@ -366,3 +371,29 @@ def adjust(
             )
         )
     return Adjustment(member, out, _time.perf_counter() - t0)
+
+
+def adjust_sufficient(
+    scenario: Scenario,
+    explanation,
+    *,
+    time: float = 120.0,
+    seed: int = 0,
+    resolution: float | None = None,
+    config: AdjustConfig | None = None,
+) -> list[Adjustment]:
+    """:func:`adjust` for every obstacle or limit that alone opens a path in ``explanation``
+    (a :class:`~nopath.removal.explain.Explanation` of ``scenario``), ``time`` seconds each,
+    in the explanation's order."""
+    return [
+        adjust(
+            scenario,
+            c.removed[0],
+            time=time,
+            seed=seed,
+            resolution=resolution,
+            config=config,
+        )
+        for c in explanation.sufficient
+        if len(c.removed) == 1
+    ]
