@@ -18,6 +18,7 @@ import pytest
 
 from nopath.certificate import CertifyConfig, certify
 from nopath.removal import explain
+from nopath.removal.adjust import Adjustment, Bracket
 from nopath.scenarios import load_scenario
 from nopath.viz.report_html import write_report
 from nopath.viz.scene3d import build_view
@@ -51,7 +52,13 @@ def answer():
     cert = certify(sc, config=CertifyConfig(stream=True, witness_time=0))
     exp = explain(sc, certificate=cert, time=30, seed=0)
     assert exp.sufficient, "4dof-link2 has obstacles whose removal opens a path"
-    return sc, cert, exp, build_view(sc, cert, explanation=exp, text="certificate text")
+    # a how-much change to draw (made here: the view draws what it is given; test_adjust
+    # checks the brackets themselves)
+    path = np.stack([sc.start, sc.goal])
+    moved = Bracket("frame_top", "move", "+y", "bracket", 0.21, 0.22, "m", path=path)
+    changes = [Adjustment("frame_top", [moved], 1.0)]
+    view = build_view(sc, cert, explanation=exp, text="certificate text", adjustments=changes)
+    return sc, cert, exp, view
 
 
 @pytest.fixture(scope="module")
@@ -111,7 +118,23 @@ def test_report_in_chromium(answer, browser, tmp_path):
     after = _pixels(canvas.screenshot())
     assert np.abs(after - before).mean() > 0.2, "hiding obstacles changed nothing on screen"
 
+    # a change toggle draws the obstacle where the change puts it instead of where it is
+    j = next(k for k, r in enumerate(view.removals) if r.status == "changed")
+    page.locator(f"#removals input[data-index='{j}']").check()
+    page.wait_for_timeout(300)
+    visible = page.evaluate("window.nopathReport.visibleObstacles()")
+    assert "frame_top" not in visible and "frame_top (moved 22 cm along +y)" in visible
+    assert "changed" in page.evaluate("window.nopathReport.motion()")
+    changed = _pixels(canvas.screenshot())
+    assert np.abs(changed - after).mean() > 0.2, "the change changed nothing on screen"
+    page.locator(f"#removals input[data-index='{j}']").uncheck()
+    page.wait_for_timeout(200)
+    visible = page.evaluate("window.nopathReport.visibleObstacles()")
+    assert "frame_top" in visible and "frame_top (moved 22 cm along +y)" not in visible
+
     # hover: find a pixel on a solid, move the mouse there, read the tooltip
+    page.evaluate("window.scrollTo(0, 0)")  # the toggles' clicks may have scrolled the page
+    page.wait_for_timeout(100)
     box = canvas.bounding_box()
     hit = None
     for y in range(20, int(box["height"]), 25):
@@ -158,10 +181,14 @@ def test_live_view_in_chromium(answer, browser):
         deadline = time.time() + 10
         while set(live.hidden()) != set(claim.removed) and time.time() < deadline:
             time.sleep(0.1)
-        assert set(live.hidden()) == set(claim.removed)
+        assert set(live.hidden()) == set(claim.removed) and live.shown() == []
         time.sleep(1.0)
         hidden = _pixels(page.screenshot())
         assert np.abs(hidden - moved).mean() > 0.05, "hiding obstacles changed nothing on screen"
+        j = next(k for k, r in enumerate(view.removals) if r.status == "changed")
+        live.set_removal(j)  # the change: frame_top drawn where the move puts it
+        assert live.hidden() == ["frame_top"]
+        assert live.shown() == ["frame_top (moved 22 cm along +y)"]
         assert errors == [], f"console errors: {errors}"
         page.close()
     finally:

@@ -262,3 +262,38 @@ def test_view_without_viser_names_the_extra(monkeypatch, capsys):
     monkeypatch.setattr(builtins, "__import__", no_viser)
     assert main(["view", "planar-2dof"]) == 2
     assert "nopath[view]" in capsys.readouterr().err
+
+
+def test_a_change_draws_the_obstacle_where_it_puts_it(planar):
+    # A move of disk_upper by 0.3 along its +y and a shrink by 40 % (brackets made here, with
+    # a path): each becomes a toggle whose "changed" solid is the original's mesh moved by
+    # 0.3 R[:, 1] (or scaled about its centre by 0.6), the original hidden while it is on.
+    from nopath.removal.adjust import Adjustment, Bracket
+
+    sc, cert = planar
+    path = np.stack([sc.start, sc.goal])
+    move = Bracket("disk_upper", "move", "+y", "bracket", 0.29, 0.3, "m", path=path)
+    shrink = Bracket("disk_lower", "shrink", "shrink", "bracket", 0.38, 0.4, "fraction", path=path)
+    adjs = [Adjustment("disk_upper", [move], 1.0), Adjustment("disk_lower", [shrink], 1.0)]
+    for given in (adjs, [a.to_dict() for a in adjs]):  # objects or their JSON form
+        view = build_view(sc, cert, adjustments=given)
+        byname = {o.name: o for o in view.obstacles}
+        ob = {o.name: o for o in sc.scene.obstacles}
+        up = byname["disk_upper (moved 30 cm along +y)"]
+        assert up.role == "changed"
+        shift = up.mesh.vertices - byname["disk_upper"].mesh.vertices
+        assert np.allclose(shift, 0.3 * ob["disk_upper"].R[:, 1], atol=1e-12)
+        low = byname["disk_lower (shrunk by 40 %)"]
+        c = ob["disk_lower"].t
+        scaled = (byname["disk_lower"].mesh.vertices - c) * 0.6 + c
+        assert np.allclose(low.mesh.vertices, scaled, atol=1e-12)
+        changes = [r for r in view.removals if r.status == "changed"]
+        assert [(r.removed, r.shown) for r in changes] == [
+            (("disk_upper",), ("disk_upper (moved 30 cm along +y)",)),
+            (("disk_lower",), ("disk_lower (shrunk by 40 %)",)),
+        ]
+        for r in changes:
+            assert np.allclose(view.motions[r.motion].configs[[0, -1]], path)
+        payload = view_payload(view)
+        assert payload["removals"][-1]["shown"] == ["disk_lower (shrunk by 40 %)"]
+        assert "change disk_upper" in report_html(view)

@@ -49,6 +49,17 @@ def add_target_arguments(p: argparse.ArgumentParser) -> None:
         help="seconds for the removal search of an infeasible answer (default 20; 0: none)",
     )
     p.add_argument(
+        "--how-much",
+        action="store_true",
+        help="also size each obstacle or limit that alone opens a path, and draw the change",
+    )
+    p.add_argument(
+        "--how-much-time",
+        type=float,
+        default=60.0,
+        help="seconds per member for --how-much (default 60)",
+    )
+    p.add_argument(
         "--quiet", action="store_true", help="no progress messages on stderr (errors only)"
     )
 
@@ -189,6 +200,8 @@ def load_target(args, say) -> dict:
         raise InputError(f"--max-seconds must be > 0, got {args.max_seconds}")
     if not args.explain_time >= 0:
         raise InputError(f"--explain-time must be >= 0, got {args.explain_time}")
+    if args.how_much and not (args.how_much_time > 0 and args.explain_time > 0):
+        raise InputError("--how-much needs --how-much-time > 0 and the removal search on")
     if _is_certificate_file(args.target):
         path = Path(args.target)
         if not path.is_file():
@@ -239,6 +252,7 @@ def load_target(args, say) -> dict:
             "certificate": cert,
             "traced": traced,
             "explanation": cert.get("explanation"),
+            "adjustments": (cert.get("explanation") or {}).get("how_much"),
             "text": _json_text(cert, str(path)),
             "explained": cert.get("explanation") is not None,
         }
@@ -267,11 +281,20 @@ def load_target(args, say) -> dict:
             f"removal search: {len(exp.sufficient)} sufficient, {len(exp.insufficient)} not "
             f"enough, {len(exp.undecided)} undecided"
         )
+    adjustments = None
+    if exp is not None and args.how_much:
+        from nopath.removal.adjust import adjust_sufficient
+
+        say(f"how much: up to {args.how_much_time:g} s for each of {len(exp.sufficient)} sets")
+        adjustments = adjust_sufficient(
+            sc, exp, time=args.how_much_time, seed=args.seed, resolution=cert.resolution
+        )
     return {
         "scenario": sc,
         "certificate": cert,
         "traced": cert,
         "explanation": exp,
+        "adjustments": adjustments,
         "text": format_certificate(cert, title=sc.name),
         "explained": exp is not None,
     }
@@ -289,6 +312,7 @@ def _build(args, say):
         explanation=t["explanation"],
         text=t["text"],
         seed=args.seed,
+        adjustments=t.get("adjustments"),
     )
     return t, view
 

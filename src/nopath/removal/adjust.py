@@ -96,9 +96,25 @@ class Bracket:
     """``"m"``, ``"rad"`` or ``"fraction"`` (of the obstacle's size, for a shrink)."""
     evidence: dict = field(default_factory=dict)
     """``culprits_at_a``, ``clearance_at_b``, ``certifications``, ``reason``."""
+    path: np.ndarray | None = field(default=None, repr=False, compare=False)
+    """(K, d) the verified path at ``b`` (None without one)."""
 
     def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "path"}
+        d["evidence"] = dict(self.evidence)
+        d["path_at_b"] = None if self.path is None else np.asarray(self.path).tolist()
+        return d
+
+    def changed(self, scenario: Scenario) -> Obstacle | None:
+        """The obstacle as it is at ``b`` (moved or shrunk), or None (a limit, or no ``b``)."""
+        if self.b is None or self.change == "widen":
+            return None
+        ob = next(o for o in scenario.scene.obstacles if o.name == self.member)
+        if self.change == "shrink":
+            return Obstacle(ob.name, ob.kind, ob.params * (1.0 - self.b), ob.R, ob.t)
+        axis = {"x": 0, "y": 1, "z": 2}[self.direction[1]]
+        sign = 1.0 if self.direction[0] == "+" else -1.0
+        return Obstacle(ob.name, ob.kind, ob.params, ob.R, ob.t + sign * self.b * ob.R[:, axis])
 
     def scaled(self) -> tuple[float, float, str]:
         """``(a, b, unit)`` in the unit people read: cm, %, or rad (``b`` nan when None)."""
@@ -196,9 +212,10 @@ def _widened(sc: Scenario, joint: str, side: str, w: float) -> Scenario:
 
 
 def _answer(sc: Scenario, resolution, seed: int, cfg: AdjustConfig, left: float):
-    """("infeasible", culprits) / ("path", clearance) / ("undecided", reason)."""
+    """("infeasible", culprits, None) / ("path", clearance, path) / ("undecided", reason,
+    None)."""
     if left <= 0:
-        return "undecided", "budget"
+        return "undecided", "budget", None
     try:
         cert = certify(
             sc,
@@ -211,12 +228,13 @@ def _answer(sc: Scenario, resolution, seed: int, cfg: AdjustConfig, left: float)
             ),
         )
     except InputError as exc:  # moved onto the start or the goal, say
-        return "undecided", str(exc).split(": ", 1)[-1]
+        return "undecided", str(exc).split(": ", 1)[-1], None
     if cert.verdict == "infeasible":
-        return "infeasible", list(cert.culprits)
+        return "infeasible", list(cert.culprits), None
     if cert.verdict == "feasible":
-        return "path", float((cert.witness or {}).get("min_clearance_bound", 0.0))
-    return "undecided", cert.verdict + (f" ({cert.incomplete})" if cert.incomplete else "")
+        return "path", float((cert.witness or {}).get("min_clearance_bound", 0.0)), cert.path
+    why = cert.verdict + (f" ({cert.incomplete})" if cert.incomplete else "")
+    return "undecided", why, None
 
 
 def _search(make, cap: float, tol: float, resolution, seed, cfg, deadline, label) -> Bracket:
@@ -228,13 +246,15 @@ def _search(make, cap: float, tol: float, resolution, seed, cfg, deadline, label
     a, lo, b = 0.0, 0.0, None
     ev: dict = {"certifications": 0}
     undecided: list[str] = []
+    at_b: list = [None]
 
     def step(s: float) -> str:
         nonlocal a, b
-        kind, info = _answer(make(s), resolution, seed, cfg, deadline - _time.perf_counter())
+        left = deadline - _time.perf_counter()
+        kind, info, path = _answer(make(s), resolution, seed, cfg, left)
         ev["certifications"] += 1
         if kind == "path":
-            b, ev["clearance_at_b"] = s, info
+            b, ev["clearance_at_b"], at_b[0] = s, info, path
         elif kind == "infeasible":
             a, ev["culprits_at_a"] = s, info
         else:
@@ -263,7 +283,7 @@ def _search(make, cap: float, tol: float, resolution, seed, cfg, deadline, label
     if undecided:
         ev["reason"] = "; ".join(undecided[-3:])
     status = "bracket" if b - a <= tol + 1e-12 else "undecided"
-    return Bracket(member, change, direction, status, a, b, unit, ev)
+    return Bracket(member, change, direction, status, a, b, unit, ev, path=at_b[0])
 
 
 def adjust(

@@ -23,6 +23,7 @@ import numpy as np
 from nopath._optional import require
 from nopath.errors import InputError
 from nopath.viz.scene3d import (
+    CHANGED_RGB,
     CULPRIT_RGB,
     GHOST_OPACITY,
     OBSTACLE_RGB,
@@ -130,11 +131,19 @@ class LiveView:
         self._select_removal(i)
 
     def hidden(self) -> list[str]:
-        """Names of the obstacles hidden now."""
+        """Names of the scene's obstacles hidden now."""
         return [
             s.name
             for s, h in zip(self.view.obstacles, self.obstacle_nodes, strict=True)
-            if not h.visible
+            if not h.visible and s.role != "changed"
+        ]
+
+    def shown(self) -> list[str]:
+        """Names of the changed obstacles (a how-much change) drawn now."""
+        return [
+            s.name
+            for s, h in zip(self.view.obstacles, self.obstacle_nodes, strict=True)
+            if h.visible and s.role == "changed"
         ]
 
     def stop(self) -> None:
@@ -150,17 +159,18 @@ class LiveView:
         self.obstacle_nodes, self.labels = [], []
         for i, s in enumerate(v.obstacles):
             culprit = s.role == "culprit"
+            rgb = CHANGED_RGB if s.role == "changed" else CULPRIT_RGB if culprit else OBSTACLE_RGB
             node = scene.add_mesh_simple(
                 f"/obstacles/{i}",
                 s.mesh.vertices.astype(np.float32),
                 s.mesh.triangles.astype(np.uint32),
-                color=_rgb255(CULPRIT_RGB if culprit else OBSTACLE_RGB),
-                opacity=0.8 if culprit else 0.55,
+                color=_rgb255(rgb),
+                opacity=0.8 if culprit else 0.6 if s.role == "changed" else 0.55,
                 side="double",
                 cast_shadow=False,
                 receive_shadow=False,
             )
-            node.on_click(self._clicked(s.name, "culprit" if culprit else "obstacle"))
+            node.on_click(self._clicked(s.name, "culprit" if culprit else s.role))
             self.obstacle_nodes.append(node)
             centre = s.mesh.vertices.mean(axis=0) if len(s.mesh.vertices) else np.zeros(3)
             self.labels.append(
@@ -168,6 +178,8 @@ class LiveView:
                     f"/labels/{i}", s.name + (" (culprit)" if culprit else ""), position=centre
                 )
             )
+            if s.role == "changed":  # drawn while its change is selected
+                node.visible = self.labels[-1].visible = False
         self.robot_nodes = []
         for i, s in enumerate(v.robot):
             for where, poses, opacity in (
@@ -208,9 +220,7 @@ class LiveView:
             if not v.removals:
                 gui.add_markdown("No removal set searched or found.")
             for i, r in enumerate(v.removals):
-                box = gui.add_checkbox(
-                    f"hide {' + '.join(r.removed)}", initial_value=False, hint=r.words
-                )
+                box = gui.add_checkbox(r.action, initial_value=False, hint=r.words)
                 box.on_update(self._toggled(i))
                 self.toggles.append(box)
                 gui.add_markdown(f"{' + '.join(r.removed)}: {r.words}")
@@ -404,9 +414,10 @@ class LiveView:
         v = self.view
         self.state["removal"] = i
         hide = set(v.removals[i].removed) if i >= 0 else set()
+        shown = set(v.removals[i].shown) if i >= 0 else set()
         for s, node, lab in zip(v.obstacles, self.obstacle_nodes, self.labels, strict=True):
-            node.visible = s.name not in hide
-            lab.visible = s.name not in hide
+            on = s.name in shown if s.role == "changed" else s.name not in hide
+            node.visible = lab.visible = on
         motion = v.removals[i].motion if i >= 0 and v.removals[i].motion >= 0 else 0
         self.state["motion"] = motion
         m = v.motions[motion]

@@ -23,6 +23,7 @@ from nopath._atomic import atomic_path
 from nopath.certificate.summary import headline
 from nopath.cspace.limits import is_limit, limit_words
 from nopath.viz.scene3d import (
+    CHANGED_RGB,
     CULPRIT_RGB,
     GHOST_OPACITY,
     OBSTACLE_RGB,
@@ -55,6 +56,7 @@ def view_payload(view: ViewData) -> dict:
             "culprit": list(CULPRIT_RGB),
             "obstacle": list(OBSTACLE_RGB),
             "other": list(OTHER_POINT_RGB),
+            "changed": list(CHANGED_RGB),
         },
         "palette": [list(c) for c in PALETTE],
         "ghost": GHOST_OPACITY,
@@ -91,7 +93,13 @@ def view_payload(view: ViewData) -> dict:
             for m in view.motions
         ],
         "removals": [
-            {"removed": list(r.removed), "status": r.status, "words": r.words, "motion": r.motion}
+            {
+                "removed": list(r.removed),
+                "shown": list(r.shown),
+                "status": r.status,
+                "words": r.words,
+                "motion": r.motion,
+            }
             for r in view.removals
         ],
         "joints": list(view.joint_names),
@@ -179,12 +187,11 @@ def _removal_rows(view: ViewData) -> tuple[str, str]:
     e = html.escape
     toggles, rows = [], []
     for i, r in enumerate(view.removals):
-        names = " + ".join(r.removed)
         toggles.append(
             f"<label class='{e(r.status)}'><input type='checkbox' data-index='{i}'> "
-            f"hide {e(names)} — {e(r.words)}</label>"
+            f"{e(r.action)} — {e(r.words)}</label>"
         )
-        rows.append(f"<tr><td>{e(names)}</td><td>{e(r.words)}</td></tr>")
+        rows.append(f"<tr><td>{e(r.action)}</td><td>{e(r.words)}</td></tr>")
     return "".join(toggles), "".join(rows)
 
 
@@ -213,7 +220,7 @@ def report_html(view: ViewData, *, cspace_png: bytes | None = None, explained: b
             + "</p>"
         )
     removal_table = (
-        "<table class='removal'><tr><th>remove</th><th>what it does</th></tr>"
+        "<table class='removal'><tr><th>change</th><th>what it does</th></tr>"
         f"{removal_rows}</table>"
         if view.removals
         else toggles

@@ -57,7 +57,11 @@ STATUS_WORDS = {
     "sufficient": "removing it opens a path (verified)",
     "not_sufficient": "not enough: still infeasible",
     "undecided": "undecided: the budget ran out",
+    "changed": "the smallest change found opens a path (verified)",
 }
+
+#: Colour of an obstacle drawn where ``nopath explain --how-much`` moved or shrank it.
+CHANGED_RGB = (0.18, 0.62, 0.33)
 
 
 @dataclass(frozen=True)
@@ -79,7 +83,8 @@ class Solid:
     """Obstacle name, or ``link/kind#i`` for a robot solid."""
     mesh: Mesh
     role: str
-    """``"robot"``, ``"culprit"`` or ``"obstacle"``."""
+    """``"robot"``, ``"culprit"``, ``"obstacle"`` or ``"changed"`` (an obstacle where a
+    how-much change puts it, drawn only while that change is selected)."""
     kind: str
     """Primitive kind name (``"box"``, ``"convex"``, ...)."""
 
@@ -91,7 +96,8 @@ class Motion:
     label: str
     """What it is, in words."""
     source: str
-    """``"witness"``, ``"removal"`` or ``"segment"`` (the straight start → goal motion)."""
+    """``"witness"``, ``"removal"``, ``"change"`` (a how-much change's path) or ``"segment"``
+    (the straight start → goal motion)."""
     configs: np.ndarray
     """(F, d) configurations, evenly spaced along the path."""
     poses: np.ndarray
@@ -109,10 +115,21 @@ class RemovalSet:
     """``"sufficient"``, ``"not_sufficient"`` or ``"undecided"``."""
     motion: int
     """Index into :attr:`ViewData.motions` of its verified path, or -1 (no path)."""
+    shown: tuple[str, ...] = ()
+    """Names of ``"changed"`` obstacles (role ``"changed"``) drawn only while it is selected:
+    a how-much change draws its obstacle where the change puts it."""
+    label: str = ""
+    """What it does in words, when not a removal (a change: "move 22 cm along +y")."""
 
     @property
     def words(self) -> str:
-        return STATUS_WORDS.get(self.status, self.status)
+        return self.label or STATUS_WORDS.get(self.status, self.status)
+
+    @property
+    def action(self) -> str:
+        """The toggle's verb and object: ``hide frame_top`` or ``change frame_top``."""
+        verb = "change" if self.status == "changed" else "hide"
+        return f"{verb} {' + '.join(self.removed)}"
 
 
 @dataclass(frozen=True)
@@ -482,6 +499,37 @@ def _obstacles(scenario, culprits, solids, motions, goal_poses, n_around: int):
     return obstacles, (lo, hi)
 
 
+def _best_changes(adjustments) -> list:
+    """The best bracket with a path of each adjustment (objects or their dicts)."""
+    from nopath.removal.adjust import Bracket
+
+    out = []
+    for a in adjustments or []:
+        best = a.get("best") if isinstance(a, dict) else a.best
+        if isinstance(best, dict):
+            fields = {k: best[k] for k in ("member", "change", "direction", "status", "a")}
+            path = best.get("path_at_b")
+            best = Bracket(
+                **fields,
+                b=best.get("b"),
+                unit=best.get("unit", "m"),
+                path=None if path is None else np.asarray(path, dtype=np.float64),
+            )
+        if best is not None and best.b is not None:
+            out.append(best)
+    return out
+
+
+def _change_words(b) -> str:
+    """``moved 22 cm along +y`` / ``shrunk by 50 %`` / ``upper limit widened by 0.62 rad``."""
+    _, hi, unit = b.scaled()
+    if b.change == "move":
+        return f"moved {hi:.3g} {unit} along {b.direction}"
+    if b.change == "shrink":
+        return f"shrunk by {hi:.3g} {unit}"
+    return f"{b.direction} limit widened by {hi:.3g} {unit}"
+
+
 def build_view(
     scenario,
     certificate,
@@ -493,6 +541,7 @@ def build_view(
     max_points: int = 40_000,
     seed: int = 0,
     n_around: int = 24,
+    adjustments=None,
 ) -> ViewData:
     """Build what a 3-D view of one answer draws.
 
@@ -510,6 +559,10 @@ def build_view(
         max_points: most boundary points kept (separating ones first).
         seed: of the boundary subsample.
         n_around: facets around round solids.
+        adjustments: :class:`~nopath.removal.Adjustment` objects or their dicts
+            (``explain --how-much``): each best change becomes a toggle that draws the
+            obstacle where the change puts it (moved or shrunk, the original hidden) and
+            plays the path verified there.
 
     Raises:
         InputError: the certificate does not answer this scenario, or a shape cannot be drawn.
@@ -524,6 +577,32 @@ def build_view(
     goal = np.asarray(scenario.goal, dtype=np.float64)
     motions, removals = _motions(scenario, cert, explanation, poses, frames)
     obstacles, (lo, hi) = _obstacles(scenario, culprits, solids, motions, poses(goal)[0], n_around)
+    for bracket in _best_changes(adjustments):
+        motion = -1
+        if bracket.path is not None:
+            Q = resample_path(np.asarray(bracket.path, float), frames, scenario.periodic)
+            label = f"path with {bracket.member} changed ({_change_words(bracket)}, verified)"
+            motions.append(Motion(label, "change", Q, poses(Q), False))
+            motion = len(motions) - 1
+        ob = bracket.changed(scenario)
+        shown: tuple[str, ...] = ()
+        hidden: tuple[str, ...] = ()
+        if ob is not None:
+            T = np.eye(4)
+            T[:3, :3], T[:3, 3] = ob.R, ob.t
+            name = f"{ob.name} ({_change_words(bracket)})"
+            mesh = _transform(solid_mesh(ob.kind, ob.params, None, n_around), T)
+            obstacles.append(Solid(name, mesh, "changed", BY_CODE[ob.kind].name))
+            shown, hidden = (name,), (ob.name,)
+        removals.append(
+            RemovalSet(
+                hidden or (bracket.member,),
+                "changed",
+                motion,
+                shown,
+                _change_words(bracket) + ": a path (verified)",
+            )
+        )
 
     return ViewData(
         problem=str(cert.get("problem") or scenario.name),

@@ -229,8 +229,8 @@
   const P = D.robot.length;
   const names = [];
   const obstacleItems = D.obstacles.map((o, i) => {
-    const rgb = o.role === "culprit" ? COLORS.culprit : COLORS.obstacle;
-    const alpha = o.role === "culprit" ? 0.8 : 0.55;
+    const rgb = o.role === "culprit" ? COLORS.culprit : o.role === "changed" ? COLORS.changed : COLORS.obstacle;
+    const alpha = o.role === "culprit" ? 0.8 : o.role === "changed" ? 0.6 : 0.55;
     names.push(o.name + (o.role === "culprit" ? " (culprit)" : "") + " · " + o.kind);
     return scene.addMesh(decode(o.v, Float32Array), decode(o.t, Uint32Array), rgb.concat([alpha]), i);
   });
@@ -301,12 +301,18 @@
   function hiddenNames() {
     return state.removal < 0 ? [] : D.removals[state.removal].removed;
   }
+  function shownNames() {
+    return state.removal < 0 ? [] : D.removals[state.removal].shown;
+  }
   function render() {
     const m = motions[state.motion];
     const k = Math.min(state.frame, m.frames - 1);
     robotItems.forEach((it, i) => { it.model = poseMatrix(m.poses, (k * P + i) * 12); });
     const hide = new Set(hiddenNames());
-    D.obstacles.forEach((o, i) => { obstacleItems[i].visible = !hide.has(o.name); });
+    const shown = new Set(shownNames());
+    D.obstacles.forEach((o, i) => {
+      obstacleItems[i].visible = o.role === "changed" ? shown.has(o.name) : !hide.has(o.name);
+    });
     slider.max = String(m.frames - 1);
     slider.value = String(k);
     const q = Array.from(m.configs.slice(k * dof, (k + 1) * dof));
@@ -385,6 +391,7 @@
     setFrame: (k) => { state.frame = k; render(); },
     motion: () => motions[state.motion].label,
     hidden: () => hiddenNames().slice(),
+    shown: () => shownNames().slice(),
     visibleObstacles: () => D.obstacles.filter((o, i) => obstacleItems[i].visible).map((o) => o.name),
     pick: (x, y) => { const id = scene.pick(x, y); return id < 0 ? null : names[id]; },
   };
