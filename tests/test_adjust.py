@@ -135,7 +135,7 @@ def test_a_halfspace_does_not_shrink(tmp_path):
 def test_batch_explains_and_sizes_each_infeasible_query(tmp_path, capsys):
     # The ball scene of the first test through `nopath batch --explain --how-much`: the line
     # of the infeasible query names the ball as sufficient alone, and its best move brackets
-    # the closed-form s* = 0.07 along +x (along +-y it takes 0.286, along +-z 0.1166, along -x
+    # the closed-form s* = 0.07 away from the arm (+x) (along +-y it takes 0.286, along +-z 0.1166, along -x
     # more than 0.5); a feasible query (the arm swinging short of the ball) carries no explanation.
     import json
 
@@ -159,8 +159,10 @@ def test_batch_explains_and_sizes_each_infeasible_query(tmp_path, capsys):
     assert [c["removed"] for c in exp["sufficient"]] == [["ball"]]
     (ball,) = exp["how_much"]
     best = ball["best"]
-    assert best["direction"] == "+x" and best["a"] <= 0.07 <= best["b"], best
-    # +x is searched first; the 30 s cut the others short, and what they found is no better
+    # "away" from the removal's path (here +x) is searched first
+    assert best["direction"] == "away" and best["a"] <= 0.07 <= best["b"], best
+    assert abs(best["evidence"]["direction_vector"][0] - 1.0) < 1e-3, best
+    # the 30 s cut the others short, and what they found is no better
     for b in ball["brackets"]:
         assert b["b"] is None or b["b"] >= best["b"], b
 
@@ -191,3 +193,28 @@ def test_the_how_much_table_and_its_flags(capsys):
     assert "nothing" in format_how_much([])
     assert main(["certify", "planar-2dof", "--how-much"]) == 2
     assert "add --explain" in capsys.readouterr().err
+
+
+@needs_ompl
+def test_away_from_the_removal_path_is_the_way_out(tmp_path):
+    # The ball scene: with the ball removed, the arm swings through angle 0, where its tip
+    # (centre (0.5, 0, 0)) passes nearest the ball's centre (0.55, 0, 0). Away from it is +x,
+    # whose closed-form s* is 0.07 (first test).
+    import numpy as np
+
+    from nopath.removal import explain
+    from nopath.removal.adjust import away_direction
+    from nopath.scenarios import load_scenario
+
+    sc = load_scenario(_scenario(tmp_path, "swing", 0.0, -1.0, 1.0, (0.55, 0.0, 0.0), 0.1))
+    exp = explain(sc, max_size=1, time=60)
+    (claim,) = exp.sufficient
+    assert claim.removed == ("ball",)
+    u = away_direction(sc, "ball", claim.path)
+    assert np.allclose(u, [1.0, 0.0, 0.0], atol=1e-3), u
+    res = adjust(sc, "ball", directions=["away"], path=claim.path, time=60, config=CFG)
+    (b,) = res.brackets
+    assert b.direction == "away" and b.a <= 0.07 <= b.b + 1e-3, b
+    assert "away from its removal's path" in b.words()
+    with pytest.raises(InputError, match="needs the path"):
+        adjust(sc, "ball", directions=["away"])

@@ -197,7 +197,7 @@ def format_how_much(adjustments) -> str:
             rows.append((a.member, "-", "-", "-", "no verified path found"))
         for b in shown:
             lo, hi, unit = b.scaled()
-            what = {"move": f"move along {b.direction}", "shrink": "shrink"}.get(
+            what = {"move": f"move {b.way}", "shrink": "shrink"}.get(
                 b.change, f"widen {b.direction} limit"
             )
             rows.append((a.member, what, f"{lo:.3g} {unit}", f"{hi:.3g} {unit}", b.status))

@@ -329,3 +329,40 @@ def _check_lipschitz(lipschitz) -> float:
 
 
 # ---------------------------------------------------------------------- OMPL glue
+
+
+def resample_path(path: np.ndarray, frames: int, periodic=None) -> np.ndarray:
+    """``frames`` configurations evenly spaced by joint-space length along a polyline.
+
+    Args:
+        path: (K, d) waypoints, joined by straight segments (the short way round the
+            coordinates where ``periodic`` is True, wrapped into [-pi, pi)).
+        frames: number of configurations (>= 2).
+        periodic: (d,) bool, or None.
+
+    Returns:
+        (frames, d) float64.
+    """
+    P = np.asarray(path, dtype=np.float64)
+    if P.ndim != 2 or len(P) == 0:
+        raise InputError(f"a path must be (K, d) waypoints, got shape {P.shape}")
+    if len(P) == 1:
+        return np.repeat(P, frames, axis=0)
+    steps = np.diff(P, axis=0)
+    if periodic is not None and np.any(periodic):
+        per = np.asarray(periodic, dtype=bool)
+        steps[:, per] = (steps[:, per] + np.pi) % (2 * np.pi) - np.pi
+    lengths = np.linalg.norm(steps, axis=1)
+    s = np.concatenate([[0.0], np.cumsum(lengths)])
+    if s[-1] <= 0:
+        return np.repeat(P[:1], frames, axis=0)
+    target = np.linspace(0.0, s[-1], frames)
+    seg = np.clip(np.searchsorted(s, target, side="right") - 1, 0, len(steps) - 1)
+    frac = np.where(
+        lengths[seg] > 0, (target - s[seg]) / np.where(lengths[seg] > 0, lengths[seg], 1), 0
+    )
+    out = P[seg] + frac[:, None] * steps[seg]
+    if periodic is not None and np.any(periodic):
+        per = np.asarray(periodic, dtype=bool)
+        out[:, per] = (out[:, per] + np.pi) % (2 * np.pi) - np.pi
+    return out

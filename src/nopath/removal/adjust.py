@@ -31,6 +31,7 @@ import numpy as np
 from nopath.certificate import CertifyConfig, certify
 from nopath.cspace.limits import parse_limit
 from nopath.errors import InputError
+from nopath.evidence.paths import resample_path
 from nopath.model.scene import Obstacle, Scene
 from nopath.scenarios import Scenario, load_scenario
 
@@ -84,8 +85,9 @@ class Bracket:
     change: str
     """``"move"``, ``"shrink"`` or ``"widen"``."""
     direction: str
-    """``"+x"`` ... ``"-z"`` (the obstacle's own axes), ``"shrink"`` (about its centre) or
-    ``"lower"`` / ``"upper"``."""
+    """``"+x"`` ... ``"-z"`` (the obstacle's own axes), ``"away"`` (from the robot along its
+    removal's path: :func:`away_direction`, the vector in ``evidence["direction_vector"]``),
+    ``"shrink"`` (about its centre) or ``"lower"`` / ``"upper"``."""
     status: str
     """``"bracket"``, ``"undecided"`` or ``"none"``."""
     a: float
@@ -112,9 +114,21 @@ class Bracket:
         ob = next(o for o in scenario.scene.obstacles if o.name == self.member)
         if self.change == "shrink":
             return Obstacle(ob.name, ob.kind, ob.params * (1.0 - self.b), ob.R, ob.t)
-        axis = {"x": 0, "y": 1, "z": 2}[self.direction[1]]
-        sign = 1.0 if self.direction[0] == "+" else -1.0
-        return Obstacle(ob.name, ob.kind, ob.params, ob.R, ob.t + sign * self.b * ob.R[:, axis])
+        if "direction_vector" in self.evidence:
+            u = np.asarray(self.evidence["direction_vector"], dtype=np.float64)
+        else:
+            axis = {"x": 0, "y": 1, "z": 2}[self.direction[1]]
+            u = (1.0 if self.direction[0] == "+" else -1.0) * ob.R[:, axis]
+        return Obstacle(ob.name, ob.kind, ob.params, ob.R, ob.t + self.b * u)
+
+    @property
+    def way(self) -> str:
+        """Where a move goes, in words: ``along +y``, or ``away from its removal's path``."""
+        return (
+            "away from its removal's path"
+            if self.direction == "away"
+            else (f"along {self.direction}")
+        )
 
     def scaled(self) -> tuple[float, float, str]:
         """``(a, b, unit)`` in the unit people read: cm, %, or rad (``b`` nan when None)."""
@@ -125,12 +139,12 @@ class Bracket:
         """``box_back: move >= 3.2 cm along +y (infeasible at 3.2, path at 3.6)``."""
         scale, u = {"m": (100.0, "cm"), "fraction": (100.0, "%")}.get(self.unit, (1.0, "rad"))
         if self.b is None:
-            how = {"move": f"moving it along {self.direction}", "shrink": "shrinking it"}.get(
+            how = {"move": f"moving it {self.way}", "shrink": "shrinking it"}.get(
                 self.change, f"widening the {self.direction} limit"
             )
             return f"{self.member}: no path found by {how} ({self.status})"
         what = self.change
-        where = {"move": f"along {self.direction}", "shrink": "about its centre"}.get(
+        where = {"move": self.way, "shrink": "about its centre"}.get(
             self.change, f"({self.direction} limit)"
         )
         tail = "" if self.status == "bracket" else ", undecided in between"
@@ -295,6 +309,7 @@ def adjust(
     resolution: float | None = None,
     config: AdjustConfig | None = None,
     directions: list[str] | None = None,
+    path=None,
 ) -> Adjustment:
     """The smallest change of one obstacle or joint-limit face that opens a path (module
     docstring).
@@ -306,9 +321,14 @@ def adjust(
         seed: of every certification.
         resolution: the lattice resolution (default the scenario's).
         config: tolerances and caps.
-        directions: for an obstacle, a subset of ``+x -x +y -y +z -z`` (its own axes) and
-            ``shrink`` (uniformly, about its centre); default all of them (``shrink`` for
-            spheres, capsules, boxes and cylinders).
+        directions: for an obstacle, a subset of ``+x -x +y -y +z -z`` (its own axes),
+            ``away`` (needs ``path``) and ``shrink`` (uniformly, about its centre); default
+            all of them (``away`` first when a path is given; ``shrink`` for spheres,
+            capsules, boxes and cylinders).
+        path: (K, d) a verified path of the problem without ``member`` (its removal's
+            witness, ``explain``'s sufficient claim): adds the direction ``away``, from the
+            robot's solid that passes nearest the obstacle's centre along that path to the
+            centre (:func:`away_direction`).
 
     Raises:
         InputError: an unknown member or direction, a continuous joint, a bad budget.
@@ -352,9 +372,17 @@ def adjust(
         )
     axes = {"+x": ob.R[:, 0], "-x": -ob.R[:, 0], "+y": ob.R[:, 1], "-y": -ob.R[:, 1]}
     axes |= {"+z": ob.R[:, 2], "-z": -ob.R[:, 2]}
+    away = None if path is None else away_direction(sc, member, path)
+    if away is not None:
+        axes = {"away": away} | axes
     shrinkable = _kind_name(ob) in _SHRINKABLE
     known = [*axes, "shrink"]
     chosen = directions or [*axes, *(["shrink"] if shrinkable else [])]
+    if "away" in chosen and away is None:
+        raise InputError(
+            "direction 'away' needs the path of the obstacle's removal (path=...), one that "
+            "passes apart from the obstacle's centre"
+        )
     bad = [d for d in chosen if d not in known]
     if bad:
         raise InputError(f"unknown direction(s) {', '.join(bad)}; directions: {', '.join(known)}")
@@ -378,19 +406,42 @@ def adjust(
             )
             continue
         u = np.asarray(axes[d], dtype=np.float64)
-        out.append(
-            _search(
-                lambda s, u=u: _moved(sc, member, s * u),
-                cfg.max_move,
-                cfg.tolerance_m,
-                resolution,
-                seed,
-                cfg,
-                deadline,
-                (member, "move", d, "m"),
-            )
+        found = _search(
+            lambda s, u=u: _moved(sc, member, s * u),
+            cfg.max_move,
+            cfg.tolerance_m,
+            resolution,
+            seed,
+            cfg,
+            deadline,
+            (member, "move", d, "m"),
         )
+        found.evidence["direction_vector"] = [float(x) for x in u]
+        out.append(found)
     return Adjustment(member, out, _time.perf_counter() - t0)
+
+
+def away_direction(scenario: Scenario, member: str, path) -> np.ndarray | None:
+    """(3,) unit vector from the point nearest the obstacle's centre among the robot solids'
+    centres along ``path`` (400 configurations, then twice 100 around the nearest) to that
+    centre: the way to move
+    the obstacle away from where the removal's path passes. None when they meet (closer than
+    1 mm)."""
+    ob = next(o for o in scenario.scene.obstacles if o.name == member)
+    Q = resample_path(np.asarray(path, dtype=np.float64), 400, scenario.periodic)
+    nearest = None
+    for _ in range(3):  # the nearest sample, then finer around it
+        centres = scenario.robot.primitive_poses(Q)[:, :, :3, 3]
+        if not centres.shape[1]:
+            return None
+        dist = np.linalg.norm(centres - ob.t, axis=2)
+        k, p = np.unravel_index(np.argmin(dist), dist.shape)
+        nearest = centres[k, p]
+        lo, hi = max(k - 1, 0), min(k + 1, len(Q) - 1)
+        Q = resample_path(Q[lo : hi + 1], 100, scenario.periodic)
+    gap = ob.t - nearest
+    n = float(np.linalg.norm(gap))
+    return None if n < 1e-3 else gap / n
 
 
 def adjust_sufficient(
@@ -413,6 +464,7 @@ def adjust_sufficient(
             seed=seed,
             resolution=resolution,
             config=config,
+            path=None if parse_limit(c.removed[0]) else c.path,
         )
         for c in explanation.sufficient
         if len(c.removed) == 1

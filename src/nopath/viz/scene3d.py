@@ -28,6 +28,7 @@ import numpy as np
 from nopath.certificate.summary import summary_rows
 from nopath.cspace.limits import is_limit
 from nopath.errors import InputError
+from nopath.evidence.paths import resample_path
 from nopath.model.kinds import BY_CODE
 
 #: Colours (RGB, 0..1) shared by the views.
@@ -255,46 +256,6 @@ def _transform(mesh: Mesh, T: np.ndarray) -> Mesh:
 # ------------------------------------------------------------------------------- motions
 
 
-def resample_path(path: np.ndarray, frames: int, periodic=None) -> np.ndarray:
-    """``frames`` configurations evenly spaced by joint-space length along a polyline.
-
-    Args:
-        path: (K, d) waypoints, joined by straight segments (the short way round the
-            coordinates where ``periodic`` is True, wrapped into [-pi, pi)).
-        frames: number of configurations (>= 2).
-        periodic: (d,) bool, or None.
-
-    Returns:
-        (frames, d) float64.
-    """
-    P = np.asarray(path, dtype=np.float64)
-    if P.ndim != 2 or len(P) == 0:
-        raise InputError(f"a path must be (K, d) waypoints, got shape {P.shape}")
-    if len(P) == 1:
-        return np.repeat(P, frames, axis=0)
-    steps = np.diff(P, axis=0)
-    if periodic is not None and np.any(periodic):
-        per = np.asarray(periodic, dtype=bool)
-        steps[:, per] = (steps[:, per] + np.pi) % (2 * np.pi) - np.pi
-    lengths = np.linalg.norm(steps, axis=1)
-    s = np.concatenate([[0.0], np.cumsum(lengths)])
-    if s[-1] <= 0:
-        return np.repeat(P[:1], frames, axis=0)
-    target = np.linspace(0.0, s[-1], frames)
-    seg = np.clip(np.searchsorted(s, target, side="right") - 1, 0, len(steps) - 1)
-    frac = np.where(
-        lengths[seg] > 0, (target - s[seg]) / np.where(lengths[seg] > 0, lengths[seg], 1), 0
-    )
-    out = P[seg] + frac[:, None] * steps[seg]
-    if periodic is not None and np.any(periodic):
-        per = np.asarray(periodic, dtype=bool)
-        out[:, per] = (out[:, per] + np.pi) % (2 * np.pi) - np.pi
-    return out
-
-
-# ------------------------------------------------------------------------------- build
-
-
 def _cert_dict(certificate) -> dict:
     if isinstance(certificate, dict):
         return certificate
@@ -513,6 +474,7 @@ def _best_changes(adjustments) -> list:
                 **fields,
                 b=best.get("b"),
                 unit=best.get("unit", "m"),
+                evidence=dict(best.get("evidence") or {}),
                 path=None if path is None else np.asarray(path, dtype=np.float64),
             )
         if best is not None and best.b is not None:
@@ -524,7 +486,7 @@ def _change_words(b) -> str:
     """``moved 22 cm along +y`` / ``shrunk by 50 %`` / ``upper limit widened by 0.62 rad``."""
     _, hi, unit = b.scaled()
     if b.change == "move":
-        return f"moved {hi:.3g} {unit} along {b.direction}"
+        return f"moved {hi:.3g} {unit} {b.way}"
     if b.change == "shrink":
         return f"shrunk by {hi:.3g} {unit}"
     return f"{b.direction} limit widened by {hi:.3g} {unit}"
