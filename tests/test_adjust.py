@@ -60,7 +60,7 @@ def test_moving_a_ball_out_of_reach(tmp_path):
     # sqrt(0.05^2 + s^2) > 0.12 and the link's end disc sqrt(0.05^2 + (s - 0.03)^2) > 0.1,
     # s* = 0.03 + sqrt(0.0075) = 0.1166.
     sc = _scenario(tmp_path, "swing", 0.0, -1.0, 1.0, (0.55, 0.0, 0.0), 0.1)
-    res = adjust(sc, "ball", directions=["+x", "+z"], time=120, config=CFG)
+    res = adjust(sc, "ball", directions=["+z", "+x"], time=120, config=CFG)
     truth = {"+x": 0.07, "+z": 0.03 + math.sqrt(0.0075)}
     for b in res.brackets:
         assert b.b is not None, b
@@ -71,6 +71,11 @@ def test_moving_a_ball_out_of_reach(tmp_path):
         assert "ball" in b.evidence["culprits_at_a"] and b.evidence["clearance_at_b"] > 0
     assert res.best.direction == "+x"
     assert "move >=" in res.best.words() and "along +x" in res.best.words()
+    # the other order: +z cannot beat the +x found first, so it stops at that move
+    res = adjust(sc, "ball", directions=["+x", "+z"], time=120, config=CFG)
+    x, z = res.brackets
+    assert x.a <= truth["+x"] <= x.b and z.status == "none" and z.b is None
+    assert "best move found before" in z.evidence["reason"] and z.a <= x.b
 
 
 @needs_ompl

@@ -12,7 +12,9 @@ widened by ``s`` the same way. Each answer:
   infeasible (resolution-dependent, its culprits kept), at ``b`` a path was verified (a proof);
 * ``undecided`` — an answer in between was neither (``not_separated`` without a path, or a
   budget): ``[a, b]`` is the best bracket found, wider than the tolerance;
-* ``none`` — no path up to the cap (``AdjustConfig.max_move`` / ``max_widening``).
+* ``none`` — no path up to the cap (``AdjustConfig.max_move`` / ``max_widening``; for a
+  move, also the best move an earlier direction found: a direction that cannot beat it is not
+  searched further).
 
 The true smallest change lies in ``[a, b]`` as far as the evidence goes: below ``b`` no path was
 found, and ``a`` is infeasible at the certificate's resolution (a passage narrower than the
@@ -406,9 +408,11 @@ def adjust(
             )
             continue
         u = np.asarray(axes[d], dtype=np.float64)
+        # a direction cannot beat the best move found so far beyond that move's b
+        best = min((b.b for b in out if b.change == "move" and b.b is not None), default=None)
         found = _search(
             lambda s, u=u: _moved(sc, member, s * u),
-            cfg.max_move,
+            cfg.max_move if best is None else min(cfg.max_move, best),
             cfg.tolerance_m,
             resolution,
             seed,
@@ -417,6 +421,8 @@ def adjust(
             (member, "move", d, "m"),
         )
         found.evidence["direction_vector"] = [float(x) for x in u]
+        if best is not None and found.b is None and found.status == "none":
+            found.evidence["reason"] = f"no path up to {best:g} m, the best move found before"
         out.append(found)
     return Adjustment(member, out, _time.perf_counter() - t0)
 
