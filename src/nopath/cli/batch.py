@@ -15,6 +15,7 @@ from nopath.errors import InputError
 
 def add_batch_arguments(p) -> None:
     from nopath.cli._scene import add_clearance_argument
+    from nopath.cli.explain import add_how_much_arguments
 
     p.add_argument("scenario", metavar="SCENARIO", help="built-in name or scenario file")
     add_clearance_argument(p)
@@ -84,20 +85,7 @@ def add_batch_arguments(p) -> None:
     p.add_argument(
         "--max-size", type=int, default=1, help="largest removal set searched (default 1)"
     )
-    p.add_argument(
-        "--how-much",
-        action="store_true",
-        help="with --explain: size each obstacle or limit that alone opens a path",
-    )
-    p.add_argument(
-        "--how-much-time",
-        type=float,
-        default=120.0,
-        help="seconds per member for --how-much (default 120)",
-    )
-    p.add_argument(
-        "--tolerance", type=float, default=0.01, help="bracket width of a move, m (default 0.01)"
-    )
+    add_how_much_arguments(p, after="--explain")
     p.add_argument("--quiet", action="store_true", help="no progress line on stderr")
 
 

@@ -116,24 +116,39 @@ def add_explain_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--resolution", type=float, default=None, help="lattice resolution")
     parser.add_argument("--seed", type=int, default=0, help="random seed; default 0")
     parser.add_argument("--json", action="store_true", help="print the explanation as JSON")
+    add_how_much_arguments(parser)
+
+
+def add_how_much_arguments(
+    parser: argparse.ArgumentParser,
+    *,
+    after: str = "",
+    time: float = 120.0,
+    tolerance: bool = True,
+) -> None:
+    """``--how-much`` and ``--how-much-time`` (and ``--tolerance``), for every command that
+    sizes removal sets; ``after`` names the flag it needs (``--explain``)."""
     parser.add_argument(
         "--how-much",
         action="store_true",
-        help="for each obstacle or limit that alone opens a path: the smallest move along its "
-        "axes, uniform shrink, or widening that does, as a bracket with evidence on both sides",
+        help=(f"with {after}: " if after else "")
+        + "for each obstacle or limit that alone opens a path, the smallest move away from "
+        "its removal's path or along its axes, uniform shrink, or widening that does, as a "
+        "bracket with evidence on both sides",
     )
     parser.add_argument(
         "--how-much-time",
         type=float,
-        default=120.0,
-        help="seconds per member for --how-much (default 120)",
+        default=time,
+        help=f"seconds per member for --how-much (default {time:g})",
     )
-    parser.add_argument(
-        "--tolerance",
-        type=float,
-        default=0.01,
-        help="bracket width of a move, m (default 0.01; limits: 0.02 rad)",
-    )
+    if tolerance:
+        parser.add_argument(
+            "--tolerance",
+            type=float,
+            default=0.01,
+            help="bracket width of a move, m (default 0.01; limits: 0.02 rad)",
+        )
 
 
 def run_explain_command(args) -> int:

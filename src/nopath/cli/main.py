@@ -106,17 +106,9 @@ def _add_certify(sub) -> None:
     p.add_argument(
         "--explain-time", type=float, default=60.0, help="seconds for that search (default 60)"
     )
-    p.add_argument(
-        "--how-much",
-        action="store_true",
-        help="with --explain: size each obstacle or limit that alone opens a path (a table)",
-    )
-    p.add_argument(
-        "--how-much-time",
-        type=float,
-        default=120.0,
-        help="seconds per member for --how-much (default 120)",
-    )
+    from nopath.cli.explain import add_how_much_arguments
+
+    add_how_much_arguments(p, after="--explain", tolerance=False)
     p.add_argument(
         "--prove",
         action="store_true",

@@ -48,17 +48,9 @@ def add_target_arguments(p: argparse.ArgumentParser) -> None:
         default=20.0,
         help="seconds for the removal search of an infeasible answer (default 20; 0: none)",
     )
-    p.add_argument(
-        "--how-much",
-        action="store_true",
-        help="also size each obstacle or limit that alone opens a path, and draw the change",
-    )
-    p.add_argument(
-        "--how-much-time",
-        type=float,
-        default=60.0,
-        help="seconds per member for --how-much (default 60)",
-    )
+    from nopath.cli.explain import add_how_much_arguments
+
+    add_how_much_arguments(p, time=60.0, tolerance=False)
     p.add_argument(
         "--quiet", action="store_true", help="no progress messages on stderr (errors only)"
     )
