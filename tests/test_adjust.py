@@ -65,17 +65,21 @@ def test_moving_a_ball_out_of_reach(tmp_path):
     for b in res.brackets:
         assert b.b is not None, b
         assert b.a <= truth[b.direction] <= b.b, (b.direction, b.a, b.b)
-        assert b.b - b.a <= 2 * CFG.tolerance_m + 1e-9
-        if b.status == "bracket":
-            assert b.b - b.a <= CFG.tolerance_m + 1e-9
         assert "ball" in b.evidence["culprits_at_a"] and b.evidence["clearance_at_b"] > 0
+    # the best is narrowed to the tolerance; +z, which cannot beat it, is left where its
+    # doubling put it (its lower end at the best's upper end)
+    z, x = res.brackets
+    assert x.b - x.a <= 2 * CFG.tolerance_m + 1e-9
+    if x.status == "bracket":
+        assert x.b - x.a <= CFG.tolerance_m + 1e-9
+    assert z.a >= x.b - 1e-9, (z, x)
     assert res.best.direction == "+x"
     assert "move >=" in res.best.words() and "along +x" in res.best.words()
     # the other order: +z cannot beat the +x found first, so it stops at that move
     res = adjust(sc, "ball", directions=["+x", "+z"], time=120, config=CFG)
     x, z = res.brackets
     assert x.a <= truth["+x"] <= x.b and z.status == "none" and z.b is None
-    assert "best move found before" in z.evidence["reason"] and z.a <= x.b
+    assert "the best move of another direction" in z.evidence["reason"] and z.a <= x.b
 
 
 @needs_ompl
@@ -140,8 +144,9 @@ def test_a_halfspace_does_not_shrink(tmp_path):
 def test_batch_explains_and_sizes_each_infeasible_query(tmp_path, capsys):
     # The ball scene of the first test through `nopath batch --explain --how-much`: the line
     # of the infeasible query names the ball as sufficient alone, and its best move brackets
-    # the closed-form s* = 0.07 away from the arm (+x) (along +-y it takes 0.286, along +-z 0.1166, along -x
-    # more than 0.5); a feasible query (the arm swinging short of the ball) carries no explanation.
+    # the closed-form s* = 0.07 away from the arm (+x) (along +-y it takes 0.286, along +-z
+    # 0.1166, along -x more than 0.5); a feasible query (the arm swinging short of the ball)
+    # carries no explanation.
     import json
 
     from nopath.cli.main import main

@@ -13,8 +13,9 @@ widened by ``s`` the same way. Each answer:
 * ``undecided`` — an answer in between was neither (``not_separated`` without a path, or a
   budget): ``[a, b]`` is the best bracket found, wider than the tolerance;
 * ``none`` — no path up to the cap (``AdjustConfig.max_move`` / ``max_widening``; for a
-  move, also the best move an earlier direction found: a direction that cannot beat it is not
-  searched further).
+  move, also the best move another direction found: the directions double together first,
+  and one that cannot beat the best is not searched further; only the best is halved to the
+  tolerance, and the others while they could still beat it).
 
 The true smallest change lies in ``[a, b]`` as far as the evidence goes: below ``b`` no path was
 found, and ``a`` is infeasible at the certificate's resolution (a passage narrower than the
@@ -253,53 +254,96 @@ def _answer(sc: Scenario, resolution, seed: int, cfg: AdjustConfig, left: float)
     return "undecided", why, None
 
 
-def _search(make, cap: float, tol: float, resolution, seed, cfg, deadline, label) -> Bracket:
-    """Doubling, then halving (module docstring). ``a`` only moves on an infeasible
-    certificate and ``b`` on a verified path; a step that is neither moves the search on
-    (``lo``) without moving them, and makes the result ``undecided`` unless ``[a, b]`` still
-    ends within the tolerance."""
-    member, change, direction, unit = label
-    a, lo, b = 0.0, 0.0, None
-    ev: dict = {"certifications": 0}
-    undecided: list[str] = []
-    at_b: list = [None]
+class _Direction:
+    """The search along one direction: doubling, then halving (module docstring). ``a`` only
+    moves on an infeasible certificate and ``b`` on a verified path; a step that is neither
+    moves the search on (``lo``) without moving them, and makes the result ``undecided``
+    unless ``[a, b]`` still ends within the tolerance."""
 
-    def step(s: float) -> str:
-        nonlocal a, b
+    def __init__(self, make, cap: float, tol: float, resolution, seed, cfg, label) -> None:
+        self.make, self.cap, self.tol = make, float(cap), float(tol)
+        self.resolution, self.seed, self.cfg, self.label = resolution, seed, cfg, label
+        self.a, self.lo, self.b = 0.0, 0.0, None
+        self.ev: dict = {"certifications": 0}
+        self.undecided: list[str] = []
+        self.at_b = None
+        self.s = self.tol  # the next doubling step
+        self.stopped = False  # doubling ended without a path
+
+    def step(self, s: float, deadline: float) -> str:
         left = deadline - _time.perf_counter()
-        kind, info, path = _answer(make(s), resolution, seed, cfg, left)
-        ev["certifications"] += 1
+        kind, info, path = _answer(self.make(s), self.resolution, self.seed, self.cfg, left)
+        self.ev["certifications"] += 1
         if kind == "path":
-            b, ev["clearance_at_b"], at_b[0] = s, info, path
+            self.b, self.ev["clearance_at_b"], self.at_b = s, info, path
         elif kind == "infeasible":
-            a, ev["culprits_at_a"] = s, info
+            self.a, self.ev["culprits_at_a"] = s, info
         else:
-            undecided.append(f"at {s:.4g} {unit}: {info}")
+            self.undecided.append(f"at {s:.4g} {self.label[3]}: {info}")
         return kind
 
-    s = tol
-    while b is None:  # doubling until a path (the cap itself is the last step)
-        if s > cap and lo < cap:
-            s = cap
-        if s > cap or (lo == cap and b is None) or deadline - _time.perf_counter() <= 0:
-            ev["reason"] = "; ".join(undecided[-3:]) or f"no path up to {cap:g} {unit}"
-            status = "none" if not undecided else "undecided"
-            return Bracket(member, change, direction, status, a, None, unit, ev)
-        step(s)
-        lo = s if b is None else lo
-        s *= 2.0
-    while b - max(a, lo) > tol and deadline - _time.perf_counter() > 0:  # halving
-        m = 0.5 * (max(a, lo) + b)
-        if step(m) != "path":
-            lo = m
-    while lo - a > tol and deadline - _time.perf_counter() > 0:  # the infeasible side
-        m = 0.5 * (a + lo)
-        if step(m) != "infeasible":
-            lo = m
-    if undecided:
-        ev["reason"] = "; ".join(undecided[-3:])
-    status = "bracket" if b - a <= tol + 1e-12 else "undecided"
-    return Bracket(member, change, direction, status, a, b, unit, ev, path=at_b[0])
+    def double(self, deadline: float) -> None:
+        """Doubling until a path, the cap (the cap itself is the last step) or the deadline."""
+        while self.b is None and not self.stopped:
+            s = self.s
+            if s > self.cap and self.lo < self.cap:
+                s = self.cap
+            if s > self.cap or self.lo >= self.cap or deadline - _time.perf_counter() <= 0:
+                self.stopped = True
+                return
+            self.step(s, deadline)
+            if self.b is None:
+                self.lo = s
+            self.s = 2.0 * s
+
+    def halve(self, deadline: float) -> None:
+        """Narrow ``[a, b]`` to the tolerance (after a path)."""
+        if self.b is None:
+            return
+        while self.b - max(self.a, self.lo) > self.tol and deadline - _time.perf_counter() > 0:
+            m = 0.5 * (max(self.a, self.lo) + self.b)
+            if self.step(m, deadline) != "path":
+                self.lo = m
+        while self.lo - self.a > self.tol and deadline - _time.perf_counter() > 0:
+            m = 0.5 * (self.a + self.lo)
+            if self.step(m, deadline) != "infeasible":
+                self.lo = m
+
+    def bracket(self) -> Bracket:
+        member, change, direction, unit = self.label
+        ev = self.ev
+        if self.b is None:
+            ev["reason"] = "; ".join(self.undecided[-3:]) or f"no path up to {self.cap:g} {unit}"
+            status = "none" if not self.undecided and self.stopped else "undecided"
+            return Bracket(member, change, direction, status, self.a, None, unit, ev)
+        if self.undecided:
+            ev["reason"] = "; ".join(self.undecided[-3:])
+        status = "bracket" if self.b - self.a <= self.tol + 1e-12 else "undecided"
+        return Bracket(member, change, direction, status, self.a, self.b, unit, ev, self.at_b)
+
+
+def _search(make, cap: float, tol: float, resolution, seed, cfg, deadline, label) -> Bracket:
+    """One direction searched to its end (:class:`_Direction`)."""
+    d = _Direction(make, cap, tol, resolution, seed, cfg, label)
+    d.double(deadline)
+    d.halve(deadline)
+    return d.bracket()
+
+
+def _moves(searches: list[_Direction], deadline: float) -> None:
+    """The move directions together: each doubles until a path, capped by the best ``b``
+    found so far (a direction that cannot beat it stops there); then the best is halved,
+    and each other one only while its own interval still reaches below the best ``b``."""
+    for d in searches:
+        best = min((x.b for x in searches if x.b is not None), default=None)
+        if best is not None and best < d.cap:
+            d.cap = best
+            d.ev["capped_at"] = best
+        d.double(deadline)
+    for d in sorted(searches, key=lambda x: (x.b is None, x.b or 0.0)):
+        best = min((x.b for x in searches if x.b is not None), default=None)
+        if d.b is not None and (d.b == best or max(d.a, d.lo) < best):
+            d.halve(deadline)
 
 
 def adjust(
@@ -392,38 +436,43 @@ def adjust(
         raise InputError(
             f"{member} is a {_kind_name(ob)}: only spheres, capsules, boxes and cylinders shrink"
         )
-    for d in chosen:
-        if d == "shrink":
-            out.append(
-                _search(
-                    lambda s: _shrunk(sc, member, s),
-                    cfg.max_shrink,
-                    cfg.tolerance_shrink,
-                    resolution,
-                    seed,
-                    cfg,
-                    deadline,
-                    (member, "shrink", "shrink", "fraction"),
-                )
-            )
-            continue
-        u = np.asarray(axes[d], dtype=np.float64)
-        # a direction cannot beat the best move found so far beyond that move's b
-        best = min((b.b for b in out if b.change == "move" and b.b is not None), default=None)
-        found = _search(
-            lambda s, u=u: _moved(sc, member, s * u),
-            cfg.max_move if best is None else min(cfg.max_move, best),
+    moves = [d for d in chosen if d != "shrink"]
+    vec = {d: np.asarray(axes[d], dtype=np.float64) for d in moves}
+    searches = [
+        _Direction(
+            lambda s, u=vec[d]: _moved(sc, member, s * u),
+            cfg.max_move,
             cfg.tolerance_m,
             resolution,
             seed,
             cfg,
-            deadline,
             (member, "move", d, "m"),
         )
-        found.evidence["direction_vector"] = [float(x) for x in u]
-        if best is not None and found.b is None and found.status == "none":
-            found.evidence["reason"] = f"no path up to {best:g} m, the best move found before"
+        for d in moves
+    ]
+    _moves(searches, deadline)
+    for d, search in zip(moves, searches, strict=True):
+        found = search.bracket()
+        found.evidence["direction_vector"] = [float(x) for x in vec[d]]
+        if "capped_at" in found.evidence and found.b is None and found.status == "none":
+            found.evidence["reason"] = (
+                f"no path up to {found.evidence['capped_at']:g} m, the best move of another "
+                "direction"
+            )
         out.append(found)
+    if "shrink" in chosen:
+        out.append(
+            _search(
+                lambda s: _shrunk(sc, member, s),
+                cfg.max_shrink,
+                cfg.tolerance_shrink,
+                resolution,
+                seed,
+                cfg,
+                deadline,
+                (member, "shrink", "shrink", "fraction"),
+            )
+        )
     return Adjustment(member, out, _time.perf_counter() - t0)
 
 
