@@ -55,8 +55,11 @@ class AdjustConfig:
     """Largest move tried (m)."""
     max_widening: float = math.pi
     """Largest widening tried (rad or m)."""
-    witness_time: float = 2.0
-    """Witness seconds per certification."""
+    witness_time: float = 0.5
+    """Witness seconds per certification (a fifth before the trace, where an opened passage
+    usually gives a path at once; the rest after an infeasible trace). Most steps below the
+    answer are infeasible, so this is most of their cost: 0.5 s against 2 s took an
+    infeasible step on 4dof-link2 from 2.4 s to 0.9 s."""
     guided_time: float = 15.0
     """Seconds of the certificate-guided witness after a step that separates nothing (near
     the opening the passage is narrow; ``CertifyConfig.witness_unresolved``)."""
