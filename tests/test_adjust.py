@@ -76,8 +76,12 @@ def test_moving_a_ball_out_of_reach(tmp_path):
     assert res.best.direction == "+x"
     assert "move >=" in res.best.words() and "along +x" in res.best.words()
     # the other order: +z cannot beat the +x found first, so it stops at that move
-    res = adjust(sc, "ball", directions=["+x", "+z"], time=120, config=CFG)
+    lines: list[str] = []
+    res = adjust(sc, "ball", directions=["+x", "+z"], time=120, config=CFG, progress=lines.append)
     x, z = res.brackets
+    # one progress line per certification, naming the change and its answer
+    assert len(lines) == x.evidence["certifications"] + z.evidence["certifications"]
+    assert lines[0] == "how much: ball move +x by 0.02 m: infeasible", lines
     assert x.a <= truth["+x"] <= x.b and z.status == "none" and z.b is None
     assert "the best move of another direction" in z.evidence["reason"] and z.a <= x.b
 

@@ -183,6 +183,7 @@ def run_explain_command(args) -> int:
             seed=args.seed,
             resolution=args.resolution,
             config=AdjustConfig(tolerance_m=args.tolerance),
+            progress=None if args.json else say,
         )
     if args.json:
         d = exp.to_dict()

@@ -424,7 +424,12 @@ def _cmd_certify(args) -> int:
         exp = explain(sc, certificate=cert, time=args.explain_time, seed=args.seed)
         if args.how_much:
             adjustments = adjust_sufficient(
-                sc, exp, time=args.how_much_time, seed=args.seed, resolution=cert.resolution
+                sc,
+                exp,
+                time=args.how_much_time,
+                seed=args.seed,
+                resolution=cert.resolution,
+                progress=None if (args.json or args.quiet) else _stderr_line,
             )
     if args.json:
         d = cert.to_dict()
@@ -448,6 +453,10 @@ def _cmd_certify(args) -> int:
     if path_msg:
         print(f"\n{path_msg}", file=sys.stderr if args.json else sys.stdout)
     return EXIT_CODES.get(cert.verdict, 0)
+
+
+def _stderr_line(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
 
 
 #: ``nopath certify``'s exit status per verdict (2: bad input, 130: interrupted).

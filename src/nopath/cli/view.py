@@ -279,7 +279,12 @@ def load_target(args, say) -> dict:
 
         say(f"how much: up to {args.how_much_time:g} s for each of {len(exp.sufficient)} sets")
         adjustments = adjust_sufficient(
-            sc, exp, time=args.how_much_time, seed=args.seed, resolution=cert.resolution
+            sc,
+            exp,
+            time=args.how_much_time,
+            seed=args.seed,
+            resolution=cert.resolution,
+            progress=say,
         )
     return {
         "scenario": sc,

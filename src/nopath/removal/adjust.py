@@ -264,6 +264,7 @@ class _Direction:
     unless ``[a, b]`` still ends within the tolerance."""
 
     def __init__(self, make, cap: float, tol: float, resolution, seed, cfg, label) -> None:
+        self.progress = None  # (text) -> None, one line per step
         self.make, self.cap, self.tol = make, float(cap), float(tol)
         self.resolution, self.seed, self.cfg, self.label = resolution, seed, cfg, label
         self.a, self.lo, self.b = 0.0, 0.0, None
@@ -283,6 +284,10 @@ class _Direction:
             self.a, self.ev["culprits_at_a"] = s, info
         else:
             self.undecided.append(f"at {s:.4g} {self.label[3]}: {info}")
+        if self.progress is not None:
+            member, change, direction, unit = self.label
+            what = {"infeasible": "infeasible", "path": "a verified path"}.get(kind, str(info))
+            self.progress(f"how much: {member} {change} {direction} by {s:.4g} {unit}: {what}")
         return kind
 
     def double(self, deadline: float) -> None:
@@ -325,9 +330,12 @@ class _Direction:
         return Bracket(member, change, direction, status, self.a, self.b, unit, ev, self.at_b)
 
 
-def _search(make, cap: float, tol: float, resolution, seed, cfg, deadline, label) -> Bracket:
+def _search(
+    make, cap: float, tol: float, resolution, seed, cfg, deadline, label, progress=None
+) -> Bracket:
     """One direction searched to its end (:class:`_Direction`)."""
     d = _Direction(make, cap, tol, resolution, seed, cfg, label)
+    d.progress = progress
     d.double(deadline)
     d.halve(deadline)
     return d.bracket()
@@ -359,6 +367,7 @@ def adjust(
     config: AdjustConfig | None = None,
     directions: list[str] | None = None,
     path=None,
+    progress=None,
 ) -> Adjustment:
     """The smallest change of one obstacle or joint-limit face that opens a path (module
     docstring).
@@ -378,6 +387,8 @@ def adjust(
             witness, ``explain``'s sufficient claim): adds the direction ``away``, from the
             robot's solid that passes nearest the obstacle's centre along that path to the
             centre (:func:`away_direction`).
+        progress: called with one line of text per certification (the change tried and
+            its answer), or None.
 
     Raises:
         InputError: an unknown member or direction, a continuous joint, a bad budget.
@@ -410,6 +421,7 @@ def adjust(
                 cfg,
                 deadline,
                 (member, "widen", side, unit),
+                progress,
             )
         )
         return Adjustment(member, out, _time.perf_counter() - t0)
@@ -453,6 +465,8 @@ def adjust(
         )
         for d in moves
     ]
+    for search in searches:
+        search.progress = progress
     _moves(searches, deadline)
     for d, search in zip(moves, searches, strict=True):
         found = search.bracket()
@@ -474,6 +488,7 @@ def adjust(
                 cfg,
                 deadline,
                 (member, "shrink", "shrink", "fraction"),
+                progress,
             )
         )
     return Adjustment(member, out, _time.perf_counter() - t0)
@@ -510,6 +525,7 @@ def adjust_sufficient(
     seed: int = 0,
     resolution: float | None = None,
     config: AdjustConfig | None = None,
+    progress=None,
 ) -> list[Adjustment]:
     """:func:`adjust` for every obstacle or limit that alone opens a path in ``explanation``
     (a :class:`~nopath.removal.explain.Explanation` of ``scenario``), ``time`` seconds each,
@@ -523,6 +539,7 @@ def adjust_sufficient(
             resolution=resolution,
             config=config,
             path=None if parse_limit(c.removed[0]) else c.path,
+            progress=progress,
         )
         for c in explanation.sufficient
         if len(c.removed) == 1
