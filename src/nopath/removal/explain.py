@@ -324,8 +324,9 @@ class _Search:
         return claim
 
     def _decide(self, removed: tuple[str, ...], left: float) -> RemovalClaim:
-        """Witness first (when a culprit goes); else re-certify at the same resolution; else a
-        longer witness. Every outcome rests on its own evidence; the order only saves time."""
+        """The first trace's separation when the set leaves it untouched; else a short witness
+        (when a culprit goes); else re-certify at the same resolution; else the planner and the
+        guided witness. Every outcome rests on its own evidence; the order only saves time."""
         t0 = _time.perf_counter()
         kept = None if self.separation is None else self.separation.untouched(removed)
         if kept is not None:
