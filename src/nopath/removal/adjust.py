@@ -296,7 +296,11 @@ class _Direction:
             s = self.s
             if s > self.cap and self.lo < self.cap:
                 s = self.cap
-            if s > self.cap or self.lo >= self.cap or deadline - _time.perf_counter() <= 0:
+            if deadline - _time.perf_counter() <= 0:
+                self.undecided.append(f"the budget ran out before {s:.4g} {self.label[3]}")
+                self.stopped = True
+                return
+            if s > self.cap or self.lo >= self.cap:
                 self.stopped = True
                 return
             self.step(s, deadline)
