@@ -75,15 +75,16 @@ def test_moving_a_ball_out_of_reach(tmp_path):
     assert z.a >= x.b - 1e-9, (z, x)
     assert res.best.direction == "+x"
     assert "move >=" in res.best.words() and "along +x" in res.best.words()
-    # the other order: +z cannot beat the +x found first, so it stops at that move
+    # the other order gives the same best, and +z again stops once it cannot beat it
     lines: list[str] = []
     res = adjust(sc, "ball", directions=["+x", "+z"], time=120, config=CFG, progress=lines.append)
-    x, z = res.brackets
-    # one progress line per certification, naming the change and its answer
-    assert len(lines) == x.evidence["certifications"] + z.evidence["certifications"]
-    assert lines[0] == "how much: ball move +x by 0.02 m: infeasible", lines
-    assert x.a <= truth["+x"] <= x.b and z.status == "none" and z.b is None
-    assert "the best move of another direction" in z.evidence["reason"] and z.a <= x.b
+    x2, z2 = res.brackets
+    assert (x2.a, x2.b) == (x.a, x.b) and res.best.direction == "+x"
+    assert z2.b is None or z2.a >= x2.b - 1e-9, (z2, x2)
+    # one progress line per certification, naming the change and its answer (the first step
+    # is 8 tolerances, 0.16 m, beyond s* = 0.07)
+    assert len(lines) == x2.evidence["certifications"] + z2.evidence["certifications"]
+    assert lines[0] == "how much: ball move +x by 0.16 m: a verified path", lines
 
 
 @needs_ompl
@@ -238,8 +239,11 @@ def test_away_from_the_removal_path_is_the_way_out(tmp_path):
 def test_a_budget_that_runs_out_is_undecided_not_none(tmp_path):
     # 0.3 s cannot reach the ball's s* = 0.07 along +x from 0.02 (each step certifies): the
     # answer must say the budget ended, never "no path up to the cap".
+    import dataclasses
+
     sc = _scenario(tmp_path, "swing", 0.0, -1.0, 1.0, (0.55, 0.0, 0.0), 0.1)
-    res = adjust(sc, "ball", directions=["+x"], time=0.3, config=CFG)
+    cfg = dataclasses.replace(CFG, first_step=1.0)
+    res = adjust(sc, "ball", directions=["+x"], time=0.3, config=cfg)
     (b,) = res.brackets
     assert b.b is None and b.status == "undecided", b
     assert "budget" in b.evidence["reason"], b.evidence

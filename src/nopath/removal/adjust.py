@@ -1,12 +1,13 @@
 """How much to change: the smallest move of an obstacle, or widening of a joint limit, that
 opens a path, as a bracket with evidence on both sides (:func:`adjust`).
 
-For an obstacle of a scenario, each direction of a set (its own axes, both ways) is searched:
-the obstacle is moved by ``s`` along it and the scenario certified again (witness planner
-included). Steps double from the tolerance until a verified path appears (``b``), then the
-interval is halved until it is narrower than the tolerance; ``a`` is the largest move still
-certified ``infeasible``. For a joint-limit face (``limit:<joint>:lower|upper``) the limit is
-widened by ``s`` the same way. Each answer:
+For an obstacle of a scenario, each direction of a set (away from its removal's path, and its
+own axes both ways) is searched: the obstacle is moved by ``s`` along it and the scenario
+certified again (witness planner included). Steps double from ``AdjustConfig.first_step``
+tolerances until a verified path appears (``b``), then the interval is halved until it is
+narrower than the tolerance; ``a`` is the largest move still certified ``infeasible``. For a
+joint-limit face (``limit:<joint>:lower|upper``) the limit is widened by ``s`` the same way.
+Each answer:
 
 * ``bracket`` — ``[a, b]`` with ``b - a <=`` the tolerance: at ``a`` a certificate says
   infeasible (resolution-dependent, its culprits kept), at ``b`` a path was verified (a proof);
@@ -60,6 +61,10 @@ class AdjustConfig:
     usually gives a path at once; the rest after an infeasible trace). Most steps below the
     answer are infeasible, so this is most of their cost: 0.5 s against 2 s took an
     infeasible step on 4dof-link2 from 2.4 s to 0.9 s."""
+    first_step: float = 8.0
+    """First doubling step, in tolerances (8: 8 cm for moves, 0.16 rad, 16 % of a size).
+    Steps below the answer are infeasible and cost a certification each; a first step too
+    large costs only the halving back down."""
     guided_time: float = 15.0
     """Seconds of the certificate-guided witness after a step that separates nothing (near
     the opening the passage is narrow; ``CertifyConfig.witness_unresolved``)."""
@@ -77,6 +82,8 @@ class AdjustConfig:
                 raise InputError(f"{name} must be a number > 0, got {v!r}")
         if not 0 < self.max_shrink < 1:
             raise InputError(f"max_shrink must be a fraction in (0, 1), got {self.max_shrink!r}")
+        if not (math.isfinite(self.first_step) and self.first_step >= 1):
+            raise InputError(f"first_step must be >= 1 (tolerances), got {self.first_step!r}")
         if not (math.isfinite(self.witness_time) and self.witness_time > 0):
             raise InputError(f"witness_time must be > 0, got {self.witness_time!r}")
         if not (math.isfinite(self.guided_time) and self.guided_time >= 0):
@@ -271,7 +278,7 @@ class _Direction:
         self.ev: dict = {"certifications": 0}
         self.undecided: list[str] = []
         self.at_b = None
-        self.s = self.tol  # the next doubling step
+        self.s = min(cfg.first_step * self.tol, self.cap)  # the next doubling step
         self.stopped = False  # doubling ended without a path
 
     def step(self, s: float, deadline: float) -> str:
@@ -308,11 +315,14 @@ class _Direction:
                 self.lo = s
             self.s = 2.0 * s
 
-    def halve(self, deadline: float) -> None:
-        """Narrow ``[a, b]`` to the tolerance (after a path)."""
+    def halve(self, deadline: float, beat: float | None = None) -> None:
+        """Narrow ``[a, b]`` to the tolerance (after a path); with ``beat``, only while the
+        interval still reaches below it (another direction's ``b``)."""
         if self.b is None:
             return
         while self.b - max(self.a, self.lo) > self.tol and deadline - _time.perf_counter() > 0:
+            if beat is not None and max(self.a, self.lo) >= beat:
+                return
             m = 0.5 * (max(self.a, self.lo) + self.b)
             if self.step(m, deadline) != "path":
                 self.lo = m
@@ -355,10 +365,12 @@ def _moves(searches: list[_Direction], deadline: float) -> None:
             d.cap = best
             d.ev["capped_at"] = best
         d.double(deadline)
+    first = True
     for d in sorted(searches, key=lambda x: (x.b is None, x.b or 0.0)):
         best = min((x.b for x in searches if x.b is not None), default=None)
-        if d.b is not None and (d.b == best or max(d.a, d.lo) < best):
-            d.halve(deadline)
+        if d.b is not None and (first or max(d.a, d.lo) < best):
+            d.halve(deadline, beat=None if first else best)
+        first = False
 
 
 def adjust(
