@@ -373,6 +373,30 @@ def _moves(searches: list[_Direction], deadline: float) -> None:
         first = False
 
 
+def _widening(sc, member, lim, resolution, seed, cfg, deadline, progress) -> Bracket:
+    """The search of a joint-limit face ``lim = (joint, side)``: widened by ``s``."""
+    joint, side = lim
+    names = list(sc.robot.joint_names)
+    if joint not in names:
+        raise InputError(f"{member}: no joint {joint!r}; joints: {', '.join(names)}")
+    j = next(x for x in sc.robot.moving_joints if x.name == joint)
+    if j.periodic:
+        raise InputError(f"{member}: joint {joint} is continuous; it has no limit to widen")
+    unit = "m" if j.type == "prismatic" else "rad"
+    tol = cfg.tolerance_m if unit == "m" else cfg.tolerance_rad
+    return _search(
+        lambda s: _widened(sc, joint, side, s),
+        cfg.max_widening,
+        tol,
+        resolution,
+        seed,
+        cfg,
+        deadline,
+        (member, "widen", side, unit),
+        progress,
+    )
+
+
 def adjust(
     scenario,
     member: str,
@@ -418,28 +442,7 @@ def adjust(
     out: list[Bracket] = []
     lim = parse_limit(member)
     if lim is not None:
-        joint, side = lim
-        names = list(sc.robot.joint_names)
-        if joint not in names:
-            raise InputError(f"{member}: no joint {joint!r}; joints: {', '.join(names)}")
-        j = next(x for x in sc.robot.moving_joints if x.name == joint)
-        if j.periodic:
-            raise InputError(f"{member}: joint {joint} is continuous; it has no limit to widen")
-        unit = "m" if j.type == "prismatic" else "rad"
-        tol = cfg.tolerance_m if unit == "m" else cfg.tolerance_rad
-        out.append(
-            _search(
-                lambda s: _widened(sc, joint, side, s),
-                cfg.max_widening,
-                tol,
-                resolution,
-                seed,
-                cfg,
-                deadline,
-                (member, "widen", side, unit),
-                progress,
-            )
-        )
+        out.append(_widening(sc, member, lim, resolution, seed, cfg, deadline, progress))
         return Adjustment(member, out, _time.perf_counter() - t0)
     ob = next((o for o in sc.scene.obstacles if o.name == member), None)
     if ob is None:
