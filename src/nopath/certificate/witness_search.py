@@ -22,7 +22,7 @@ from nopath.notes import Note
 
 #: Hints repeated at the start and the goal: samples near them connect the endpoints, which
 #: often sit in narrow places themselves (a joint limit, a tight goal).
-ENDPOINT_HINTS = 300
+_ENDPOINT_HINTS = 300
 
 
 class WitnessSearch:
@@ -81,25 +81,12 @@ class WitnessSearch:
         seconds = self.config.witness_unresolved
         if self.disabled or seconds <= 1e-3 or self.found:
             return
-        pts = np.concatenate(
-            [np.asarray(hints, dtype=np.float64).reshape(-1, self.prob.dim)]
-            + [
-                np.repeat(q[None], ENDPOINT_HINTS, axis=0)
-                for q in (self.prob.start, self.prob.goal)
-            ]
-        )
         self._say(
             f"witness search: PRM guided by the traced boundary (the trace separated nothing), "
             f"up to {seconds:.0f} s"
         )
         t0 = time.perf_counter()
-        res = plan_problem(
-            self.prob,
-            planner="prm",
-            time=float(seconds),
-            seed=self.seed,
-            config=PlanConfig(hints=pts),
-        )
+        res = guided_plan(self.prob, hints, float(seconds), self.seed)
         self.used += float(seconds)
         self.seconds += time.perf_counter() - t0
         self.guided_ran = True
@@ -128,3 +115,13 @@ class WitnessSearch:
             "checked": int(r.checked),
             "reason": r.reason,
         }
+
+
+def guided_plan(prob: Problem, hints: np.ndarray, seconds: float, seed: int):
+    """PRM for ``seconds`` whose sampler also draws around ``hints`` (K, d) points near the
+    obstacle boundary and around copies of the start and the goal (a ``PlanResult``)."""
+    pts = np.concatenate(
+        [np.asarray(hints, dtype=np.float64).reshape(-1, prob.dim)]
+        + [np.repeat(q[None], _ENDPOINT_HINTS, axis=0) for q in (prob.start, prob.goal)]
+    )
+    return plan_problem(prob, planner="prm", time=seconds, seed=seed, config=PlanConfig(hints=pts))

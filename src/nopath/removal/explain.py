@@ -49,11 +49,11 @@ from pathlib import Path
 import numpy as np
 
 from nopath.certificate import Certificate, CertifyConfig, certify_problem
-from nopath.certificate.witness_search import ENDPOINT_HINTS
+from nopath.certificate.witness_search import guided_plan
 from nopath.cspace.limits import parse_limit
 from nopath.cspace.problem import Problem
 from nopath.errors import InputError
-from nopath.evidence.witness import PlanConfig, plan_problem
+from nopath.evidence.witness import plan_problem
 from nopath.notes import Note
 from nopath.removal.reuse import Separation, capture
 from nopath.scenarios import Scenario, as_problem
@@ -396,17 +396,11 @@ class _Search:
         seconds = min(self.cfg.witness_guided, left)
         if seconds <= 1e-3:
             return None
-        hints = [np.repeat(q[None], ENDPOINT_HINTS, axis=0) for q in (reduced.start, reduced.goal)]
+        hints = np.zeros((0, reduced.dim))
         if self.separation is not None:
-            hints.insert(0, self.separation.hints(removed, self.cfg.hints, self.seed))
+            hints = self.separation.hints(removed, self.cfg.hints, self.seed)
         try:
-            return plan_problem(
-                reduced,
-                planner="prm",
-                time=seconds,
-                seed=self.seed,
-                config=PlanConfig(hints=np.concatenate(hints)),
-            )
+            return guided_plan(reduced, hints, seconds, self.seed)
         except InputError:  # OMPL missing: the trace decides alone
             return None
 
