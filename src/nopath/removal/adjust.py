@@ -120,6 +120,18 @@ class Bracket:
         d["path_at_b"] = None if self.path is None else np.asarray(self.path).tolist()
         return d
 
+    @classmethod
+    def from_dict(cls, d: dict) -> Bracket:
+        """The bracket of :meth:`to_dict` (its ``path_at_b`` as the path)."""
+        path = d.get("path_at_b")
+        return cls(
+            **{k: d[k] for k in ("member", "change", "direction", "status", "a")},
+            b=d.get("b"),
+            unit=d.get("unit", "m"),
+            evidence=dict(d.get("evidence") or {}),
+            path=None if path is None else np.asarray(path, dtype=np.float64),
+        )
+
     def changed(self, scenario: Scenario) -> Obstacle | None:
         """The obstacle as it is at ``b`` (moved or shrunk), or None (a limit, or no ``b``)."""
         if self.b is None or self.change == "widen":

@@ -468,15 +468,7 @@ def _best_changes(adjustments) -> list:
     for a in adjustments or []:
         best = a.get("best") if isinstance(a, dict) else a.best
         if isinstance(best, dict):
-            fields = {k: best[k] for k in ("member", "change", "direction", "status", "a")}
-            path = best.get("path_at_b")
-            best = Bracket(
-                **fields,
-                b=best.get("b"),
-                unit=best.get("unit", "m"),
-                evidence=dict(best.get("evidence") or {}),
-                path=None if path is None else np.asarray(path, dtype=np.float64),
-            )
+            best = Bracket.from_dict(best)
         if best is not None and best.b is not None:
             out.append(best)
     return out
