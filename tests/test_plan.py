@@ -15,7 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from nopath.cspace.problem import Problem
 from nopath.errors import InputError
+from nopath.evidence import witness
 from nopath.evidence.witness import (
     OMPL_MISSING,
     PLANNERS,
@@ -23,6 +25,7 @@ from nopath.evidence.witness import (
     PlanResult,
     check_path,
     plan,
+    plan_attempts,
     plan_function,
 )
 from nopath.scenarios import load_scenario
@@ -245,3 +248,57 @@ def test_hints_of_the_wrong_dimension_are_refused():
     prob = load_scenario("planar-2dof").problem()
     with pytest.raises(InputError, match="coordinates"):
         plan(prob, time=0.1, config=PlanConfig(hints=np.zeros((4, 3))))
+
+
+# ---------------------------------------------------------------------- sampled motions, restarts
+
+
+@requires_ompl
+def test_sampled_motions_never_make_a_path_through_a_thin_wall():
+    """A wall 4 mm thick closes the box (the oracle: |x0| <= 0.002 is closed-form and spans
+    every x1), and the planner samples motions 5 cm apart: it steps over the wall, and the
+    certified re-check must refuse that path. The restarts then certify every motion."""
+    fn = wall(0.002)
+    lo, hi, start, goal = [-1, -1], [1, 1], np.array([-0.5, 0.2]), np.array([0.5, 0.2])
+    sampled = PlanConfig(motion_spacing_m=0.05)
+    res = plan_function(fn, lo, hi, start, goal, 1.0, time=1.0, seed=0, config=sampled)
+    assert not res.found and res.path is None
+    assert res.reason.startswith("the dense re-check rejected"), res.reason
+    prob = Problem.from_function(fn, lo, hi, start, goal, lipschitz=1.0, name="thin")
+    res, attempts = plan_attempts(prob, time=2.0, seed=0, config=sampled)
+    assert not res.found and attempts == 2
+    assert "no solution" in res.reason or "approximate" in res.reason, res.reason
+
+
+@requires_ompl
+def test_attempts_take_new_seeds_and_numbers_go_on(monkeypatch):
+    monkeypatch.setattr(witness, "FIRST_ATTEMPT", 0.1)
+    prob = load_scenario("planar-2dof").problem()
+    res, nxt = plan_attempts(prob, time=0.35, seed=5)
+    # 0.1 s, then the 0.25 s left (shorter than 1.5 x the next attempt's 0.2 s)
+    assert nxt == 2 and not res.found
+    assert res.seed == 5 + witness.SEED_STRIDE
+    res, nxt = plan_attempts(prob, time=0.1, seed=5, attempt=nxt)
+    assert nxt == 3 and res.seed == 5 + 2 * witness.SEED_STRIDE
+
+
+@requires_ompl
+def test_attempts_replay_for_the_same_seed():
+    sc = load_scenario(OPEN)
+    prob = sc.problem()
+    runs = [plan_attempts(prob, time=5.0, seed=3) for _ in range(2)]
+    assert runs[0][0].found and runs[0][1] == runs[1][1]
+    np.testing.assert_array_equal(runs[0][0].path, runs[1][0].path)
+    _assert_valid_witness(runs[0][0], sc.sdf, sc.start, sc.goal)
+
+
+@pytest.mark.parametrize("spacing", [0.0, -1.0, float("nan"), "5 mm"])
+def test_bad_motion_spacing_is_an_input_error(spacing):
+    with pytest.raises(InputError, match="motion_spacing_m"):
+        PlanConfig(motion_spacing_m=spacing)
+
+
+def test_bad_attempt_number_is_an_input_error():
+    prob = load_scenario("planar-2dof").problem()
+    with pytest.raises(InputError, match="attempt"):
+        plan_attempts(prob, time=0.1, attempt=-1)

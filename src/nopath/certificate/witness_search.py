@@ -6,6 +6,10 @@ after a trace that separates nothing (``not_separated``, ``unknown``) a *guided*
 ``witness_unresolved`` seconds: PRM whose samples include points around the traced boundary
 (the seeds and crossing points), pushed up the clearance into the middle of the narrow
 passages there. A found path makes the verdict ``feasible``.
+
+The plain search runs as restarts (:func:`nopath.evidence.witness.plan_attempts`), numbered
+across the slices: the slice after the trace goes on with new seeds instead of replaying the
+search that failed before it.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ import numpy as np
 from nopath._optional import available
 from nopath.certificate.config import CertifyConfig
 from nopath.cspace.problem import Problem
-from nopath.evidence.witness import PlanConfig, plan_problem
+from nopath.evidence.witness import PlanConfig, plan_attempts, plan_problem
 from nopath.notes import Note
 
 #: Hints repeated at the start and the goal: samples near them connect the endpoints, which
@@ -37,6 +41,7 @@ class WitnessSearch:
         self.result = None
         self.disabled: str | None = None
         self.guided_ran = False
+        self.attempts = 0
         if config.witness_time <= 0:
             self.disabled = "disabled (witness_time = 0)"
         elif prob.lipschitz is None:
@@ -66,15 +71,15 @@ class WitnessSearch:
             return
         self._say(f"witness search: {self.config.witness_planner}, up to {seconds:.1f} s")
         t0 = time.perf_counter()
-        res = plan_problem(
+        self.result, self.attempts = plan_attempts(
             self.prob,
             planner=self.config.witness_planner,
             time=float(seconds),
             seed=self.seed,
+            attempt=self.attempts,
         )
         self.used += float(seconds)
         self.seconds += time.perf_counter() - t0
-        self.result = res
 
     def guided(self, hints: np.ndarray) -> None:
         """The guided search after an unresolved trace (module docstring)."""
@@ -108,6 +113,7 @@ class WitnessSearch:
             "ran": True,
             "planner": r.planner,
             "guided": self.guided_ran,
+            "attempts": self.attempts,
             "found": bool(r.found),
             "budget": float(self.used),
             "min_clearance_bound": bound,
@@ -124,4 +130,6 @@ def guided_plan(prob: Problem, hints: np.ndarray, seconds: float, seed: int):
         [np.asarray(hints, dtype=np.float64).reshape(-1, prob.dim)]
         + [np.repeat(q[None], _ENDPOINT_HINTS, axis=0) for q in (prob.start, prob.goal)]
     )
-    return plan_problem(prob, planner="prm", time=seconds, seed=seed, config=PlanConfig(hints=pts))
+    # Certified motions: this search is for passages narrower than a sampled check's spacing.
+    cfg = PlanConfig(hints=pts, motion_spacing_m=None)
+    return plan_problem(prob, planner="prm", time=seconds, seed=seed, config=cfg)

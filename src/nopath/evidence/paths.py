@@ -95,8 +95,13 @@ def _check_intervals(
     lipschitz: float,
     step_floor: float,
     max_checks: int,
+    accept_below: float = 0.0,
 ) -> PathCheck:
-    """Certified adaptive walk of the straight intervals ``P[i] -> Q[i]`` (see module doc)."""
+    """Certified adaptive walk of the straight intervals ``P[i] -> Q[i]`` (see module doc).
+
+    ``accept_below`` > 0 makes it a *sampled* check, not a proof: an interval shorter than
+    that with both ends free is accepted uncertified (the planner's motion check; every path
+    it returns is re-checked with ``accept_below = 0``)."""
     start_count = values_fn.count
     vmin = math.inf
     if fP.size:
@@ -114,7 +119,7 @@ def _check_intervals(
                     pts[i].copy(),
                 )
         length = np.linalg.norm(Q - P, axis=1)
-        radius = _certified_radius(np.maximum(fP, fQ), lipschitz)
+        radius = np.maximum(_certified_radius(np.maximum(fP, fQ), lipschitz), accept_below)
         todo = ~(length < radius)
         if not todo.any():
             break

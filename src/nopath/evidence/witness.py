@@ -19,7 +19,7 @@ import gc
 import math
 import time as _time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -77,6 +77,13 @@ class PlanConfig:
     """An interval shorter than this that still needs splitting fails the dense check."""
     max_checks: int = 2_000_000
     """Most configurations one dense check (one motion, or the final path) may evaluate."""
+    motion_spacing_m: float | None = 0.02
+    """While planning, a motion is checked at configurations at most this far apart in
+    clearance units, metres for robots (``motion_spacing_m / Problem.lipschitz`` in the
+    coordinates), and farther apart where the clearance certifies more. This is a sampled
+    check, as OMPL's own, so narrow passages cost little. None certifies every motion, which
+    is slow where the clearance is small. Either way a path counts only after the full
+    certified re-check."""
     gaussian_sigma: float | None = None
     """Standard deviation of the Gaussian sampler's offset; ``None``: 2 % of the box diagonal."""
     sampler_batch: int = 512
@@ -109,6 +116,14 @@ class PlanConfig:
             raise InputError(f"step_floor must be a finite number > 0, got {self.step_floor!r}")
         if int(self.max_checks) < 2:
             raise InputError(f"max_checks must be >= 2, got {self.max_checks!r}")
+        if self.motion_spacing_m is not None and not (
+            isinstance(self.motion_spacing_m, int | float)
+            and math.isfinite(self.motion_spacing_m)
+            and self.motion_spacing_m > 0
+        ):
+            raise InputError(
+                f"motion_spacing_m must be a number > 0 or None, got {self.motion_spacing_m!r}"
+            )
         if self.gaussian_sigma is not None and not self.gaussian_sigma > 0:
             raise InputError(f"gaussian_sigma must be > 0, got {self.gaussian_sigma!r}")
         if int(self.sampler_batch) < 1:
@@ -232,9 +247,13 @@ class _Space:
 
 def _make_motion_validator(ob, si, counter: _Counter, space: _Space, sigma: float, cfg: PlanConfig):
     wrap = space.wrap
+    accept = 0.0
+    if cfg.motion_spacing_m is not None and sigma > 0:  # sigma 0: every end certifies all
+        accept = float(cfg.motion_spacing_m) / sigma
 
     class _CertifiedMotionValidator(ob.MotionValidator):
-        """OMPL motion validator running the certified walk on one motion (short way round)."""
+        """OMPL motion validator running the walk on one motion (short way round): certified,
+        or sampled at ``PlanConfig.motion_spacing_m`` where the clearance certifies less."""
 
         def __init__(self, si_) -> None:
             super().__init__(si_)
@@ -252,6 +271,7 @@ def _make_motion_validator(ob, si, counter: _Counter, space: _Space, sigma: floa
                 sigma,
                 cfg.step_floor,
                 int(cfg.max_checks),
+                accept,
             )
             return bool(res.valid)
 
@@ -401,6 +421,54 @@ def plan_problem(
     )
 
 
+#: Seconds of the first attempt of :func:`plan_attempts`; each next one doubles.
+FIRST_ATTEMPT = 1.0
+
+#: Seed offset between consecutive attempts of :func:`plan_attempts`.
+SEED_STRIDE = 7919
+
+
+def plan_attempts(
+    problem: Problem,
+    planner: str = "rrtconnect",
+    time: float = 10.0,
+    seed: int = 0,
+    *,
+    attempt: int = 0,
+    config: PlanConfig | None = None,
+) -> tuple[PlanResult, int]:
+    """:func:`plan_problem` as restarts within ``time`` seconds: attempts of
+    :data:`FIRST_ATTEMPT` seconds, doubling, attempt ``k`` with seed ``seed + SEED_STRIDE * k``.
+
+    RRT-Connect's time to a path varies widely between seeds (a MotionBenchMaker UR5 box
+    problem: 0.7 s to over 10 s for seeds 0-4), and restarts cut an unlucky run short.
+    ``attempt`` numbers the first attempt, so that a search continued later goes on with new
+    seeds instead of replaying old ones. A remainder shorter than half the next attempt joins
+    the one before it. Returns the last attempt's result and the next attempt's number; the
+    same arguments give the same attempts. After an attempt whose path the certified re-check
+    refused, the next ones certify every motion (``PlanConfig.motion_spacing_m = None``)."""
+    _check_options(planner, time, seed)
+    if isinstance(attempt, bool) or not isinstance(attempt, int) or attempt < 0:
+        raise InputError(f"attempt must be an integer >= 0, got {attempt!r}")
+    left = float(time)
+    res = None
+    evaluations = 0
+    t0 = _time.perf_counter()
+    while res is None or (left > 1e-3 and not res.found):
+        span = FIRST_ATTEMPT * 2.0 ** min(attempt, 30)
+        span = left if left < 1.5 * span else span
+        res = plan_problem(problem, planner, span, int(seed) + SEED_STRIDE * attempt, config=config)
+        evaluations += res.evaluations
+        attempt += 1
+        left -= span
+        if res.reason is not None and res.reason.startswith(_REJECTED):
+            # The sampled motion check let a motion through that the proof refused: the
+            # passage is narrower than its spacing, so go on with certified motions.
+            config = replace(config or PlanConfig(), motion_spacing_m=None)
+    total = _time.perf_counter() - t0
+    return replace(res, time=total, evaluations=evaluations), attempt
+
+
 def _check_options(planner, time, seed) -> None:
     if not isinstance(planner, str) or planner not in PLANNERS:
         raise InputError(
@@ -505,7 +573,11 @@ def _checked_solution(setup: _Setup, status, time: float, cfg: PlanConfig):
         setup.counter.count += check.checked
         if check.valid:
             return cand, check, None
-    return None, check, f"the dense re-check rejected OMPL's path: {check.reason}"
+    return None, check, f"{_REJECTED}: {check.reason}"
+
+
+#: Start of ``PlanResult.reason`` when the certified re-check refused the planner's path.
+_REJECTED = "the dense re-check rejected OMPL's path"
 
 
 def _pin_ends(path: np.ndarray, start: np.ndarray, goal: np.ndarray) -> np.ndarray:

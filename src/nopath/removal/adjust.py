@@ -331,10 +331,10 @@ def _holds(sc, path) -> float | None:
 
 def _witness_at(sc: Scenario, seconds: float, seed: int):
     """A verified path of ``sc`` found by the witness planner in ``seconds``, or None."""
-    from nopath.evidence.witness import plan_problem
+    from nopath.evidence.witness import plan_attempts
 
     try:
-        res = plan_problem(sc.problem(), time=max(seconds, 1e-3), seed=seed)
+        res, _ = plan_attempts(sc.problem(), time=max(seconds, 1e-3), seed=seed)
     except InputError:  # no planner, or an endpoint without clearance
         return None
     return res.path if res.found else None

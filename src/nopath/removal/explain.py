@@ -53,7 +53,7 @@ from nopath.certificate.witness_search import guided_plan
 from nopath.cspace.limits import parse_limit
 from nopath.cspace.problem import Problem
 from nopath.errors import InputError
-from nopath.evidence.witness import plan_problem
+from nopath.evidence.witness import plan_attempts
 from nopath.notes import Note
 from nopath.removal.reuse import Separation, capture
 from nopath.scenarios import Scenario, as_problem
@@ -408,7 +408,8 @@ class _Search:
         if seconds <= 1e-3:
             return None
         try:
-            return plan_problem(reduced, planner=self.cfg.planner, time=seconds, seed=self.seed)
+            res, _ = plan_attempts(reduced, self.cfg.planner, seconds, self.seed)
+            return res
         except InputError:  # OMPL missing: the trace decides alone
             return None
 
