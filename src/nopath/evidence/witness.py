@@ -5,9 +5,13 @@ one with an OMPL sampling-based planner (Python bindings 2.0.x) and reports it o
 dense re-check of :mod:`nopath.evidence.paths` (a clearance bound and a Lipschitz bound), which
 makes the path a proof of feasibility for the collision model (verdict ``feasible``).
 
-The same certified walk is OMPL's motion validator, so one Python call checks a whole motion
-with one batched call per refinement level; states are checked one per call (OMPL's validity
-checker is per state). Continuous joints are planned in SO(2) and joined the short way round.
+The same walk is OMPL's motion validator, so one Python call checks a whole motion with one
+batched call per refinement level; states are checked one per call (OMPL's validity checker
+is per state). While planning, the walk accepts an interval shorter than
+``PlanConfig.motion_spacing_m / Lipschitz bound`` once both its ends are free (a sampled check,
+as OMPL's own), so a motion through a narrow passage costs tens of evaluations rather than up
+to ``max_checks``. Only the re-check of the final path is the proof. :func:`plan_attempts`
+runs the search as restarts with new seeds. Continuous joints are planned in SO(2) and joined the short way round.
 Only exact solutions count; approximate ones are failures.
 
 OMPL is an optional dependency (``pip install 'nopath[plan]'``), imported when a plan runs.
