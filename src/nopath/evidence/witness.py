@@ -9,8 +9,9 @@ The same walk is OMPL's motion validator, so one Python call checks a whole moti
 batched call per refinement level; states are checked one per call (OMPL's validity checker
 is per state). While planning, the walk accepts an interval shorter than
 ``PlanConfig.motion_spacing_m / Lipschitz bound`` once both its ends are free (a sampled check,
-as OMPL's own), so a motion through a narrow passage costs tens of evaluations rather than up
-to ``max_checks``. Only the re-check of the final path is the proof. :func:`plan_attempts`
+as OMPL's own), so a motion of length ``l`` costs at most about ``2 l L / spacing``
+evaluations however small the clearance, where the certified walk may take up to
+``max_checks``. Only the re-check of the final path is the proof. :func:`plan_attempts`
 runs the search as restarts with new seeds. Continuous joints are planned in SO(2) and joined the short way round.
 Only exact solutions count; approximate ones are failures.
 
