@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import importlib.util
 import itertools
+import json
 import sys
 from pathlib import Path
 
@@ -302,3 +303,18 @@ def test_bad_attempt_number_is_an_input_error():
     prob = load_scenario("planar-2dof").problem()
     with pytest.raises(InputError, match="attempt"):
         plan_attempts(prob, time=0.1, attempt=-1)
+
+
+@requires_ompl
+def test_plan_command_reports_a_checked_path_and_its_attempts(capsys):
+    from nopath.cli.main import main
+
+    assert main(["plan", str(OPEN), "--time", "5", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["found"] is True and out["attempts"] >= 1
+    sc = load_scenario(OPEN)
+    assert _dense_free(sc.sdf, out["path"]) > 0, "independent fine sampling found a collision"
+    assert main(["plan", "planar-2dof", "--time", "1.2"]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("NO PATH FOUND by rrtconnect within 1.2 s (1 attempt; last:")
+    assert "not a proof of infeasibility" in text

@@ -159,7 +159,12 @@ def _add_plan(sub) -> None:
     )
     p.add_argument("scenario", metavar="SCENARIO")
     p.add_argument("--planner", default="rrtconnect", help="prm, rrt or rrtconnect (default)")
-    p.add_argument("--time", type=float, default=10.0, help="planning budget in seconds")
+    p.add_argument(
+        "--time",
+        type=float,
+        default=10.0,
+        help="planning budget in seconds, run as restarts of 1, 2, 4, ... s with new seeds",
+    )
     p.add_argument("--seed", type=int, default=0, help="random seed; default 0")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(handler=_cmd_plan)
@@ -512,20 +517,25 @@ def _write_proof(path: str, cert, scenario) -> str:
 
 
 def _cmd_plan(args) -> int:
-    from nopath.evidence.witness import plan
+    from nopath.evidence.witness import plan_attempts
+    from nopath.scenarios import as_problem
 
-    res = plan(args.scenario, planner=args.planner, time=args.time, seed=args.seed)
+    res, attempts = plan_attempts(
+        as_problem(args.scenario), planner=args.planner, time=args.time, seed=args.seed
+    )
+    tries = "1 attempt" if attempts == 1 else f"{attempts} attempts with new seeds"
     if args.json:
-        print(json.dumps(res.to_dict(), indent=2))
+        print(json.dumps({**res.to_dict(), "attempts": attempts}, indent=2))
     elif res.found:
         print(
             f"FEASIBLE: {res.planner} found a path of {len(res.path)} waypoints in "
-            f"{res.time:.2f} s\nThe dense re-check with nopath's signed distance passed "
+            f"{res.time:.2f} s ({tries})\nThe dense re-check with nopath's signed distance passed "
             f"({res.checked:,} configurations, clearance at least {res.min_clearance_bound:.4g} m)."
         )
     else:
         print(
-            f"NO PATH FOUND by {res.planner} within {args.time:g} s ({res.reason}).\n"
+            f"NO PATH FOUND by {res.planner} within {args.time:g} s ({tries}; last: "
+            f"{res.reason}).\n"
             "This is not a proof of infeasibility: run 'nopath certify' for a certificate."
         )
     return 0

@@ -12,8 +12,8 @@ is per state). While planning, the walk accepts an interval shorter than
 as OMPL's own), so a motion of length ``l`` costs at most about ``2 l L / spacing``
 evaluations however small the clearance, where the certified walk may take up to
 ``max_checks``. Only the re-check of the final path is the proof. :func:`plan_attempts`
-runs the search as restarts with new seeds. Continuous joints are planned in SO(2) and joined the short way round.
-Only exact solutions count; approximate ones are failures.
+runs the search as restarts with new seeds. Continuous joints are planned in SO(2) and joined
+the short way round. Only exact solutions count; approximate ones are failures.
 
 OMPL is an optional dependency (``pip install 'nopath[plan]'``), imported when a plan runs.
 """
