@@ -7,14 +7,17 @@
    always`` (one query per scenario, a results file each, as batch answers one scenario a file;
    resumable: ids already in the results are skipped).
 3. Beside the label, the same run measures a planner: ``nopath plan SCENARIO --planner
-   rrtconnect --time T`` (OMPL's RRT-Connect, default 10 s a problem).
-4. ``OUT/labels.jsonl`` (one line per problem: label, culprits, reason, seconds, planner) and
+   rrtconnect --time T`` (OMPL's RRT-Connect, default 10 s a problem). A path it finds for a
+   problem batch left ``unknown`` makes the label ``feasible`` (nopath plan re-checks it).
+4. Each problem still ``unknown`` gets a longer ``nopath plan`` (``--search-time``, default
+   40 s, restarts with new seeds); a path makes it ``feasible``.
+5. ``OUT/labels.jsonl`` (one line per problem: label, culprits, reason, seconds, planner) and
    ``OUT/summary.json`` / ``OUT/summary.md`` (counts per family, robot and variant; planner
    timeouts on the infeasible labels and their cost against nopath's time), stamped with the
    machine and versions.
 
 Run:  python benchmarks/infeasible_set/build.py [--robots ur5:4 panda:2] [-n 2]
-      [--max-seconds 300] [--witness-time 15 --witness-first 10] [--rrt-time 10]
+      [--max-seconds 300] [--witness-time 15 --witness-first 10] [--rrt-time 10] [--search-time 40]
       [--out benchmarks/infeasible_set/run]
 """
 
@@ -82,6 +85,12 @@ def main() -> int:
         help="of it, seconds before tracing (a path found first skips the trace)",
     )
     ap.add_argument("--rrt-time", type=float, default=10.0, help="RRT-Connect budget a problem")
+    ap.add_argument(
+        "--search-time",
+        type=float,
+        default=40.0,
+        help="a longer nopath plan on each problem still unknown (s; 0 skips it)",
+    )
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent / "run"))
     args = ap.parse_args()
     out = Path(args.out)
@@ -127,27 +136,40 @@ def main() -> int:
             with (out / "seconds.jsonl").open("a") as f:
                 f.write(json.dumps({"id": p["id"], "seconds": secs}) + "\n")
         if p["id"] not in done_p:
-            cmd = [
-                sys.executable,
-                "-m",
-                "nopath.cli.main",
-                "plan",
-                str(scen),
-                "--planner",
-                "rrtconnect",
-            ]
-            cmd += ["--time", str(args.rrt_time), "--json"]
-            rc, stdout, secs = _run(cmd, args.rrt_time * 3 + 60)
-            try:
-                d = json.loads(stdout)
-            except json.JSONDecodeError:
-                d = {"found": None, "rc": rc}
+            d, secs = _plan(scen, args.rrt_time)
             d = {"id": p["id"], "found": d.get("found"), "seconds": secs, "path": d.get("path")}
             with plans.open("a") as f:
                 f.write(json.dumps(d) + "\n")
         print(f"[{k + 1}/{len(problems)}] {p['id']}", flush=True)
+    if args.search_time > 0:
+        _search(out, problems, args.search_time)
     _summarise(out, problems, stamp(), time.perf_counter() - t_start)
     return 0
+
+
+def _plan(scen: Path, seconds: float) -> tuple[dict, float]:
+    cmd = [sys.executable, "-m", "nopath.cli.main", "plan", str(scen), "--planner", "rrtconnect"]
+    rc, stdout, secs = _run([*cmd, "--time", str(seconds), "--json"], seconds * 3 + 60)
+    try:
+        return json.loads(stdout), secs
+    except json.JSONDecodeError:
+        return {"found": None, "rc": rc}, secs
+
+
+def _search(out: Path, problems: list[dict], seconds: float) -> None:
+    """Step 4: a longer ``nopath plan`` (restarts with new seeds) on each problem that is still
+    unknown after steps 2 and 3 (``OUT/search.jsonl``, resumable)."""
+    plans, found = _done(out / "plans.jsonl"), _done(out / "search.jsonl")
+    for p in problems:
+        verdict = _done(out / "batch" / f"{p['id']}.jsonl").get(p["id"], {}).get("verdict")
+        if verdict != "unknown" or plans.get(p["id"], {}).get("found") or p["id"] in found:
+            continue
+        d, secs = _plan(out / "problems" / p["scenario"], seconds)
+        row = {"id": p["id"], "found": d.get("found"), "seconds": secs, "path": d.get("path")}
+        row["attempts"] = d.get("attempts")
+        with (out / "search.jsonl").open("a") as f:
+            f.write(json.dumps(row) + "\n")
+        print(f"search {p['id']}: {'path' if row['found'] else 'none'} {secs:.0f} s", flush=True)
 
 
 def _summarise(out: Path, problems: list[dict], machine: dict, seconds: float) -> None:
@@ -155,6 +177,7 @@ def _summarise(out: Path, problems: list[dict], machine: dict, seconds: float) -
     for f in sorted((out / "batch").glob("*.jsonl")):
         batch.update(_done(f))
     plans = _done(out / "plans.jsonl")
+    search = _done(out / "search.jsonl")
     secs = _done(out / "seconds.jsonl")
     labels = []
     for p in problems:
@@ -165,6 +188,11 @@ def _summarise(out: Path, problems: list[dict], machine: dict, seconds: float) -
             # nopath plan re-checks its path densely with nopath's signed distance
             label, evidence, path = "feasible", "RRT-Connect path re-checked by nopath plan", None
             path = pl.get("path")
+        elif label == "unknown" and search.get(p["id"], {}).get("found"):
+            found = search[p["id"]]
+            label = "feasible"
+            evidence = f"nopath plan path ({found['attempts']} attempts, {found['seconds']:.0f} s)"
+            path = found["path"]
         elif label == "infeasible" and pl.get("found"):
             label, evidence = "conflict", "nopath batch: infeasible; nopath plan: a path"
         labels.append(
