@@ -11,6 +11,7 @@ import importlib.util
 import itertools
 import json
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -166,6 +167,9 @@ def test_recheck_budget_and_floor_fail_closed():
     path = [[-1.0, 0.5 + 1e-6], [1.0, 0.5 + 1e-6]]
     assert not check_path(disk, path, 1.0, max_checks=50).valid
     assert not check_path(disk, path, 1.0, step_floor=1e-2).valid
+    late = check_path(disk, [[-1.0, 0.9], [1.0, 0.9]], 1.0, deadline=time.perf_counter() - 1)
+    assert not late.valid and late.reason == "the dense check ran out of time"
+    assert check_path(disk, [[-1.0, 0.9], [1.0, 0.9]], 1.0, deadline=time.perf_counter() + 60).valid
 
 
 @requires_ompl

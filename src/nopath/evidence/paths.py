@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -96,12 +97,14 @@ def _check_intervals(
     step_floor: float,
     max_checks: int,
     accept_below: float = 0.0,
+    deadline: float | None = None,
 ) -> PathCheck:
     """Certified adaptive walk of the straight intervals ``P[i] -> Q[i]`` (see module doc).
 
     ``accept_below`` > 0 makes it a *sampled* check, not a proof: an interval shorter than
     that with both ends free is accepted uncertified (the planner's motion check; every path
-    it returns is re-checked with ``accept_below = 0``)."""
+    it returns is re-checked with ``accept_below = 0``). ``deadline``: a ``time.perf_counter()``
+    value past which the walk fails closed, as when ``max_checks`` runs out."""
     start_count = values_fn.count
     vmin = math.inf
     if fP.size:
@@ -137,6 +140,10 @@ def _check_intervals(
         # Split each interval into pieces of about the certified length at its better end.
         pieces = np.clip(np.ceil(length / np.maximum(radius, step_floor)), 2, 64).astype(np.int64)
         new_points = int(np.sum(pieces - 1))
+        if deadline is not None and time.perf_counter() > deadline:
+            return PathCheck(
+                False, vmin, values_fn.count - start_count, "the dense check ran out of time", None
+            )
         if values_fn.count - start_count + new_points > max_checks:
             return PathCheck(
                 False,
@@ -291,6 +298,7 @@ def check_path(
     periodic=None,
     lower=None,
     upper=None,
+    deadline: float | None = None,
 ) -> PathCheck:
     """Densely re-check the piecewise-linear path ``path`` (K, d) against ``fn`` (see module doc).
 
@@ -298,7 +306,8 @@ def check_path(
     clearance) and ``lipschitz`` a Lipschitz bound of it (Euclidean norm in ``q``). ``valid`` is a
     proof that every configuration on the path is free. With ``periodic`` (and the box
     ``lower``, ``upper`` whose width is the period), consecutive waypoints are joined the short
-    way round those coordinates.
+    way round those coordinates. ``deadline``, a ``time.perf_counter()`` value, fails the check
+    closed (not valid) once passed, as ``max_checks`` does.
     """
     W = np.asarray(path, dtype=np.float64)
     if W.ndim != 2 or W.shape[0] < 1:
@@ -316,7 +325,15 @@ def check_path(
         ok = bool(fW[0] > CLEARANCE_ROUNDING_M)
         return PathCheck(ok, float(fW[0]), 1, None if ok else "configuration in collision", None)
     res = _check_intervals(
-        counter, W[:-1], W[1:], fW[:-1], fW[1:], lipschitz, float(step_floor), int(max_checks)
+        counter,
+        W[:-1],
+        W[1:],
+        fW[:-1],
+        fW[1:],
+        lipschitz,
+        float(step_floor),
+        int(max_checks),
+        deadline=deadline,
     )
     return PathCheck(
         res.valid, min(res.min_value, float(fW.min())), counter.count, res.reason, res.witness

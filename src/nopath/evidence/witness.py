@@ -250,7 +250,9 @@ class _Space:
             state[k + j].value = float(2.0 * math.pi * (u - math.floor(u)) - math.pi)
 
 
-def _make_motion_validator(ob, si, counter: _Counter, space: _Space, sigma: float, cfg: PlanConfig):
+def _make_motion_validator(
+    ob, si, counter: _Counter, space: _Space, sigma: float, cfg: PlanConfig, clock: list
+):
     wrap = space.wrap
     accept = 0.0
     if cfg.motion_spacing_m is not None and sigma > 0:  # sigma 0: every end certifies all
@@ -277,6 +279,7 @@ def _make_motion_validator(ob, si, counter: _Counter, space: _Space, sigma: floa
                 cfg.step_floor,
                 int(cfg.max_checks),
                 accept,
+                clock[0],
             )
             return bool(res.valid)
 
@@ -406,6 +409,9 @@ def plan_problem(
     setup = _Setup(ob, og, problem, wrap, counter, PLANNERS[planner], cfg, seed)
     try:
         t_plan = _time.perf_counter()
+        # Past its budget (and a second), a motion check fails closed and OMPL stops; the
+        # re-check of the path found may take as long again (``_checked_solution``).
+        setup.clock[0] = t_plan + float(time) + 1.0
         status = setup.ss.solve(float(time))
         plan_time = _time.perf_counter() - t_plan
         path, check, reason = _checked_solution(setup, status, time, cfg)
@@ -451,7 +457,8 @@ def plan_attempts(
     seeds instead of replaying old ones. A remainder shorter than half the next attempt joins
     the one before it. Returns the last attempt's result and the next attempt's number; the
     same arguments give the same attempts. After an attempt whose path the certified re-check
-    refused, the next ones certify every motion (``PlanConfig.motion_spacing_m = None``)."""
+    found in collision, the next ones certify every motion (``PlanConfig.motion_spacing_m =
+    None``)."""
     _check_options(planner, time, seed)
     if isinstance(attempt, bool) or not isinstance(attempt, int) or attempt < 0:
         raise InputError(f"attempt must be an integer >= 0, got {attempt!r}")
@@ -466,7 +473,7 @@ def plan_attempts(
         evaluations += res.evaluations
         attempt += 1
         left -= span
-        if res.reason is not None and res.reason.startswith(_REJECTED):
+        if res.reason is not None and res.reason.startswith(f"{_REJECTED}: configuration in"):
             # The sampled motion check let a motion through that the proof refused: the
             # passage is narrower than its spacing, so go on with certified motions.
             config = replace(config or PlanConfig(), motion_spacing_m=None)
@@ -502,7 +509,11 @@ class _Setup:
             return bool(counter(sp.get(state)[None, :])[0] > CLEARANCE_ROUNDING_M)
 
         self.ss.setStateValidityChecker(is_valid)
-        self.keep = [_make_motion_validator(ob, si, counter, sp, problem.lipschitz, cfg)]
+        #: [deadline of a motion check]: set when planning starts (``plan_problem``).
+        self.clock: list = [None]
+        self.keep = [
+            _make_motion_validator(ob, si, counter, sp, problem.lipschitz, cfg, self.clock)
+        ]
         si.setMotionValidator(self.keep[0])
         if spec.gaussian:
             diag = float(np.linalg.norm(upper - lower))
@@ -574,6 +585,7 @@ def _checked_solution(setup: _Setup, status, time: float, cfg: PlanConfig):
             periodic=prob.periodic,
             lower=prob.lower,
             upper=prob.upper,
+            deadline=setup.clock[0] + float(time),
         )
         setup.counter.count += check.checked
         if check.valid:
