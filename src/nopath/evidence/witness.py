@@ -20,6 +20,7 @@ OMPL is an optional dependency (``pip install 'nopath[plan]'``), imported when a
 
 from __future__ import annotations
 
+import atexit
 import gc
 import math
 import time as _time
@@ -539,12 +540,31 @@ class _Setup:
         self.ss.setPlanner(spec.make(og, si))
 
     def close(self) -> None:
-        """Break the Python <-> C++ reference cycles (our validator and sampler subclasses) now,
-        so nanobind does not report them as leaks at interpreter exit."""
+        """Drop our references. The Python <-> C++ reference cycles (our validator and sampler
+        subclasses, with the planner's tree) are broken by a full collection at most every
+        :data:`_COLLECT_EVERY_S` seconds and once at exit, so nanobind reports no leaks. A full
+        collection takes about 0.1 s with nopath's kernels loaded: one per plan was 13 % of
+        ``adjust``'s time on 4dof-link2 (28 plans in 20 s)."""
         self.keep.clear()
         self.ss = None
         self.sp = None
-        gc.collect()
+        _collect_cycles()
+
+
+#: Seconds between the full collections of :func:`_collect_cycles`.
+_COLLECT_EVERY_S = 5.0
+
+_last_collect = [-math.inf]
+
+
+def _collect_cycles() -> None:
+    now = _time.perf_counter()
+    if now - _last_collect[0] < _COLLECT_EVERY_S:
+        return
+    if _last_collect[0] == -math.inf:
+        atexit.register(gc.collect)  # runs before nanobind's leak check at finalisation
+    gc.collect()
+    _last_collect[0] = _time.perf_counter()
 
 
 def _checked_solution(setup: _Setup, status, time: float, cfg: PlanConfig):
