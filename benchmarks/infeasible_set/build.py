@@ -221,7 +221,7 @@ def _summarise(out: Path, problems: list[dict], machine: dict, seconds: float) -
     timeouts = [r for r in infeasible if not r["rrtconnect"]["found"]]
     summary = {
         "machine": machine,
-        "seconds": seconds,
+        "seconds_this_invocation": seconds,  # a resumed run counts only its own part
         "problems": len(labels),
         "labels": Counter(r["label"] for r in labels),
         "by_family": {" / ".join(k): n for k, n in sorted(counts.items())},
