@@ -242,13 +242,14 @@ def test_away_from_the_removal_path_is_the_way_out(tmp_path):
 
 @needs_ompl
 def test_a_budget_that_runs_out_is_undecided_not_none(tmp_path):
-    # 0.3 s cannot reach the ball's s* = 0.07 along +x from 0.02 (each step certifies): the
-    # answer must say the budget ended, never "no path up to the cap".
+    # 0.02 s cannot reach the ball's s* = 0.07 along +x from 0.02 (each step certifies, and
+    # one certification takes longer): the answer must say the budget ended, never "no path up
+    # to the cap". (0.3 s was reachable once the witness planner got faster.)
     import dataclasses
 
     sc = _scenario(tmp_path, "swing", 0.0, -1.0, 1.0, (0.55, 0.0, 0.0), 0.1)
     cfg = dataclasses.replace(CFG, first_step=1.0)
-    res = adjust(sc, "ball", directions=["+x"], time=0.3, config=cfg)
+    res = adjust(sc, "ball", directions=["+x"], time=0.02, config=cfg)
     (b,) = res.brackets
     assert b.b is None and b.status == "undecided", b
     assert "budget" in b.evidence["reason"], b.evidence
