@@ -225,16 +225,36 @@ def test_paper_4dof_sufficient_sets_checked_with_coal():
     assert exp.verdict == "infeasible" and exp.sufficient
     for c in exp.sufficient:
         keep = [o for o in sc.scene.obstacles if o.name not in c.removed]
-        lip = sc.sdf.lipschitz
-        path = np.asarray(c.path)
-        pts = [path[:1]]
-        for a, b in itertools.pairwise(path):
-            n = max(2, int(np.ceil(np.linalg.norm(b - a) * lip / 2e-4)) + 1)
-            pts.append(a + np.linspace(0, 1, n)[1:, None] * (b - a))
-        Q = np.vstack(pts)
-        d = robot_distance_along(sc.robot, keep, Q)
-        # consecutive samples move any point by < 0.2 mm: coal's clearance must stay above it
-        assert np.all(d > 2e-4), (c.removed, float(d.min()))
+        d = _coal_walk(sc.robot, keep, np.asarray(c.path), sc.sdf.lipschitz)
+        assert d is not None, c.removed
+
+
+def _samples(path, lip, move):
+    """Configurations along ``path`` (K, d) so that consecutive ones move any robot point by
+    less than ``move`` (``lip`` bounds a point's speed per unit of joint motion)."""
+    pts = [path[:1]]
+    for a, b in itertools.pairwise(path):
+        n = max(2, int(np.ceil(np.linalg.norm(b - a) * lip / move)) + 1)
+        pts.append(a + np.linspace(0, 1, n)[1:, None] * (b - a))
+    return np.vstack(pts)
+
+
+def _coal_walk(robot, obstacles, path, lip, coarse=1e-2, fine=2e-4):
+    """coal's certificate that ``path`` is free, in two batches: samples ``coarse`` apart (in
+    a point's motion); an interval whose either end has a coal clearance above ``coarse`` is
+    free (no point moves that far within it). The others are sampled ``fine`` apart, and every
+    sample must have a clearance above ``fine``. Returns the smallest clearance seen, or None
+    when a sample is not clear enough."""
+    Q = _samples(path, lip, coarse)
+    d = robot_distance_along(robot, obstacles, Q)
+    if not np.all(d > fine):
+        return None
+    open_ = np.flatnonzero(~((d[:-1] > coarse) | (d[1:] > coarse)))
+    if open_.size == 0:
+        return float(d.min())
+    R = np.vstack([_samples(Q[i : i + 2], lip, fine) for i in open_])
+    r = robot_distance_along(robot, obstacles, R)
+    return float(min(d.min(), r.min())) if np.all(r > fine) else None
 
 
 def robot_distance_along(robot, obstacles, Q):
