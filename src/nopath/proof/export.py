@@ -39,6 +39,13 @@ CLAIM = (
 )
 
 
+#: Added to the claim when some joints are continuous (the proof is then about the torus).
+CLAIM_TORUS = (
+    " The continuous joints {names} turn freely: no path avoids collision, however many times it "
+    "goes round them."
+)
+
+
 def _hex(a) -> list:
     return [float(x).hex() for x in np.asarray(a, dtype=np.float64).reshape(-1)]
 
@@ -203,10 +210,12 @@ def proof_document(proof: Proof, scenario, source: str) -> dict:
     lat = data.lattice
     arrays = _canonical(data)
     halved = arrays.pop("_halved")
+    continuous = [n for n, p in zip(prob.joint_names, prob.periodic, strict=True) if p]
+    claim = CLAIM + (CLAIM_TORUS.format(names=", ".join(continuous)) if continuous else "")
     return {
         "format": FORMAT,
         "version": VERSION,
-        "claim": CLAIM,
+        "claim": claim,
         "nopath_version": __version__,
         "scenario": {"source": source, "name": scenario.name},
         "digest": model_digest(sd, prob.lower, prob.upper, prob.start, prob.goal),
@@ -214,6 +223,7 @@ def proof_document(proof: Proof, scenario, source: str) -> dict:
         "joint_names": list(prob.joint_names),
         "base_pose": np.asarray(robot.base_pose).tolist(),
         "bounded_continuous": list(robot.bounded_continuous),
+        "continuous": continuous,
         "mimic": [
             {"joint": j.name, "follows": j.mimic.joint, "multiplier": j.mimic.multiplier}
             for j in robot.mimic_joints
@@ -433,7 +443,7 @@ def check_header(h: dict, where) -> None:
         for key in ("link", "other_name"):
             if key in pr and not isinstance(pr[key], str):
                 bad(f"pairs[{i}].{key}", "must be a name")
-    for key in ("bounded_continuous", "mimic"):
+    for key in ("bounded_continuous", "continuous", "mimic"):
         if key in h and not isinstance(h[key], list):
             bad(key, "must be a list")
 

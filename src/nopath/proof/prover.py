@@ -331,12 +331,6 @@ def prove(
     t0 = time.perf_counter()
     lam = float(cfg.resolution or resolution)
     say = progress or (lambda s: None)
-    if np.any(problem.periodic):
-        return not_proven(
-            "continuous_joint: the prover handles bounded joints only "
-            "(give the continuous joints limits to prove within them)",
-            resolution=lam,
-        )
     if (problem.model or {}).get("clearance"):
         return not_proven(
             "clearance: a proof is about contact (a clearance of 0), and the verifier checks "
@@ -356,11 +350,17 @@ def prove(
     best: Proof | None = None
     # first the odd-parity components at every depth; then the even ones, which may still
     # split into odd pieces inside the box (rarer, and their closure check is the costly part)
-    for eps, even in [(e, False) for e in eps_list] + [(e, True) for e in eps_list]:
+    # (continuous coordinates: one pass per depth over every closed piece, docs/proofs.md)
+    torus = bool(np.any(problem.periodic))
+    plan = [(e, False) for e in eps_list] + ([] if torus else [(e, True) for e in eps_list])
+    for eps, even in plan:
         if even and eps not in search.even_depths:
             continue
         try:
-            result = search.attempt(eps, attempts, even, settle=cfg.settle and not even)
+            if torus:
+                result = search.attempt_torus(eps, attempts)
+            else:
+                result = search.attempt(eps, attempts, even, settle=cfg.settle and not even)
             if search.left_open and not (result is not None and result.proven):
                 # the first whole odd component did not close: trace the rest too
                 result = search.attempt(eps, attempts, even, settle=False)
@@ -586,6 +586,103 @@ class _Search:
                     return result
         return result
 
+    def loops(self) -> list[np.ndarray]:
+        """One loop per continuous coordinate, each a (2, d) polyline: the start with that
+        coordinate run once from the box's lower to its upper end (one point on the circle)."""
+        out = []
+        for i in np.flatnonzero(self.p.periodic):
+            a, b = self.p.start.copy(), self.p.start.copy()
+            a[i], b[i] = self.p.lower[i], self.p.upper[i]
+            out.append(np.stack([a, b]))
+        return out
+
+    def on_cut(self, T_base: np.ndarray, T_perm: np.ndarray) -> np.ndarray:
+        """(N,) bool: simplices with a vertex on or beyond a continuous coordinate's end of
+        the box (the cut, where the circle was opened)."""
+        per = np.asarray(self.p.periodic, dtype=bool)
+        V = sx.vertices(T_base, T_perm)
+        X = self.lat.to_cartesian(V.reshape(-1, self.d)).reshape(V.shape)[..., per]
+        return np.any((X <= self.p.lower[per]) | (X >= self.p.upper[per]), axis=(1, 2))
+
+    def attempt_torus(self, eps: float, attempts: list) -> Proof | None:
+        """One depth when some coordinates are continuous (``docs/proofs.md``, "On the torus").
+
+        The surface is a set of closed pieces that stay off the cut: the segment crosses it an
+        odd number of times and every loop round a continuous coordinate an even number (then
+        it bounds a region of the torus, and the start and the goal lie on different sides).
+        The pieces come from the crossings of the segment and of the loops; the set is found by
+        elimination over GF(2), smallest pieces first."""
+        path = np.stack([self.p.start, self.p.goal])
+        walks = [path, *self.loops()]
+        found = [self.segment_crossings(w, eps) for w in walks]
+        if any(f is None for f in found):
+            attempts.append({"epsilon": eps, "outcome": "degenerate parity path"})
+            return None
+        if not found[0]:
+            attempts.append({"epsilon": eps, "outcome": "the segment does not cross the level set"})
+            return None
+        cross = [(w, b, p_, x) for w, f in enumerate(found) for b, p_, x in f]
+        traced = self.trace(eps, np.array([x for *_, x in cross]))
+        if traced is None:
+            attempts.append({"epsilon": eps, "outcome": "level set not traced completely"})
+            return None
+        box, keys, comp, complete = traced
+        walk = np.array([w for w, *_ in cross])
+        xkeys = np.array([int(self.skey(b[None], p_[None])[0]) for _, b, p_, _ in cross])
+        cid = np.array(
+            [self.crossing_component(b, p_, eps, box, keys, comp) for _, b, p_, _ in cross]
+        )
+        pieces = []  # (simplices, bases, perms, crossings per walk mod 2)
+        for c in np.unique(cid[cid >= 0]):
+            self.check_time("collecting the proof surface's simplices")
+            entry = {"epsilon": eps, "component_edges": int(np.sum(comp == c))}
+            if not complete[c]:
+                attempts.append({**entry, "outcome": "not traced whole"})
+                continue
+            T_base, T_perm = self.simplices_of(keys[comp == c], box)
+            if len(T_base) > self.cfg.max_simplices:
+                attempts.append({**entry, "outcome": f"over {self.cfg.max_simplices} simplices"})
+                continue
+            gap, label = self.closure(T_base, T_perm, eps)
+            if gap:
+                attempts.append({**entry, "outcome": f"not closed: {gap} open facets in the box"})
+                continue
+            cut = self.on_cut(T_base, T_perm)
+            if cut.any():
+                n_cut = len(np.unique(label[cut]))
+                attempts.append({**entry, "outcome": f"{n_cut} piece(s) reach the cut of a circle"})
+            tkeys = self.skey(T_base, T_perm)
+            for piece in np.unique(label):
+                sel = label == piece
+                if cut[sel].any():
+                    continue
+                pk = tkeys[sel]  # sorted: tkeys is
+                pos = np.minimum(np.searchsorted(pk, xkeys), len(pk) - 1)
+                hits = pk[pos] == xkeys
+                vec = np.bincount(walk[hits], minlength=len(walks)) % 2
+                pieces.append((int(sel.sum()), T_base[sel], T_perm[sel], vec))
+        pieces.sort(key=lambda t: t[0])
+        target = np.zeros(len(walks), np.int64)
+        target[0] = 1
+        chosen = gf2_subset([p[3] for p in pieces], target)
+        if chosen is None:
+            attempts.append(
+                {
+                    "epsilon": eps,
+                    "pieces": len(pieces),
+                    "outcome": "no set of closed pieces off the cut that the segment crosses an "
+                    "odd and every loop an even number of times",
+                }
+            )
+            return None
+        T_base = np.concatenate([pieces[i][1] for i in chosen])
+        T_perm = np.concatenate([pieces[i][2] for i in chosen])
+        order = np.argsort(self.skey(T_base, T_perm))
+        e = {"epsilon": eps, "simplices": len(order), "pieces": len(chosen), "parity": 1}
+        self.check_time("checking the cover")
+        self.say(f"proof: depth {eps:.4g} m, {len(order)} simplices, checking the cover")
+        return self.cover(T_base[order], T_perm[order], eps, path, e, attempts)
+
     def trace(self, eps: float, seeds: np.ndarray, settle: bool = False):
         """Trace the level set ``fn o clamp = -eps`` from ``seeds`` in the box grown by more than
         one simplex diameter; None when the trace is incomplete."""
@@ -704,8 +801,10 @@ class _Search:
         inside = (self.lookup(V) + eps) <= 0
         self.check_time("checking that the surface closes")
         X = lat.to_cartesian(V.reshape(-1, d)).reshape(V.shape)
-        below = X < lo  # (N, d+1, d)
-        above = X > hi
+        # only a bounded coordinate's faces bound the box: a continuous one's are the cut
+        bounded = ~np.asarray(self.p.periodic, dtype=bool)
+        below = (X < lo) & bounded  # (N, d+1, d)
+        above = (X > hi) & bounded
         gaps = 0
         a, b = [], []
         for f in range(d + 1):
@@ -884,6 +983,32 @@ class _Search:
             reach=self.oracle.reach,
             lipschitz=self.oracle.lipschitz,
         )
+
+
+def gf2_subset(vectors: list[np.ndarray], target: np.ndarray) -> list[int] | None:
+    """Indices of a subset of ``vectors`` (each (k,) of 0/1) whose sum mod 2 is ``target``,
+    drawn from the shortest prefix of the list that has one (Gaussian elimination over GF(2),
+    in list order); None when no subset does."""
+    bits = [int(sum(int(b) << j for j, b in enumerate(v))) for v in vectors]
+    goal = int(sum(int(b) << j for j, b in enumerate(target)))
+    basis: dict[int, tuple[int, int]] = {}  # leading bit -> (vector, the indices it sums)
+    for i, x in enumerate(bits):
+        comb = 1 << i
+        while x:
+            top = x.bit_length() - 1
+            if top not in basis:
+                basis[top] = (x, comb)
+                break
+            x, comb = x ^ basis[top][0], comb ^ basis[top][1]
+        y, c = goal, 0
+        while y:
+            top = y.bit_length() - 1
+            if top not in basis:
+                break
+            y, c = y ^ basis[top][0], c ^ basis[top][1]
+        if y == 0 and goal:
+            return [j for j in range(i + 1) if c >> j & 1]
+    return None
 
 
 @dataclass(frozen=True, eq=False)
