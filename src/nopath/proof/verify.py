@@ -23,9 +23,12 @@ What is checked (each a :class:`Check` of the report):
              integrity check, since the values only choose the surface.
 ``mixed``    every simplex of ``T`` has vertices of both labels, all in the vertex table.
 ``closure``  across every mixed facet of a simplex of ``T`` lies a simplex of ``T``, unless the
-             facet lies outside the box.
+             facet lies beyond a bounded coordinate's face of the box; no vertex of ``T`` lies
+             on or beyond a continuous coordinate's end of the box (the cut).
 ``parity``   the polyline ``path`` (inside the box) crosses ``S ∩ T`` an odd number of times,
              with no breakpoint on the surface.
+``loops``    (continuous joints only) the loop through the start once round each continuous
+             coordinate crosses ``S ∩ T`` an even number of times.
 ``cover``    every cell that meets ``S`` inside the box is a leaf of the file's refinement, or
              its halves that do are covered in turn; every leaf so reached has bound ``< 0``.
 
@@ -39,6 +42,15 @@ relative to the outside of the box. A path from start to goal inside the box, fo
 polyline backwards, is a loop in the (convex, hence contractible) box, so it meets ``S`` an
 even number of times; the polyline meets it an odd number of times (parity), so the path meets
 ``S`` inside the box.
+
+With continuous joints the configuration space is ``M = T^k x B``: the box with each
+continuous coordinate's ends identified (the digest binds the joint types, and the box is one
+turn wide). ``T`` stays off the cut, so ``S ∩ box`` is a mod-2 cycle of ``M`` relative to the
+outside of ``B``. A path from start to goal followed by the polyline backwards is a closed loop
+of ``M``, homologous mod 2 to a sum of the loops once round the continuous coordinates, since
+``H_1(M; Z/2)`` is spanned by them (``B`` is convex). The number of crossings mod 2 with a
+relative cycle depends only on that class, and each loop crosses ``S`` an even number of times
+(loops), so the path, like the polyline, crosses ``S`` an odd number of times.
 
 Every point of ``S`` inside the box is in collision (cover). Take a cell (a simplex of ``T`` or
 one of its iterated halves) with vertices ``v_i``, ``c_i = clip(v_i)`` into the box, ``p_i`` a
@@ -740,6 +752,7 @@ class _Run:
     def __init__(self, doc, scenario, sd, coal, say, check_digest):
         self.doc, self.sc, self.sd, self.coal, self.say = doc, scenario, sd, coal, say
         self.check_digest = check_digest
+        self.periodic = np.asarray(scenario.robot.periodic, dtype=bool)  # (d,) continuous joints
         self.checks: list[Check] = []
         self.cells = 0
         self.worst = math.nan
@@ -776,6 +789,8 @@ class _Run:
         self.closure()
         self.say("verify: parity")
         self.parity()
+        if np.any(self.periodic):
+            self.loops()
         if pairs_ok and self.m0 is not None:
             self.cover()
         else:
@@ -914,9 +929,16 @@ class _Run:
         robot = sc.robot
         problems = []
         per = np.asarray(robot.periodic, dtype=bool)
-        if np.any(per):
+        continuous = [n for n, p in zip(robot.joint_names, per, strict=True) if p]
+        if list(self.doc.get("continuous", [])) != continuous:
             problems.append(
-                "the scenario has continuous joints (the proof's box argument needs bounded ones)"
+                f"the file's continuous joints {self.doc.get('continuous', [])} are not the "
+                f"scenario's {continuous}"
+            )
+        width = np.asarray(robot.upper, float)[per] - np.asarray(robot.lower, float)[per]
+        if not np.allclose(width, 2 * math.pi, rtol=0, atol=1e-12):
+            problems.append(
+                f"a continuous joint's box is {width.tolist()} rad wide, not one turn (2 pi)"
             )
         # the scenario's Problem uses exactly these numbers (the robot's limits, the scenario's
         # endpoints); building a Problem would evaluate nopath's own distance at the endpoints
@@ -962,6 +984,11 @@ class _Run:
                 note = (
                     f"; continuous in the description, bounded by the scenario's joint_limits: "
                     f"{', '.join(bounded)} (the proof holds inside those limits only)"
+                )
+            if continuous:
+                note += (
+                    f"; continuous, turning freely: {', '.join(continuous)} (the proof holds on "
+                    "the torus, for paths that go round them any number of times)"
                 )
             self.add(
                 "digest",
@@ -1120,6 +1147,22 @@ class _Run:
         d = self.d
         sindex = self.sindex
         X = self.cartesian(self.V)  # (N, d+1, d)
+        # only a bounded coordinate's faces bound the box; a continuous coordinate's two ends
+        # are the cut, one set of points of the torus: the surface must stay off them
+        per = self.periodic
+        bounded = ~per
+        Xp = X[..., per]
+        on_cut = np.any((Xp <= self.lower[per]) | (Xp >= self.upper[per]), axis=(1, 2))
+        if np.any(on_cut):
+            s = int(np.flatnonzero(on_cut)[0])
+            self.add(
+                "closure",
+                False,
+                f"{int(on_cut.sum())} simplices reach the cut of a continuous joint (a vertex "
+                f"at or beyond its end of the box, e.g. simplex {s}): the surface is not "
+                "shown closed on the circle",
+            )
+            return
         open_, first, checked, outside_n = 0, None, 0, 0
         for f in range(d + 1):
             keep = np.arange(d + 1) != f
@@ -1127,7 +1170,8 @@ class _Run:
             mixed = li.any(axis=1) & ~li.all(axis=1)
             Xf = X[:, keep]
             outside = np.any(
-                np.all(Xf < self.lower, axis=1) | np.all(Xf > self.upper, axis=1), axis=1
+                (np.all(Xf < self.lower, axis=1) | np.all(Xf > self.upper, axis=1)) & bounded,
+                axis=1,
             )
             sel = np.flatnonzero(mixed & ~outside)
             outside_n += int(np.sum(mixed & outside))
@@ -1160,6 +1204,47 @@ class _Run:
         if np.any(path < self.lower) or np.any(path > self.upper):
             self.add("parity", False, "the path leaves the joint-limit box")
             return
+        got = self.crossings(path)
+        if got is None:
+            self.add("parity", False, "degenerate: the path passes through a vertex of S")
+            return
+        crossings, pieces, intree = got
+        ok = crossings % 2 == 1
+        self.add(
+            "parity",
+            ok,
+            f"the path ({len(path) - 1} segment(s), {pieces} pieces, {intree} in the proof's "
+            f"simplices) crosses the surface {crossings} times ({'odd' if ok else 'even'})",
+        )
+
+    def loops(self) -> None:
+        """Each loop once round a continuous coordinate (from the start, that coordinate run
+        from the box's lower to its upper end) crosses ``S ∩ T`` an even number of times."""
+        names = [n for n, p in zip(self.sc.robot.joint_names, self.periodic, strict=True) if p]
+        counts = []
+        for i in np.flatnonzero(self.periodic):
+            a, b = self.start.copy(), self.start.copy()
+            a[i], b[i] = self.lower[i], self.upper[i]
+            got = self.crossings(np.stack([a, b]))
+            if got is None:
+                self.add("loops", False, "degenerate: a loop passes through a vertex of S")
+                return
+            counts.append(got[0])
+        odd = [f"{n} ({c})" for n, c in zip(names, counts, strict=True) if c % 2]
+        said = ", ".join(f"{n}: {c}" for n, c in zip(names, counts, strict=True))
+        if odd:
+            self.add(
+                "loops",
+                False,
+                f"the loop round {', '.join(odd)} crosses the surface an odd number of times: it "
+                "does not bound a region of the torus (a path may go round)",
+            )
+        else:
+            self.add("loops", True, f"each loop round a continuous joint crosses it evenly: {said}")
+
+    def crossings(self, path: np.ndarray) -> tuple[int, int, int] | None:
+        """(crossings of ``S ∩ T``, pieces, pieces in ``T``) along the polyline ``path``; None
+        when a breakpoint lies on the surface (the count is undecidable)."""
         Minv = np.linalg.inv(self.M)
         scale = max(1.0, float(np.max(np.abs(self.g))))
         crossings, pieces, intree = 0, 0, 0
@@ -1186,16 +1271,9 @@ class _Run:
             if np.any(np.abs(e0) < DEGENERATE_TOL * scale) or np.any(
                 np.abs(e1) < DEGENERATE_TOL * scale
             ):
-                self.add("parity", False, "degenerate: the path passes through a vertex of S")
-                return
+                return None
             crossings += int(np.sum((e0 <= 0) != (e1 <= 0)))
-        ok = crossings % 2 == 1
-        self.add(
-            "parity",
-            ok,
-            f"the path ({len(path) - 1} segment(s), {pieces} pieces, {intree} in the proof's "
-            f"simplices) crosses the surface {crossings} times ({'odd' if ok else 'even'})",
-        )
+        return crossings, pieces, intree
 
     # -- cover
     def cover(self) -> None:
