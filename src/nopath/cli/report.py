@@ -380,6 +380,11 @@ def _guarantee(cert: Certificate) -> list[str]:
     text = _GUARANTEE.get(key, _GUARANTEE.get(cert.verdict, ""))
     if _proven(cert):
         text = _GUARANTEE["proven"]
+        if cert.continuous:
+            text = text.replace(
+                "inside the joint limits,",
+                "inside the joint limits, the continuous joints turning freely (on the torus),",
+            )
     lines = [text.replace("{witness}", wtext)]
     if cert.model is not None:
         lines.append(

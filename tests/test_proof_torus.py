@@ -1,0 +1,289 @@
+"""Proofs with continuous joints: the configuration space is a torus in those coordinates.
+
+A surface that separates the cut box need not separate the torus (a path may go round), so
+the prover must also show that every loop once round a continuous coordinate crosses its
+surface an even number of times, and the verifier checks that again. The oracle is a grid
+flood fill on the torus with a Lipschitz margin (written here, on exact clearances of circles
+and segments), which proves "disconnected" or "connected" without nopath.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import math
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from nopath import load_scenario
+from nopath.cspace.problem import Problem
+from nopath.proof import ProofConfig, prove
+from nopath.proof.prover import gf2_subset
+
+DATA = Path(__file__).parent / "data"
+BOX = ([-math.pi, -1.0], [math.pi, 1.0])
+
+
+def _flood(clear, lower, upper, start, goal, lip, n=(241, 121), periodic=(True, False)):
+    """``"disconnected"`` (every path from start to goal meets a grid cell certainly in
+    collision), ``"connected"`` (a 4-connected chain of cells certainly free joins them) or
+    None. ``clear`` changes at most ``lip`` per unit of (Euclidean) joint motion; cells are
+    centred on the grid nodes, the last node of a periodic axis being the first."""
+    axes = [np.linspace(lo, hi, k) for lo, hi, k in zip(lower, upper, n, strict=True)]
+    h = np.array([a[1] - a[0] for a in axes])
+    G = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
+    v = clear(G).reshape(n)
+    r = lip * 0.5 * float(np.linalg.norm(h))
+
+    def node(q):
+        return tuple(
+            round(float((q[i] - lower[i]) / h[i])) % (n[i] - 1 if periodic[i] else 10**9)
+            for i in range(2)
+        )
+
+    def joined(ok):
+        s, g = node(start), node(goal)
+        if not (ok[s] and ok[g]):
+            return False
+        seen = np.zeros(n, bool)
+        seen[s] = True
+        todo = deque([s])
+        while todo:
+            c = todo.popleft()
+            if c == g:
+                return True
+            for dim, step in itertools.product(range(2), (-1, 1)):
+                nb = list(c)
+                nb[dim] += step
+                if periodic[dim]:
+                    nb[dim] %= n[dim] - 1
+                if not 0 <= nb[dim] < n[dim]:
+                    continue
+                nb = tuple(nb)
+                if ok[nb] and not seen[nb]:
+                    seen[nb] = True
+                    todo.append(nb)
+        return False
+
+    if not joined(v >= -r):  # cells not certainly in collision
+        return "disconnected"
+    if joined(v > r):
+        return "connected"
+    return None
+
+
+def _wrapped(a):
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+def _pocket_band(X):
+    """On the cylinder [-pi, pi) x [-1, 1]: a band |angle| <= 0.4 across every height and a
+    ring of width 0.2 round (2.2, 0), both off the cut; 1-Lipschitz."""
+    a = _wrapped(X[:, 0])
+    vals = np.stack([np.abs(a) - 0.4, np.abs(np.hypot(a - 2.2, X[:, 1]) - 0.45) - 0.1])
+    return vals.min(axis=0), vals.argmin(axis=0)
+
+
+def _two_bands(X):
+    """Bands |angle| <= 0.4 and |angle| >= 2.9: two arcs of the circle, cut apart."""
+    a = _wrapped(X[:, 0])
+    vals = np.stack([np.abs(a) - 0.4, 2.9 - np.abs(a)])
+    return vals.min(axis=0), vals.argmin(axis=0)
+
+
+def _problem(fn, start, goal, periodic=(True, False)):
+    return Problem.from_function(
+        fn, *BOX, start, goal, periodic=list(periodic), lipschitz=1.0, names=["a", "b"]
+    )
+
+
+def _angles(proof):
+    """Cartesian angles (first coordinate) of the proof surface's simplices' vertices."""
+    d = proof.data
+    from nopath.proof import simplices as sx
+
+    V = sx.vertices(d.bases, d.perms).reshape(-1, 2)
+    return d.lattice.to_cartesian(V)[:, 0]
+
+
+def test_a_pocket_off_the_cut_is_proven_on_the_cylinder():
+    start, goal = [-2.0, 0.0], [2.2, 0.0]
+    assert _flood(lambda X: _pocket_band(X)[0], *BOX, start, goal, lip=1.0) == "disconnected"
+    p = prove(_problem(_pocket_band, start, goal), 0.05, config=ProofConfig(time_budget=60))
+    assert p.proven, p.failed
+    # the surface is the ring's: every vertex near (2.2, 0), none at the cut
+    a = _angles(p)
+    assert np.all(np.abs(a - 2.2) < 0.75) and np.all(np.abs(a) < math.pi)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_band_is_never_a_proof_on_the_cylinder(seed):
+    # each sheet of the band separates the cut box, but on the cylinder the path goes round
+    start, goal = [-1.5, 0.0], [1.2, 0.5]
+    assert _flood(lambda X: _pocket_band(X)[0], *BOX, start, goal, lip=1.0) == "connected"
+    p = prove(_problem(_pocket_band, start, goal), 0.05, seed, ProofConfig(time_budget=60))
+    assert not p.proven
+    assert any("even number" in a["outcome"] for a in p.attempts)
+    # without the identification the same function is proven: the loops make the difference
+    flat = prove(_problem(_pocket_band, start, goal, (False, False)), 0.05, seed)
+    assert flat.proven, flat.failed
+
+
+def test_two_bands_are_proven_by_one_sheet_of_each():
+    start, goal = [-1.5, 0.2], [1.5, -0.3]
+    assert _flood(lambda X: _two_bands(X)[0], *BOX, start, goal, lip=1.0) == "disconnected"
+    p = prove(_problem(_two_bands, start, goal), 0.05, config=ProofConfig(time_budget=60))
+    assert p.proven, p.failed
+    # the arc of the start (angle < 0) is bounded by the sheet of each band on that side
+    a = _angles(p)
+    near0, nearpi = np.abs(np.abs(a) - 0.4) < 0.3, np.abs(np.abs(a) - 2.9) < 0.3
+    assert np.all(near0 | nearpi) and near0.any() and nearpi.any()
+    assert np.all(np.abs(a) < math.pi)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(st.lists(st.integers(0, 1), min_size=3, max_size=3), max_size=7),
+    st.lists(st.integers(0, 1), min_size=3, max_size=3),
+)
+def test_gf2_subset_finds_a_subset_exactly_when_one_exists(vectors, target):
+    got = gf2_subset([np.array(v) for v in vectors], np.array(target))
+    exists = any(
+        np.array_equal(np.sum([vectors[i] for i in c], axis=0) % 2, target)
+        for k in range(1, len(vectors) + 1)
+        for c in itertools.combinations(range(len(vectors)), k)
+    )
+    exists = exists and any(target)
+    if not exists:
+        assert got is None
+    else:
+        assert got is not None and len(set(got)) == len(got)
+        total = np.sum([vectors[i] for i in got], axis=0) % 2
+        assert np.array_equal(total, target)
+
+
+# ---------------------------------------------------------------------- the continuous arm
+
+
+def _segment_point(a, b, c):
+    ab = b - a
+    t = np.clip(np.sum((c - a) * ab, axis=1) / np.sum(ab * ab, axis=1), 0.0, 1.0)
+    return np.linalg.norm(a + t[:, None] * ab - c, axis=1)
+
+
+def _arm_clearance(centres):
+    """Exact clearance of continuous_arm.urdf (capsules of radius 0.05 along 1.0 m and 0.8 m
+    links in the plane) from balls of radius 0.2 at ``centres`` (x, y)."""
+
+    def clear(Q):
+        o = np.zeros((len(Q), 2))
+        e = np.stack([np.cos(Q[:, 0]), np.sin(Q[:, 0])], axis=1)
+        t = e + 0.8 * np.stack([np.cos(Q[:, 0] + Q[:, 1]), np.sin(Q[:, 0] + Q[:, 1])], axis=1)
+        out = np.full(len(Q), np.inf)
+        for c in centres:
+            C = np.broadcast_to(np.asarray(c, float), (len(Q), 2))
+            out = np.minimum(out, np.minimum(_segment_point(o, e, C), _segment_point(e, t, C)))
+        return out - 0.25
+
+    return clear
+
+
+def test_the_arm_between_two_balls_is_proven_and_verified(tmp_path):
+    pytest.importorskip("coal")
+    from nopath.proof.export import read_proof, write_proof
+    from nopath.proof.verify import verify_proof
+
+    sc = load_scenario(DATA / "two_balls_circle.yaml")
+    assert sc.periodic.tolist() == [True, False]
+    centres = [(o.t[0], o.t[1]) for o in sc.sdf.scene.obstacles]
+    clear = _arm_clearance(centres)
+    # the points of the arm move at most 1.8 per radian of the shoulder, 0.8 of the elbow
+    assert _flood(clear, sc.lower, sc.upper, sc.start, sc.goal, lip=2.0) == "disconnected"
+    p = prove(sc.problem(), 0.05, config=ProofConfig(time_budget=60))
+    assert p.proven, p.failed
+    path = write_proof(tmp_path / "two.proof.npz", p, sc)
+    doc = read_proof(path)
+    assert doc["continuous"] == ["shoulder"] and "turn freely" in doc["claim"]
+    r = verify_proof(path, sc)
+    assert r.ok, r.failed
+    checks = {c.name: c for c in r.checks}
+    assert checks["loops"].ok and "shoulder" in checks["digest"].detail
+
+    # Drop the sheet on the far side of the start (the one only the loop crosses): what is
+    # left is closed and crossed once by the segment, a proof on the cut box, not on the circle
+    a = doc["arrays"]
+    bad = copy.deepcopy(doc)
+    keep = _side_of(doc, sc.start[0])
+    _keep_simplices(bad, keep)
+    r = verify_proof(bad, sc)
+    failed = {c.name for c in r.checks if not c.ok}
+    assert failed == {"loops"}, [c for c in r.checks if not c.ok]
+    assert len(bad["arrays"]["simplex_base"]) < len(a["simplex_base"])
+
+    # the file must name the continuous joints the scenario has
+    bad = copy.deepcopy(doc)
+    bad["continuous"] = []
+    r = verify_proof(bad, sc)
+    assert not r.ok and "digest" in {c.name for c in r.checks if not c.ok}
+
+
+def _side_of(doc, angle):
+    """(N,) bool: the simplices whose vertices all lie at shoulder angles above ``angle``."""
+    from nopath.proof.verify import coxeter, permutations, simplex_vertices
+
+    a, lat = doc["arrays"], doc["lattice"]
+    d = int(lat["dim"])
+    V = simplex_vertices(a["simplex_base"].astype(np.int64), permutations(d)[a["simplex_perm"]])
+    X = lat["resolution"] * V @ coxeter(d).T + np.asarray(lat["offset"])
+    return np.all(X[..., 0] > angle, axis=1)
+
+
+def _keep_simplices(doc, keep):
+    """Keep only the simplices ``keep`` of an unrefined proof, with the vertex table (the
+    simplices' vertices in lexicographic order) and the mask made to match."""
+    from nopath.proof.verify import permutations, simplex_vertices
+
+    a = doc["arrays"]
+    d = len(a["simplex_base"][0])
+    assert not np.unpackbits(a["split_mask"]).any(), "the test needs a proof with no halving"
+
+    def table(base, perm):
+        V = simplex_vertices(base.astype(np.int64), permutations(d)[perm]).reshape(-1, d)
+        return np.unique(V, axis=0)
+
+    old = table(a["simplex_base"], a["simplex_perm"])
+    a["simplex_base"] = a["simplex_base"][keep]
+    a["simplex_perm"] = a["simplex_perm"][keep]
+    new = table(a["simplex_base"], a["simplex_perm"])
+    idx = [int(np.flatnonzero(np.all(old == row, axis=1))[0]) for row in new]
+    a["values"] = a["values"][idx]
+    a["vertex_pair"] = a["vertex_pair"][idx]
+    a["split_mask"] = np.packbits(np.zeros(int(keep.sum()), np.uint8))
+    doc["refinement"]["leaves"] = int(keep.sum())
+
+
+def test_the_arm_round_one_ball_is_never_proven():
+    # wrap_around.yaml: one ball, and the path goes round through +-pi
+    sc = load_scenario(DATA / "wrap_around.yaml")
+    centres = [(o.t[0], o.t[1]) for o in sc.sdf.scene.obstacles]
+    assert _flood(_arm_clearance(centres), sc.lower, sc.upper, sc.start, sc.goal, lip=2.0) == (
+        "connected"
+    )
+    for lam in (0.05, 0.1):
+        p = prove(sc.problem(), lam, config=ProofConfig(time_budget=60))
+        assert not p.proven, p.to_dict()
+
+
+def test_the_report_says_the_proof_holds_on_the_torus(capsys):
+    from nopath.cli.main import main
+
+    rc = main(["certify", str(DATA / "two_balls_circle.yaml"), "--prove"])
+    out = capsys.readouterr().out
+    assert rc == 0
+    assert "INFEASIBLE, PROVEN" in out
+    assert "the continuous joints turning freely (on the torus)" in out
