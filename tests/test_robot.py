@@ -633,6 +633,30 @@ def test_mimic_joints_follow_their_master(tmp_path):
     assert np.all(np.isfinite(reach)) and reach.shape == (5 + 1, 3)
 
 
+def test_a_continuous_master_wraps_only_when_its_followers_repeat(tmp_path):
+    """Wrapping a continuous joint identifies q and q + 2 pi. A mimic follower at an integer
+    multiplier repeats (FK equal, checked), so the joint still wraps; at multiplier -0.5, or a
+    prismatic follower, the poses differ, and the robot refuses to call the joint periodic
+    until the scenario bounds it."""
+    twice = '<mimic joint="j2" multiplier="2"/>'
+    ok = Robot.from_urdf(_write(tmp_path, _arm(j2="continuous", mimic3=twice), "a.urdf"))
+    assert ok.periodic.tolist() == [False, True, False, False]
+    Q = np.random.default_rng(0).uniform(-1, 1, (20, ok.dof))
+    np.testing.assert_allclose(ok.fk(Q), ok.fk(Q + np.eye(ok.dof)[1] * 2 * np.pi), atol=1e-12)
+    for mimic3, finger, what in (
+        ('<mimic joint="j2" multiplier="-0.5"/>', "", "multiplier -0.5"),
+        ("", '<mimic joint="j2" multiplier="0.01"/>', "a prismatic joint"),
+    ):
+        bad = Robot.from_urdf(
+            _write(tmp_path, _arm(j2="continuous", mimic3=mimic3, finger_r=finger), "b.urdf")
+        )
+        Q = np.zeros((1, bad.dof))
+        assert not np.allclose(bad.fk(Q), bad.fk(Q + np.eye(bad.dof)[1] * 2 * np.pi))
+        with pytest.raises(InputError, match=f"continuous joint j2 \\({what}\\).*joint_limits"):
+            _ = bad.periodic
+        assert not bad.with_joint_limits({"j2": (-3.0, 3.0)}).periodic.any()
+
+
 def test_mimic_lipschitz_bounds_the_sdf(tmp_path):
     from nopath.cspace.signed_distance import SignedDistance
     from nopath.model.scene import Scene

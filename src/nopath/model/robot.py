@@ -305,8 +305,28 @@ class Robot:
 
     @property
     def periodic(self) -> np.ndarray:
-        """(dof,) bool: True for continuous joints (their coordinate wraps at -pi / pi)."""
-        return np.array([j.periodic for j in self.moving_joints], dtype=bool)
+        """(dof,) bool: True for continuous joints (their coordinate wraps at -pi / pi).
+
+        InputError when a mimic joint makes the pose not 2 pi-periodic in a continuous joint's
+        coordinate (a prismatic follower, or a multiplier that is not an integer): wrapping it
+        would identify different poses, so the joint must be given limits."""
+        per = np.array([j.periodic for j in self.moving_joints], dtype=bool)
+        if per.any() and self.mimic_joints:
+            coupling = dict(zip((j.name for j in self.joints), self._coupling, strict=True))
+            for j in self.mimic_joints:
+                c, mult, _ = coupling[j.name]
+                if c < 0 or not per[c]:
+                    continue
+                if j.type == "prismatic" or mult != round(mult):
+                    master = self.moving_joints[c].name
+                    how = "a prismatic joint" if j.type == "prismatic" else f"multiplier {mult:g}"
+                    raise InputError(
+                        f"{self.source}: joint {j.name} mimics the continuous joint {master} "
+                        f"({how}), so the robot's pose does not repeat when {master} turns "
+                        f"once round and {master} cannot wrap; give {master} limits in the "
+                        "scenario's joint_limits"
+                    )
+        return per
 
     @property
     def root_link(self) -> int:
