@@ -117,6 +117,7 @@ class ProofData:
     pairs: tuple[tuple[int, int, bool], ...] = ()  # robot pairs (a, b, is_self)
     reach: np.ndarray | None = None  # (J, d) per-pair reach
     lipschitz: float | None = None  # the global bound for non-robot problems
+    cut: np.ndarray | None = None  # (d,) how far the continuous coordinates' box was turned
 
 
 @dataclass(frozen=True)
@@ -341,49 +342,35 @@ def prove(
         oracle = _Oracle(problem)
     except _Refused as e:
         return not_proven(str(e), resolution=lam)
-    search = _Search(problem, oracle, Lattice.create(problem.dim, lam, seed), cfg, t0, say)
-    try:
-        eps_list = cfg.epsilons or search.default_epsilons()
-    except _Refused as e:
-        return not_proven(str(e), resolution=lam, seconds=time.perf_counter() - t0)
+    lattice = Lattice.create(problem.dim, lam, seed)
+    torus = bool(np.any(problem.periodic))
     attempts: list[dict] = []
     best: Proof | None = None
-    # first the odd-parity components at every depth; then the even ones, which may still
-    # split into odd pieces inside the box (rarer, and their closure check is the costly part)
-    # (continuous coordinates: one pass per depth over every closed piece, docs/proofs.md)
-    torus = bool(np.any(problem.periodic))
-    plan = [(e, False) for e in eps_list] + ([] if torus else [(e, True) for e in eps_list])
-    for eps, even in plan:
-        if even and eps not in search.even_depths:
-            continue
+    # continuous coordinates: a surface that reaches the cut is refused; the box is then turned
+    # round those coordinates (a quarter or a half turn) and the search runs again
+    for turn in (0.0, math.pi, 0.5 * math.pi, 1.5 * math.pi) if torus else (0.0,):
+        cut = np.where(problem.periodic, turn, 0.0)
+        prob = problem if not turn else _turned(problem, cut)
+        search = _Search(prob, oracle if not turn else _Oracle(prob), lattice, cfg, t0, say)
+        search.cut = cut
+        first = len(attempts)
         try:
-            if torus:
-                result = search.attempt_torus(eps, attempts)
-            else:
-                result = search.attempt(eps, attempts, even, settle=cfg.settle and not even)
-            if search.left_open and not (result is not None and result.proven):
-                # the first whole odd component did not close: trace the rest too
-                result = search.attempt(eps, attempts, even, settle=False)
-        except _Budget as e:
-            attempts.append({"epsilon": eps, "outcome": f"budget: {e}"})
-            return not_proven(
-                f"budget: {e}",
-                resolution=lam,
-                attempts=tuple(attempts),
-                seconds=time.perf_counter() - t0,
-            )
-        if result is not None and result.proven:
-            return Proof(
-                **{
-                    **result.__dict__,
-                    "attempts": tuple(attempts),
-                    "seconds": time.perf_counter() - t0,
-                }
-            )
+            eps_list = cfg.epsilons or search.default_epsilons()
+        except _Refused as e:
+            return not_proven(str(e), resolution=lam, seconds=time.perf_counter() - t0)
+        result, done = _depths(search, eps_list, attempts, torus, lam, t0)
+        if turn:
+            for a in attempts[first:]:
+                a["cut_turned"] = round(turn, 6)
+        if done is not None:
+            return done
         if result is not None and (
             best is None or (result.worst_margin or -np.inf) < (best.worst_margin or np.inf)
         ):
             best = result
+        if not any("the cut of a circle" in str(a.get("outcome")) for a in attempts[first:]):
+            break
+        say("proof: a surface reaches the cut of a continuous joint; turning the box round it")
     reason = "no_cover: " + (
         best.failed if best is not None else "no odd-parity surface component at any depth tried"
     )
@@ -397,11 +384,74 @@ def prove(
     )
 
 
+def _turned(problem: Problem, cut: np.ndarray) -> Problem:
+    """``problem`` with the box of its continuous coordinates turned by ``cut`` (d,) rad: the
+    same torus cut open elsewhere. The endpoints are taken into the new box; a plain function
+    is evaluated at its points taken back into the old one (a robot's distance is periodic)."""
+    lo, hi = problem.lower + cut, problem.upper + cut
+    per = np.asarray(problem.periodic, dtype=bool)
+    w = problem.upper - problem.lower
+
+    def into(q):
+        q = np.array(q, dtype=np.float64, copy=True)
+        q[per] = lo[per] + np.mod(q[per] - lo[per], w[per])
+        return q
+
+    fn = problem.fn
+    if not isinstance(fn, SignedDistance):
+        base = problem.fn
+
+        def fn(Q):
+            return base(problem.wrap(np.asarray(Q, dtype=np.float64)))
+
+    return problem.replace(
+        fn=fn, lower=lo, upper=hi, start=into(problem.start), goal=into(problem.goal)
+    )
+
+
+def _depths(search, eps_list, attempts, torus, lam, t0):
+    """Every depth of one search: (the best unproven result or None, a final Proof or None)."""
+    best = None
+    # first the odd-parity components at every depth; then the even ones, which may still
+    # split into odd pieces inside the box (rarer, and their closure check is the costly part)
+    # (continuous coordinates: one pass per depth over every closed piece, docs/proofs.md)
+    plan = [(e, False) for e in eps_list] + ([] if torus else [(e, True) for e in eps_list])
+    for eps, even in plan:
+        if even and eps not in search.even_depths:
+            continue
+        try:
+            if torus:
+                result = search.attempt_torus(eps, attempts)
+            else:
+                result = search.attempt(eps, attempts, even, settle=search.cfg.settle and not even)
+            if search.left_open and not (result is not None and result.proven):
+                # the first whole odd component did not close: trace the rest too
+                result = search.attempt(eps, attempts, even, settle=False)
+        except _Budget as e:
+            attempts.append({"epsilon": eps, "outcome": f"budget: {e}"})
+            done = not_proven(
+                f"budget: {e}",
+                resolution=lam,
+                attempts=tuple(attempts),
+                seconds=time.perf_counter() - t0,
+            )
+            return None, done
+        if result is not None and result.proven:
+            full = {**result.__dict__, "attempts": tuple(attempts)}
+            return None, Proof(**{**full, "seconds": time.perf_counter() - t0})
+        if result is not None and (
+            best is None or (result.worst_margin or -np.inf) < (best.worst_margin or np.inf)
+        ):
+            best = result
+    return best, None
+
+
 class _Search:
     """State of one proof search: the lattice, the vertex values (shared across depths)."""
 
     def __init__(self, problem, oracle, lattice, cfg, t0, say):
         self.even_depths: set[float] = set()  # depths with an even-parity component
+        self.cut = np.zeros(problem.dim)  # (d,) how far the continuous box was turned
         self.left_open = False  # the last attempt's trace left odd components unfinished
         self.tried: set[tuple] = set()  # pieces whose cover was checked: (eps, size, a key)
         self.p, self.oracle, self.lat, self.cfg, self.t0, self.say = (
@@ -644,10 +694,13 @@ class _Search:
                 attempts.append({**entry, "outcome": f"over {self.cfg.max_simplices} simplices"})
                 continue
             gap, label = self.closure(T_base, T_perm, eps)
-            if gap:
-                attempts.append({**entry, "outcome": f"not closed: {gap} open facets in the box"})
-                continue
             cut = self.on_cut(T_base, T_perm)
+            if gap:
+                where = " (it reaches the cut of a circle)" if cut.any() else ""
+                attempts.append(
+                    {**entry, "outcome": f"not closed: {gap} open facets in the box{where}"}
+                )
+                continue
             if cut.any():
                 n_cut = len(np.unique(label[cut]))
                 attempts.append({**entry, "outcome": f"{n_cut} piece(s) reach the cut of a circle"})
@@ -982,6 +1035,7 @@ class _Search:
             pairs=tuple(self.oracle.pairs),
             reach=self.oracle.reach,
             lipschitz=self.oracle.lipschitz,
+            cut=np.array(self.cut),
         )
 
 
