@@ -224,6 +224,7 @@ def proof_document(proof: Proof, scenario, source: str) -> dict:
         "base_pose": np.asarray(robot.base_pose).tolist(),
         "bounded_continuous": list(robot.bounded_continuous),
         "continuous": continuous,
+        "cut": (np.zeros(len(prob.lower)) if data.cut is None else data.cut).tolist(),
         "mimic": [
             {"joint": j.name, "follows": j.mimic.joint, "multiplier": j.mimic.multiplier}
             for j in robot.mimic_joints
@@ -399,6 +400,8 @@ def check_header(h: dict, where) -> None:
         bad("lattice.resolution", f"must be a finite number > 0, got {lat.get('resolution')!r}")
     if not _vector(lat.get("offset"), d):
         bad("lattice.offset", f"must be {d} finite numbers")
+    if "cut" in h and not _vector(h["cut"], d):
+        bad("cut", f"must be {d} finite numbers")
     for key in ("lower", "upper", "start", "goal"):
         if not _vector(h.get(key), d):
             bad(key, f"must be {d} finite numbers")

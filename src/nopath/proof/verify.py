@@ -816,6 +816,7 @@ class _Run:
             self.start = np.array(doc["start"], dtype=np.float64).reshape(-1)
             self.goal = np.array(doc["goal"], dtype=np.float64).reshape(-1)
             self.path = np.array(doc["path"], dtype=np.float64).reshape(-1, d)
+            self.cut = np.array(doc.get("cut", np.zeros(d)), dtype=np.float64).reshape(-1)
             arrays = doc["arrays"]
             A = {k: np.asarray(arrays[k]) for k in ARRAYS}
         except (KeyError, TypeError, ValueError) as e:
@@ -826,9 +827,10 @@ class _Run:
         for name, v in (("lower", self.lower), ("upper", self.upper), ("start", self.start)):
             if v.shape != (d,):
                 raise _Failed(f"{name} has {v.size} numbers, expected {d}")
-        if self.goal.shape != (d,) or self.offset.shape != (d,):
-            raise _Failed(f"goal and lattice offset must have {d} numbers")
-        finite = [self.lam, self.eps, *self.offset, *self.lower, *self.upper, *self.path.ravel()]
+        if self.goal.shape != (d,) or self.offset.shape != (d,) or self.cut.shape != (d,):
+            raise _Failed(f"goal, cut and lattice offset must have {d} numbers")
+        finite = [self.lam, self.eps, *self.offset, *self.lower, *self.upper, *self.cut]
+        finite += [*self.path.ravel()]
         if not all(math.isfinite(x) for x in finite) or not self.lam > 0:
             raise _Failed("non-finite numbers, or a resolution <= 0")
         if not (math.isfinite(self.margin) and self.eps > 0):
@@ -924,6 +926,18 @@ class _Run:
         return np.clip(X, self.lower, self.upper)
 
     # -- digest
+    def same_point(self, q: np.ndarray, p: np.ndarray, per: np.ndarray) -> bool:
+        """``q`` is ``p``: bounded coordinates equal bit for bit; a continuous one inside the
+        file's box and a whole number of turns away, to 1e-12 rad. (That slack cannot change a
+        count: the surface's points are in collision by the margin, and a free endpoint has a
+        positive distance, so no point of the surface lies within 1e-12 rad of it.)"""
+        if q.shape != p.shape or not np.array_equal(q[~per], p[~per]):
+            return False
+        qc, pc = q[per], p[per]
+        turns = (qc - pc) / (2 * math.pi)
+        inside = np.all((qc >= self.lower[per]) & (qc <= self.upper[per]))
+        return bool(inside and np.all(np.abs(turns - np.round(turns)) * 2 * math.pi <= 1e-12))
+
     def digest(self) -> None:
         sc = self.sc
         robot = sc.robot
@@ -946,18 +960,31 @@ class _Run:
         upper = np.asarray(robot.upper, dtype=np.float64)
         start = np.asarray(sc.start, dtype=np.float64)
         goal = np.asarray(sc.goal, dtype=np.float64)
+        # the box of the continuous coordinates may be turned (the torus cut open elsewhere):
+        # the file's box is the scenario's plus the file's cut, bit for bit; the path's ends are
+        # the scenario's endpoints, continuous coordinates taken into that box
+        if np.any(self.cut[~per] != 0):
+            problems.append("the file turns the box of a bounded joint (cut != 0)")
+        turned = self.cut != 0
         for name, mine, theirs in (
-            ("lower", self.lower, lower),
-            ("upper", self.upper, upper),
+            ("lower", self.lower, lower + self.cut if turned.any() else lower),
+            ("upper", self.upper, upper + self.cut if turned.any() else upper),
             ("start", self.start, start),
             ("goal", self.goal, goal),
-            ("path start", self.path[0], start),
-            ("path end", self.path[-1], goal),
         ):
             if mine.shape != theirs.shape or not np.array_equal(mine, theirs):
                 problems.append(
                     f"the file's {name} {np.round(mine, 6).tolist()} is not the "
                     f"scenario's {np.round(theirs, 6).tolist()}"
+                )
+        for name, mine, theirs in (
+            ("path start", self.path[0], start),
+            ("path end", self.path[-1], goal),
+        ):
+            if not self.same_point(mine, theirs, per):
+                problems.append(
+                    f"the file's {name} {np.round(mine, 6).tolist()} is not the scenario's "
+                    f"{np.round(theirs, 6).tolist()} (continuous coordinates in the file's box)"
                 )
         bounded = list(getattr(robot, "bounded_continuous", ()))
         if list(self.doc.get("bounded_continuous", [])) != bounded:
@@ -1223,7 +1250,7 @@ class _Run:
         names = [n for n, p in zip(self.sc.robot.joint_names, self.periodic, strict=True) if p]
         counts = []
         for i in np.flatnonzero(self.periodic):
-            a, b = self.start.copy(), self.start.copy()
+            a, b = self.path[0].copy(), self.path[0].copy()
             a[i], b[i] = self.lower[i], self.upper[i]
             got = self.crossings(np.stack([a, b]))
             if got is None:
