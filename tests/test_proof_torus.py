@@ -121,6 +121,34 @@ def test_a_pocket_off_the_cut_is_proven_on_the_cylinder():
     assert np.all(np.abs(a - 2.2) < 0.75) and np.all(np.abs(a) < math.pi)
 
 
+def _ring_on_the_cut(X):
+    """A ring of width 0.2 round (pi, 0), on the cut of the cylinder; 1-Lipschitz."""
+    a = _wrapped(X[:, 0] - math.pi)
+    return np.abs(np.hypot(a, X[:, 1]) - 0.45) - 0.1, np.zeros(len(X), np.int64)
+
+
+def test_a_pocket_on_the_cut_is_proven_in_a_turned_box():
+    start, goal = [0.0, 0.0], [3.0, 0.1]
+    assert _flood(lambda X: _ring_on_the_cut(X)[0], *BOX, start, goal, lip=1.0) == "disconnected"
+    p = prove(_problem(_ring_on_the_cut, start, goal), 0.05, config=ProofConfig(time_budget=60))
+    assert p.proven, p.failed
+    # refused where the ring crosses the cut, proven with the box turned by half a turn
+    assert any("the cut of a circle" in a["outcome"] for a in p.attempts if "cut_turned" not in a)
+    assert p.attempts[-1]["cut_turned"] == round(math.pi, 6)
+    assert p.data.cut.tolist() == [math.pi, 0.0]
+    assert p.data.lower[0] == 0.0 and p.data.upper[0] == 2 * math.pi
+    a = _angles(p)
+    assert np.all(np.abs(a - math.pi) < 0.75)
+    # the parity path runs from the start taken into the turned box (0 -> 0, 3.0 -> 3.0)
+    np.testing.assert_array_equal(p.data.path, [start, goal])
+    # the same ring with the goal outside it: never proven, turned or not
+    out = prove(_problem(_ring_on_the_cut, start, [2.0, 0.0]), 0.05)
+    assert not out.proven
+    assert _flood(lambda X: _ring_on_the_cut(X)[0], *BOX, start, [2.0, 0.0], lip=1.0) == (
+        "connected"
+    )
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_a_band_is_never_a_proof_on_the_cylinder(seed):
     # each sheet of the band separates the cut box, but on the cylinder the path goes round
@@ -230,6 +258,38 @@ def test_the_arm_between_two_balls_is_proven_and_verified(tmp_path):
     bad["continuous"] = []
     r = verify_proof(bad, sc)
     assert not r.ok and "digest" in {c.name for c in r.checks if not c.ok}
+
+
+def test_a_proof_in_a_turned_box_verifies_and_its_cut_is_bound(tmp_path):
+    # the arm between two balls proven in the box turned by -1.8 rad ([-4.94, 1.34]): the goal
+    # (2.5) is taken into it as 2.5 - 2 pi, and the parity segment goes the other way round
+    pytest.importorskip("coal")
+    import dataclasses
+
+    from nopath.proof.export import read_proof, write_proof
+    from nopath.proof.prover import _turned
+    from nopath.proof.verify import verify_proof
+
+    sc = load_scenario(DATA / "two_balls_circle.yaml")
+    cut = np.array([-1.8, 0.0])
+    p = prove(_turned(sc.problem(), cut), 0.05, config=ProofConfig(time_budget=60))
+    assert p.proven, p.failed
+    p = dataclasses.replace(p, data=dataclasses.replace(p.data, cut=cut))
+    assert p.data.path[-1][0] == pytest.approx(2.5 - 2 * math.pi)
+    doc = read_proof(write_proof(tmp_path / "turned.proof.npz", p, sc))
+    assert doc["cut"] == [-1.8, 0.0] and doc["goal"] == sc.goal.tolist()
+    r = verify_proof(doc, sc)
+    assert r.ok, r.failed
+    for change in (
+        lambda d: d.__setitem__("cut", [-1.7, 0.0]),  # the box is not the turned one
+        lambda d: d.__setitem__("cut", [-1.8, 0.5]),  # a bounded joint turned
+        lambda d: d["path"][0].__setitem__(0, d["path"][0][0] + 1e-6),  # not the start
+        lambda d: d["path"][-1].__setitem__(0, d["path"][-1][0] + 2 * math.pi),  # out of the box
+    ):
+        bad = copy.deepcopy(doc)
+        change(bad)
+        r = verify_proof(bad, sc)
+        assert "digest" in {c.name for c in r.checks if not c.ok}, bad["cut"]
 
 
 def _side_of(doc, angle):
