@@ -8,16 +8,17 @@ goal are disconnected (a barrier of cells in certain collision) or shows them co
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import itertools
 import math
-from collections import deque
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import nopath
+from _flood import flood
 from nopath.certificate import CertifyConfig, certify_function
 from nopath.errors import InputError
 from nopath.notes import codes
@@ -51,55 +52,7 @@ def _planar_links(Q, l1, l2):
     return np.zeros_like(elbow), elbow, tip
 
 
-def _flood(clear, lower, upper, start, goal, lip, n=(161, 161), periodic=(False, False)):
-    """Grid oracle: ``"disconnected"`` (proven: every path crosses cells in certain collision),
-    ``"connected"`` (a chain of cells certainly free joins them) or None (undecided).
-
-    ``clear(Q)`` is a clearance that changes at most ``lip`` per unit of joint motion (Euclidean);
-    a cell of half-diagonal r is certainly colliding when clear(centre) < -lip r, certainly free
-    when clear(centre) > lip r.
-    """
-    axes = [np.linspace(lo, hi, k) for lo, hi, k in zip(lower, upper, n, strict=True)]
-    h = np.array([a[1] - a[0] for a in axes])
-    G = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
-    v = clear(G).reshape(n)
-    r = lip * 0.5 * float(np.linalg.norm(h))
-    blocked = v < -r
-    free = v > r
-
-    def cell(q):
-        return tuple(round((q[i] - lower[i]) / h[i]) for i in range(2))
-
-    def reach(ok):
-        s, g = cell(start), cell(goal)
-        if not (ok[s] and ok[g]):
-            return False
-        seen = np.zeros(n, bool)
-        seen[s] = True
-        dq = deque([s])
-        while dq:
-            c = dq.popleft()
-            if c == g:
-                return True
-            for dim in range(2):
-                for step in (-1, 1):
-                    nb = list(c)
-                    nb[dim] += step
-                    if periodic[dim]:
-                        nb[dim] %= n[dim] - 1  # the last node repeats the first
-                    if not 0 <= nb[dim] < n[dim]:
-                        continue
-                    nb = tuple(nb)
-                    if ok[nb] and not seen[nb]:
-                        seen[nb] = True
-                        dq.append(nb)
-        return False
-
-    if not reach(~blocked):
-        return "disconnected"
-    if reach(free):
-        return "connected"
-    return None
+_flood = functools.partial(flood, n=(161, 161), periodic=(False, False))
 
 
 # ---------------------------------------------------------------------- self-collision

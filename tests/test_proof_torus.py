@@ -10,9 +10,9 @@ and segments), which proves "disconnected" or "connected" without nopath.
 from __future__ import annotations
 
 import copy
+import functools
 import itertools
 import math
-from collections import deque
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +20,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from _flood import flood
 from nopath import load_scenario
 from nopath.cspace.problem import Problem
 from nopath.proof import ProofConfig, prove
@@ -29,52 +30,7 @@ DATA = Path(__file__).parent / "data"
 BOX = ([-math.pi, -1.0], [math.pi, 1.0])
 
 
-def _flood(clear, lower, upper, start, goal, lip, n=(241, 121), periodic=(True, False)):
-    """``"disconnected"`` (every path from start to goal meets a grid cell certainly in
-    collision), ``"connected"`` (a 4-connected chain of cells certainly free joins them) or
-    None. ``clear`` changes at most ``lip`` per unit of (Euclidean) joint motion; cells are
-    centred on the grid nodes, the last node of a periodic axis being the first."""
-    axes = [np.linspace(lo, hi, k) for lo, hi, k in zip(lower, upper, n, strict=True)]
-    h = np.array([a[1] - a[0] for a in axes])
-    G = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
-    v = clear(G).reshape(n)
-    r = lip * 0.5 * float(np.linalg.norm(h))
-
-    def node(q):
-        return tuple(
-            round(float((q[i] - lower[i]) / h[i])) % (n[i] - 1 if periodic[i] else 10**9)
-            for i in range(2)
-        )
-
-    def joined(ok):
-        s, g = node(start), node(goal)
-        if not (ok[s] and ok[g]):
-            return False
-        seen = np.zeros(n, bool)
-        seen[s] = True
-        todo = deque([s])
-        while todo:
-            c = todo.popleft()
-            if c == g:
-                return True
-            for dim, step in itertools.product(range(2), (-1, 1)):
-                nb = list(c)
-                nb[dim] += step
-                if periodic[dim]:
-                    nb[dim] %= n[dim] - 1
-                if not 0 <= nb[dim] < n[dim]:
-                    continue
-                nb = tuple(nb)
-                if ok[nb] and not seen[nb]:
-                    seen[nb] = True
-                    todo.append(nb)
-        return False
-
-    if not joined(v >= -r):  # cells not certainly in collision
-        return "disconnected"
-    if joined(v > r):
-        return "connected"
-    return None
+_flood = functools.partial(flood, n=(241, 121), periodic=(True, False))
 
 
 def _wrapped(a):
