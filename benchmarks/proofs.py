@@ -11,8 +11,8 @@ the verifier's worker processes (``RUSAGE_CHILDREN``; with ``--workers 1`` the v
 the process itself and its peak is the process's).
 
 Run:  python benchmarks/proofs.py [SCENARIO ...] [--time-budget 300] [--threads 2]
-      (default: planar-2dof shoulder-joint 4dof-link2 4dof-link3 scara-big packbot-far-alt
-      ur5-cabinet-locked)
+      (default: planar-2dof, tests/data/two_balls_circle.yaml (continuous shoulder),
+      shoulder-joint 4dof-link2 4dof-link3 scara-big packbot-far-alt ur5-cabinet-locked)
 """
 
 from __future__ import annotations
@@ -28,8 +28,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+#: A 2-DOF arm whose shoulder turns freely between two balls: the proof on the torus.
+TORUS = str(Path(__file__).resolve().parents[1] / "tests" / "data" / "two_balls_circle.yaml")
+
 DEFAULT = (
     "planar-2dof",
+    TORUS,
     "shoulder-joint",
     "4dof-link2",
     "4dof-link3",
@@ -128,7 +132,8 @@ def main(argv: list[str] | None = None) -> int:
             continue
         row = json.loads(out.stdout.strip().splitlines()[-1])
         rows.append(row)
-        line = f"{name:18s} proven={row['proven']!s:5s} prove {row['prove_s']:6.1f} s"
+        label = Path(name).stem if name.endswith(".yaml") else name
+        line = f"{label:18s} proven={row['proven']!s:5s} prove {row['prove_s']:6.1f} s"
         if "verify_s" in row:
             line += (
                 f"  verify {row['verify_s']:6.1f} s ({row['verify_over_prove']:.2f}x) "
