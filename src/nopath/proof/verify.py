@@ -15,7 +15,9 @@ What is checked (each a :class:`Check` of the report):
 ``format``   the file's format, version, fields and array shapes.
 ``digest``   the file's digest equals :func:`~nopath.proof.export.model_digest` of the scenario
              (robot, obstacles, pairs, box, endpoints), and the file's box, start, goal and
-             path endpoints are the scenario's.
+             path endpoints are the scenario's (with continuous joints the box may be turned
+             by the file's ``cut``: then it is the scenario's plus ``cut``, bit for bit, and
+             the path's ends are the endpoints a whole number of turns away, inside it).
 ``pairs``    the file's pairs are the model's q-dependent pairs, of kinds coal can evaluate.
 ``values``   each recorded vertex value is coal's signed distance of its recorded pair at the
              vertex (clipped into the box) within ``1e-6 (1 + |v|)`` m, or a bound of the same
@@ -27,8 +29,8 @@ What is checked (each a :class:`Check` of the report):
              on or beyond a continuous coordinate's end of the box (the cut).
 ``parity``   the polyline ``path`` (inside the box) crosses ``S ∩ T`` an odd number of times,
              with no breakpoint on the surface.
-``loops``    (continuous joints only) the loop through the start once round each continuous
-             coordinate crosses ``S ∩ T`` an even number of times.
+``loops``    (continuous joints only) the loop through the path's start once round each
+             continuous coordinate crosses ``S ∩ T`` an even number of times.
 ``cover``    every cell that meets ``S`` inside the box is a leaf of the file's refinement, or
              its halves that do are covered in turn; every leaf so reached has bound ``< 0``.
 
