@@ -310,23 +310,28 @@ class Robot:
         InputError when a mimic joint makes the pose not 2 pi-periodic in a continuous joint's
         coordinate (a prismatic follower, or a multiplier that is not an integer): wrapping it
         would identify different poses, so the joint must be given limits."""
-        per = np.array([j.periodic for j in self.moving_joints], dtype=bool)
-        if per.any() and self.mimic_joints:
-            coupling = dict(zip((j.name for j in self.joints), self._coupling, strict=True))
-            for j in self.mimic_joints:
-                c, mult, _ = coupling[j.name]
-                if c < 0 or not per[c]:
-                    continue
-                if j.type == "prismatic" or mult != round(mult):
-                    master = self.moving_joints[c].name
-                    how = "a prismatic joint" if j.type == "prismatic" else f"multiplier {mult:g}"
-                    raise InputError(
-                        f"{self.source}: joint {j.name} mimics the continuous joint {master} "
-                        f"({how}), so the robot's pose does not repeat when {master} turns "
-                        f"once round and {master} cannot wrap; give {master} limits in the "
-                        "scenario's joint_limits"
-                    )
-        return per
+        _ = self._wraps_once_round
+        return np.array([j.periodic for j in self.moving_joints], dtype=bool)
+
+    @cached_property
+    def _wraps_once_round(self) -> bool:
+        """True, or InputError naming the continuous joint whose mimic follower does not come
+        back to its pose after one turn (checked once per robot; see :attr:`periodic`)."""
+        coupling = dict(zip((j.name for j in self.joints), self._coupling, strict=True))
+        for j in self.mimic_joints:
+            c, mult, _ = coupling[j.name]
+            if c < 0 or not self.moving_joints[c].periodic:
+                continue
+            if j.type == "prismatic" or mult != round(mult):
+                master = self.moving_joints[c].name
+                how = "a prismatic joint" if j.type == "prismatic" else f"multiplier {mult:g}"
+                raise InputError(
+                    f"{self.source}: joint {j.name} mimics the continuous joint {master} "
+                    f"({how}), so the robot's pose does not repeat when {master} turns "
+                    f"once round and {master} cannot wrap; give {master} limits in the "
+                    "scenario's joint_limits"
+                )
+        return True
 
     @property
     def root_link(self) -> int:

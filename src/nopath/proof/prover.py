@@ -364,11 +364,8 @@ def prove(
                 a["cut_turned"] = round(turn, 6)
         if done is not None:
             return done
-        if result is not None and (
-            best is None or (result.worst_margin or -np.inf) < (best.worst_margin or np.inf)
-        ):
-            best = result
-        if not any("the cut of a circle" in str(a.get("outcome")) for a in attempts[first:]):
+        best = _better(result, best)
+        if not search.reached_cut:
             break
         say("proof: a surface reaches the cut of a continuous joint; turning the box round it")
     reason = "no_cover: " + (
@@ -388,25 +385,23 @@ def _turned(problem: Problem, cut: np.ndarray) -> Problem:
     """``problem`` with the box of its continuous coordinates turned by ``cut`` (d,) rad: the
     same torus cut open elsewhere. The endpoints are taken into the new box; a plain function
     is evaluated at its points taken back into the old one (a robot's distance is periodic)."""
-    lo, hi = problem.lower + cut, problem.upper + cut
-    per = np.asarray(problem.periodic, dtype=bool)
-    w = problem.upper - problem.lower
-
-    def into(q):
-        q = np.array(q, dtype=np.float64, copy=True)
-        q[per] = lo[per] + np.mod(q[per] - lo[per], w[per])
-        return q
-
     fn = problem.fn
     if not isinstance(fn, SignedDistance):
-        base = problem.fn
 
         def fn(Q):
-            return base(problem.wrap(np.asarray(Q, dtype=np.float64)))
+            return problem.fn(problem.wrap(np.asarray(Q, dtype=np.float64)))
 
-    return problem.replace(
-        fn=fn, lower=lo, upper=hi, start=into(problem.start), goal=into(problem.goal)
-    )
+    turned = problem.replace(fn=fn, lower=problem.lower + cut, upper=problem.upper + cut)
+    return turned.replace(start=turned.wrap(problem.start), goal=turned.wrap(problem.goal))
+
+
+def _better(result: Proof | None, best: Proof | None) -> Proof | None:
+    """The unproven result with the smaller worst cell bound (None counts as none)."""
+    if result is not None and (
+        best is None or (result.worst_margin or -np.inf) < (best.worst_margin or np.inf)
+    ):
+        return result
+    return best
 
 
 def _depths(search, eps_list, attempts, torus, lam, t0):
@@ -439,10 +434,7 @@ def _depths(search, eps_list, attempts, torus, lam, t0):
         if result is not None and result.proven:
             full = {**result.__dict__, "attempts": tuple(attempts)}
             return None, Proof(**{**full, "seconds": time.perf_counter() - t0})
-        if result is not None and (
-            best is None or (result.worst_margin or -np.inf) < (best.worst_margin or np.inf)
-        ):
-            best = result
+        best = _better(result, best)
     return best, None
 
 
@@ -452,6 +444,7 @@ class _Search:
     def __init__(self, problem, oracle, lattice, cfg, t0, say):
         self.even_depths: set[float] = set()  # depths with an even-parity component
         self.cut = np.zeros(problem.dim)  # (d,) how far the continuous box was turned
+        self.reached_cut = False  # a traced component reached the cut of a continuous coordinate
         self.left_open = False  # the last attempt's trace left odd components unfinished
         self.tried: set[tuple] = set()  # pieces whose cover was checked: (eps, size, a key)
         self.p, self.oracle, self.lat, self.cfg, self.t0, self.say = (
@@ -695,6 +688,7 @@ class _Search:
                 continue
             gap, label = self.closure(T_base, T_perm, eps)
             cut = self.on_cut(T_base, T_perm)
+            self.reached_cut |= bool(cut.any())
             if gap:
                 where = " (it reaches the cut of a circle)" if cut.any() else ""
                 attempts.append(

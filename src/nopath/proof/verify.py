@@ -967,10 +967,9 @@ class _Run:
         # the scenario's endpoints, continuous coordinates taken into that box
         if np.any(self.cut[~per] != 0):
             problems.append("the file turns the box of a bounded joint (cut != 0)")
-        turned = self.cut != 0
         for name, mine, theirs in (
-            ("lower", self.lower, lower + self.cut if turned.any() else lower),
-            ("upper", self.upper, upper + self.cut if turned.any() else upper),
+            ("lower", self.lower, lower + self.cut),
+            ("upper", self.upper, upper + self.cut),
             ("start", self.start, start),
             ("goal", self.goal, goal),
         ):
