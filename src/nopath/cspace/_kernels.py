@@ -577,23 +577,55 @@ def sdf_kernel(
     model in which no pair is decided by GJK/EPA (:func:`nopath.geometry.pairs.needs_gjk`): the
     kernel is then compiled without them (:func:`nopath.geometry.pairs.pair_value_gjk`).
     """
+    n_blocks = (Q.shape[0] + block - 1) // block
+    for blk in prange(n_blocks):
+        _sdf_blocks(
+            blk, blk + 1, Q, order, parent, jtype, qidx, origin_R, origin_t, axis, r_link,
+            r_kind, r_params, r_R, r_t, r_c, r_e, r_rad, r_verts, o_kind, o_params, o_R, o_t,
+            o_c, o_e, o_rad, o_n, o_off, o_verts, frames, o_frame, o_cf, op_a, op_b, op_id,
+            sp_a, sp_b, sp_id, sp_g, g_a, g_b, g_ok, lk_c, lk_r, static_val, static_id, block,
+            cull, clearance, gjk, out_val, out_id, out_pair,
+        )  # fmt: skip
+
+
+@njit(cache=True)
+def sdf_kernel_serial(*args):
+    """:func:`sdf_kernel` (the same arguments) on the calling thread: for a few
+    configurations (a planner's motion check) it saves the parallel launch, which costs more
+    than the evaluation."""
+    _sdf_blocks(0, args[0].shape[0], *args)
+
+
+@njit(cache=True)
+def _sdf_blocks(
+    b0, b1, Q, order, parent, jtype, qidx, origin_R, origin_t, axis,
+    r_link, r_kind, r_params, r_R, r_t, r_c, r_e, r_rad, r_verts, o_kind, o_params, o_R, o_t,
+    o_c, o_e, o_rad, o_n, o_off, o_verts, frames, o_frame, o_cf, op_a, op_b, op_id, sp_a, sp_b,
+    sp_id, sp_g, g_a, g_b, g_ok, lk_c, lk_r, static_val, static_id, block, cull, clearance, gjk,
+    out_val, out_id, out_pair,
+):  # fmt: skip
+    """Blocks ``b0 .. b1 - 1`` of :func:`sdf_kernel` (``block`` configurations each; blocks
+    past the end of ``Q`` are skipped), with their own scratch arrays."""
     N = Q.shape[0]
     L = order.shape[0]
     R_ = r_link.shape[0]
     J = op_a.shape[0] + sp_a.shape[0]
-    n_blocks = (N + block - 1) // block
-    for blk in prange(n_blocks):
-        lR = np.empty((L, 3, 3))
-        lt = np.empty((L, 3))
-        wR = np.empty((R_, 3, 3))
-        wt = np.empty((R_, 3))
-        wc = np.empty((R_, 3))
-        pf = np.empty((R_, frames.shape[0], 9))
-        wl = np.empty((L, 3))
-        gb = np.empty(g_a.shape[0])
-        fine_o = np.ones(op_a.shape[0], dtype=np.bool_)
-        fine_s = np.ones(sp_a.shape[0], dtype=np.bool_)
-        lb = np.empty(J)
+    lR = np.empty((L, 3, 3))
+    lt = np.empty((L, 3))
+    wR = np.empty((R_, 3, 3))
+    wt = np.empty((R_, 3))
+    wc = np.empty((R_, 3))
+    pf = np.empty((R_, frames.shape[0], 9))
+    wl = np.empty((L, 3))
+    gb = np.empty(g_a.shape[0])
+    fine_o = np.ones(op_a.shape[0], dtype=np.bool_)
+    fine_s = np.ones(sp_a.shape[0], dtype=np.bool_)
+    lb = np.empty(J)
+    for blk in range(b0, b1):
+        if blk * block >= N:
+            break
+        fine_o[:] = True
+        fine_s[:] = True
         stop = min(N, (blk + 1) * block)
         _sdf_block(
             blk * block, stop, lR, lt, wR, wt, wc, pf, wl, gb, fine_o, fine_s, lb, Q, order,

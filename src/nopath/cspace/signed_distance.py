@@ -30,7 +30,7 @@ from functools import cached_property
 import numba
 import numpy as np
 
-from nopath.cspace._kernels import pair_values, sdf_kernel
+from nopath.cspace._kernels import pair_values, sdf_kernel, sdf_kernel_serial
 from nopath.errors import InputError
 from nopath.geometry import BOX, CONVEX, HALFSPACE, bounding_radius
 from nopath.geometry.pairs import needs_gjk
@@ -49,6 +49,11 @@ DEFAULT_BLOCK = 64
 #: either way: a plain serial build of the same loop measured 2.5-3x slower per configuration
 #: (4dof-link2, one thread, the tracer's own batches: 0.34 s against 0.13 s).
 SERIAL_MAX = 2048
+
+#: Batches smaller than this run :func:`~nopath.cspace._kernels.sdf_kernel_serial`, the same
+#: loop built without the parallel launch (a planner's motion check evaluates a few
+#: configurations at a time).
+SERIAL_KERNEL_MAX = 2048
 
 #: The kernel bounds self pairs by the ball about each link's solids first (one bound per link
 #: pair) when there are at least this many primitive pairs per link pair on average (the
@@ -291,28 +296,50 @@ class SignedDistance:
         k = self.robot._tables
         static = t["static_clear"] if clearance else t["static"]
         Q_arr = np.ascontiguousarray(self.robot._expand(Q_arr))  # mimic joints' values
-        threads = numba.get_num_threads()
-        if N < SERIAL_MAX and threads > 1:
-            numba.set_num_threads(1)  # thread-local: this call only
-        try:
-            self._kernel(Q_arr, k, t, static, cull, clearance, values, ids, pair)
-        finally:
+        if N < SERIAL_KERNEL_MAX:
+            self._kernel(sdf_kernel_serial, Q_arr, k, t, static, cull, clearance, values, ids, pair)
+        else:
+            threads = numba.get_num_threads()
             if N < SERIAL_MAX and threads > 1:
-                numba.set_num_threads(threads)
+                numba.set_num_threads(1)  # thread-local: this call only
+            try:
+                self._kernel(sdf_kernel, Q_arr, k, t, static, cull, clearance, values, ids, pair)
+            finally:
+                if N < SERIAL_MAX and threads > 1:
+                    numba.set_num_threads(threads)
         if self.padding > 0:
             values -= self.padding
         return (values, ids, pair) if pairs else (values, ids)
 
-    def _kernel(self, Q_arr, k, t, static, cull, clearance, values, ids, pair) -> None:
-        sdf_kernel(
-            Q_arr, k.order, k.parent, k.jtype, k.qidx, k.origin_R, k.origin_t, k.axis,
+    def _kernel(self, kernel, Q_arr, k, t, static, cull, clearance, values, ids, pair) -> None:
+        kernel(Q_arr, *self._kernel_tables(k, t, static, cull, clearance), values, ids, pair)
+
+    def _kernel_tables(self, k, t, static, cull, clearance) -> tuple:
+        """The model kernels' arguments between ``Q`` and the outputs."""
+        return (
+            k.order, k.parent, k.jtype, k.qidx, k.origin_R, k.origin_t, k.axis,
             t["r_link"], t["r_kind"], t["r_params"], t["r_R"], t["r_t"], t["r_c"], t["r_e"],
             t["r_rad"], k.verts, t["o_kind"], t["o_params"], t["o_R"], t["o_t"], t["o_c"],
             t["o_e"], t["o_rad"], t["o_n"], t["o_off"], t["o_verts"], t["frames"], t["o_frame"],
             t["o_cf"], t["op_a"], t["op_b"], t["op_id"], t["sp_a"], t["sp_b"], t["sp_id"],
             t["sp_g"], t["g_a"], t["g_b"], t["g_ok"], t["lk_c"], t["lk_r"],
-            static[0], static[1], self.block, cull, clearance, self._gjk, values, ids, pair,
+            static[0], static[1], self.block, cull, clearance, self._gjk,
         )  # fmt: skip
+
+    def walk_tables(self, clearance: bool) -> tuple:
+        """What the compiled motion walk (:func:`nopath.evidence._walk.walk_kernel`) needs to
+        evaluate :meth:`clearance_bound` (``clearance`` True) or :meth:`sdf` itself:
+        ``(tables, mim_c (M,) int64, mim_mult (M,), mim_off (M,), padding)``: the kernel's
+        table arguments, each mimic joint's master coordinate, multiplier and offset (in
+        ``Robot.mimic_joints`` order), and the padding subtracted from every value."""
+        t = self._tables
+        static = t["static_clear"] if clearance else t["static"]
+        tables = self._kernel_tables(self.robot._tables, t, static, True, clearance)
+        mim = self.robot.mimic_coupling
+        mim_c = np.array([c for c, _, _ in mim], dtype=np.int64)
+        mim_mult = np.array([m for _, m, _ in mim], dtype=np.float64)
+        mim_off = np.array([o for _, _, o in mim], dtype=np.float64)
+        return tables, mim_c, mim_mult, mim_off, float(self.padding)
 
     @cached_property
     def _gjk(self):

@@ -277,16 +277,21 @@ class Robot:
     def _expand(self, Q: np.ndarray) -> np.ndarray:
         """The kernels' joint vector (N, dof + mimic joints): the configuration, then the value
         of each mimic joint (Q itself when there are none)."""
-        mimic = self.mimic_joints
+        mimic = self.mimic_coupling
         if not mimic:
             return Q
-        coupling = dict(zip((j.name for j in self.joints), self._coupling, strict=True))
         out = np.empty((Q.shape[0], self.dof + len(mimic)))
         out[:, : self.dof] = Q
-        for m, j in enumerate(mimic):
-            c, mult, off = coupling[j.name]
+        for m, (c, mult, off) in enumerate(mimic):
             out[:, self.dof + m] = mult * Q[:, c] + off
         return out
+
+    @cached_property
+    def mimic_coupling(self) -> tuple[tuple[int, float, float], ...]:
+        """Per mimic joint (in :attr:`mimic_joints` order): ``(coordinate, multiplier,
+        offset)``, its value being ``multiplier * q[coordinate] + offset``."""
+        coupling = dict(zip((j.name for j in self.joints), self._coupling, strict=True))
+        return tuple(coupling[j.name] for j in self.mimic_joints)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
