@@ -175,6 +175,72 @@ def _check_intervals(
     return PathCheck(True, vmin, values_fn.count - start_count)
 
 
+class MotionWalker:
+    """The walk of one motion (:func:`_check_intervals` on one interval), compiled, for a
+    robot model's own function (:func:`motion_walker`): one Numba call a motion."""
+
+    def __init__(self, tables: tuple, wrap: Wrap) -> None:
+        self.tables, self.mim_c, self.mim_mult, self.mim_off, self.padding = tables
+        self.periodic = np.ascontiguousarray(wrap.mask, dtype=np.bool_)
+        self.lower = np.ascontiguousarray(wrap.lower, dtype=np.float64)
+        self.period = np.ascontiguousarray(wrap.period, dtype=np.float64)
+
+    def __call__(
+        self,
+        a: np.ndarray,
+        b: np.ndarray,
+        lipschitz: float,
+        step_floor: float,
+        max_checks: int,
+        accept_below: float,
+    ) -> tuple[bool, float, int]:
+        """``(valid, smallest value, configurations evaluated)`` of the motion ``a -> b``
+        ((d,) each; its ends evaluated first), as :func:`_check_intervals` decides it."""
+        from nopath.evidence._walk import VALID, walk_kernel
+
+        answer, vmin, count = walk_kernel(
+            np.ascontiguousarray(a, dtype=np.float64),
+            np.ascontiguousarray(b, dtype=np.float64),
+            float(lipschitz),
+            STEP_FACTOR,
+            CLEARANCE_ROUNDING_M,
+            float(step_floor),
+            int(max_checks),
+            float(accept_below),
+            self.periodic,
+            self.lower,
+            self.period,
+            self.mim_c,
+            self.mim_mult,
+            self.mim_off,
+            self.padding,
+            self.tables,
+        )
+        return answer == VALID, float(vmin), int(count)
+
+    def free(self, x: np.ndarray) -> bool:
+        """True when the function's value at ``x`` (d,) is above the rounding tolerance (the
+        walk of the motion from ``x`` to itself: no second kernel to compile)."""
+        return self(x, x, 1.0, 1e-9, 2, 0.0)[0]
+
+
+def motion_walker(fn, wrap: Wrap) -> MotionWalker | None:
+    """The compiled walk for ``fn`` when it is a robot model's :meth:`SignedDistance.sdf` or
+    :meth:`~SignedDistance.clearance_bound` itself (a bound method), else None (any other
+    function is walked by :func:`_check_intervals`)."""
+    from nopath.cspace.signed_distance import SignedDistance
+
+    sd = getattr(fn, "__self__", None)
+    func = getattr(fn, "__func__", None)
+    if not isinstance(sd, SignedDistance):
+        return None
+    if func is SignedDistance.clearance_bound:
+        return MotionWalker(sd.walk_tables(clearance=True), wrap)
+    if func is SignedDistance.sdf:
+        return MotionWalker(sd.walk_tables(clearance=False), wrap)
+    return None
+
+
 def _certified_radius(clearance: np.ndarray, lipschitz: float) -> np.ndarray:
     """Length of an interval that an end with this clearance certifies (see module doc)."""
     if lipschitz > 0:
@@ -250,10 +316,12 @@ class Wrap:
         self.mask = np.zeros(self.lower.shape, bool) if periodic is None else np.asarray(periodic)
         if self.mask.shape != self.lower.shape or self.mask.dtype != bool:
             raise InputError(f"periodic must be {self.lower.shape[0]} booleans, got {periodic!r}")
+        self._any = bool(self.mask.any())
 
     @property
     def any(self) -> bool:
-        return bool(self.mask.any())
+        """True when some coordinate is periodic."""
+        return self._any
 
     def into_box(self, Q: np.ndarray) -> np.ndarray:
         """Q with its periodic coordinates taken into [lower, upper)."""

@@ -32,7 +32,14 @@ import numpy as np
 from nopath._optional import missing_message, require
 from nopath.cspace.problem import Problem
 from nopath.errors import InputError
-from nopath.evidence.paths import PathCheck, Wrap, _check_intervals, _Counter, check_path
+from nopath.evidence.paths import (
+    PathCheck,
+    Wrap,
+    _check_intervals,
+    _Counter,
+    check_path,
+    motion_walker,
+)
 from nopath.scenarios import as_problem
 from nopath.tolerances import CLEARANCE_ROUNDING_M
 
@@ -83,6 +90,10 @@ class PlanConfig:
     """An interval shorter than this that still needs splitting fails the dense check."""
     max_checks: int = 2_000_000
     """Most configurations one dense check (one motion, or the final path) may evaluate."""
+    compiled_walk: bool = True
+    """Check motions and states of a robot model in one compiled call each
+    (:class:`~nopath.evidence.paths.MotionWalker`, the same walk and the same answers); False
+    keeps the NumPy walk (a baseline). Other functions always take the NumPy walk."""
     motion_spacing_m: float | None = 0.02
     """While planning, a motion is checked at configurations at most this far apart in
     clearance units, metres for robots (``motion_spacing_m / Problem.lipschitz`` in the
@@ -122,6 +133,8 @@ class PlanConfig:
             raise InputError(f"step_floor must be a finite number > 0, got {self.step_floor!r}")
         if int(self.max_checks) < 2:
             raise InputError(f"max_checks must be >= 2, got {self.max_checks!r}")
+        if not isinstance(self.compiled_walk, bool):
+            raise InputError(f"compiled_walk must be True or False, got {self.compiled_walk!r}")
         if self.motion_spacing_m is not None and not (
             isinstance(self.motion_spacing_m, int | float)
             and math.isfinite(self.motion_spacing_m)
@@ -252,7 +265,7 @@ class _Space:
 
 
 def _make_motion_validator(
-    ob, si, counter: _Counter, space: _Space, sigma: float, cfg: PlanConfig, clock: list
+    ob, si, counter: _Counter, space: _Space, sigma: float, cfg: PlanConfig, clock: list, walker
 ):
     wrap = space.wrap
     accept = 0.0
@@ -269,6 +282,12 @@ def _make_motion_validator(
         def checkMotion(self, s1, s2) -> bool:
             a = space.get(s1)
             b = a + wrap.short_way(space.get(s2) - a)
+            if walker is not None:  # the same walk, compiled
+                if _time.perf_counter() > clock[0]:
+                    return False
+                valid, _, count = walker(a, b, sigma, cfg.step_floor, int(cfg.max_checks), accept)
+                counter.count += count
+                return valid
             ends = counter(np.stack([a, b]))
             res = _check_intervals(
                 counter,
@@ -506,14 +525,19 @@ class _Setup:
         self.ss = og.SimpleSetup(sp.space)
         si = self.ss.getSpaceInformation()
 
+        walker = motion_walker(problem.check_fn, wrap) if cfg.compiled_walk else None
+
         def is_valid(state) -> bool:
+            if walker is not None:
+                counter.count += 1
+                return walker.free(sp.get(state))
             return bool(counter(sp.get(state)[None, :])[0] > CLEARANCE_ROUNDING_M)
 
         self.ss.setStateValidityChecker(is_valid)
         #: [deadline of a motion check]: set when planning starts (``plan_problem``).
         self.clock: list = [None]
         self.keep = [
-            _make_motion_validator(ob, si, counter, sp, problem.lipschitz, cfg, self.clock)
+            _make_motion_validator(ob, si, counter, sp, problem.lipschitz, cfg, self.clock, walker)
         ]
         si.setMotionValidator(self.keep[0])
         if spec.gaussian:
