@@ -4,8 +4,9 @@ opens a path, as a bracket with evidence on both sides (:func:`adjust`).
 For an obstacle of a scenario, each direction of a set (away from its removal's path, and its
 own axes both ways) is searched: the obstacle is moved by ``s`` along it and the scenario
 certified again (witness planner included). Steps double from ``AdjustConfig.first_step``
-tolerances until a verified path appears (``b``), then the interval is halved until it is
-narrower than the tolerance; ``a`` is the largest move still certified ``infeasible``. For a
+tolerances until a verified path appears (``b``), then steps go down from ``b`` by 1, 2, 4, ...
+tolerances until one finds no path, and the interval is halved until it is narrower than the
+tolerance; ``a`` is the largest move still certified ``infeasible``. For a
 joint-limit face (``limit:<joint>:lower|upper``) the limit is widened by ``s`` the same way.
 Each answer:
 
@@ -65,13 +66,15 @@ class AdjustConfig:
     """Largest move tried (m)."""
     max_widening: float = math.pi
     """Largest widening tried (rad or m)."""
-    witness_time: float = 0.5
+    witness_time: float = 0.25
     """Path-search seconds at the lower end ``a`` of each direction's answer, after its
     certificate: ``a`` is then checked as ``nopath.certify`` checks an ``infeasible`` answer
     (a path found there wins, and the search goes on below it). The steps in between trace with
     only the short search before the trace (``witness_first``): their certificates steer the
     search, and only the one that ends as ``a`` is reported. On 4dof-link2 the search after an
-    infeasible trace was half of a step's 1.3-1.9 s."""
+    infeasible trace was half of a step's 1.3-1.9 s. (0.5 s before the planner's motion checks
+    were compiled, which check about 3x as many configurations a second: 0.25 s searches
+    further than 0.5 s did.)"""
     witness_first: float = 0.1
     """Path-search seconds before each step's trace (an opened passage usually gives a path at
     once, and the trace is skipped)."""
@@ -460,15 +463,24 @@ class _Direction:
 
     def halve(self, deadline: float, beat: float | None = None) -> None:
         """Narrow ``[a, b]`` to the tolerance (after a path); with ``beat``, only while the
-        interval still reaches below it (another direction's ``b``)."""
+        interval still reaches below it (another direction's ``b``). The first steps go down
+        from ``b`` by 1, 2, 4, ... tolerances (a path pulled back to where it stops holding is
+        usually within a few tolerances of the answer: one certification then ends it, where
+        halving from 0 takes five); after the first step without a path, halving."""
         if self.b is None:
             return
+        gap = self.tol  # stepping down from b by 1, 2, 4, ... tolerances, until a non-path
         while self.b - max(self.a, self.lo) > self.tol and deadline - _time.perf_counter() > 0:
-            if beat is not None and max(self.a, self.lo) >= beat:
+            floor = max(self.a, self.lo)
+            if beat is not None and floor >= beat:
                 return
-            m = 0.5 * (max(self.a, self.lo) + self.b)
+            m = 0.5 * (floor + self.b)
+            if gap is not None:
+                m = max(m, self.b - gap)
             if self.step(m, deadline) != "path":
-                self.lo = m
+                self.lo, gap = m, None  # bisection from here on
+            elif gap is not None:
+                gap *= 2.0
         while self.lo - self.a > self.tol and deadline - _time.perf_counter() > 0:
             m = 0.5 * (self.a + self.lo)
             if self.step(m, deadline) != "infeasible":
@@ -617,6 +629,14 @@ def _widening(sc, member, lim, resolution, seed, cfg, deadline, progress, paths)
     )
 
 
+def _capped_reason(found: Bracket) -> str:
+    """Why a move direction stopped at another direction's best move."""
+    why = f"cannot beat {found.evidence['capped_at']:g} m, the best move of another direction"
+    if found.a > 0:
+        why += f": infeasible at {found.a:g} m (smaller moves were not tried)"
+    return why
+
+
 def adjust(
     scenario,
     member: str,
@@ -714,10 +734,7 @@ def adjust(
         found = search.bracket()
         found.evidence["direction_vector"] = [float(x) for x in vec[d]]
         if "capped_at" in found.evidence and found.b is None and found.status == "none":
-            found.evidence["reason"] = (
-                f"no path up to {found.evidence['capped_at']:g} m, the best move of another "
-                "direction"
-            )
+            found.evidence["reason"] = _capped_reason(found)
         out.append(found)
     if "shrink" in chosen:
         out.append(
