@@ -6,6 +6,8 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
+
 from nopath.errors import InputError
 from nopath.triangulation.trace import TraceProgress
 
@@ -72,6 +74,11 @@ class CertifyConfig:
     0.6-6.3 s for seeds 0-4). PRM grows its roadmap in a second thread, so which path is found
     (and, near the budget, whether one is) can vary between runs; a found path is always
     re-checked. 0 disables it."""
+    witness_hints: object = None
+    """(K, d) configurations that the guided search (``witness_unresolved``) also samples
+    around, beside the traced boundary, or None: a path known in a nearby problem
+    (``nopath.adjust`` passes the verified paths of larger changes, which pass near where the
+    narrower passage opens). They steer the sampling only; a path found is checked as any."""
     prove: bool = False
     """After an ``infeasible`` trace, search for a resolution-free proof (``docs/proofs.md``):
     ``Certificate.proof.proven`` then says that no path exists for the collision model itself,
@@ -108,6 +115,16 @@ class CertifyConfig:
             raise InputError(
                 f"witness_time must be a number of seconds >= 0, got {self.witness_time}"
             )
+        if self.witness_hints is not None:
+            try:
+                h = np.asarray(self.witness_hints, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise InputError("witness_hints must be a (K, d) array of numbers") from None
+            if h.ndim != 2 or not np.all(np.isfinite(h)):
+                raise InputError(
+                    f"witness_hints must be a finite (K, d) array, got shape {h.shape}"
+                )
+            object.__setattr__(self, "witness_hints", h)
         if not (math.isfinite(self.proof_time) and self.proof_time > 0):
             raise InputError(f"proof_time must be seconds > 0, got {self.proof_time}")
         if self.proof_resolution is not None and not (

@@ -142,6 +142,11 @@ class _Run:
     def __init__(self, prob: Problem, config: CertifyConfig, lattice: Lattice, rays, seed, t0):
         self.prob, self.config, self.lattice = prob, config, lattice
         self.rays, self.seed, self.t0 = rays, seed, t0
+        extra = config.witness_hints
+        if extra is not None and extra.shape[1] != prob.dim:
+            raise InputError(
+                f"witness_hints have {extra.shape[1]} coordinates, the problem has {prob.dim}"
+            )
         self.notes: list[Note] = list(prob.notes)
         self.fn_evals = 2  # the endpoint check
         self.n_seeds = 0
@@ -377,6 +382,14 @@ class _Run:
             )
         return sampled_odd and not att.separating
 
+    def _guided_hints(self) -> np.ndarray:
+        """The guided search's hints: the seeds and traced boundary points, then the
+        configuration's ``witness_hints``."""
+        extra = self.config.witness_hints
+        if extra is None:
+            return self.hints
+        return np.concatenate([self.hints.reshape(-1, self.prob.dim), extra])
+
     def finish(self, verdict: Verdict, trace=None, att=None, walks=None) -> Certificate:
         """The witness rest (after ``infeasible``), then the certificate."""
         traced = verdict.verdict
@@ -393,7 +406,7 @@ class _Run:
         if traced == "infeasible" and not (proof is not None and proof.proven):
             self.witness.run(self.witness.left)
         elif traced in ("not_separated", "unknown"):
-            self.witness.guided(self.hints)
+            self.witness.guided(self._guided_hints())
         self.memory.end("witness")
         final = traced
         if self.witness.found:

@@ -269,9 +269,22 @@ def _widened(sc: Scenario, joint: str, side: str, w: float) -> Scenario:
     return dataclasses.replace(sc, robot=sc.robot.with_joint_limits({joint: lim}))
 
 
-def _answer(sc: Scenario, resolution, seed: int, cfg: AdjustConfig, left: float):
+#: Configurations along each known path (the two most recent) that a step's guided search
+#: samples around. On 4dof-link3 they cut the searches that open the passage near ``b`` from
+#: 50 s to 10 s of a member's 82 s (the traced boundary alone spreads the samples thin).
+HINT_FRAMES = 600
+
+
+def _path_hints(paths: list) -> np.ndarray | None:
+    """(K, d) configurations spread along the first two ``paths``, or None."""
+    if not paths:
+        return None
+    return np.concatenate([resample_path(np.asarray(P), HINT_FRAMES) for P in paths[:2]])
+
+
+def _answer(sc: Scenario, resolution, seed: int, cfg: AdjustConfig, left: float, hints=None):
     """("infeasible", culprits, None) / ("path", clearance, path) / ("undecided", reason,
-    None)."""
+    None). ``hints``: configurations for the guided search (:func:`_path_hints`)."""
     if left <= 0:
         return "undecided", "budget", None
     try:
@@ -283,6 +296,7 @@ def _answer(sc: Scenario, resolution, seed: int, cfg: AdjustConfig, left: float)
                 witness_time=cfg.witness_first,
                 witness_first=cfg.witness_first,
                 witness_unresolved=cfg.guided_time,
+                witness_hints=hints,
                 max_seconds=max(left, 1e-3),
             ),
         )
@@ -393,7 +407,9 @@ class _Direction:
             what = "a path found before holds (re-checked)"
         else:
             left = deadline - _time.perf_counter()
-            kind, info, path = _answer(sc, self.resolution, self.seed, self.cfg, left)
+            kind, info, path = _answer(
+                sc, self.resolution, self.seed, self.cfg, left, _path_hints(self.paths)
+            )
             self.ev["certifications"] += 1
             what = {"infeasible": "infeasible", "path": "a verified path"}.get(kind, str(info))
         if kind == "path":
