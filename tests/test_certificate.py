@@ -512,3 +512,51 @@ def test_a_path_after_a_cut_trace_is_feasible_with_no_reason_left():
     assert cert.traced_verdict == "unknown"
     assert cert.incomplete is None
     assert "trace_incomplete" in codes(cert.notes)
+
+
+@pytest.mark.parametrize("bad", ["abc", [1.0, 2.0], [[np.nan, 0.0]]])
+def test_witness_hints_are_validated(bad):
+    from nopath.errors import InputError
+
+    with pytest.raises(InputError, match="witness_hints"):
+        CertifyConfig(witness_hints=bad)
+
+
+def test_witness_hints_of_another_width_fail_before_tracing():
+    from nopath.errors import InputError
+
+    with pytest.raises(InputError, match="witness_hints have 3 coordinates, the problem has 2"):
+        nopath.certify("planar-2dof", config=CertifyConfig(witness_hints=np.zeros((4, 3))))
+
+
+@pytest.mark.skipif(
+    __import__("importlib").util.find_spec("ompl") is None, reason="needs OMPL (nopath[plan])"
+)
+def test_the_guided_search_samples_around_the_witness_hints(monkeypatch):
+    # The cut trace of the disc above leaves the answer open, so the guided search runs; the
+    # hints given in the configuration reach it after the traced ones.
+    import nopath.certificate.witness_search as ws
+
+    seen = {}
+    real = ws.guided_plan
+
+    def spy(prob, hints, seconds, seed):
+        seen["hints"] = np.asarray(hints)
+        return real(prob, hints, seconds, seed)
+
+    monkeypatch.setattr(ws, "guided_plan", spy)
+    extra = np.array([[0.0, 0.5], [0.1, 0.5]])
+    cert = _certify(
+        _union(ball(np.zeros(2), 0.3)),
+        2,
+        point(2, -0.7),
+        point(2, 0.7),
+        ["disc"],
+        lipschitz=1.0,
+        config=CertifyConfig(
+            max_edges=5, witness_first=0.0, witness_unresolved=5.0, witness_hints=extra
+        ),
+    )
+    assert cert.verdict == "feasible", cert.to_dict()
+    assert seen["hints"].shape[0] > 2
+    assert np.array_equal(seen["hints"][-2:], extra)

@@ -22,11 +22,13 @@ Each answer:
 Paths are reused where they hold: each step first re-checks the verified paths found so far
 (the removal's path first) in the changed scenario, and after a path the same path is re-checked
 at smaller changes to lower ``b`` (a re-check takes milliseconds, a certification a second).
-The steps trace with a short path search before the trace only; the lower end ``a`` that is
-reported gets the full search after its certificate, as ``nopath.certify`` runs it (a path found
-there wins, and the search goes on below). A uniform shrink and a widening are monotone (a path
-at ``s`` holds at every larger change), so their cap is certified first: infeasible there, no
-smaller change opens a path.
+When a step's trace separates nothing, its guided path search samples along the known paths
+too (``CertifyConfig.witness_hints``): a path of a larger change passes next to where the
+narrower passage opens. The steps trace with a short path search before the trace only; the
+lower end ``a`` that is reported gets the full search after its certificate, as
+``nopath.certify`` runs it (a path found there wins, and the search goes on below). A uniform
+shrink and a widening are monotone (a path at ``s`` holds at every larger change), so their cap
+is certified first: infeasible there, no smaller change opens a path.
 
 The true smallest change lies in ``[a, b]`` as far as the evidence goes: below ``b`` no path was
 found, and ``a`` is infeasible at the certificate's resolution (a passage narrower than the
