@@ -456,9 +456,8 @@ def test_block_size_does_not_change_results():
 
 
 def test_small_batches_run_on_one_thread_with_the_same_values():
-    # Below SERIAL_MAX the kernel runs with Numba's thread count set to one for the call: the
-    # values and ids of every row equal those of one big (parallel) batch, and the caller's
-    # thread count is restored afterwards.
+    # Below SERIAL_MAX the serial build of the kernel runs: the values and ids of every row
+    # equal those of one big (parallel) batch, and the caller's thread count is untouched.
     import numba
 
     from nopath.cspace import signed_distance as sd_mod

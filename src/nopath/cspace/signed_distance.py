@@ -27,7 +27,6 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import cached_property
 
-import numba
 import numpy as np
 
 from nopath.cspace._kernels import pair_values, sdf_kernel, sdf_kernel_serial
@@ -43,17 +42,13 @@ from nopath.tolerances import CULL_RADIUS_ABS_M, CULL_RADIUS_REL
 #: and scheduling, small enough to balance load over cores for batches of a few thousand.
 DEFAULT_BLOCK = 64
 
-#: Batches smaller than this run on the calling thread (the kernel with Numba's thread count
-#: set to one for the call): waking the thread pool costs far more than a few hundred
-#: configurations (measured 8 ms per call on a loaded 2-core machine). It is the parallel build
-#: either way: a plain serial build of the same loop measured 2.5-3x slower per configuration
-#: (4dof-link2, one thread, the tracer's own batches: 0.34 s against 0.13 s).
+#: Batches smaller than this run on the calling thread,
+#: :func:`~nopath.cspace._kernels.sdf_kernel_serial` (the same loop built without the parallel
+#: launch): waking the thread pool costs far more than a few hundred configurations (measured
+#: 8 ms per call on a loaded 2-core machine), and a planner's motion check evaluates a few at a
+#: time. The tracer's batches trace as fast either way (4dof-link3, scara-big: 1.00x and 0.99x
+#: against the parallel build on one thread, medians of 4 traces).
 SERIAL_MAX = 2048
-
-#: Batches smaller than this run :func:`~nopath.cspace._kernels.sdf_kernel_serial`, the same
-#: loop built without the parallel launch (a planner's motion check evaluates a few
-#: configurations at a time).
-SERIAL_KERNEL_MAX = 2048
 
 #: The kernel bounds self pairs by the ball about each link's solids first (one bound per link
 #: pair) when there are at least this many primitive pairs per link pair on average (the
@@ -296,17 +291,8 @@ class SignedDistance:
         k = self.robot._tables
         static = t["static_clear"] if clearance else t["static"]
         Q_arr = np.ascontiguousarray(self.robot._expand(Q_arr))  # mimic joints' values
-        if N < SERIAL_KERNEL_MAX:
-            self._kernel(sdf_kernel_serial, Q_arr, k, t, static, cull, clearance, values, ids, pair)
-        else:
-            threads = numba.get_num_threads()
-            if N < SERIAL_MAX and threads > 1:
-                numba.set_num_threads(1)  # thread-local: this call only
-            try:
-                self._kernel(sdf_kernel, Q_arr, k, t, static, cull, clearance, values, ids, pair)
-            finally:
-                if N < SERIAL_MAX and threads > 1:
-                    numba.set_num_threads(threads)
+        kernel = sdf_kernel_serial if N < SERIAL_MAX else sdf_kernel
+        self._kernel(kernel, Q_arr, k, t, static, cull, clearance, values, ids, pair)
         if self.padding > 0:
             values -= self.padding
         return (values, ids, pair) if pairs else (values, ids)
