@@ -43,6 +43,17 @@ def as_vector(name: str, value, d: int | None = None) -> np.ndarray:
     return arr
 
 
+def as_points(name: str, value) -> np.ndarray:
+    """``value`` as a finite (K, d) float64 array of configurations."""
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a (K, d) array of numbers, got {value!r}") from None
+    if arr.ndim != 2 or not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} must be a finite (K, d) array, got shape {arr.shape}")
+    return arr
+
+
 def read_mapping_file(path: str | Path, what: str) -> object:
     """Parse a ``.yaml``/``.yml`` (pyyaml, safe loader) or ``.json`` file; ``what`` names it."""
     path = Path(path)

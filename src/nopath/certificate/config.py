@@ -6,8 +6,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import numpy as np
-
+from nopath._validate import as_points
 from nopath.errors import InputError
 from nopath.triangulation.trace import TraceProgress
 
@@ -116,15 +115,9 @@ class CertifyConfig:
                 f"witness_time must be a number of seconds >= 0, got {self.witness_time}"
             )
         if self.witness_hints is not None:
-            try:
-                h = np.asarray(self.witness_hints, dtype=np.float64)
-            except (TypeError, ValueError):
-                raise InputError("witness_hints must be a (K, d) array of numbers") from None
-            if h.ndim != 2 or not np.all(np.isfinite(h)):
-                raise InputError(
-                    f"witness_hints must be a finite (K, d) array, got shape {h.shape}"
-                )
-            object.__setattr__(self, "witness_hints", h)
+            object.__setattr__(
+                self, "witness_hints", as_points("witness_hints", self.witness_hints)
+            )
         if not (math.isfinite(self.proof_time) and self.proof_time > 0):
             raise InputError(f"proof_time must be seconds > 0, got {self.proof_time}")
         if self.proof_resolution is not None and not (

@@ -232,13 +232,10 @@ def motion_walker(fn, wrap: Wrap) -> MotionWalker | None:
 
     sd = getattr(fn, "__self__", None)
     func = getattr(fn, "__func__", None)
-    if not isinstance(sd, SignedDistance):
+    clearance = {SignedDistance.clearance_bound: True, SignedDistance.sdf: False}.get(func)
+    if not isinstance(sd, SignedDistance) or clearance is None:
         return None
-    if func is SignedDistance.clearance_bound:
-        return MotionWalker(sd.walk_tables(clearance=True), wrap)
-    if func is SignedDistance.sdf:
-        return MotionWalker(sd.walk_tables(clearance=False), wrap)
-    return None
+    return MotionWalker(sd.walk_tables(clearance=clearance), wrap)
 
 
 def _certified_radius(clearance: np.ndarray, lipschitz: float) -> np.ndarray:

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from nopath._optional import missing_message, require
+from nopath._validate import as_points
 from nopath.cspace.problem import Problem
 from nopath.errors import InputError
 from nopath.evidence.paths import (
@@ -114,15 +115,7 @@ class PlanConfig:
 
     def __post_init__(self) -> None:
         if self.hints is not None:
-            try:
-                h = np.asarray(self.hints, dtype=np.float64)
-            except (TypeError, ValueError):
-                raise InputError(
-                    f"hints must be a (K, d) array of numbers, got {self.hints!r}"
-                ) from None
-            if h.ndim != 2 or not np.all(np.isfinite(h)):
-                raise InputError(f"hints must be a finite (K, d) array, got shape {h.shape}")
-            object.__setattr__(self, "hints", h)
+            object.__setattr__(self, "hints", as_points("hints", self.hints))
         if self.hint_sigma is not None and not (
             math.isfinite(self.hint_sigma) and self.hint_sigma > 0
         ):

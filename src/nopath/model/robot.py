@@ -322,9 +322,7 @@ class Robot:
     def _wraps_once_round(self) -> bool:
         """True, or InputError naming the continuous joint whose mimic follower does not come
         back to its pose after one turn (checked once per robot; see :attr:`periodic`)."""
-        coupling = dict(zip((j.name for j in self.joints), self._coupling, strict=True))
-        for j in self.mimic_joints:
-            c, mult, _ = coupling[j.name]
+        for j, (c, mult, _) in zip(self.mimic_joints, self.mimic_coupling, strict=True):
             if c < 0 or not self.moving_joints[c].periodic:
                 continue
             if j.type == "prismatic" or mult != round(mult):
